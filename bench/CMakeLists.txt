@@ -1,0 +1,3 @@
+coopnav_benchmark(NAME bench_foundation
+  SOURCES foundation_bench.cpp
+  LIBS coopnav::estimator coopnav::gnss coopnav::test_support)

@@ -1,0 +1,54 @@
+# Helpers that give every coopnav target the same compiler settings.
+# Third-party headers are included as SYSTEM so that -Werror applies to our code only.
+
+set(COOPNAV_WARNINGS -Wall -Wextra -Wpedantic)
+if(COOPNAV_WERROR)
+  list(APPEND COOPNAV_WARNINGS -Werror)
+endif()
+
+if(COOPNAV_SANITIZE)
+  add_compile_options(-fsanitize=${COOPNAV_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${COOPNAV_SANITIZE})
+endif()
+
+# coopnav_library(NAME <domain> SOURCES ... [PUBLIC_LIBS ...] [PRIVATE_LIBS ...])
+# Builds coopnav_<domain> as a shared library with alias coopnav::<domain>;
+# its public headers live in <domain>/include/coopnav/<domain>/.
+function(coopnav_library)
+  cmake_parse_arguments(ARG "" "NAME" "SOURCES;PUBLIC_LIBS;PRIVATE_LIBS" ${ARGN})
+  set(target coopnav_${ARG_NAME})
+  add_library(${target} SHARED ${ARG_SOURCES})
+  add_library(coopnav::${ARG_NAME} ALIAS ${target})
+  target_include_directories(${target}
+    PUBLIC  ${CMAKE_CURRENT_SOURCE_DIR}/include
+    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_compile_options(${target} PRIVATE ${COOPNAV_WARNINGS})
+  target_link_libraries(${target} PUBLIC ${ARG_PUBLIC_LIBS} PRIVATE ${ARG_PRIVATE_LIBS})
+endfunction()
+
+# coopnav_test(NAME <name> SOURCES ... LIBS ... LABEL unit|integration|multiprocess|realdata
+#              [TIMEOUT seconds])
+# One GoogleTest binary; every test case becomes its own ctest entry with the label.
+function(coopnav_test)
+  cmake_parse_arguments(ARG "" "NAME;LABEL;TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 120)
+  endif()
+  add_executable(${ARG_NAME} ${ARG_SOURCES})
+  set_target_properties(${ARG_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+  target_compile_options(${ARG_NAME} PRIVATE ${COOPNAV_WARNINGS})
+  target_link_libraries(${ARG_NAME} PRIVATE ${ARG_LIBS} coopnav::test_support GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(${ARG_NAME}
+    TEST_PREFIX "${ARG_NAME}."
+    PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT}
+    DISCOVERY_TIMEOUT 60)
+endfunction()
+
+# coopnav_benchmark(NAME <name> SOURCES ... LIBS ...)
+function(coopnav_benchmark)
+  cmake_parse_arguments(ARG "" "NAME" "SOURCES;LIBS" ${ARGN})
+  add_executable(${ARG_NAME} ${ARG_SOURCES})
+  set_target_properties(${ARG_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+  target_compile_options(${ARG_NAME} PRIVATE ${COOPNAV_WARNINGS})
+  target_link_libraries(${ARG_NAME} PRIVATE ${ARG_LIBS} benchmark::benchmark benchmark::benchmark_main)
+endfunction()

@@ -1,0 +1,9 @@
+coopnav_library(NAME gnss
+  SOURCES
+    src/navigation_data.cpp
+    src/spp_rinex.cpp
+    src/rtklib_callbacks.cpp
+  PUBLIC_LIBS Eigen3::Eigen
+  PRIVATE_LIBS coopnav::rtklib)
+
+add_subdirectory(tests)

@@ -1,0 +1,48 @@
+// Broadcast navigation data (ephemerides and ionosphere parameters) and the
+// satellite positions and clocks computed from them.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "coopnav/gnss/satellite.hpp"
+#include "coopnav/gnss/time.hpp"
+
+namespace coopnav::gnss {
+
+struct SatelliteState {
+  Eigen::Vector3d r_ecef_m = Eigen::Vector3d::Zero();     // antenna phase centre, ECEF at transmission
+  Eigen::Vector3d v_ecef_mps = Eigen::Vector3d::Zero();
+  double clock_bias_s = 0.0;                              // satellite clock offset, relativity included
+  double clock_drift_sps = 0.0;
+  double variance_m2 = 0.0;                               // ephemeris error variance (URA)
+};
+
+class NavigationData {
+ public:
+  NavigationData();
+  ~NavigationData();
+  NavigationData(NavigationData&&) noexcept;
+  NavigationData& operator=(NavigationData&&) noexcept;
+
+  // Reads a RINEX navigation file (v2 or v3, any constellation RTKLIB knows).
+  // Throws std::runtime_error naming the file when it cannot be read.
+  static NavigationData from_rinex(const std::string& path);
+
+  std::size_t ephemeris_count() const;
+
+  // State of a satellite at GPS time t_tx_gps_ns (signal transmission time), from
+  // the broadcast ephemeris; nullopt when no valid ephemeris covers that time.
+  std::optional<SatelliteState> satellite_state(SatelliteId id, GpsTimeNs t_tx_gps_ns) const;
+
+  struct Impl;
+  Impl& impl() { return *impl_; }
+  const Impl& impl() const { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace coopnav::gnss

@@ -1,0 +1,31 @@
+// Single point positioning (RTKLIB pntpos) over a RINEX observation file.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "coopnav/gnss/time.hpp"
+
+namespace coopnav::gnss {
+
+struct SppFix {
+  GpsTimeNs t_gps_ns = 0;
+  Eigen::Vector3d r_ecef_m = Eigen::Vector3d::Zero();
+  double lat_rad = 0.0, lon_rad = 0.0, height_m = 0.0;  // WGS84 ellipsoidal
+  Eigen::Matrix3d cov_ecef_m2 = Eigen::Matrix3d::Zero();
+  double receiver_clock_bias_m = 0.0;  // GPS receiver clock times c
+  int satellites_used = 0;
+};
+
+struct SppRun {
+  std::vector<SppFix> fixes;
+  int epochs = 0;         // observation epochs read
+  int epochs_failed = 0;  // epochs where pntpos found no solution
+};
+
+// Reads obs + nav and solves every epoch. Throws std::runtime_error naming the
+// file when one cannot be read.
+SppRun solve_spp_rinex(const std::string& obs_path, const std::string& nav_path);
+
+}  // namespace coopnav::gnss

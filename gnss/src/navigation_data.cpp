@@ -1,0 +1,69 @@
+#include "coopnav/gnss/navigation_data.hpp"
+
+#include <cstdio>
+#include <stdexcept>
+
+#include "navigation_data_impl.hpp"
+#include "rtklib_convert.hpp"
+
+namespace coopnav::gnss {
+
+std::string to_string(SatelliteId id) {
+  char letter = '?';
+  switch (id.system) {
+    case Constellation::gps: letter = 'G'; break;
+    case Constellation::glonass: letter = 'R'; break;
+    case Constellation::galileo: letter = 'E'; break;
+    case Constellation::beidou: letter = 'C'; break;
+    case Constellation::qzss: letter = 'J'; break;
+    case Constellation::sbas: letter = 'S'; break;
+    case Constellation::irnss: letter = 'I'; break;
+  }
+  char buf[8];
+  std::snprintf(buf, sizeof buf, "%c%02d", letter, id.prn);
+  return buf;
+}
+
+NavigationData::NavigationData() : impl_(std::make_unique<Impl>()) {}
+NavigationData::~NavigationData() = default;
+NavigationData::NavigationData(NavigationData&&) noexcept = default;
+NavigationData& NavigationData::operator=(NavigationData&&) noexcept = default;
+
+NavigationData NavigationData::from_rinex(const std::string& path) {
+  NavigationData data;
+  if (std::FILE* f = std::fopen(path.c_str(), "r")) {
+    std::fclose(f);
+  } else {
+    throw std::runtime_error("cannot open RINEX navigation file '" + path + "'");
+  }
+  if (readrnx(path.c_str(), 0, "", nullptr, &data.impl_->nav, nullptr) <= 0) {
+    throw std::runtime_error("'" + path + "' is not a readable RINEX navigation file");
+  }
+  uniqnav(&data.impl_->nav);
+  return data;
+}
+
+std::size_t NavigationData::ephemeris_count() const {
+  return static_cast<std::size_t>(impl_->nav.n + impl_->nav.ng + impl_->nav.ns);
+}
+
+std::optional<SatelliteState> NavigationData::satellite_state(SatelliteId id,
+                                                              GpsTimeNs t_tx_gps_ns) const {
+  const int sat = rtk::to_rtklib_sat(id);
+  if (sat <= 0) return std::nullopt;
+  const gtime_t t = rtk::to_gtime(t_tx_gps_ns);
+  double rs[6] = {}, dts[2] = {}, var = 0.0;
+  int svh = 0;
+  if (!satpos(t, t, sat, EPHOPT_BRDC, &impl_->nav, rs, dts, &var, &svh) || svh < 0) {
+    return std::nullopt;
+  }
+  SatelliteState s;
+  s.r_ecef_m = Eigen::Vector3d(rs[0], rs[1], rs[2]);
+  s.v_ecef_mps = Eigen::Vector3d(rs[3], rs[4], rs[5]);
+  s.clock_bias_s = dts[0];
+  s.clock_drift_sps = dts[1];
+  s.variance_m2 = var;
+  return s;
+}
+
+}  // namespace coopnav::gnss

@@ -1,0 +1,65 @@
+// Private: conversions between coopnav's gnss types and RTKLIB's.
+#pragma once
+
+#include <cmath>
+
+#include "coopnav/gnss/satellite.hpp"
+#include "coopnav/gnss/time.hpp"
+#include "rtklib_abi.hpp"
+
+namespace coopnav::gnss::rtk {
+
+// gtime_t counts GPST seconds with the time_t epoch (1970-01-01) as origin.
+constexpr std::int64_t kGpsEpochUnixS = 315'964'800;
+
+inline gtime_t to_gtime(GpsTimeNs t_ns) {
+  gtime_t t{};
+  std::int64_t s = t_ns / kNsPerSecond;
+  std::int64_t rem_ns = t_ns % kNsPerSecond;
+  if (rem_ns < 0) {
+    rem_ns += kNsPerSecond;
+    s -= 1;
+  }
+  t.time = static_cast<time_t>(s + kGpsEpochUnixS);
+  t.sec = static_cast<double>(rem_ns) * 1e-9;
+  return t;
+}
+
+inline GpsTimeNs from_gtime(gtime_t t) {
+  return (static_cast<std::int64_t>(t.time) - kGpsEpochUnixS) * kNsPerSecond +
+         static_cast<std::int64_t>(std::llround(t.sec * 1e9));
+}
+
+inline int to_rtklib_system(Constellation c) {
+  switch (c) {
+    case Constellation::gps: return SYS_GPS;
+    case Constellation::glonass: return SYS_GLO;
+    case Constellation::galileo: return SYS_GAL;
+    case Constellation::beidou: return SYS_CMP;
+    case Constellation::qzss: return SYS_QZS;
+    case Constellation::sbas: return SYS_SBS;
+    case Constellation::irnss: return SYS_IRN;
+  }
+  return SYS_NONE;
+}
+
+// RTKLIB satellite number (1..MAXSAT), 0 when the satellite is not representable.
+inline int to_rtklib_sat(SatelliteId id) { return satno(to_rtklib_system(id.system), id.prn); }
+
+inline bool from_rtklib_sat(int sat, SatelliteId* id) {
+  int prn = 0;
+  switch (satsys(sat, &prn)) {
+    case SYS_GPS: id->system = Constellation::gps; break;
+    case SYS_GLO: id->system = Constellation::glonass; break;
+    case SYS_GAL: id->system = Constellation::galileo; break;
+    case SYS_CMP: id->system = Constellation::beidou; break;
+    case SYS_QZS: id->system = Constellation::qzss; break;
+    case SYS_SBS: id->system = Constellation::sbas; break;
+    case SYS_IRN: id->system = Constellation::irnss; break;
+    default: return false;
+  }
+  id->prn = prn;
+  return true;
+}
+
+}  // namespace coopnav::gnss::rtk

@@ -1,0 +1,18 @@
+// Subcommand registration for the coopnav binary.
+#pragma once
+
+#include <CLI/App.hpp>
+#include <functional>
+
+namespace coopnav::cli {
+
+// The chosen subcommand's action, set during registration, run after parsing.
+struct Registry {
+  std::function<int()> action;
+  int run() const { return action ? action() : 2; }
+};
+
+void add_spp_command(CLI::App& app, Registry& registry);
+void add_dds_check_command(CLI::App& app, Registry& registry);
+
+}  // namespace coopnav::cli
