@@ -1,0 +1,79 @@
+// Simulated sensor streams of the chief, drawn from truth with seeded noise:
+// IMU (Table 1 grade by default), biased magnetometer heading, GNSS pseudoranges
+// from broadcast orbits, and the cooperative measurement of each deputy at
+// measurement level (CDGNSS baseline and camera az/el, eqs. 9-11 inputs).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "coopnav/sim/scenario.hpp"
+
+namespace coopnav::gnss {
+class NavigationData;
+}
+
+namespace coopnav::sim {
+
+struct ImuMeasurement {
+  double t_s = 0.0;
+  Eigen::Vector3d specific_force_b_mps2 = Eigen::Vector3d::Zero();
+  Eigen::Vector3d angular_rate_b_radps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d true_accel_bias_b_mps2 = Eigen::Vector3d::Zero();
+  Eigen::Vector3d true_gyro_bias_b_radps = Eigen::Vector3d::Zero();
+};
+
+struct HeadingMeasurement {
+  double t_s = 0.0;
+  double heading_rad = 0.0;
+};
+
+struct Pseudorange {
+  int prn = 0;                                   // GPS PRN
+  Eigen::Vector3d r_sat_ecef_m = Eigen::Vector3d::Zero();  // at transmission, not Earth-rotated
+  double sat_clock_bias_m = 0.0;                 // satellite clock offset times c
+  double pseudorange_m = 0.0;
+  double elevation_rad = 0.0;
+};
+
+struct PseudorangeEpoch {
+  double t_s = 0.0;
+  std::vector<Pseudorange> satellites;
+};
+
+struct CooperativeMeasurement {
+  double t_s = 0.0;           // measurement time (both CDGNSS and camera, synchronised)
+  double delivered_t_s = 0.0; // when the chief receives it (t_s + latency)
+  std::string deputy_id;
+  double az_rad = 0.0, el_rad = 0.0;      // camera LOS, eq. (9), paper CRF
+  Eigen::Matrix2d cov_azel_rad2 = Eigen::Matrix2d::Identity();
+  Eigen::Vector3d r_sd_ned_m = Eigen::Vector3d::Zero();   // CDGNSS baseline chief -> deputy
+  Eigen::Matrix3d cov_r_sd_ned_m2 = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d true_r_sd_ned_m = Eigen::Vector3d::Zero();
+};
+
+struct SensorStreams {
+  std::vector<ImuMeasurement> imu;
+  std::vector<HeadingMeasurement> heading;
+  std::vector<PseudorangeEpoch> gnss;
+  std::vector<CooperativeMeasurement> cooperative;  // sorted by delivered_t_s
+  double true_receiver_clock_bias_m0 = 0.0;
+};
+
+// Camera orientation C_b^c (body -> paper CRF) from the scenario's camera angles.
+Eigen::Matrix3d camera_C_bc(const CooperativeSetup& c);
+
+// Az/El of a unit vector in the paper's CRF, eq. (9) (atan2 for the full circle).
+Eigen::Vector2d azel_from_crf(const Eigen::Vector3d& u_c);
+
+// Generates every stream of the chief for one Monte Carlo run. `nav` gives the
+// satellite orbits; the same seed always gives the same streams.
+SensorStreams simulate_chief_sensors(const Scenario& s, const gnss::NavigationData& nav, std::uint64_t seed);
+
+// The navigation file a scenario names, resolved ("rtklib:NAME" -> RTKLIB's test data).
+std::string resolve_nav_file(const std::string& name, const std::string& source_dir);
+
+}  // namespace coopnav::sim

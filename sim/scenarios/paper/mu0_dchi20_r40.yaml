@@ -1,0 +1,38 @@
+name: mu0_dchi20_r40
+description: "Two deputies, r = 40 m, mu = 0 deg, delta-chi = 20 deg, chi = 0; chief on the Fig. 3 path (Table 2)"
+# Every assumption the paper leaves open is written here (see docs/results.md).
+origin: {lat_deg: 40.85, lon_deg: 14.25, height_m: 0.0}   # Naples; the paper gives no site
+start: {gps_week: 1590, tow_s: 381600}                     # 2010-07-01 10:00 GPST, epoch of the ephemeris below
+duration_s: 300
+rms_from_s: 60                                             # the paper's RMS/max start at t = 60 s
+seed: 1
+assumptions:
+  - "Chief speed 5 m/s, altitude 20 m; quasi-straight line = 2 m lateral sinusoid (60 s) with 1 deg pitch/roll sinusoids"
+  - "GNSS: GPS only, broadcast orbits of 2010-07-01 (IGS brdc1820.10n), 1 Hz, 2 m white pseudorange noise, 10 deg mask"
+  - "CDGNSS sigma (n, e, d) = (0.01, 0.01, 0.02) m, camera sigma = IFOV 0.030 deg, both at 5 Hz, no latency"
+  - "Magnetometer heading bias 2 deg unknown to the filter, 0.5 deg noise, 10 Hz; the filter assumes 1 deg"
+  - "IMU: Table 1 (HG1120 class) at 200 Hz; in-run bias as first-order Gauss-Markov, tau 600 s, sigma = stability"
+  - "Measurement level: the FOV is not simulated (cases 2 and 3 assume an omnidirectional camera)"
+imu:
+  rate_hz: 200
+  bias_correlation_time_s: 600
+  grade: {velocity_random_walk_mps_per_sqrt_h: 0.04, accel_bias_stability_mg: 0.03, accel_bias_repeatability_mg: 5,
+          angular_random_walk_deg_per_sqrt_h: 0.3, gyro_bias_stability_deg_per_h: 10, gyro_bias_repeatability_deg_per_h: 260}
+magnetometer: {rate_hz: 10, heading_bias_deg: 2.0, sigma_deg: 0.5, filter_sigma_deg: 1.0}
+gnss: {nav: "rtklib:brdc1820.10n", rate_hz: 1, pseudorange_sigma_m: 2.0, elevation_mask_deg: 10}
+cooperative: {rate_hz: 5, cdgnss_sigma_ned_m: [0.01, 0.01, 0.02], camera_sigma_deg: 0.030, camera_lever_arm_b_m: [0.10, 0.0, 0.05]}
+vehicles:
+  - id: chief
+    role: chief
+    path: {kind: line, speed_mps: 5, course_deg: 90, heading_deg: 90, altitude_m: 20, lateral_amplitude_m: 2, lateral_period_s: 60,
+           pitch_amplitude_deg: 1, pitch_period_s: 50, roll_amplitude_deg: 1, roll_period_s: 35}
+  - {id: deputy1, role: deputy, path: {kind: formation, of: chief, range_m: 40, elevation_deg: 0, centre_deg: 0, separation_deg: 20, slot: 0, slots: 2}}
+  - {id: deputy2, role: deputy, path: {kind: formation, of: chief, range_m: 40, elevation_deg: 0, centre_deg: 0, separation_deg: 20, slot: 1, slots: 2}}
+paper_reference:
+  figures: "Table 2 row 2"
+  acc_bias_rms_mps2: [6.5e-3, 9.1e-3, 0.42e-3]
+  acc_bias_max_mps2: [12.0e-3, 20e-3, 2.6e-3]
+  gyro_bias_rms_radps: [1.8e-5, 1.5e-5, 1.4e-5]
+  gyro_bias_max_radps: [9.2e-5, 6.1e-5, 5.4e-5]
+  att_rms_deg: [0.05, 0.09, 0.10]
+  att_max_deg: [0.18, 0.25, 0.38]

@@ -1,0 +1,195 @@
+#include "coopnav/sim/sensors.hpp"
+
+#include <GeographicLib/Geocentric.hpp>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+
+#include "coopnav/estimator/imu_grade.hpp"
+#include "coopnav/gnss/navigation_data.hpp"
+
+namespace coopnav::sim {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kLight_mps = 299792458.0;
+constexpr double kOmegaEarth_radps = 7.2921151467e-5;  // as in the GPS ICD
+
+using Rng = std::mt19937_64;
+
+Eigen::Vector3d gaussian3(Rng& rng, double sigma) {
+  std::normal_distribution<double> n(0.0, sigma);
+  return {n(rng), n(rng), n(rng)};
+}
+
+// First-order Gauss-Markov bias: b = b0 + m, m stationary with the stability figure.
+struct GaussMarkov3 {
+  Eigen::Vector3d turn_on, wander = Eigen::Vector3d::Zero();
+  double phi = 1.0, drive_sigma = 0.0;
+  GaussMarkov3(Rng& rng, double repeatability, double stability, double tau_s, double dt_s)
+      : turn_on(gaussian3(rng, repeatability)) {
+    phi = std::exp(-dt_s / tau_s);
+    drive_sigma = stability * std::sqrt(1.0 - phi * phi);
+    wander = gaussian3(rng, stability);
+  }
+  Eigen::Vector3d step(Rng& rng) {
+    wander = phi * wander + gaussian3(rng, drive_sigma);
+    return turn_on + wander;
+  }
+};
+
+Eigen::Vector3d ecef_of(const TruthState& x) {
+  Eigen::Vector3d r;
+  GeographicLib::Geocentric::WGS84().Forward(x.lat_rad / kDeg, x.lon_rad / kDeg, x.height_m, r.x(), r.y(), r.z());
+  return r;
+}
+
+Eigen::Matrix3d C_ecef_to_ned(double lat, double lon) {
+  const double sl = std::sin(lat), cl = std::cos(lat), so = std::sin(lon), co = std::cos(lon);
+  Eigen::Matrix3d c;
+  c << -sl * co, -sl * so, cl, -so, co, 0.0, -cl * co, -cl * so, -sl;
+  return c;
+}
+
+double wrap_pi(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
+
+}  // namespace
+
+Eigen::Matrix3d camera_C_bc(const CooperativeSetup& c) {
+  const Eigen::Vector3d e = c.camera_euler_321_deg * kDeg;
+  // The camera frame is reached from body by the 3-2-1 rotation e: C_b^c = (C_c^b)^T.
+  const Eigen::Matrix3d C_cb = (Eigen::AngleAxisd(e.x(), Eigen::Vector3d::UnitZ()) *
+                                Eigen::AngleAxisd(e.y(), Eigen::Vector3d::UnitY()) *
+                                Eigen::AngleAxisd(e.z(), Eigen::Vector3d::UnitX()))
+                                   .toRotationMatrix();
+  return C_cb.transpose();
+}
+
+Eigen::Vector2d azel_from_crf(const Eigen::Vector3d& u_c) {
+  const Eigen::Vector3d u = u_c.normalized();
+  return {std::atan2(u.y(), u.x()), -std::asin(std::clamp(u.z(), -1.0, 1.0))};
+}
+
+std::string resolve_nav_file(const std::string& name, const std::string& source_dir) {
+  const std::string prefix = "rtklib:";
+  if (name.rfind(prefix, 0) == 0) {
+    return source_dir + "/.cache/rtklib/test/data/rinex/" + name.substr(prefix.size());
+  }
+  return name;
+}
+
+SensorStreams simulate_chief_sensors(const Scenario& s, const gnss::NavigationData& nav, std::uint64_t seed) {
+  Rng rng(seed * 0x9E3779B97F4A7C15ULL + 12345);
+  std::normal_distribution<double> unit(0.0, 1.0);
+  const VehicleSpec& chief = s.chief();
+  const auto deputies = s.deputies();
+  SensorStreams out;
+
+  // --- IMU -----------------------------------------------------------------
+  const estimator::ImuGradeSi g = estimator::to_si(s.imu.grade);
+  const double dt = 1.0 / s.imu.rate_hz;
+  const auto samples = static_cast<std::size_t>(std::floor(s.duration_s * s.imu.rate_hz + 1e-9));
+  GaussMarkov3 accel_bias(rng, g.accel_bias_repeatability_mps2, g.accel_bias_stability_mps2,
+                          s.imu.bias_correlation_time_s, dt);
+  GaussMarkov3 gyro_bias(rng, g.gyro_bias_repeatability_radps, g.gyro_bias_stability_radps,
+                         s.imu.bias_correlation_time_s, dt);
+  const double sigma_f = g.velocity_random_walk_mps_per_sqrt_s / std::sqrt(dt);
+  const double sigma_w = g.angular_random_walk_rad_per_sqrt_s / std::sqrt(dt);
+  out.imu.reserve(samples);
+  for (std::size_t k = 1; k <= samples; ++k) {
+    ImuMeasurement m;
+    m.t_s = static_cast<double>(k) * dt;
+    // A sample stamped t covers (t - dt, t]: draw it at the interval's middle.
+    const TruthState x = truth_at(*chief.path, s.origin, m.t_s - 0.5 * dt);
+    m.true_accel_bias_b_mps2 = accel_bias.step(rng);
+    m.true_gyro_bias_b_radps = gyro_bias.step(rng);
+    m.specific_force_b_mps2 = x.specific_force_b_mps2 + m.true_accel_bias_b_mps2 + gaussian3(rng, sigma_f);
+    m.angular_rate_b_radps = x.omega_ib_b_radps + m.true_gyro_bias_b_radps + gaussian3(rng, sigma_w);
+    out.imu.push_back(m);
+  }
+
+  // --- magnetometer heading ------------------------------------------------
+  const double mag_dt = 1.0 / s.magnetometer.rate_hz;
+  for (double t = mag_dt; t <= s.duration_s + 1e-9; t += mag_dt) {
+    const TruthState x = truth_at(*chief.path, s.origin, t);
+    out.heading.push_back({t, wrap_pi(x.euler_321_rad.x() + s.magnetometer.heading_bias_deg * kDeg +
+                                      s.magnetometer.sigma_deg * kDeg * unit(rng))});
+  }
+
+  // --- GNSS pseudoranges ---------------------------------------------------
+  std::uniform_real_distribution<double> clock0(-3e5, 3e5);
+  const double clock_bias0_m = clock0(rng);
+  out.true_receiver_clock_bias_m0 = clock_bias0_m;
+  const double gnss_dt = 1.0 / s.gnss.rate_hz;
+  const gnss::GpsTimeNs t0_ns = gnss::gps_time_from_week_tow(s.gps_week, s.start_tow_s);
+  for (double t = gnss_dt; t <= s.duration_s + 1e-9; t += gnss_dt) {
+    const TruthState x = truth_at(*chief.path, s.origin, t);
+    const Eigen::Vector3d r_rx = ecef_of(x);
+    const Eigen::Matrix3d C_en = C_ecef_to_ned(x.lat_rad, x.lon_rad);
+    const double clock_m = clock_bias0_m + s.gnss.receiver_clock_drift_mps * t;
+    const gnss::GpsTimeNs t_rx_ns = t0_ns + static_cast<gnss::GpsTimeNs>(std::llround(t * 1e9));
+    PseudorangeEpoch epoch;
+    epoch.t_s = t;
+    for (int prn = 1; prn <= 32; ++prn) {
+      double tau_s = 0.075;
+      std::optional<gnss::SatelliteState> sat;
+      Eigen::Vector3d r_sat_rot;
+      for (int it = 0; it < 4; ++it) {  // light time: converges to < 1 ns in 3 steps
+        sat = nav.satellite_state({gnss::Constellation::gps, prn},
+                                  t_rx_ns - static_cast<gnss::GpsTimeNs>(std::llround(tau_s * 1e9)));
+        if (!sat) break;
+        const double a = kOmegaEarth_radps * tau_s;  // Earth rotation during flight (Sagnac)
+        r_sat_rot = Eigen::AngleAxisd(-a, Eigen::Vector3d::UnitZ()) * sat->r_ecef_m;
+        tau_s = (r_sat_rot - r_rx).norm() / kLight_mps;
+      }
+      if (!sat) continue;
+      const Eigen::Vector3d los_ned = C_en * (r_sat_rot - r_rx).normalized();
+      const double elevation = -std::asin(los_ned.z());
+      if (elevation < s.gnss.elevation_mask_deg * kDeg) continue;
+      Pseudorange p;
+      p.prn = prn;
+      p.r_sat_ecef_m = sat->r_ecef_m;
+      p.sat_clock_bias_m = sat->clock_bias_s * kLight_mps;
+      p.elevation_rad = elevation;
+      p.pseudorange_m = tau_s * kLight_mps + clock_m - p.sat_clock_bias_m + s.gnss.pseudorange_sigma_m * unit(rng);
+      epoch.satellites.push_back(p);
+    }
+    out.gnss.push_back(std::move(epoch));
+  }
+
+  // --- cooperative measurements (measurement level) -----------------------
+  const Eigen::Matrix3d C_bc = camera_C_bc(s.cooperative);
+  const double cam_sigma = s.cooperative.camera_sigma_deg * kDeg;
+  const Eigen::Vector3d& sd = s.cooperative.cdgnss_sigma_ned_m;
+  const double coop_dt = 1.0 / s.cooperative.rate_hz;
+  for (double t = coop_dt; t <= s.duration_s + 1e-9; t += coop_dt) {
+    const TruthState xs = truth_at(*chief.path, s.origin, t);
+    const Eigen::Vector3d r_s = ecef_of(xs);
+    const Eigen::Matrix3d C_en = C_ecef_to_ned(xs.lat_rad, xs.lon_rad);
+    const Eigen::Matrix3d C_n2b = xs.q_nb.toRotationMatrix().transpose();
+    for (const VehicleSpec* d : deputies) {
+      const TruthState xd = truth_at(*d->path, s.origin, t);
+      CooperativeMeasurement m;
+      m.t_s = t;
+      m.delivered_t_s = t + s.cooperative.latency_s;
+      m.deputy_id = d->id;
+      m.true_r_sd_ned_m = C_en * (ecef_of(xd) - r_s);  // baseline in NED at the chief
+      // Camera: the exact LOS from the camera centre to the deputy (eq. 4), plus IFOV noise.
+      const Eigen::Vector3d u_c = C_bc * (C_n2b * m.true_r_sd_ned_m - s.cooperative.r_sc_b_m);
+      const Eigen::Vector2d azel = azel_from_crf(u_c);
+      m.az_rad = azel.x() + cam_sigma * unit(rng);
+      m.el_rad = azel.y() + cam_sigma * unit(rng);
+      m.cov_azel_rad2 = Eigen::Matrix2d::Identity() * cam_sigma * cam_sigma;
+      m.r_sd_ned_m = m.true_r_sd_ned_m + Eigen::Vector3d(sd.x() * unit(rng), sd.y() * unit(rng), sd.z() * unit(rng));
+      m.cov_r_sd_ned_m2 = sd.cwiseProduct(sd).asDiagonal();
+      out.cooperative.push_back(m);
+    }
+  }
+  std::stable_sort(out.cooperative.begin(), out.cooperative.end(),
+                   [](const auto& a, const auto& b) { return a.delivered_t_s < b.delivered_t_s; });
+  return out;
+}
+
+}  // namespace coopnav::sim

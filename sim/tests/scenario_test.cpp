@@ -1,0 +1,84 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+
+#include "coopnav/sim/scenario.hpp"
+
+namespace coopnav::sim {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+std::string write_temp(const std::string& name, const std::string& text) {
+  const auto path = std::filesystem::temp_directory_path() / ("coopnav_scenario_" + name + ".yaml");
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+std::string error_of(const std::string& text) {
+  try {
+    (void)load_scenario(write_temp("bad", text));
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+constexpr const char* kMinimal = R"(
+name: two_deputies
+duration_s: 120
+vehicles:
+  - {id: chief, role: chief, path: {kind: line, speed_mps: 5, course_deg: 90, altitude_m: 20}}
+  - {id: d1, role: deputy, path: {kind: formation, of: chief, range_m: 100, separation_deg: 70, slot: 0, slots: 2}}
+  - {id: d2, role: deputy, path: {kind: formation, of: chief, range_m: 100, separation_deg: 70, slot: 1, slots: 2}}
+)";
+
+TEST(Scenario, LoadsVehiclesAndDefaults) {
+  const Scenario s = load_scenario(write_temp("ok", kMinimal));
+  EXPECT_EQ(s.name, "two_deputies");
+  EXPECT_DOUBLE_EQ(s.duration_s, 120.0);
+  EXPECT_EQ(s.deputies().size(), 2u);
+  EXPECT_EQ(s.chief().id, "chief");
+  EXPECT_DOUBLE_EQ(s.imu.grade.gyro_bias_repeatability_deg_per_h, 260.0);  // Table 1 default
+  const Eigen::Vector3d r1 = s.deputies()[0]->path->at(10.0).r_ned_m - s.chief().path->at(10.0).r_ned_m;
+  const Eigen::Vector3d r2 = s.deputies()[1]->path->at(10.0).r_ned_m - s.chief().path->at(10.0).r_ned_m;
+  EXPECT_NEAR(r1.norm(), 100.0, 1e-9);
+  EXPECT_NEAR(std::acos(r1.normalized().dot(r2.normalized())), 70.0 * kDeg, 1e-9);
+}
+
+TEST(Scenario, ErrorsNameTheField) {
+  EXPECT_NE(error_of("duration_s: 10\nvehicles: []\n").find("name: missing"), std::string::npos);
+  EXPECT_NE(error_of("name: x\nduration_s: ten\nvehicles: []\n").find("duration_s: expected a number"),
+            std::string::npos);
+  EXPECT_NE(error_of("name: x\nvehicles:\n  - {id: c, role: pilot, path: {kind: line}}\n").find("vehicles[0].role"),
+            std::string::npos);
+  EXPECT_NE(error_of("name: x\nvehicles:\n  - {id: c, role: chief, path: {kind: spiral}}\n").find("vehicles[0].path.kind"),
+            std::string::npos);
+  EXPECT_NE(error_of("name: x\nvehicles:\n  - {id: c, role: chief, path: {kind: formation, of: z}}\n")
+                .find("unknown vehicle 'z'"),
+            std::string::npos);
+  EXPECT_NE(error_of("name: x\ncooperative: {cdgnss_sigma_ned_m: [1, 2]}\nvehicles:\n  - {id: c, role: chief, path: {kind: line}}\n")
+                .find("cooperative.cdgnss_sigma_ned_m"),
+            std::string::npos);
+  EXPECT_NE(error_of("name: [unclosed\n").find("not valid YAML"), std::string::npos);
+  EXPECT_NE(error_of("name: x\nvehicles:\n  - {id: d, role: deputy, path: {kind: line}}\n").find("exactly one"),
+            std::string::npos);
+}
+
+TEST(Scenario, EveryShippedScenarioLoads) {
+  int count = 0;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(COOPNAV_SCENARIO_DIR)) {
+    if (entry.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(entry.path().string());
+    const Scenario s = load_scenario(entry.path().string());
+    EXPECT_FALSE(s.name.empty());
+    EXPECT_GE(s.deputies().size(), 1u);
+    ++count;
+  }
+  EXPECT_GE(count, 12);  // the paper's cases
+}
+
+}  // namespace
+}  // namespace coopnav::sim

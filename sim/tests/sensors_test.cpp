@@ -1,0 +1,76 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+
+#include "coopnav/gnss/navigation_data.hpp"
+#include "coopnav/sim/scenario.hpp"
+#include "coopnav/sim/sensors.hpp"
+#include "coopnav/testing/data.hpp"
+
+namespace coopnav::sim {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+Scenario short_scenario() {
+  const auto path = std::filesystem::temp_directory_path() / "coopnav_sensors_test.yaml";
+  std::ofstream(path) << R"(
+name: sensors
+duration_s: 6
+start: {gps_week: 1590, tow_s: 381600}
+cooperative: {rate_hz: 5, camera_lever_arm_b_m: [0, 0, 0]}
+vehicles:
+  - {id: chief, role: chief, path: {kind: line, speed_mps: 5, course_deg: 90, altitude_m: 20}}
+  - {id: ahead, role: deputy, path: {kind: offset, of: chief, offset_ned_m: [0, 100, 0]}}
+)";
+  return load_scenario(path.string());
+}
+
+TEST(Sensors, StreamsHaveTheScenarioRatesAndAreDeterministic) {
+  const auto nav_path = testing::data_file(testing::rtklib_test_data_dir(), "rinex/brdc1820.10n");
+  COOPNAV_REQUIRE_DATA(nav_path, "RTKLIB broadcast navigation file brdc1820.10n");
+  const auto nav = gnss::NavigationData::from_rinex(nav_path->string());
+  const Scenario s = short_scenario();
+  const SensorStreams a = simulate_chief_sensors(s, nav, 7), b = simulate_chief_sensors(s, nav, 7);
+  const SensorStreams c = simulate_chief_sensors(s, nav, 8);
+  EXPECT_EQ(a.imu.size(), 1200u);
+  EXPECT_EQ(a.heading.size(), 60u);
+  EXPECT_EQ(a.gnss.size(), 6u);
+  EXPECT_EQ(a.cooperative.size(), 30u);
+  EXPECT_EQ(a.imu.back().specific_force_b_mps2, b.imu.back().specific_force_b_mps2);
+  EXPECT_NE(a.imu.back().specific_force_b_mps2, c.imu.back().specific_force_b_mps2);
+  for (const auto& epoch : a.gnss) {
+    EXPECT_GE(epoch.satellites.size(), 6u);  // a full 2010 GPS constellation above 10 deg
+    for (const auto& p : epoch.satellites) {
+      EXPECT_GE(p.elevation_rad, 10.0 * kDeg);
+      EXPECT_GT(p.pseudorange_m, 1.9e7);
+    }
+  }
+}
+
+TEST(Sensors, DeputyStraightAheadIsOnTheBoresight) {
+  const auto nav_path = testing::data_file(testing::rtklib_test_data_dir(), "rinex/brdc1820.10n");
+  COOPNAV_REQUIRE_DATA(nav_path, "RTKLIB broadcast navigation file brdc1820.10n");
+  const auto nav = gnss::NavigationData::from_rinex(nav_path->string());
+  const SensorStreams a = simulate_chief_sensors(short_scenario(), nav, 3);
+  double sum_az = 0.0, sum_el = 0.0;
+  for (const auto& m : a.cooperative) {
+    EXPECT_NEAR(m.true_r_sd_ned_m.y(), 100.0, 0.01);
+    EXPECT_NEAR(m.az_rad, 0.0, 5 * 0.03 * kDeg);
+    sum_az += m.az_rad;
+    sum_el += m.el_rad;
+  }
+  EXPECT_NEAR(sum_az / a.cooperative.size(), 0.0, 0.03 * kDeg);
+  EXPECT_NEAR(sum_el / a.cooperative.size(), 0.0, 0.03 * kDeg);
+}
+
+TEST(Sensors, CameraAzElFollowEquation9) {
+  EXPECT_NEAR(azel_from_crf({1, 1, 0}).x(), 45 * kDeg, 1e-12);                 // right is positive azimuth
+  EXPECT_NEAR(azel_from_crf({1, 0, -1}).y(), 45 * kDeg, 1e-12);                // up (negative axis 3) is positive elevation
+  EXPECT_NEAR(azel_from_crf({-1, 1e-9, 0}).x(), 180 * kDeg, 1e-6);             // behind: atan2 keeps the quadrant
+}
+
+}  // namespace
+}  // namespace coopnav::sim
