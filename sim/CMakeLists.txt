@@ -4,7 +4,11 @@ coopnav_library(NAME sim
     src/trajectory.cpp
     src/scenario.cpp
     src/sensors.cpp
+    src/batch.cpp
+    src/report.cpp
+    src/plot.cpp
+    src/paper.cpp
   PUBLIC_LIBS coopnav::estimator coopnav::gnss coopnav::vision
-  PRIVATE_LIBS yaml-cpp coopnav::geographiclib)
+  PRIVATE_LIBS yaml-cpp coopnav::geographiclib coopnav::opencv Threads::Threads)
 
 add_subdirectory(tests)

@@ -14,5 +14,7 @@ struct Registry {
 
 void add_spp_command(CLI::App& app, Registry& registry);
 void add_dds_check_command(CLI::App& app, Registry& registry);
+void add_sim_command(CLI::App& app, Registry& registry);
+void add_paper_command(CLI::App& app, Registry& registry);
 
 }  // namespace coopnav::cli

@@ -12,6 +12,8 @@ int main(int argc, char** argv) {
   coopnav::cli::Registry registry;
   coopnav::cli::add_spp_command(app, registry);
   coopnav::cli::add_dds_check_command(app, registry);
+  coopnav::cli::add_sim_command(app, registry);
+  coopnav::cli::add_paper_command(app, registry);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

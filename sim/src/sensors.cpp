@@ -133,25 +133,28 @@ SensorStreams simulate_chief_sensors(const Scenario& s, const gnss::NavigationDa
     PseudorangeEpoch epoch;
     epoch.t_s = t;
     for (int prn = 1; prn <= 32; ++prn) {
-      double tau_s = 0.075;
-      std::optional<gnss::SatelliteState> sat;
-      Eigen::Vector3d r_sat_rot;
-      for (int it = 0; it < 4; ++it) {  // light time: converges to < 1 ns in 3 steps
-        sat = nav.satellite_state({gnss::Constellation::gps, prn},
-                                  t_rx_ns - static_cast<gnss::GpsTimeNs>(std::llround(tau_s * 1e9)));
-        if (!sat) break;
+      // One ephemeris evaluation per satellite and epoch, 75 ms before reception; the
+      // light-time iteration then moves the satellite along its velocity (error < 0.1 mm).
+      constexpr double kNominalTau_s = 0.075;
+      const auto sat = nav.satellite_state({gnss::Constellation::gps, prn},
+                                           t_rx_ns - static_cast<gnss::GpsTimeNs>(kNominalTau_s * 1e9));
+      if (!sat) continue;
+      double tau_s = kNominalTau_s;
+      Eigen::Vector3d r_sat_tx = sat->r_ecef_m, r_sat_rot = sat->r_ecef_m;
+      for (int it = 0; it < 3; ++it) {
+        r_sat_tx = sat->r_ecef_m + sat->v_ecef_mps * (kNominalTau_s - tau_s);
         const double a = kOmegaEarth_radps * tau_s;  // Earth rotation during flight (Sagnac)
-        r_sat_rot = Eigen::AngleAxisd(-a, Eigen::Vector3d::UnitZ()) * sat->r_ecef_m;
+        r_sat_rot = Eigen::AngleAxisd(-a, Eigen::Vector3d::UnitZ()) * r_sat_tx;
         tau_s = (r_sat_rot - r_rx).norm() / kLight_mps;
       }
-      if (!sat) continue;
+      const double sat_clock_s = sat->clock_bias_s + sat->clock_drift_sps * (kNominalTau_s - tau_s);
       const Eigen::Vector3d los_ned = C_en * (r_sat_rot - r_rx).normalized();
       const double elevation = -std::asin(los_ned.z());
       if (elevation < s.gnss.elevation_mask_deg * kDeg) continue;
       Pseudorange p;
       p.prn = prn;
-      p.r_sat_ecef_m = sat->r_ecef_m;
-      p.sat_clock_bias_m = sat->clock_bias_s * kLight_mps;
+      p.r_sat_ecef_m = r_sat_tx;
+      p.sat_clock_bias_m = sat_clock_s * kLight_mps;
       p.elevation_rad = elevation;
       p.pseudorange_m = tau_s * kLight_mps + clock_m - p.sat_clock_bias_m + s.gnss.pseudorange_sigma_m * unit(rng);
       epoch.satellites.push_back(p);

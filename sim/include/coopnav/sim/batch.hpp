@@ -1,0 +1,75 @@
+// Batch runs of a scenario: the cooperative filter and the same filter without
+// cooperation on identical sensor data, Monte Carlo over seeds on all cores, and
+// the paper's error statistics (RMS and maximum from t = rms_from_s).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "coopnav/sim/scenario.hpp"
+
+namespace coopnav::gnss {
+class NavigationData;
+}
+
+namespace coopnav::sim {
+
+enum class Fidelity { measurement, full };
+
+struct ErrorStats {
+  Eigen::Vector3d rms = Eigen::Vector3d::Zero();
+  Eigen::Vector3d max = Eigen::Vector3d::Zero();
+};
+
+// Errors of one filter over one run (estimate minus truth).
+struct FilterErrors {
+  ErrorStats acc_bias_mps2;
+  ErrorStats gyro_bias_radps;
+  ErrorStats att_deg;            // heading, pitch, roll
+  std::uint64_t cooperative_fused = 0, cooperative_rejected = 0;
+  std::uint64_t pseudorange_fused = 0, pseudorange_rejected = 0;
+  std::uint64_t magnetometer_fused = 0, magnetometer_rejected = 0;
+  double final_nees = 0.0;       // normalised estimation error squared over the biases and attitude
+};
+
+// One row of a run's time series: estimate, truth, and the filter's 1-sigma.
+struct SeriesRow {
+  double t_s = 0.0;
+  Eigen::Vector3d acc_bias_est, acc_bias_true, acc_bias_sigma;
+  Eigen::Vector3d gyro_bias_est, gyro_bias_true, gyro_bias_sigma;
+  Eigen::Vector3d att_err_deg, att_sigma_deg;
+};
+
+struct RunResult {
+  std::uint64_t seed = 0;
+  FilterErrors coop, nocoop;
+  std::vector<SeriesRow> coop_series, nocoop_series;
+};
+
+struct RunOptions {
+  Fidelity fidelity = Fidelity::measurement;
+  double series_rate_hz = 10.0;  // rows of the time series and samples of the statistics
+  double duration_s = 0.0;       // > 0 shortens the scenario (tests)
+};
+
+RunResult run_once(const Scenario& s, const gnss::NavigationData& nav, std::uint64_t seed, const RunOptions& opt);
+
+struct Aggregate {  // mean and standard deviation over runs
+  FilterErrors mean, spread;
+};
+
+struct MonteCarloResult {
+  std::vector<RunResult> runs;
+  Aggregate coop, nocoop;
+  double wall_time_s = 0.0;
+};
+
+// Runs seeds s.seed .. s.seed + runs - 1 on `threads` threads (0: all cores).
+// `progress(done, total)` is called from worker threads after each run.
+MonteCarloResult run_monte_carlo(const Scenario& s, const gnss::NavigationData& nav, int runs, const RunOptions& opt,
+                                 int threads = 0, const std::function<void(int, int)>& progress = {});
+
+}  // namespace coopnav::sim

@@ -1,0 +1,309 @@
+#include "coopnav/sim/batch.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <numbers>
+#include <random>
+#include <thread>
+
+#include "coopnav/estimator/cooperative_filter.hpp"
+#include "coopnav/gnss/navigation_data.hpp"
+#include "coopnav/sim/sensors.hpp"
+
+namespace coopnav::sim {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+namespace ei = estimator::error_index;
+
+std::int64_t to_ns(double t_s) { return static_cast<std::int64_t>(std::llround(t_s * 1e9)); }
+
+estimator::FilterConfig filter_config(const Scenario& s, bool cooperative) {
+  estimator::FilterConfig c;
+  c.imu = estimator::to_si(s.imu.grade);
+  c.accel_bias_tau_s = s.imu.bias_correlation_time_s;
+  c.gyro_bias_tau_s = s.imu.bias_correlation_time_s;
+  c.C_bc = camera_C_bc(s.cooperative);
+  c.r_sc_b_m = s.cooperative.r_sc_b_m;
+  c.elevation_mask_rad = s.gnss.elevation_mask_deg * kDeg;
+  c.use_cooperative = cooperative;
+  return c;
+}
+
+estimator::InitialSigmas initial_sigmas(const Scenario& s) {
+  estimator::InitialSigmas sig = estimator::InitialSigmas::from_grade(estimator::to_si(s.imu.grade));
+  sig.position_ned_m = Eigen::Vector3d(3.0, 3.0, 5.0);
+  sig.velocity_ned_mps = Eigen::Vector3d::Constant(0.1);
+  // Levelling gives roll and pitch to a few tenths of a degree; heading comes from the
+  // (biased) magnetometer.
+  sig.attitude_rad = Eigen::Vector3d(0.3 * kDeg, 0.3 * kDeg, 3.0 * kDeg);
+  sig.clock_bias_m = 30.0;
+  sig.clock_drift_mps = 1.0;
+  return sig;
+}
+
+// The initial estimate: truth perturbed by one draw of the initial covariance, so the
+// filter starts consistent (biases start at zero; the true ones are drawn from the
+// repeatability by the IMU model).
+estimator::NavState initial_estimate(const TruthState& x, double clock_m, double drift_mps, std::int64_t t_ns,
+                                     const estimator::InitialSigmas& sig, std::uint64_t seed) {
+  std::mt19937_64 rng(seed ^ 0xA5A5A5A5ULL);
+  std::normal_distribution<double> n(0.0, 1.0);
+  estimator::NavState truth;
+  truth.t_gps_ns = t_ns;
+  truth.lat_rad = x.lat_rad;
+  truth.lon_rad = x.lon_rad;
+  truth.height_m = x.height_m;
+  truth.v_ned_mps = x.v_ned_mps;
+  truth.q_nb = x.q_nb;
+  truth.clock_bias_m = clock_m;
+  truth.clock_drift_mps = drift_mps;
+  estimator::ErrorVector dx = estimator::ErrorVector::Zero();
+  const estimator::earth::Radii r = estimator::earth::radii_of_curvature(x.lat_rad);
+  dx(ei::kPosition + 0) = sig.position_ned_m.x() * n(rng) / (r.meridian_m + x.height_m);
+  dx(ei::kPosition + 1) = sig.position_ned_m.y() * n(rng) / ((r.transverse_m + x.height_m) * std::cos(x.lat_rad));
+  dx(ei::kPosition + 2) = sig.position_ned_m.z() * n(rng);
+  for (int i = 0; i < 3; ++i) {
+    dx(ei::kVelocity + i) = sig.velocity_ned_mps[i] * n(rng);
+    dx(ei::kAttitude + i) = sig.attitude_rad[i] * n(rng);
+  }
+  dx(ei::kClockBias) = sig.clock_bias_m * n(rng);
+  dx(ei::kClockDrift) = sig.clock_drift_mps * n(rng);
+  // The estimate is the truth moved by -dx (errors are true minus estimated).
+  return estimator::inject_error(truth, -dx);
+}
+
+// Heading/pitch/roll errors and their sigmas from rho: rho rotated into the heading frame
+// is (roll, pitch, heading) error to first order for near-level flight.
+struct AttitudeErrors {
+  Eigen::Vector3d err_deg, sigma_deg;
+};
+
+AttitudeErrors attitude_errors(const estimator::NavState& est, const TruthState& x, const estimator::ErrorCovariance& P) {
+  const Eigen::Vector3d e_est = estimator::euler_321_rad(est.q_nb);
+  AttitudeErrors a;
+  for (int i = 0; i < 3; ++i) a.err_deg[i] = std::remainder(e_est[i] - x.euler_321_rad[i], 2 * std::numbers::pi) / kDeg;
+  const double psi = x.euler_321_rad.x();
+  Eigen::Matrix3d J;  // rows: heading, pitch, roll; columns rho n, e, d
+  J << 0, 0, 1, -std::sin(psi), std::cos(psi), 0, std::cos(psi), std::sin(psi), 0;
+  const Eigen::Matrix3d S = J * P.block<3, 3>(ei::kAttitude, ei::kAttitude) * J.transpose();
+  a.sigma_deg = S.diagonal().cwiseSqrt() / kDeg;
+  return a;
+}
+
+struct Accumulator {
+  Eigen::Vector3d sum_sq_acc = Eigen::Vector3d::Zero(), sum_sq_gyro = Eigen::Vector3d::Zero(),
+                  sum_sq_att = Eigen::Vector3d::Zero();
+  FilterErrors e;
+  int n = 0;
+  void add(const SeriesRow& r) {
+    const Eigen::Vector3d da = (r.acc_bias_est - r.acc_bias_true).cwiseAbs();
+    const Eigen::Vector3d dg = (r.gyro_bias_est - r.gyro_bias_true).cwiseAbs();
+    const Eigen::Vector3d dt = r.att_err_deg.cwiseAbs();
+    sum_sq_acc += da.cwiseProduct(da);
+    sum_sq_gyro += dg.cwiseProduct(dg);
+    sum_sq_att += dt.cwiseProduct(dt);
+    e.acc_bias_mps2.max = e.acc_bias_mps2.max.cwiseMax(da);
+    e.gyro_bias_radps.max = e.gyro_bias_radps.max.cwiseMax(dg);
+    e.att_deg.max = e.att_deg.max.cwiseMax(dt);
+    ++n;
+  }
+  void finish() {
+    if (n == 0) return;
+    e.acc_bias_mps2.rms = (sum_sq_acc / n).cwiseSqrt();
+    e.gyro_bias_radps.rms = (sum_sq_gyro / n).cwiseSqrt();
+    e.att_deg.rms = (sum_sq_att / n).cwiseSqrt();
+  }
+};
+
+void copy_counters(const estimator::CooperativeFilter& f, FilterErrors& e) {
+  const auto& c = f.counters(estimator::Source::cooperative);
+  const auto& p = f.counters(estimator::Source::pseudorange);
+  const auto& m = f.counters(estimator::Source::magnetometer);
+  e.cooperative_fused = c.fused;
+  e.cooperative_rejected = c.rejected_total();
+  e.pseudorange_fused = p.fused;
+  e.pseudorange_rejected = p.rejected_total();
+  e.magnetometer_fused = m.fused;
+  e.magnetometer_rejected = m.rejected_total();
+}
+
+}  // namespace
+
+RunResult run_once(const Scenario& scenario, const gnss::NavigationData& nav, std::uint64_t seed, const RunOptions& opt) {
+  Scenario s = scenario;
+  if (opt.duration_s > 0.0) {
+    s.duration_s = std::min(s.duration_s, opt.duration_s);
+    s.rms_from_s = std::min(s.rms_from_s, 0.2 * s.duration_s);
+  }
+  const SensorStreams data = simulate_chief_sensors(s, nav, seed);
+  const std::int64_t t0_ns = gnss::gps_time_from_week_tow(s.gps_week, s.start_tow_s);
+  const VehicleSpec& chief = s.chief();
+
+  const estimator::InitialSigmas sig = initial_sigmas(s);
+  const TruthState x0 = truth_at(*chief.path, s.origin, 0.0);
+  const estimator::NavState start =
+      initial_estimate(x0, data.true_receiver_clock_bias_m0, s.gnss.receiver_clock_drift_mps, t0_ns, sig, seed);
+
+  estimator::CooperativeFilter coop(filter_config(s, true)), nocoop(filter_config(s, false));
+  coop.initialize(start, sig);
+  nocoop.initialize(start, sig);
+  estimator::CooperativeFilter* filters[2] = {&coop, &nocoop};
+
+  RunResult result;
+  result.seed = seed;
+  Accumulator acc[2];
+  const double mag_sigma = s.magnetometer.filter_sigma_deg * kDeg;
+  const double record_dt = 1.0 / opt.series_rate_hz;
+  double next_record = record_dt;
+  std::size_t i_mag = 0, i_gnss = 0, i_coop = 0;
+  std::vector<estimator::PseudorangeObs> prs;
+  prs.reserve(40);
+
+  for (const ImuMeasurement& m : data.imu) {
+    estimator::ImuSample sample;
+    sample.t_gps_ns = t0_ns + to_ns(m.t_s);
+    sample.specific_force_b_mps2 = m.specific_force_b_mps2;
+    sample.angular_rate_b_radps = m.angular_rate_b_radps;
+    for (auto* f : filters) f->propagate(sample);
+    const double t_now = m.t_s + 1e-9;
+
+    for (; i_gnss < data.gnss.size() && data.gnss[i_gnss].t_s <= t_now; ++i_gnss) {
+      prs.clear();
+      for (const Pseudorange& p : data.gnss[i_gnss].satellites) {
+        estimator::PseudorangeObs o;
+        o.sat_id = p.prn;
+        o.r_sat_ecef_m = p.r_sat_ecef_m;
+        o.sat_clock_bias_m = p.sat_clock_bias_m;
+        o.pseudorange_m = p.pseudorange_m;
+        o.sigma_m = s.gnss.pseudorange_sigma_m;
+        prs.push_back(o);
+      }
+      for (auto* f : filters) f->update_pseudoranges(t0_ns + to_ns(data.gnss[i_gnss].t_s), prs);
+    }
+    for (; i_mag < data.heading.size() && data.heading[i_mag].t_s <= t_now; ++i_mag) {
+      for (auto* f : filters) {
+        f->update_magnetometer_heading(t0_ns + to_ns(data.heading[i_mag].t_s), data.heading[i_mag].heading_rad, mag_sigma);
+      }
+    }
+    for (; i_coop < data.cooperative.size() && data.cooperative[i_coop].delivered_t_s <= t_now; ++i_coop) {
+      const CooperativeMeasurement& c = data.cooperative[i_coop];
+      estimator::CooperativeObs o;
+      o.deputy_id = c.deputy_id;
+      o.t_gps_ns = t0_ns + to_ns(c.t_s);
+      o.az_rad = c.az_rad;
+      o.el_rad = c.el_rad;
+      o.cov_azel_rad2 = c.cov_azel_rad2;
+      o.r_sd_ned_m = c.r_sd_ned_m;
+      o.cov_r_sd_ned_m2 = c.cov_r_sd_ned_m2;
+      coop.update_cooperative(o);  // the non-cooperative filter never sees deputies
+    }
+
+    if (m.t_s + 1e-9 >= next_record) {
+      next_record += record_dt;
+      const TruthState x = truth_at(*chief.path, s.origin, m.t_s);
+      for (int k = 0; k < 2; ++k) {
+        const estimator::NavState& est = filters[k]->state();
+        const estimator::ErrorCovariance& P = filters[k]->covariance();
+        SeriesRow r;
+        r.t_s = m.t_s;
+        r.acc_bias_est = est.accel_bias_b_mps2;
+        r.acc_bias_true = m.true_accel_bias_b_mps2;
+        r.acc_bias_sigma = P.diagonal().segment<3>(ei::kAccelBias).cwiseSqrt();
+        r.gyro_bias_est = est.gyro_bias_b_radps;
+        r.gyro_bias_true = m.true_gyro_bias_b_radps;
+        r.gyro_bias_sigma = P.diagonal().segment<3>(ei::kGyroBias).cwiseSqrt();
+        const AttitudeErrors a = attitude_errors(est, x, P);
+        r.att_err_deg = a.err_deg;
+        r.att_sigma_deg = a.sigma_deg;
+        if (m.t_s >= s.rms_from_s) acc[k].add(r);
+        (k == 0 ? result.coop_series : result.nocoop_series).push_back(r);
+      }
+    }
+  }
+  for (int k = 0; k < 2; ++k) {
+    acc[k].finish();
+    copy_counters(*filters[k], acc[k].e);
+    // NEES over biases and attitude at the end of the run.
+    const auto& rows = k == 0 ? result.coop_series : result.nocoop_series;
+    if (!rows.empty()) {
+      const estimator::ErrorCovariance& P = filters[k]->covariance();
+      Eigen::Matrix<double, 6, 1> e;
+      e << rows.back().acc_bias_true - rows.back().acc_bias_est, rows.back().gyro_bias_true - rows.back().gyro_bias_est;
+      const Eigen::Matrix<double, 6, 6> Pb = P.block<6, 6>(ei::kAccelBias, ei::kAccelBias);
+      acc[k].e.final_nees = e.dot(Pb.ldlt().solve(e));
+    }
+  }
+  result.coop = acc[0].e;
+  result.nocoop = acc[1].e;
+  return result;
+}
+
+namespace {
+
+void accumulate(const std::vector<FilterErrors>& runs, Aggregate& out) {
+  const double n = static_cast<double>(runs.size());
+  if (runs.empty()) return;
+  auto mean_std = [&](auto get, Eigen::Vector3d& mean, Eigen::Vector3d& spread) {
+    mean.setZero();
+    for (const auto& r : runs) mean += get(r);
+    mean /= n;
+    Eigen::Vector3d var = Eigen::Vector3d::Zero();
+    for (const auto& r : runs) var += (get(r) - mean).cwiseAbs2();
+    spread = runs.size() > 1 ? (var / (n - 1)).cwiseSqrt() : Eigen::Vector3d::Zero();
+  };
+  mean_std([](const FilterErrors& e) { return e.acc_bias_mps2.rms; }, out.mean.acc_bias_mps2.rms, out.spread.acc_bias_mps2.rms);
+  mean_std([](const FilterErrors& e) { return e.acc_bias_mps2.max; }, out.mean.acc_bias_mps2.max, out.spread.acc_bias_mps2.max);
+  mean_std([](const FilterErrors& e) { return e.gyro_bias_radps.rms; }, out.mean.gyro_bias_radps.rms, out.spread.gyro_bias_radps.rms);
+  mean_std([](const FilterErrors& e) { return e.gyro_bias_radps.max; }, out.mean.gyro_bias_radps.max, out.spread.gyro_bias_radps.max);
+  mean_std([](const FilterErrors& e) { return e.att_deg.rms; }, out.mean.att_deg.rms, out.spread.att_deg.rms);
+  mean_std([](const FilterErrors& e) { return e.att_deg.max; }, out.mean.att_deg.max, out.spread.att_deg.max);
+  double nees = 0;
+  for (const auto& r : runs) {
+    nees += r.final_nees;
+    out.mean.cooperative_fused += r.cooperative_fused;
+    out.mean.cooperative_rejected += r.cooperative_rejected;
+    out.mean.pseudorange_fused += r.pseudorange_fused;
+    out.mean.pseudorange_rejected += r.pseudorange_rejected;
+    out.mean.magnetometer_fused += r.magnetometer_fused;
+    out.mean.magnetometer_rejected += r.magnetometer_rejected;
+  }
+  out.mean.final_nees = nees / n;
+}
+
+}  // namespace
+
+MonteCarloResult run_monte_carlo(const Scenario& s, const gnss::NavigationData& nav, int runs, const RunOptions& opt,
+                                 int threads, const std::function<void(int, int)>& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  MonteCarloResult mc;
+  mc.runs.resize(static_cast<std::size_t>(std::max(runs, 0)));
+  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads = std::min(threads, std::max(runs, 1));
+  std::atomic<int> next{0}, done{0};
+  auto worker = [&] {
+    for (int i = next++; i < runs; i = next++) {
+      mc.runs[static_cast<std::size_t>(i)] = run_once(s, nav, s.seed + static_cast<std::uint64_t>(i), opt);
+      const int d = ++done;
+      if (progress) progress(d, runs);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  std::vector<FilterErrors> coop, nocoop;
+  for (const auto& r : mc.runs) {
+    coop.push_back(r.coop);
+    nocoop.push_back(r.nocoop);
+  }
+  accumulate(coop, mc.coop);
+  accumulate(nocoop, mc.nocoop);
+  mc.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return mc;
+}
+
+}  // namespace coopnav::sim

@@ -1,0 +1,198 @@
+#include "coopnav/sim/report.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "plot.hpp"
+
+namespace coopnav::sim {
+namespace {
+
+std::string triple(const Eigen::Vector3d& v) {
+  char buf[128];
+  std::snprintf(buf, sizeof buf, "[%.6g, %.6g, %.6g]", v.x(), v.y(), v.z());
+  return buf;
+}
+
+std::string json_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (c == '\n') {
+      out += "\\n";
+      continue;
+    }
+    out += c;
+  }
+  return out;
+}
+
+std::string filter_block(const Aggregate& a, const std::string& indent) {
+  std::ostringstream o;
+  const FilterErrors& m = a.mean;
+  const FilterErrors& s = a.spread;
+  o << "{\n"
+    << indent << "  \"rms\": {\"acc_bias_mps2\": " << triple(m.acc_bias_mps2.rms)
+    << ", \"gyro_bias_radps\": " << triple(m.gyro_bias_radps.rms) << ", \"att_deg\": " << triple(m.att_deg.rms) << "},\n"
+    << indent << "  \"max\": {\"acc_bias_mps2\": " << triple(m.acc_bias_mps2.max)
+    << ", \"gyro_bias_radps\": " << triple(m.gyro_bias_radps.max) << ", \"att_deg\": " << triple(m.att_deg.max) << "},\n"
+    << indent << "  \"rms_spread\": {\"acc_bias_mps2\": " << triple(s.acc_bias_mps2.rms)
+    << ", \"gyro_bias_radps\": " << triple(s.gyro_bias_radps.rms) << ", \"att_deg\": " << triple(s.att_deg.rms) << "},\n"
+    << indent << "  \"max_spread\": {\"acc_bias_mps2\": " << triple(s.acc_bias_mps2.max)
+    << ", \"gyro_bias_radps\": " << triple(s.gyro_bias_radps.max) << ", \"att_deg\": " << triple(s.att_deg.max) << "},\n"
+    << indent << "  \"mean_final_nees_biases\": " << m.final_nees << ",\n"
+    << indent << "  \"fused_total\": {\"cooperative\": " << m.cooperative_fused << ", \"pseudorange\": " << m.pseudorange_fused
+    << ", \"magnetometer\": " << m.magnetometer_fused << "},\n"
+    << indent << "  \"rejected_total\": {\"cooperative\": " << m.cooperative_rejected
+    << ", \"pseudorange\": " << m.pseudorange_rejected << ", \"magnetometer\": " << m.magnetometer_rejected << "}\n"
+    << indent << "}";
+  return o.str();
+}
+
+void write_csv(const std::vector<SeriesRow>& rows, const std::string& path) {
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error("cannot write '" + path + "'");
+  out << "t_s";
+  for (const char* q : {"acc_bias_est", "acc_bias_true", "acc_bias_sigma"}) out << ',' << q << "1_mps2," << q << "2_mps2," << q << "3_mps2";
+  for (const char* q : {"gyro_bias_est", "gyro_bias_true", "gyro_bias_sigma"}) out << ',' << q << "1_radps," << q << "2_radps," << q << "3_radps";
+  out << ",heading_err_deg,pitch_err_deg,roll_err_deg,heading_sigma_deg,pitch_sigma_deg,roll_sigma_deg\n";
+  char buf[64];
+  auto put3 = [&](const Eigen::Vector3d& v) {
+    for (int i = 0; i < 3; ++i) {
+      std::snprintf(buf, sizeof buf, ",%.9g", v[i]);
+      out << buf;
+    }
+  };
+  for (const SeriesRow& r : rows) {
+    std::snprintf(buf, sizeof buf, "%.3f", r.t_s);
+    out << buf;
+    put3(r.acc_bias_est);
+    put3(r.acc_bias_true);
+    put3(r.acc_bias_sigma);
+    put3(r.gyro_bias_est);
+    put3(r.gyro_bias_true);
+    put3(r.gyro_bias_sigma);
+    put3(r.att_err_deg);
+    put3(r.att_sigma_deg);
+    out << '\n';
+  }
+}
+
+const cv::Scalar kRed(40, 40, 220), kBlack(0, 0, 0), kBlue(200, 90, 20), kGrey(170, 170, 170);
+
+void write_figures(const Scenario& s, const RunResult& run, const std::string& dir) {
+  auto column = [](const std::vector<SeriesRow>& rows, auto get) {
+    std::vector<double> v;
+    v.reserve(rows.size());
+    for (const auto& r : rows) v.push_back(get(r));
+    return v;
+  };
+  const auto t = column(run.coop_series, [](const SeriesRow& r) { return r.t_s; });
+  std::vector<plot::Panel> bias_panels;
+  const char* axis[3] = {"(1)", "(2)", "(3)"};
+  for (int kind = 0; kind < 2; ++kind) {
+    for (int i = 0; i < 3; ++i) {
+      plot::Panel p;
+      p.title = std::string(kind == 0 ? "accelerometer bias b_a" : "gyro bias b_g") + axis[i];
+      p.y_label = kind == 0 ? "m/s^2" : "rad/s";
+      auto est = [&](const std::vector<SeriesRow>& rows) {
+        return column(rows, [&](const SeriesRow& r) { return kind == 0 ? r.acc_bias_est[i] : r.gyro_bias_est[i]; });
+      };
+      const auto truth = column(run.coop_series, [&](const SeriesRow& r) { return kind == 0 ? r.acc_bias_true[i] : r.gyro_bias_true[i]; });
+      auto bound = [&](double sign) {
+        return column(run.coop_series, [&](const SeriesRow& r) {
+          return kind == 0 ? r.acc_bias_true[i] + sign * 3 * r.acc_bias_sigma[i] : r.gyro_bias_true[i] + sign * 3 * r.gyro_bias_sigma[i];
+        });
+      };
+      p.lines.push_back({t, bound(+1), kGrey, 1, "coop 3-sigma"});
+      p.lines.push_back({t, bound(-1), kGrey, 1, ""});
+      p.lines.push_back({t, est(run.nocoop_series), kBlue, 1, "no cooperation"});
+      p.lines.push_back({t, est(run.coop_series), kBlack, 2, "cooperative"});
+      p.lines.push_back({t, truth, kRed, 1, "reference"});
+      bias_panels.push_back(std::move(p));
+    }
+  }
+  const std::string heading = s.name + " (seed " + std::to_string(run.seed) + "): " + s.description;
+  // Reorder so accelerometers fill the left column and gyros the right one.
+  std::vector<plot::Panel> ordered;
+  for (int i = 0; i < 3; ++i) {
+    ordered.push_back(bias_panels[static_cast<std::size_t>(i)]);
+    ordered.push_back(bias_panels[static_cast<std::size_t>(3 + i)]);
+  }
+  cv::imwrite(dir + "/biases.png", plot::draw(ordered, 2, "t [s]", heading));
+
+  std::vector<plot::Panel> att_panels;
+  const char* names[3] = {"heading error", "pitch error", "roll error"};
+  for (int i = 0; i < 3; ++i) {
+    plot::Panel p;
+    p.title = names[i];
+    p.y_label = "deg";
+    auto sig = [&](double sign) {
+      return column(run.coop_series, [&](const SeriesRow& r) { return sign * 3 * r.att_sigma_deg[i]; });
+    };
+    p.lines.push_back({t, sig(+1), kGrey, 1, "coop 3-sigma"});
+    p.lines.push_back({t, sig(-1), kGrey, 1, ""});
+    p.lines.push_back({t, column(run.nocoop_series, [&](const SeriesRow& r) { return r.att_err_deg[i]; }), kBlue, 1, "no cooperation"});
+    p.lines.push_back({t, column(run.coop_series, [&](const SeriesRow& r) { return r.att_err_deg[i]; }), kBlack, 2, "cooperative"});
+    att_panels.push_back(std::move(p));
+  }
+  cv::imwrite(dir + "/attitude.png", plot::draw(att_panels, 1, "t [s]", heading));
+}
+
+}  // namespace
+
+std::string summary_json(const Scenario& s, const MonteCarloResult& mc, const RunOptions& opt) {
+  std::ostringstream o;
+  o << "{\n"
+    << "  \"scenario\": \"" << json_escape(s.name) << "\",\n"
+    << "  \"description\": \"" << json_escape(s.description) << "\",\n"
+    << "  \"runs\": " << mc.runs.size() << ",\n"
+    << "  \"fidelity\": \"" << (opt.fidelity == Fidelity::measurement ? "measurement" : "full") << "\",\n"
+    << "  \"duration_s\": " << (opt.duration_s > 0 ? std::min(opt.duration_s, s.duration_s) : s.duration_s) << ",\n"
+    << "  \"rms_from_s\": " << s.rms_from_s << ",\n"
+    << "  \"first_seed\": " << s.seed << ",\n"
+    << "  \"wall_time_s\": " << mc.wall_time_s << ",\n"
+    << "  \"coop\": " << filter_block(mc.coop, "  ") << ",\n"
+    << "  \"nocoop\": " << filter_block(mc.nocoop, "  ");
+  const PaperReference& ref = s.reference;
+  if (ref.acc_bias_rms_mps2 || ref.att_rms_deg || ref.gyro_bias_rms_radps) {
+    o << ",\n  \"paper\": {\"figures\": \"" << json_escape(ref.figures) << "\"";
+    auto opt3 = [&](const char* name, const std::optional<Eigen::Vector3d>& v) {
+      if (v) o << ", \"" << name << "\": " << triple(*v);
+    };
+    opt3("acc_bias_rms_mps2", ref.acc_bias_rms_mps2);
+    opt3("acc_bias_max_mps2", ref.acc_bias_max_mps2);
+    opt3("gyro_bias_rms_radps", ref.gyro_bias_rms_radps);
+    opt3("gyro_bias_max_radps", ref.gyro_bias_max_radps);
+    opt3("att_rms_deg", ref.att_rms_deg);
+    opt3("att_max_deg", ref.att_max_deg);
+    o << "}";
+  }
+  o << "\n}\n";
+  return o.str();
+}
+
+void write_batch_outputs(const Scenario& s, const MonteCarloResult& mc, const RunOptions& opt, const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(fs::path(dir) / "runs", ec);
+  fs::create_directories(fs::path(dir) / "figures", ec);
+  if (ec) throw std::runtime_error("cannot create '" + dir + "': " + ec.message());
+  {
+    std::ofstream out(dir + "/summary.json");
+    if (!out) throw std::runtime_error("cannot write '" + dir + "/summary.json'");
+    out << summary_json(s, mc, opt);
+  }
+  for (const RunResult& r : mc.runs) {
+    const std::string stem = dir + "/runs/run_" + std::to_string(r.seed);
+    write_csv(r.coop_series, stem + "_coop.csv");
+    write_csv(r.nocoop_series, stem + "_nocoop.csv");
+  }
+  if (!mc.runs.empty()) write_figures(s, mc.runs.front(), dir + "/figures");
+}
+
+}  // namespace coopnav::sim

@@ -1,0 +1,105 @@
+// Short versions of every paper case through the batch runner (the full
+// reproduction is `coopnav paper`, a benchmark-sized run).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "coopnav/gnss/navigation_data.hpp"
+#include "coopnav/sim/batch.hpp"
+#include "coopnav/sim/paper.hpp"
+#include "coopnav/sim/report.hpp"
+#include "coopnav/sim/sensors.hpp"
+#include "coopnav/testing/data.hpp"
+
+namespace coopnav::sim {
+namespace {
+
+std::string case_file(const std::string& name) { return std::string(COOPNAV_SCENARIO_DIR) + "/paper/" + name + ".yaml"; }
+
+bool finite(const FilterErrors& e) {
+  return e.acc_bias_mps2.rms.allFinite() && e.gyro_bias_radps.rms.allFinite() && e.att_deg.rms.allFinite() &&
+         e.acc_bias_mps2.max.allFinite();
+}
+
+class PaperCaseTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(PaperCaseTest, ShortRunFusesEveryDeputyAndStaysFinite) {
+  const auto nav_path = testing::data_file(testing::rtklib_test_data_dir(), "rinex/brdc1820.10n");
+  COOPNAV_REQUIRE_DATA(nav_path, "RTKLIB broadcast navigation file brdc1820.10n");
+  const auto nav = gnss::NavigationData::from_rinex(nav_path->string());
+  const Scenario s = load_scenario(case_file(GetParam()));
+  RunOptions opt;
+  opt.duration_s = 15.0;
+  const RunResult r = run_once(s, nav, 1, opt);
+  EXPECT_TRUE(finite(r.coop));
+  EXPECT_TRUE(finite(r.nocoop));
+  // 5 Hz per deputy for 15 s; the gate may reject a few.
+  const double expected = 5.0 * 15.0 * static_cast<double>(s.deputies().size());
+  EXPECT_GE(static_cast<double>(r.coop.cooperative_fused), 0.9 * expected);
+  EXPECT_EQ(r.nocoop.cooperative_fused, 0u);
+  EXPECT_GE(r.coop.pseudorange_fused, 10u);
+  EXPECT_GE(r.coop.magnetometer_fused, 100u);
+  ASSERT_FALSE(r.coop_series.empty());
+  EXPECT_NEAR(r.coop_series.back().t_s, 15.0, 0.11);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllCases, PaperCaseTest, ::testing::ValuesIn(paper_case_names()),
+                         [](const auto& info) { return info.param; });
+
+TEST(Batch, CooperationDebiasesHeadingWithTwoDeputies) {
+  const auto nav_path = testing::data_file(testing::rtklib_test_data_dir(), "rinex/brdc1820.10n");
+  COOPNAV_REQUIRE_DATA(nav_path, "RTKLIB broadcast navigation file brdc1820.10n");
+  const auto nav = gnss::NavigationData::from_rinex(nav_path->string());
+  const Scenario s = load_scenario(case_file("mu0_dchi70_r100"));
+  RunOptions opt;
+  opt.duration_s = 60.0;
+  const MonteCarloResult mc = run_monte_carlo(s, nav, 2, opt);
+  ASSERT_EQ(mc.runs.size(), 2u);
+  // The magnetometer's 2 deg bias stays in the heading without deputies; with them it goes.
+  EXPECT_LT(mc.coop.mean.att_deg.rms.x(), 0.3);
+  EXPECT_GT(mc.nocoop.mean.att_deg.rms.x(), 0.8);
+  EXPECT_LT(mc.coop.mean.att_deg.rms.x(), 0.25 * mc.nocoop.mean.att_deg.rms.x());
+}
+
+TEST(Batch, SameSeedSameResult) {
+  const auto nav_path = testing::data_file(testing::rtklib_test_data_dir(), "rinex/brdc1820.10n");
+  COOPNAV_REQUIRE_DATA(nav_path, "RTKLIB broadcast navigation file brdc1820.10n");
+  const auto nav = gnss::NavigationData::from_rinex(nav_path->string());
+  const Scenario s = load_scenario(case_file("one_deputy_roll_axis"));
+  RunOptions opt;
+  opt.duration_s = 10.0;
+  const RunResult a = run_once(s, nav, 5, opt), b = run_once(s, nav, 5, opt);
+  EXPECT_EQ(a.coop.acc_bias_mps2.rms, b.coop.acc_bias_mps2.rms);
+  EXPECT_EQ(a.coop.att_deg.max, b.coop.att_deg.max);
+}
+
+TEST(Report, WritesSummaryCsvAndFigures) {
+  const auto nav_path = testing::data_file(testing::rtklib_test_data_dir(), "rinex/brdc1820.10n");
+  COOPNAV_REQUIRE_DATA(nav_path, "RTKLIB broadcast navigation file brdc1820.10n");
+  const auto nav = gnss::NavigationData::from_rinex(nav_path->string());
+  const Scenario s = load_scenario(case_file("mu0_dchi70_r100"));
+  RunOptions opt;
+  opt.duration_s = 8.0;
+  const MonteCarloResult mc = run_monte_carlo(s, nav, 2, opt, 2);
+  const auto dir = std::filesystem::temp_directory_path() / "coopnav_report_test";
+  std::filesystem::remove_all(dir);
+  write_batch_outputs(s, mc, opt, dir.string());
+  std::ifstream in(dir / "summary.json");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string json = text.str();
+  for (const char* key : {"\"scenario\": \"mu0_dchi70_r100\"", "\"runs\": 2", "\"coop\"", "\"nocoop\"", "\"acc_bias_mps2\"",
+                          "\"gyro_bias_radps\"", "\"att_deg\"", "\"paper\""}) {
+    EXPECT_NE(json.find(key), std::string::npos) << key;
+  }
+  EXPECT_TRUE(std::filesystem::exists(dir / "runs" / "run_1_coop.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "runs" / "run_2_nocoop.csv"));
+  EXPECT_GT(std::filesystem::file_size(dir / "figures" / "biases.png"), 10000u);
+  EXPECT_GT(std::filesystem::file_size(dir / "figures" / "attitude.png"), 5000u);
+}
+
+}  // namespace
+}  // namespace coopnav::sim
