@@ -1,0 +1,117 @@
+#include "coopnav/estimator/error_dynamics.hpp"
+
+#include <cmath>
+
+#include "coopnav/estimator/earth.hpp"
+
+namespace coopnav::estimator {
+
+namespace {
+Eigen::Matrix3d skew(const Eigen::Vector3d& a) {
+  Eigen::Matrix3d m;
+  m << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
+  return m;
+}
+}  // namespace
+
+ErrorCovariance error_dynamics_jacobian(const NavState& x, const Eigen::Vector3d& f_b,
+                                        const Eigen::Vector3d& /*w_ib_b*/, const FilterConfig& config) {
+  using namespace error_index;
+  const double lat = x.lat_rad, h = x.height_m;
+  const Eigen::Vector3d& v = x.v_ned_mps;
+  const double sl = std::sin(lat), cl = std::cos(lat), tl = sl / cl;
+  const earth::Radii r = earth::radii_of_curvature(lat);
+  const double rn_h = r.transverse_m + h, rm_h = r.meridian_m + h;
+  // Derivatives of the radii with latitude.
+  const double e2 = earth::kEccentricitySq;
+  const double w2 = 1.0 - e2 * sl * sl;
+  const double d_rn = earth::kSemiMajorAxis_m * e2 * sl * cl / (w2 * std::sqrt(w2));
+  const double d_rm = 3.0 * earth::kSemiMajorAxis_m * (1.0 - e2) * e2 * sl * cl / (w2 * w2 * std::sqrt(w2));
+  const double W = earth::kRotationRate_radps;
+
+  const Eigen::Vector3d w_ie(W * cl, 0.0, -W * sl);
+  const Eigen::Vector3d w_en(v.y() / rn_h, -v.x() / rm_h, -v.y() * tl / rn_h);
+  const Eigen::Vector3d w_in = w_ie + w_en;
+  const Eigen::Matrix3d C_bn = x.q_nb.toRotationMatrix();
+  const Eigen::Vector3d f_n = C_bn * f_b;
+
+  // Partials of the rates with position [lat, lon, h] and velocity.
+  Eigen::Matrix3d d_wie_dp = Eigen::Matrix3d::Zero();
+  d_wie_dp.col(0) = Eigen::Vector3d(-W * sl, 0.0, -W * cl);
+  Eigen::Matrix3d d_wen_dp = Eigen::Matrix3d::Zero();
+  d_wen_dp.col(0) = Eigen::Vector3d(-v.y() * d_rn / (rn_h * rn_h), v.x() * d_rm / (rm_h * rm_h),
+                                    -v.y() * (1.0 / (cl * cl) / rn_h - tl * d_rn / (rn_h * rn_h)));
+  d_wen_dp.col(2) = Eigen::Vector3d(-v.y() / (rn_h * rn_h), v.x() / (rm_h * rm_h), v.y() * tl / (rn_h * rn_h));
+  Eigen::Matrix3d d_wen_dv = Eigen::Matrix3d::Zero();
+  d_wen_dv(0, 1) = 1.0 / rn_h;
+  d_wen_dv(1, 0) = -1.0 / rm_h;
+  d_wen_dv(2, 1) = -tl / rn_h;
+
+  ErrorCovariance F = ErrorCovariance::Zero();
+  // Position: lat' = vn / (R_M + h), lon' = ve / ((R_N + h) cos lat), h' = -vd.
+  F(kPosition, kPosition) = -v.x() * d_rm / (rm_h * rm_h);
+  F(kPosition, kPosition + 2) = -v.x() / (rm_h * rm_h);
+  F(kPosition, kVelocity) = 1.0 / rm_h;
+  F(kPosition + 1, kPosition) = v.y() * (tl / (rn_h * cl) - d_rn / (rn_h * rn_h * cl));
+  F(kPosition + 1, kPosition + 2) = -v.y() / (rn_h * rn_h * cl);
+  F(kPosition + 1, kVelocity + 1) = 1.0 / (rn_h * cl);
+  F(kPosition + 2, kVelocity + 2) = -1.0;
+
+  // Velocity: v' = C_b^n (f~ - b_a) + g - (2 w_ie + w_en) x v.
+  const earth::GravityGradient gg = earth::gravity_gradient_closed_form(lat, h);
+  Eigen::Matrix3d dg_dp = Eigen::Matrix3d::Zero();
+  dg_dp(2, 0) = gg.d_down_d_lat_mps2_per_rad;
+  dg_dp(2, 2) = gg.d_down_d_height_per_s2;
+  dg_dp(0, 2) = gg.d_north_d_height_per_s2;
+  F.block<3, 3>(kVelocity, kPosition) = skew(v) * (2.0 * d_wie_dp + d_wen_dp) + dg_dp;
+  F.block<3, 3>(kVelocity, kVelocity) = -skew(2.0 * w_ie + w_en) + skew(v) * d_wen_dv;
+  F.block<3, 3>(kVelocity, kAttitude) = -skew(f_n);
+  F.block<3, 3>(kVelocity, kAccelBias) = -C_bn;
+
+  // Attitude: rho' = -w_in x rho - C_b^n db_g - d w_in (Farrell's rho, eq. 6 convention).
+  F.block<3, 3>(kAttitude, kPosition) = -(d_wie_dp + d_wen_dp);
+  F.block<3, 3>(kAttitude, kVelocity) = -d_wen_dv;
+  F.block<3, 3>(kAttitude, kAttitude) = -skew(w_in);
+  F.block<3, 3>(kAttitude, kGyroBias) = -C_bn;
+
+  // First-order Gauss-Markov biases.
+  F.block<3, 3>(kAccelBias, kAccelBias) = -Eigen::Matrix3d::Identity() / config.accel_bias_tau_s;
+  F.block<3, 3>(kGyroBias, kGyroBias) = -Eigen::Matrix3d::Identity() / config.gyro_bias_tau_s;
+
+  // Receiver clock: bias' = drift.
+  F(kClockBias, kClockDrift) = 1.0;
+  return F;
+}
+
+ErrorCovariance discrete_process_noise(const NavState& x, const FilterConfig& config, double dt) {
+  using namespace error_index;
+  ErrorCovariance Q = ErrorCovariance::Zero();
+  const double vrw2 = config.imu.velocity_random_walk_mps_per_sqrt_s * config.imu.velocity_random_walk_mps_per_sqrt_s;
+  const double arw2 = config.imu.angular_random_walk_rad_per_sqrt_s * config.imu.angular_random_walk_rad_per_sqrt_s;
+  // White accelerometer noise enters velocity as C_b^n w_a; isotropic, so C Q C^T = q I.
+  Q.block<3, 3>(kVelocity, kVelocity).diagonal().setConstant(vrw2 * dt);
+  Q.block<3, 3>(kAttitude, kAttitude).diagonal().setConstant(arw2 * dt);
+  // Position picks up the integrated velocity noise (second-order term, in geodetic units).
+  const earth::Radii r = earth::radii_of_curvature(x.lat_rad);
+  const double rm_h = r.meridian_m + x.height_m;
+  const double rn_h_cos = (r.transverse_m + x.height_m) * std::cos(x.lat_rad);
+  const double pos_q = vrw2 * dt * dt * dt / 3.0;
+  Q(kPosition, kPosition) = pos_q / (rm_h * rm_h);
+  Q(kPosition + 1, kPosition + 1) = pos_q / (rn_h_cos * rn_h_cos);
+  Q(kPosition + 2, kPosition + 2) = pos_q;
+  Q(kPosition, kVelocity) = Q(kVelocity, kPosition) = vrw2 * dt * dt / 2.0 / rm_h;
+  Q(kPosition + 1, kVelocity + 1) = Q(kVelocity + 1, kPosition + 1) = vrw2 * dt * dt / 2.0 / rn_h_cos;
+  Q(kPosition + 2, kVelocity + 2) = Q(kVelocity + 2, kPosition + 2) = -vrw2 * dt * dt / 2.0;
+  // Gauss-Markov: Q_d = sigma^2 (1 - exp(-2 dt / tau)).
+  const double sa = config.imu.accel_bias_stability_mps2, sg = config.imu.gyro_bias_stability_radps;
+  Q.block<3, 3>(kAccelBias, kAccelBias).diagonal().setConstant(sa * sa * -std::expm1(-2.0 * dt / config.accel_bias_tau_s));
+  Q.block<3, 3>(kGyroBias, kGyroBias).diagonal().setConstant(sg * sg * -std::expm1(-2.0 * dt / config.gyro_bias_tau_s));
+  // Two-state clock.
+  const double sf = config.clock_white_frequency_psd_m2ps, sgc = config.clock_random_walk_frequency_psd_m2ps3;
+  Q(kClockBias, kClockBias) = sf * dt + sgc * dt * dt * dt / 3.0;
+  Q(kClockBias, kClockDrift) = Q(kClockDrift, kClockBias) = sgc * dt * dt / 2.0;
+  Q(kClockDrift, kClockDrift) = sgc * dt;
+  return Q;
+}
+
+}  // namespace coopnav::estimator

@@ -1,0 +1,106 @@
+#include "coopnav/estimator/pseudorange_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "coopnav/estimator/earth.hpp"
+#include "coopnav/estimator/geodesy.hpp"
+
+namespace coopnav::estimator {
+
+namespace {
+constexpr double kSpeedOfLight_mps = 299792458.0;
+constexpr double kOmegaOverC = earth::kRotationRate_radps / kSpeedOfLight_mps;
+
+Eigen::Matrix3d skew(const Eigen::Vector3d& a) {
+  Eigen::Matrix3d m;
+  m << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
+  return m;
+}
+}  // namespace
+
+double troposphere_delay_m(double lat_rad, double height_m, double elevation_rad) {
+  if (elevation_rad <= 0.0 || height_m < -100.0 || height_m > 1e4) return 0.0;
+  const double hgt = std::max(height_m, 0.0);
+  constexpr double kRelativeHumidity = 0.7;
+  const double pressure_hpa = 1013.25 * std::pow(1.0 - 2.2557e-5 * hgt, 5.2568);
+  const double temp_k = 15.0 - 6.5e-3 * hgt + 273.16;
+  const double e_hpa = 6.108 * kRelativeHumidity * std::exp((17.15 * temp_k - 4684.0) / (temp_k - 38.45));
+  const double cos_z = std::sin(elevation_rad);  // zenith angle z = 90 deg - el
+  const double hydro = 0.0022768 * pressure_hpa / (1.0 - 0.00266 * std::cos(2.0 * lat_rad) - 0.00028 * hgt / 1e3) / cos_z;
+  const double wet = 0.002277 * (1255.0 / temp_k + 0.05) * e_hpa / cos_z;
+  return hydro + wet;
+}
+
+int linearize_pseudoranges(const NavState& x, std::span<const PseudorangeObs> obs, const FilterConfig& config,
+                           PseudorangeMeasurement& out, std::span<PseudorangeRowInfo> info) {
+  using namespace error_index;
+  const Eigen::Matrix3d C_en = geodesy::C_en(x.lat_rad, x.lon_rad);
+  const Eigen::Matrix3d J_geo = geodesy::ecef_jacobian_wrt_geodetic(x.lat_rad, x.lon_rad, x.height_m);
+  const Eigen::Vector3d lever_n = x.q_nb * config.r_antenna_b_m;
+  const Eigen::Vector3d r_rx = geodesy::geodetic_to_ecef(x.lat_rad, x.lon_rad, x.height_m) + C_en * lever_n;
+  const Eigen::Vector3d v_rx = C_en * x.v_ned_mps;
+  const Eigen::Matrix3d C_en_skew_lever = C_en * skew(lever_n);
+
+  int rows = 0;
+  int doppler_rows = 0;
+  for (const PseudorangeObs& o : obs) doppler_rows += o.has_doppler ? 1 : 0;
+  const int max_rows = std::min<int>(kMaxPseudorangeRows, static_cast<int>(info.size()));
+  const int capacity = std::min<int>(max_rows, static_cast<int>(obs.size()) + doppler_rows);
+  out.residual.resize(capacity);
+  out.H.setZero(capacity, kErrorStateDim);
+  out.R.setZero(capacity, capacity);
+
+  for (int i = 0; i < static_cast<int>(obs.size()) && rows < capacity; ++i) {
+    const PseudorangeObs& o = obs[i];
+    const Eigen::Vector3d d = o.r_sat_ecef_m - r_rx;
+    const double geometric = d.norm();
+    if (!(geometric > 1.0)) continue;
+    const Eigen::Vector3d u = d / geometric;  // receiver -> satellite, ECEF
+    const Eigen::Vector3d u_ned = C_en.transpose() * u;
+    const double el = std::asin(std::clamp(-u_ned.z(), -1.0, 1.0));
+    if (el < config.elevation_mask_rad) continue;
+
+    const double sagnac = kOmegaOverC * (o.r_sat_ecef_m.x() * r_rx.y() - o.r_sat_ecef_m.y() * r_rx.x());
+    const double tropo = config.apply_troposphere_model ? troposphere_delay_m(x.lat_rad, x.height_m, el) : 0.0;
+    const double predicted = geometric + sagnac + x.clock_bias_m - o.sat_clock_bias_m + o.iono_delay_m + tropo;
+    // d range / d r_rx = -u^T plus the Sagnac term's gradient.
+    const Eigen::RowVector3d d_range_d_rrx =
+        -u.transpose() + kOmegaOverC * Eigen::RowVector3d(-o.r_sat_ecef_m.y(), o.r_sat_ecef_m.x(), 0.0);
+    out.residual(rows) = o.pseudorange_m - predicted;
+    out.H.block<1, 3>(rows, kPosition) = d_range_d_rrx * J_geo;
+    // Antenna at r + C_en (I + [rho x]) C_b^n l: d r_rx / d rho = -C_en [(C_b^n l) x].
+    out.H.block<1, 3>(rows, kAttitude) = -d_range_d_rrx * C_en_skew_lever;
+    out.H(rows, kClockBias) = 1.0;
+    double sigma = o.sigma_m;
+    if (!(sigma > 0.0)) {
+      const double b = config.pseudorange_sigma_elevation_m / std::sin(el);
+      sigma = std::sqrt(config.pseudorange_sigma_zenith_m * config.pseudorange_sigma_zenith_m + b * b);
+    }
+    out.R(rows, rows) = sigma * sigma;
+    info[rows] = {i, false, el};
+    ++rows;
+
+    if (o.has_doppler && rows < capacity) {
+      const Eigen::Vector3d dv = o.v_sat_ecef_mps - v_rx;
+      const double sagnac_rate = kOmegaOverC * (o.v_sat_ecef_mps.x() * r_rx.y() + o.r_sat_ecef_m.x() * v_rx.y() -
+                                                o.v_sat_ecef_mps.y() * r_rx.x() - o.r_sat_ecef_m.y() * v_rx.x());
+      const double predicted_rate = u.dot(dv) + sagnac_rate + x.clock_drift_mps - o.sat_clock_drift_mps;
+      out.residual(rows) = o.range_rate_mps - predicted_rate;
+      // d(u . dv)/d r_rx = -dv^T (I - u u^T) / range ; d/d v_rx = -u^T.
+      const Eigen::RowVector3d d_rate_d_rrx = -(dv.transpose() - dv.dot(u) * u.transpose()) / geometric;
+      out.H.block<1, 3>(rows, kPosition) = d_rate_d_rrx * J_geo;
+      out.H.block<1, 3>(rows, kVelocity) = -u.transpose() * C_en;
+      out.H(rows, kClockDrift) = 1.0;
+      out.R(rows, rows) = o.range_rate_sigma_mps * o.range_rate_sigma_mps;
+      info[rows] = {i, true, el};
+      ++rows;
+    }
+  }
+  out.residual.conservativeResize(rows);
+  out.H.conservativeResize(rows, kErrorStateDim);
+  out.R.conservativeResize(rows, rows);
+  return rows;
+}
+
+}  // namespace coopnav::estimator
