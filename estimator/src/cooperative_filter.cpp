@@ -113,9 +113,9 @@ struct CooperativeFilter::Impl {
       const ErrorCovariance F = error_dynamics_jacobian(x, f, w, cfg);
       const ErrorCovariance Q = discrete_process_noise(x, cfg, dt);
       strapdown_step(x, f, w, dt);
-      // Gauss-Markov bias estimates decay with the model.
-      x.accel_bias_b_mps2 *= std::exp(-dt / cfg.accel_bias_tau_s);
-      x.gyro_bias_b_radps *= std::exp(-dt / cfg.gyro_bias_tau_s);
+      // The bias estimates hold: the turn-on bias (repeatability) is a random constant, and
+      // only the in-run part wanders (Gauss-Markov in the error state's F and Q). Decaying
+      // the estimate towards zero would pull a 5 mg turn-on bias away at b / tau.
       x.clock_bias_m += x.clock_drift_mps * dt;
       ErrorCovariance Phi = F * dt;
       Phi.diagonal().array() += 1.0;

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "coopnav/estimator/cooperative_filter.hpp"
+#include "coopnav/estimator/earth.hpp"
 #include "coopnav/gnss/navigation_data.hpp"
 #include "coopnav/sim/sensors.hpp"
 
@@ -30,6 +31,7 @@ estimator::FilterConfig filter_config(const Scenario& s, bool cooperative) {
   c.r_sc_b_m = s.cooperative.r_sc_b_m;
   c.elevation_mask_rad = s.gnss.elevation_mask_deg * kDeg;
   c.use_cooperative = cooperative;
+  c.apply_troposphere_model = false;  // the measurement-level simulator has no atmosphere
   return c;
 }
 
@@ -129,6 +131,15 @@ void copy_counters(const estimator::CooperativeFilter& f, FilterErrors& e) {
   e.pseudorange_rejected = p.rejected_total();
   e.magnetometer_fused = m.fused;
   e.magnetometer_rejected = m.rejected_total();
+  for (int src = 0; src < static_cast<int>(estimator::Source::count); ++src) {
+    const auto& counters = f.counters(static_cast<estimator::Source>(src));
+    for (int reason = 1; reason < static_cast<int>(estimator::Reason::count); ++reason) {
+      if (counters.rejected[static_cast<std::size_t>(reason)] == 0) continue;
+      e.rejected_by_reason[std::string(estimator::to_string(static_cast<estimator::Source>(src))) + "/" +
+                           estimator::to_string(static_cast<estimator::Reason>(reason))] +=
+          counters.rejected[static_cast<std::size_t>(reason)];
+    }
+  }
 }
 
 }  // namespace
@@ -253,7 +264,7 @@ void accumulate(const std::vector<FilterErrors>& runs, Aggregate& out) {
     mean /= n;
     Eigen::Vector3d var = Eigen::Vector3d::Zero();
     for (const auto& r : runs) var += (get(r) - mean).cwiseAbs2();
-    spread = runs.size() > 1 ? (var / (n - 1)).cwiseSqrt() : Eigen::Vector3d::Zero();
+    spread = runs.size() > 1 ? Eigen::Vector3d((var / (n - 1)).cwiseSqrt()) : Eigen::Vector3d::Zero();
   };
   mean_std([](const FilterErrors& e) { return e.acc_bias_mps2.rms; }, out.mean.acc_bias_mps2.rms, out.spread.acc_bias_mps2.rms);
   mean_std([](const FilterErrors& e) { return e.acc_bias_mps2.max; }, out.mean.acc_bias_mps2.max, out.spread.acc_bias_mps2.max);
@@ -270,6 +281,7 @@ void accumulate(const std::vector<FilterErrors>& runs, Aggregate& out) {
     out.mean.pseudorange_rejected += r.pseudorange_rejected;
     out.mean.magnetometer_fused += r.magnetometer_fused;
     out.mean.magnetometer_rejected += r.magnetometer_rejected;
+    for (const auto& [key, count] : r.rejected_by_reason) out.mean.rejected_by_reason[key] += count;
   }
   out.mean.final_nees = nees / n;
 }

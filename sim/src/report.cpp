@@ -48,8 +48,14 @@ std::string filter_block(const Aggregate& a, const std::string& indent) {
     << indent << "  \"fused_total\": {\"cooperative\": " << m.cooperative_fused << ", \"pseudorange\": " << m.pseudorange_fused
     << ", \"magnetometer\": " << m.magnetometer_fused << "},\n"
     << indent << "  \"rejected_total\": {\"cooperative\": " << m.cooperative_rejected
-    << ", \"pseudorange\": " << m.pseudorange_rejected << ", \"magnetometer\": " << m.magnetometer_rejected << "}\n"
-    << indent << "}";
+    << ", \"pseudorange\": " << m.pseudorange_rejected << ", \"magnetometer\": " << m.magnetometer_rejected << "},\n"
+    << indent << "  \"rejected_by_reason\": {";
+  bool first = true;
+  for (const auto& [key, count] : m.rejected_by_reason) {
+    o << (first ? "" : ", ") << "\"" << json_escape(key) << "\": " << count;
+    first = false;
+  }
+  o << "}\n" << indent << "}";
   return o.str();
 }
 

@@ -221,6 +221,11 @@ Scenario load_scenario(const std::string& path) {
   const auto coop = child(root, "cooperative");
   s.cooperative.rate_hz = rd.positive(child(coop, "rate_hz"), "cooperative.rate_hz", s.cooperative.rate_hz);
   s.cooperative.cdgnss_sigma_ned_m = rd.vec3(child(coop, "cdgnss_sigma_ned_m"), "cooperative.cdgnss_sigma_ned_m", s.cooperative.cdgnss_sigma_ned_m);
+  s.cooperative.cdgnss_correlated_sigma_ned_m = rd.vec3(child(coop, "cdgnss_correlated_sigma_ned_m"), "cooperative.cdgnss_correlated_sigma_ned_m", s.cooperative.cdgnss_correlated_sigma_ned_m);
+  s.cooperative.cdgnss_correlation_time_s = rd.positive(child(coop, "cdgnss_correlation_time_s"), "cooperative.cdgnss_correlation_time_s", s.cooperative.cdgnss_correlation_time_s);
+  s.cooperative.camera_correlated_sigma_deg = rd.number(child(coop, "camera_correlated_sigma_deg"), "cooperative.camera_correlated_sigma_deg", 0.0);
+  if (s.cooperative.camera_correlated_sigma_deg < 0.0) rd.fail("cooperative.camera_correlated_sigma_deg", "must be >= 0");
+  s.cooperative.camera_correlation_time_s = rd.positive(child(coop, "camera_correlation_time_s"), "cooperative.camera_correlation_time_s", s.cooperative.camera_correlation_time_s);
   s.cooperative.camera_sigma_deg = rd.positive(child(coop, "camera_sigma_deg"), "cooperative.camera_sigma_deg", s.cooperative.camera_sigma_deg);
   s.cooperative.r_sc_b_m = rd.vec3(child(coop, "camera_lever_arm_b_m"), "cooperative.camera_lever_arm_b_m", s.cooperative.r_sc_b_m);
   s.cooperative.camera_euler_321_deg = rd.vec3(child(coop, "camera_euler_321_deg"), "cooperative.camera_euler_321_deg", s.cooperative.camera_euler_321_deg);

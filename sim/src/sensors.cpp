@@ -166,14 +166,29 @@ SensorStreams simulate_chief_sensors(const Scenario& s, const gnss::NavigationDa
   const Eigen::Matrix3d C_bc = camera_C_bc(s.cooperative);
   const double cam_sigma = s.cooperative.camera_sigma_deg * kDeg;
   const Eigen::Vector3d& sd = s.cooperative.cdgnss_sigma_ned_m;
+  const Eigen::Vector3d& sc = s.cooperative.cdgnss_correlated_sigma_ned_m;
   const double coop_dt = 1.0 / s.cooperative.rate_hz;
+  // The engine reports the total error variance; the filter treats it as white.
+  const Eigen::Vector3d reported_var = sd.cwiseAbs2() + sc.cwiseAbs2();
+  const double phi = std::exp(-coop_dt / s.cooperative.cdgnss_correlation_time_s);
+  std::vector<Eigen::Vector3d> correlated(deputies.size());
+  for (auto& c : correlated) c = Eigen::Vector3d(sc.x() * unit(rng), sc.y() * unit(rng), sc.z() * unit(rng));
+  const double cam_corr_sigma = s.cooperative.camera_correlated_sigma_deg * kDeg;
+  const double cam_phi = std::exp(-coop_dt / s.cooperative.camera_correlation_time_s);
+  std::vector<Eigen::Vector2d> camera_correlated(deputies.size());
+  for (auto& c : camera_correlated) c = Eigen::Vector2d(cam_corr_sigma * unit(rng), cam_corr_sigma * unit(rng));
+  const double cam_var = cam_sigma * cam_sigma + cam_corr_sigma * cam_corr_sigma;
   for (double t = coop_dt; t <= s.duration_s + 1e-9; t += coop_dt) {
     const TruthState xs = truth_at(*chief.path, s.origin, t);
     const Eigen::Vector3d r_s = ecef_of(xs);
     const Eigen::Matrix3d C_en = C_ecef_to_ned(xs.lat_rad, xs.lon_rad);
     const Eigen::Matrix3d C_n2b = xs.q_nb.toRotationMatrix().transpose();
-    for (const VehicleSpec* d : deputies) {
+    for (std::size_t j = 0; j < deputies.size(); ++j) {
+      const VehicleSpec* d = deputies[j];
       const TruthState xd = truth_at(*d->path, s.origin, t);
+      Eigen::Vector3d& corr = correlated[j];
+      const double drive = std::sqrt(1.0 - phi * phi);
+      corr = phi * corr + drive * Eigen::Vector3d(sc.x() * unit(rng), sc.y() * unit(rng), sc.z() * unit(rng));
       CooperativeMeasurement m;
       m.t_s = t;
       m.delivered_t_s = t + s.cooperative.latency_s;
@@ -182,11 +197,14 @@ SensorStreams simulate_chief_sensors(const Scenario& s, const gnss::NavigationDa
       // Camera: the exact LOS from the camera centre to the deputy (eq. 4), plus IFOV noise.
       const Eigen::Vector3d u_c = C_bc * (C_n2b * m.true_r_sd_ned_m - s.cooperative.r_sc_b_m);
       const Eigen::Vector2d azel = azel_from_crf(u_c);
-      m.az_rad = azel.x() + cam_sigma * unit(rng);
-      m.el_rad = azel.y() + cam_sigma * unit(rng);
-      m.cov_azel_rad2 = Eigen::Matrix2d::Identity() * cam_sigma * cam_sigma;
-      m.r_sd_ned_m = m.true_r_sd_ned_m + Eigen::Vector3d(sd.x() * unit(rng), sd.y() * unit(rng), sd.z() * unit(rng));
-      m.cov_r_sd_ned_m2 = sd.cwiseProduct(sd).asDiagonal();
+      Eigen::Vector2d& cam_corr = camera_correlated[j];
+      const double cam_drive = std::sqrt(1.0 - cam_phi * cam_phi) * cam_corr_sigma;
+      cam_corr = cam_phi * cam_corr + Eigen::Vector2d(cam_drive * unit(rng), cam_drive * unit(rng));
+      m.az_rad = azel.x() + cam_corr.x() + cam_sigma * unit(rng);
+      m.el_rad = azel.y() + cam_corr.y() + cam_sigma * unit(rng);
+      m.cov_azel_rad2 = Eigen::Matrix2d::Identity() * cam_var;
+      m.r_sd_ned_m = m.true_r_sd_ned_m + corr + Eigen::Vector3d(sd.x() * unit(rng), sd.y() * unit(rng), sd.z() * unit(rng));
+      m.cov_r_sd_ned_m2 = reported_var.asDiagonal();
       out.cooperative.push_back(m);
     }
   }

@@ -36,8 +36,8 @@ TEST_P(PaperCaseTest, ShortRunFusesEveryDeputyAndStaysFinite) {
   const RunResult r = run_once(s, nav, 1, opt);
   EXPECT_TRUE(finite(r.coop));
   EXPECT_TRUE(finite(r.nocoop));
-  // 5 Hz per deputy for 15 s; the gate may reject a few.
-  const double expected = 5.0 * 15.0 * static_cast<double>(s.deputies().size());
+  // The case's rate per deputy for 15 s; the gate may reject a few.
+  const double expected = std::floor(s.cooperative.rate_hz * 15.0 + 1e-9) * static_cast<double>(s.deputies().size());
   EXPECT_GE(static_cast<double>(r.coop.cooperative_fused), 0.9 * expected);
   EXPECT_EQ(r.nocoop.cooperative_fused, 0u);
   EXPECT_GE(r.coop.pseudorange_fused, 10u);

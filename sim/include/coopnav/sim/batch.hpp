@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,7 @@ struct FilterErrors {
   std::uint64_t pseudorange_fused = 0, pseudorange_rejected = 0;
   std::uint64_t magnetometer_fused = 0, magnetometer_rejected = 0;
   double final_nees = 0.0;       // normalised estimation error squared over the biases and attitude
+  std::map<std::string, std::uint64_t> rejected_by_reason;  // "source/reason" -> count
 };
 
 // One row of a run's time series: estimate, truth, and the filter's 1-sigma.

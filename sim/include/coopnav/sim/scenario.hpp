@@ -47,8 +47,15 @@ struct GnssSetup {
 
 struct CooperativeSetup {
   double rate_hz = 5.0;
-  Eigen::Vector3d cdgnss_sigma_ned_m{0.01, 0.01, 0.02};
-  double camera_sigma_deg = 0.030;          // IFOV of the paper's chief camera
+  Eigen::Vector3d cdgnss_sigma_ned_m{0.01, 0.01, 0.02};          // white part of the baseline error
+  // Time-correlated part (multipath, residual atmosphere): first-order Gauss-Markov per axis.
+  Eigen::Vector3d cdgnss_correlated_sigma_ned_m{0.0, 0.0, 0.0};
+  double cdgnss_correlation_time_s = 60.0;
+  double camera_sigma_deg = 0.030;          // IFOV of the paper's chief camera (white part)
+  // Time-correlated part of the LOS error (centroid bias as the target's aspect changes,
+  // residual calibration): first-order Gauss-Markov on az and el.
+  double camera_correlated_sigma_deg = 0.0;
+  double camera_correlation_time_s = 60.0;
   Eigen::Vector3d r_sc_b_m{0.10, 0.0, 0.05};   // camera lever arm in body
   Eigen::Vector3d camera_euler_321_deg{0.0, 0.0, 0.0};  // C_b^c as heading/pitch/roll of the camera
   double latency_s = 0.0;                   // measurements delivered this late
