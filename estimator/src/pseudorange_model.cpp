@@ -41,6 +41,15 @@ int linearize_pseudoranges(const NavState& x, std::span<const PseudorangeObs> ob
   const Eigen::Vector3d r_rx = geodesy::geodetic_to_ecef(x.lat_rad, x.lon_rad, x.height_m) + C_en * lever_n;
   const Eigen::Vector3d v_rx = C_en * x.v_ned_mps;
   const Eigen::Matrix3d C_en_skew_lever = C_en * skew(lever_n);
+  // d(C_en v_ned) / d[lat, lon, h]: with C_en = [n e d], dn/dlat = d, dd/dlat = -n.
+  Eigen::Matrix3d dv_rx_d_geo = Eigen::Matrix3d::Zero();
+  {
+    const double sl = std::sin(x.lat_rad), cl = std::cos(x.lat_rad), so = std::sin(x.lon_rad), co = std::cos(x.lon_rad);
+    const Eigen::Vector3d& v = x.v_ned_mps;
+    dv_rx_d_geo.col(0) = v.x() * C_en.col(2) - v.z() * C_en.col(0);
+    dv_rx_d_geo.col(1) = v.x() * Eigen::Vector3d(sl * so, -sl * co, 0.0) + v.y() * Eigen::Vector3d(-co, -so, 0.0) +
+                         v.z() * Eigen::Vector3d(cl * so, -cl * co, 0.0);
+  }
 
   int rows = 0;
   int doppler_rows = 0;
@@ -87,10 +96,15 @@ int linearize_pseudoranges(const NavState& x, std::span<const PseudorangeObs> ob
                                                 o.v_sat_ecef_mps.y() * r_rx.x() - o.r_sat_ecef_m.y() * v_rx.x());
       const double predicted_rate = u.dot(dv) + sagnac_rate + x.clock_drift_mps - o.sat_clock_drift_mps;
       out.residual(rows) = o.range_rate_mps - predicted_rate;
-      // d(u . dv)/d r_rx = -dv^T (I - u u^T) / range ; d/d v_rx = -u^T.
-      const Eigen::RowVector3d d_rate_d_rrx = -(dv.transpose() - dv.dot(u) * u.transpose()) / geometric;
-      out.H.block<1, 3>(rows, kPosition) = d_rate_d_rrx * J_geo;
-      out.H.block<1, 3>(rows, kVelocity) = -u.transpose() * C_en;
+      // d(u . dv)/d r_rx = -dv^T (I - u u^T) / range, plus the Sagnac rate's gradients; the
+      // receiver's ECEF velocity C_en v_ned also turns with latitude and longitude.
+      const Eigen::RowVector3d d_rate_d_rrx =
+          -(dv.transpose() - dv.dot(u) * u.transpose()) / geometric +
+          kOmegaOverC * Eigen::RowVector3d(-o.v_sat_ecef_mps.y(), o.v_sat_ecef_mps.x(), 0.0);
+      const Eigen::RowVector3d d_rate_d_vrx =
+          -u.transpose() + kOmegaOverC * Eigen::RowVector3d(-o.r_sat_ecef_m.y(), o.r_sat_ecef_m.x(), 0.0);
+      out.H.block<1, 3>(rows, kPosition) = d_rate_d_rrx * J_geo + d_rate_d_vrx * dv_rx_d_geo;
+      out.H.block<1, 3>(rows, kVelocity) = d_rate_d_vrx * C_en;
       out.H(rows, kClockDrift) = 1.0;
       out.R(rows, rows) = o.range_rate_sigma_mps * o.range_rate_sigma_mps;
       info[rows] = {i, true, el};

@@ -1,3 +1,3 @@
 coopnav_test(NAME estimator_unit_tests LABEL unit
-  SOURCES earth_test.cpp imu_grade_test.cpp mechanization_test.cpp filter_test.cpp
+  SOURCES earth_test.cpp imu_grade_test.cpp mechanization_test.cpp filter_test.cpp jacobian_test.cpp
   LIBS coopnav::estimator)
