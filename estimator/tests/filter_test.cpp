@@ -2,10 +2,13 @@
 
 #include <cmath>
 #include <limits>
+#include <cstdio>
 #include <numbers>
+#include <vector>
 
 #include "coopnav/estimator/cooperative_filter.hpp"
 #include "ideal_imu.hpp"
+#include "simulated_flight.hpp"
 
 namespace coopnav::estimator {
 namespace {
@@ -80,6 +83,200 @@ TEST(Filter, ZeroVelocityAndMagnetometerFuseAndShrinkCovariance) {
   EXPECT_EQ(f.counters(Source::magnetometer).fused, 1u);
   EXPECT_EQ(f.counters(Source::magnetometer).rejected_total(), 3u);
   EXPECT_TRUE(state_finite(f));
+}
+
+}  // namespace
+}  // namespace coopnav::estimator
+
+namespace coopnav::estimator {
+namespace {
+
+struct RunStats {
+  double mean_nees = 0.0;
+  int nees_samples = 0;
+  double coop_nis_per_row = 0.0;
+  double pv_nis_per_row = 0.0;
+};
+
+// Seeded flight: 200 Hz IMU, 1 Hz GNSS position/velocity, 10 Hz magnetometer, 10 Hz cooperative.
+RunStats run_flight(unsigned seed, double duration_s, bool cooperative) {
+  test::SimulatedFlight sim(seed);
+  sim.config.use_cooperative = cooperative;
+  CooperativeFilter f(sim.config);
+  EXPECT_TRUE(f.initialize(sim.initial_estimate, sim.sigmas));
+  RunStats s;
+  const int steps = static_cast<int>(duration_s / (test::SimulatedFlight::kImuStepNs * 1e-9));
+  for (int k = 1; k <= steps; ++k) {
+    EXPECT_TRUE(f.propagate(sim.step()).fused);
+    if (k % 20 == 0) {
+      f.update_magnetometer_heading(sim.truth.t_gps_ns, sim.magnetic_heading(), sim.sigma_mag_rad);
+      f.update_cooperative(sim.cooperative(0));
+      f.update_cooperative(sim.cooperative(1));
+    }
+    if (k % 200 == 0) {
+      f.update_position_velocity(sim.position_velocity());
+      if (k * 2 > steps) {  // second half: after convergence
+        s.mean_nees += test::nees15(f, sim.truth);
+        ++s.nees_samples;
+      }
+    }
+  }
+  s.mean_nees /= std::max(1, s.nees_samples);
+  s.coop_nis_per_row = f.counters(Source::cooperative).mean_nis_per_row();
+  s.pv_nis_per_row = f.counters(Source::position_velocity).mean_nis_per_row();
+  return s;
+}
+
+// Monte Carlo consistency: the time- and run-averaged NEES of the 15 states divided by 15, and
+// the NIS per row of each source, must be close to 1 (loose bounds: samples are correlated in time).
+TEST(FilterConsistency, NeesAndNisWithinChiSquareBounds) {
+  double nees = 0.0, coop = 0.0, pv = 0.0;
+  constexpr int kRuns = 4;
+  for (unsigned seed = 1; seed <= kRuns; ++seed) {
+    const RunStats s = run_flight(seed, 60.0, true);
+    nees += s.mean_nees / kRuns;
+    coop += s.coop_nis_per_row / kRuns;
+    pv += s.pv_nis_per_row / kRuns;
+  }
+  std::printf("ANEES/15 = %.3f, cooperative NIS/row = %.3f, GNSS PV NIS/row = %.3f\n", nees / 15.0, coop, pv);
+  EXPECT_GT(nees / 15.0, 0.5);
+  EXPECT_LT(nees / 15.0, 1.6);
+  EXPECT_GT(coop, 0.85);
+  EXPECT_LT(coop, 1.15);
+  EXPECT_GT(pv, 0.7);
+  EXPECT_LT(pv, 1.3);
+}
+
+// A cooperative measurement fed 0.2 s late lands on the same state as one fed on time.
+TEST(Filter, DelayedMeasurementsEqualOnTimeOnes) {
+  test::SimulatedFlight sim_a(42), sim_b(42);
+  CooperativeFilter a(sim_a.config), b(sim_b.config);
+  ASSERT_TRUE(a.initialize(sim_a.initial_estimate, sim_a.sigmas));
+  ASSERT_TRUE(b.initialize(sim_b.initial_estimate, sim_b.sigmas));
+  std::vector<CooperativeObs> pending;
+  int delayed = 0;
+  for (int k = 1; k <= 2000; ++k) {
+    a.propagate(sim_a.step());
+    b.propagate(sim_b.step());
+    // Sequential EKF updates depend (to second order) on their order, so at epochs with both,
+    // A fuses GNSS first, the order B ends up with when the cooperative one arrives late.
+    if (k % 200 == 0) {
+      a.update_position_velocity(sim_a.position_velocity());
+      b.update_position_velocity(sim_b.position_velocity());
+    }
+    if (k % 20 == 0) {
+      const CooperativeObs oa = sim_a.cooperative(0), ob = sim_b.cooperative(0);
+      EXPECT_TRUE(a.update_cooperative(oa).fused);
+      pending.push_back(ob);
+    }
+    // Deliver what is 0.2 s old, out of order in pairs.
+    while (!pending.empty() && b.state().t_gps_ns - pending.front().t_gps_ns >= 200'000'000) {
+      std::vector<CooperativeObs> batch(pending.begin(), pending.begin() + std::min<std::size_t>(2, pending.size()));
+      if (batch.size() == 2 && b.state().t_gps_ns - batch[1].t_gps_ns < 200'000'000) batch.resize(1);
+      pending.erase(pending.begin(), pending.begin() + static_cast<long>(batch.size()));
+      for (auto it = batch.rbegin(); it != batch.rend(); ++it) {
+        const UpdateOutcome o = b.update_cooperative(*it);
+        EXPECT_TRUE(o.fused) << to_string(o.reason);
+        EXPECT_TRUE(o.delayed);
+        delayed += o.delayed ? 1 : 0;
+      }
+    }
+  }
+  // Flush the rest so both filters saw the same measurements.
+  for (const CooperativeObs& o : pending) delayed += b.update_cooperative(o).delayed ? 1 : 0;
+  EXPECT_GT(delayed, 80);
+  const ErrorVector d = error_between(a.state(), b.state());
+  EXPECT_LT(d.segment<3>(error_index::kAttitude).norm(), 1e-10);
+  EXPECT_LT(d.segment<3>(error_index::kVelocity).norm(), 1e-9);
+  EXPECT_LT(d.segment<3>(error_index::kAccelBias).norm(), 1e-10);
+  EXPECT_LT((a.covariance() - b.covariance()).norm(), 1e-9 * a.covariance().norm());
+  EXPECT_EQ(b.counters(Source::cooperative).delayed, static_cast<std::uint64_t>(delayed));
+  // Beyond the horizon: rejected as too old, the state untouched.
+  CooperativeObs old = sim_b.cooperative(0);
+  old.t_gps_ns -= 1'500'000'000;
+  const NavState before = b.state();
+  EXPECT_EQ(b.update_cooperative(old).reason, Reason::too_old);
+  EXPECT_EQ(error_between(before, b.state()).norm(), 0.0);
+}
+
+TEST(Filter, CooperationSwitchesAndDeputyAllowList) {
+  test::SimulatedFlight sim(3);
+  sim.config.deputy_allow_list = {"deputy-2"};
+  CooperativeFilter f(sim.config);
+  ASSERT_TRUE(f.initialize(sim.initial_estimate, sim.sigmas));
+  f.propagate(sim.step());
+  EXPECT_EQ(f.update_cooperative(sim.cooperative(0)).reason, Reason::disabled);
+  EXPECT_TRUE(f.update_cooperative(sim.cooperative(1)).fused);
+  ASSERT_EQ(f.deputies_used_last_epoch().size(), 1u);
+  EXPECT_EQ(f.deputies_used_last_epoch()[0], "deputy-2");
+  ASSERT_EQ(f.deputies().size(), 1u);
+  EXPECT_EQ(f.deputies()[0].fused, 1u);
+  f.set_use_cooperative(false);
+  EXPECT_EQ(f.update_cooperative(sim.cooperative(1)).reason, Reason::disabled);
+  EXPECT_EQ(f.counters(Source::cooperative).rejected[static_cast<int>(Reason::disabled)], 2u);
+}
+
+// Cooperation is what makes the horizontal accelerometer biases observable (paper, Section 5.1):
+// with the same seeded flight, their error ends much smaller with two deputies than without.
+TEST(Filter, CooperationMakesHorizontalAccelBiasesObservable) {
+  auto final_bias_sigma = [](bool coop) {
+    test::SimulatedFlight sim(9);
+    sim.config.use_cooperative = coop;
+    CooperativeFilter f(sim.config);
+    f.initialize(sim.initial_estimate, sim.sigmas);
+    for (int k = 1; k <= 12000; ++k) {
+      f.propagate(sim.step());
+      if (k % 20 == 0) {
+        f.update_magnetometer_heading(sim.truth.t_gps_ns, sim.magnetic_heading(), sim.sigma_mag_rad);
+        f.update_cooperative(sim.cooperative(0));
+        f.update_cooperative(sim.cooperative(1));
+      }
+      if (k % 200 == 0) f.update_position_velocity(sim.position_velocity());
+    }
+    const ErrorCovariance& P = f.covariance();
+    return std::sqrt(P(error_index::kAccelBias, error_index::kAccelBias) +
+                     P(error_index::kAccelBias + 1, error_index::kAccelBias + 1));
+  };
+  const double with = final_bias_sigma(true), without = final_bias_sigma(false);
+  std::printf("horizontal accel bias sigma after 60 s: with cooperation %.2e, without %.2e m/s^2\n", with, without);
+  EXPECT_LT(with, 0.3 * without);
+}
+
+TEST(Filter, AbsurdAndNonFiniteMeasurementsNeverReachTheState) {
+  test::SimulatedFlight sim(5);
+  CooperativeFilter f(sim.config);
+  ASSERT_TRUE(f.initialize(sim.initial_estimate, sim.sigmas));
+  for (int k = 0; k < 10; ++k) f.propagate(sim.step());
+  CooperativeObs c = sim.cooperative(0);
+  c.az_rad = kNaN;
+  EXPECT_EQ(f.update_cooperative(c).reason, Reason::non_finite_input);
+  c = sim.cooperative(0);
+  c.el_rad = 3.0;
+  EXPECT_EQ(f.update_cooperative(c).reason, Reason::absurd_value);
+  c = sim.cooperative(0);
+  c.cov_azel_rad2.setZero();
+  EXPECT_EQ(f.update_cooperative(c).reason, Reason::absurd_value);
+  c = sim.cooperative(0);
+  c.r_sd_ned_m.setZero();
+  EXPECT_EQ(f.update_cooperative(c).reason, Reason::bad_geometry);
+  c = sim.cooperative(0);
+  c.az_rad += 0.5;  // 30 deg off: the gate refuses it
+  EXPECT_EQ(f.update_cooperative(c).reason, Reason::gate_rejected);
+  PositionVelocityObs pv = sim.position_velocity();
+  pv.height_m = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(f.update_position_velocity(pv).reason, Reason::non_finite_input);
+  pv = sim.position_velocity();
+  pv.lat_rad += 1e-3;  // 6 km jump
+  EXPECT_EQ(f.update_position_velocity(pv).reason, Reason::gate_rejected);
+  std::vector<PseudorangeObs> prs(3);
+  prs[0].pseudorange_m = kNaN;
+  const UpdateOutcome pr = f.update_pseudoranges(sim.truth.t_gps_ns, prs);
+  EXPECT_FALSE(pr.fused);
+  EXPECT_EQ(pr.rows_excluded, 3);
+  EXPECT_EQ(f.update_zero_velocity(sim.truth.t_gps_ns, kNaN).reason, Reason::non_finite_input);
+  EXPECT_TRUE(is_finite(f.state()));
+  EXPECT_TRUE(f.covariance().allFinite());
+  EXPECT_TRUE(f.update_cooperative(sim.cooperative(0)).fused);
 }
 
 }  // namespace
