@@ -12,6 +12,7 @@
 #include "coopnav/estimator/magnetometer_model.hpp"
 #include "coopnav/estimator/mechanization.hpp"
 #include "coopnav/estimator/zero_velocity_model.hpp"
+#include "error_dynamics_blocks.hpp"
 
 namespace coopnav::estimator {
 
@@ -72,6 +73,7 @@ struct CooperativeFilter::Impl {
   PseudorangeMeasurement pr_meas;
   std::array<PseudorangeRowInfo, kMaxPseudorangeRows> pr_info{};
   PositionVelocityMeasurement pv_meas;
+  ErrorCovariance phi_p, joseph_m, joseph_p;
 
   explicit Impl(const FilterConfig& c) : cfg(c) {
     for (int dof = 1; dof <= kMaxPseudorangeRows; ++dof) gate[dof] = chi_square_quantile(cfg.gate_probability, dof);
@@ -110,16 +112,19 @@ struct CooperativeFilter::Impl {
     while (remaining > 0) {
       const std::int64_t step_ns = remaining > cfg.max_imu_gap_ns ? kGapSubStepNs : remaining;
       const double dt = static_cast<double>(step_ns) * kNsToS;
-      const ErrorCovariance F = error_dynamics_jacobian(x, f, w, cfg);
+      const ErrorDynamicsBlocks F = error_dynamics_blocks(x, f, cfg);
       const ErrorCovariance Q = discrete_process_noise(x, cfg, dt);
       strapdown_step(x, f, w, dt);
       // Gauss-Markov bias estimates decay with the model.
       x.accel_bias_b_mps2 *= std::exp(-dt / cfg.accel_bias_tau_s);
       x.gyro_bias_b_radps *= std::exp(-dt / cfg.gyro_bias_tau_s);
       x.clock_bias_m += x.clock_drift_mps * dt;
-      ErrorCovariance Phi = F * dt;
-      Phi.diagonal().array() += 1.0;
-      P = (Phi * P * Phi.transpose()).eval() + Q;
+      // First-order covariance propagation P += (F P + P F^T) dt + Q_d, F from its non-zero
+      // blocks. The dropped F P F^T dt^2 term is second order: F's eigenvalues (Schuler, Earth
+      // rate, 1/tau) times dt are below 1e-5 at IMU rates (docs/estimator.md).
+      multiply_by_error_dynamics(F, P, phi_p);
+      P.noalias() += dt * (phi_p + phi_p.transpose());
+      P += Q;
       P = 0.5 * (P + P.transpose()).eval();
       remaining -= step_ns;
     }
@@ -165,22 +170,68 @@ struct CooperativeFilter::Impl {
     const int m = static_cast<int>(y.rows());
     if (m == 0) return reject(s, Reason::too_few_rows);
     if (!y.allFinite() || !H.allFinite() || !Rm.allFinite()) return reject(s, Reason::non_finite_input);
-    const GainMatrix PHt = P * H.transpose();
-    InnovationCov S = H * PHt + Rm;
+    // H is sparse (an attitude block, or position + clock): work on its non-zero columns only,
+    // with coefficient-based (lazy) products that avoid GEMM packing overhead at these sizes.
+    using ColumnBlock =
+        Eigen::Matrix<double, R, Eigen::Dynamic, (MaxR == 1 ? Eigen::RowMajor : Eigen::ColMajor), MaxR, kErrorStateDim>;
+    using StateColumns = Eigen::Matrix<double, kErrorStateDim, Eigen::Dynamic, Eigen::ColMajor, kErrorStateDim, kErrorStateDim>;
+    std::array<int, kErrorStateDim> cols{};
+    int k = 0;
+    for (int c = 0; c < kErrorStateDim; ++c)
+      if ((H.col(c).array() != 0.0).any()) cols[static_cast<std::size_t>(k++)] = c;
+    ColumnBlock Hc(m, k);
+    StateColumns Pc(kErrorStateDim, k);
+    for (int j = 0; j < k; ++j) {
+      Hc.col(j) = H.col(cols[static_cast<std::size_t>(j)]);
+      Pc.col(j) = P.col(cols[static_cast<std::size_t>(j)]);
+    }
+    const GainMatrix PHt = Pc.lazyProduct(Hc.transpose());
+    // Rows of P H^T at the non-zero columns: H P H^T = Hc * these.
+    Eigen::Matrix<double, Eigen::Dynamic, R, Eigen::ColMajor, kErrorStateDim, MaxR> PHt_rows_at_cols(k, m);
+    for (int j = 0; j < k; ++j) PHt_rows_at_cols.row(j) = PHt.row(cols[static_cast<std::size_t>(j)]);
+    InnovationCov S = Hc.lazyProduct(PHt_rows_at_cols) + Rm;
     S = 0.5 * (S + S.transpose()).eval();
     const Eigen::LLT<InnovationCov> llt(S);
     if (llt.info() != Eigen::Success) return reject(s, Reason::numerical_failure, 0.0, m);
-    const double nis = y.dot(llt.solve(y));
+    GainMatrix K;
+    double nis = 0.0;
+    if constexpr (R != Eigen::Dynamic && R <= 4) {
+      const InnovationCov S_inv = S.inverse();  // closed form for these sizes
+      nis = y.dot(S_inv * y);
+      K.noalias() = PHt.lazyProduct(S_inv);
+    } else {
+      nis = y.dot(llt.solve(y));
+      // K = P H^T S^-1 from the Cholesky factor: K^T = L^-T L^-1 (P H^T)^T.
+      Eigen::Matrix<double, R, kErrorStateDim, Eigen::ColMajor, MaxR, kErrorStateDim> Kt = PHt.transpose();
+      llt.matrixL().solveInPlace(Kt);
+      llt.matrixU().solveInPlace(Kt);
+      K = Kt.transpose();
+    }
     if (!std::isfinite(nis)) return reject(s, Reason::numerical_failure, 0.0, m);
     if (apply_gate && cfg.gate_enabled && nis > gate[std::min(m, kMaxPseudorangeRows)])
       return reject(s, Reason::gate_rejected, nis, m);
-    const GainMatrix K = llt.solve(PHt.transpose()).transpose();
     const ErrorVector dx = K * y;
     // Joseph form (I - K H) P (I - K H)^T + K R K^T, evaluated in O(n^2 m):
     // M = (I - K H) P = P - K (P H^T)^T, then M (I - K H)^T = M - (M H^T) K^T.
-    const ErrorCovariance M = P - K * PHt.transpose();
-    const GainMatrix MHt = M * H.transpose();
-    ErrorCovariance P_new = M - MHt * K.transpose() + K * Rm * K.transpose();
+    ErrorCovariance& M = joseph_m;
+    M = P;
+    if constexpr (R == Eigen::Dynamic) {
+      M.noalias() -= K * PHt.transpose();  // blocked GEMM wins for many rows
+    } else {
+      M.noalias() -= K.lazyProduct(PHt.transpose());
+    }
+    StateColumns Mc(kErrorStateDim, k);
+    for (int j = 0; j < k; ++j) Mc.col(j) = M.col(cols[static_cast<std::size_t>(j)]);
+    // P+ = M - (M H^T) K^T + K R K^T = M - (M H^T - K R) K^T.
+    GainMatrix MHt_minus_KR = Mc.lazyProduct(Hc.transpose());
+    MHt_minus_KR.noalias() -= K.lazyProduct(Rm);
+    ErrorCovariance& P_new = joseph_p;
+    P_new = M;
+    if constexpr (R == Eigen::Dynamic) {
+      P_new.noalias() -= MHt_minus_KR * K.transpose();
+    } else {
+      P_new.noalias() -= MHt_minus_KR.lazyProduct(K.transpose());
+    }
     P_new = 0.5 * (P_new + P_new.transpose()).eval();
     if (!P_new.allFinite() || (P_new.diagonal().array() <= 0.0).any()) return reject(s, Reason::numerical_failure, nis, m);
     const NavState x_new = inject_error(x, dx);

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "coopnav/estimator/earth.hpp"
+#include "error_dynamics_blocks.hpp"
 
 namespace coopnav::estimator {
 
@@ -14,8 +15,7 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& a) {
 }
 }  // namespace
 
-ErrorCovariance error_dynamics_jacobian(const NavState& x, const Eigen::Vector3d& f_b,
-                                        const Eigen::Vector3d& /*w_ib_b*/, const FilterConfig& config) {
+ErrorDynamicsBlocks error_dynamics_blocks(const NavState& x, const Eigen::Vector3d& f_b, const FilterConfig& config) {
   using namespace error_index;
   const double lat = x.lat_rad, h = x.height_m;
   const Eigen::Vector3d& v = x.v_ned_mps;
@@ -47,15 +47,17 @@ ErrorCovariance error_dynamics_jacobian(const NavState& x, const Eigen::Vector3d
   d_wen_dv(1, 0) = -1.0 / rm_h;
   d_wen_dv(2, 1) = -tl / rn_h;
 
-  ErrorCovariance F = ErrorCovariance::Zero();
+  ErrorDynamicsBlocks b;
   // Position: lat' = vn / (R_M + h), lon' = ve / ((R_N + h) cos lat), h' = -vd.
-  F(kPosition, kPosition) = -v.x() * d_rm / (rm_h * rm_h);
-  F(kPosition, kPosition + 2) = -v.x() / (rm_h * rm_h);
-  F(kPosition, kVelocity) = 1.0 / rm_h;
-  F(kPosition + 1, kPosition) = v.y() * (tl / (rn_h * cl) - d_rn / (rn_h * rn_h * cl));
-  F(kPosition + 1, kPosition + 2) = -v.y() / (rn_h * rn_h * cl);
-  F(kPosition + 1, kVelocity + 1) = 1.0 / (rn_h * cl);
-  F(kPosition + 2, kVelocity + 2) = -1.0;
+  b.pp.setZero();
+  b.pp(0, 0) = -v.x() * d_rm / (rm_h * rm_h);
+  b.pp(0, 2) = -v.x() / (rm_h * rm_h);
+  b.pp(1, 0) = v.y() * (tl / (rn_h * cl) - d_rn / (rn_h * rn_h * cl));
+  b.pp(1, 2) = -v.y() / (rn_h * rn_h * cl);
+  b.pv.setZero();
+  b.pv(0, 0) = 1.0 / rm_h;
+  b.pv(1, 1) = 1.0 / (rn_h * cl);
+  b.pv(2, 2) = -1.0;
 
   // Velocity: v' = C_b^n (f~ - b_a) + g - (2 w_ie + w_en) x v.
   const earth::GravityGradient gg = earth::gravity_gradient_closed_form(lat, h);
@@ -63,22 +65,40 @@ ErrorCovariance error_dynamics_jacobian(const NavState& x, const Eigen::Vector3d
   dg_dp(2, 0) = gg.d_down_d_lat_mps2_per_rad;
   dg_dp(2, 2) = gg.d_down_d_height_per_s2;
   dg_dp(0, 2) = gg.d_north_d_height_per_s2;
-  F.block<3, 3>(kVelocity, kPosition) = skew(v) * (2.0 * d_wie_dp + d_wen_dp) + dg_dp;
-  F.block<3, 3>(kVelocity, kVelocity) = -skew(2.0 * w_ie + w_en) + skew(v) * d_wen_dv;
-  F.block<3, 3>(kVelocity, kAttitude) = -skew(f_n);
-  F.block<3, 3>(kVelocity, kAccelBias) = -C_bn;
+  b.vp = skew(v) * (2.0 * d_wie_dp + d_wen_dp) + dg_dp;
+  b.vv = -skew(2.0 * w_ie + w_en) + skew(v) * d_wen_dv;
+  b.vr = -skew(f_n);
+  b.vba = -C_bn;
 
   // Attitude: rho' = -w_in x rho - C_b^n db_g - d w_in (Farrell's rho, eq. 6 convention).
-  F.block<3, 3>(kAttitude, kPosition) = -(d_wie_dp + d_wen_dp);
-  F.block<3, 3>(kAttitude, kVelocity) = -d_wen_dv;
-  F.block<3, 3>(kAttitude, kAttitude) = -skew(w_in);
-  F.block<3, 3>(kAttitude, kGyroBias) = -C_bn;
+  b.rp = -(d_wie_dp + d_wen_dp);
+  b.rv = -d_wen_dv;
+  b.rr = -skew(w_in);
+  b.rbg = -C_bn;
 
-  // First-order Gauss-Markov biases.
-  F.block<3, 3>(kAccelBias, kAccelBias) = -Eigen::Matrix3d::Identity() / config.accel_bias_tau_s;
-  F.block<3, 3>(kGyroBias, kGyroBias) = -Eigen::Matrix3d::Identity() / config.gyro_bias_tau_s;
+  // First-order Gauss-Markov biases; the receiver clock's bias' = drift is applied directly.
+  b.inv_tau_accel = 1.0 / config.accel_bias_tau_s;
+  b.inv_tau_gyro = 1.0 / config.gyro_bias_tau_s;
+  return b;
+}
 
-  // Receiver clock: bias' = drift.
+ErrorCovariance error_dynamics_jacobian(const NavState& x, const Eigen::Vector3d& f_b,
+                                        const Eigen::Vector3d& /*w_ib_b*/, const FilterConfig& config) {
+  using namespace error_index;
+  const ErrorDynamicsBlocks b = error_dynamics_blocks(x, f_b, config);
+  ErrorCovariance F = ErrorCovariance::Zero();
+  F.block<3, 3>(kPosition, kPosition) = b.pp;
+  F.block<3, 3>(kPosition, kVelocity) = b.pv;
+  F.block<3, 3>(kVelocity, kPosition) = b.vp;
+  F.block<3, 3>(kVelocity, kVelocity) = b.vv;
+  F.block<3, 3>(kVelocity, kAttitude) = b.vr;
+  F.block<3, 3>(kVelocity, kAccelBias) = b.vba;
+  F.block<3, 3>(kAttitude, kPosition) = b.rp;
+  F.block<3, 3>(kAttitude, kVelocity) = b.rv;
+  F.block<3, 3>(kAttitude, kAttitude) = b.rr;
+  F.block<3, 3>(kAttitude, kGyroBias) = b.rbg;
+  F.block<3, 3>(kAccelBias, kAccelBias) = -b.inv_tau_accel * Eigen::Matrix3d::Identity();
+  F.block<3, 3>(kGyroBias, kGyroBias) = -b.inv_tau_gyro * Eigen::Matrix3d::Identity();
   F(kClockBias, kClockDrift) = 1.0;
   return F;
 }
