@@ -1,6 +1,8 @@
 coopnav_library(NAME gnss
   SOURCES
     src/navigation_data.cpp
+    src/observation.cpp
+    src/rtklib_convert.cpp
     src/spp_rinex.cpp
     src/rtklib_callbacks.cpp
   PUBLIC_LIBS Eigen3::Eigen

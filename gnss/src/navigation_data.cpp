@@ -1,6 +1,7 @@
 #include "coopnav/gnss/navigation_data.hpp"
 
 #include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 
 #include "navigation_data_impl.hpp"
@@ -45,6 +46,69 @@ NavigationData NavigationData::from_rinex(const std::string& path) {
 
 std::size_t NavigationData::ephemeris_count() const {
   return static_cast<std::size_t>(impl_->nav.n + impl_->nav.ng + impl_->nav.ns);
+}
+
+namespace {
+
+// Appends to an RTKLIB array that freenav() releases with free(): grows with realloc.
+template <typename T>
+bool append(T** data, int* n, int* nmax, const T& value) {
+  if (*n >= *nmax) {
+    const int grown = *nmax <= 0 ? 64 : *nmax * 2;
+    void* p = std::realloc(*data, sizeof(T) * static_cast<std::size_t>(grown));
+    if (p == nullptr) return false;
+    *data = static_cast<T*>(p);
+    *nmax = grown;
+  }
+  (*data)[(*n)++] = value;
+  return true;
+}
+
+}  // namespace
+
+bool NavigationData::add(const Ephemeris& ephemeris) {
+  nav_t& nav = impl_->nav;
+  if (const auto* k = std::get_if<KeplerEphemeris>(&ephemeris)) {
+    eph_t e{};
+    if (!rtk::to_eph(*k, &e)) return false;
+    for (int i = 0; i < nav.n; ++i) {
+      eph_t& old = nav.eph[i];
+      if (old.sat == e.sat && old.iode == e.iode && timediff(old.toe, e.toe) == 0.0 && old.code == e.code) {
+        old = e;
+        return true;
+      }
+    }
+    return append(&nav.eph, &nav.n, &nav.nmax, e);
+  }
+  const auto& g = std::get<GlonassEphemeris>(ephemeris);
+  geph_t e{};
+  if (!rtk::to_geph(g, &e)) return false;
+  for (int i = 0; i < nav.ng; ++i) {
+    geph_t& old = nav.geph[i];
+    if (old.sat == e.sat && old.iode == e.iode && timediff(old.toe, e.toe) == 0.0) {
+      old = e;
+      return true;
+    }
+  }
+  if (!append(&nav.geph, &nav.ng, &nav.ngmax, e)) return false;
+  // GLONASS FDMA: code biases and wavelengths need the channel per slot.
+  if (g.satellite.prn >= 1 && g.satellite.prn <= MAXPRNGLO) nav.glo_fcn[g.satellite.prn - 1] = g.frequency_channel + 8;
+  return true;
+}
+
+std::vector<Ephemeris> NavigationData::ephemerides() const {
+  std::vector<Ephemeris> out;
+  const nav_t& nav = impl_->nav;
+  out.reserve(static_cast<std::size_t>(nav.n + nav.ng));
+  for (int i = 0; i < nav.n; ++i) {
+    KeplerEphemeris k;
+    if (rtk::from_eph(nav.eph[i], &k)) out.emplace_back(k);
+  }
+  for (int i = 0; i < nav.ng; ++i) {
+    GlonassEphemeris g;
+    if (rtk::from_geph(nav.geph[i], &g)) out.emplace_back(g);
+  }
+  return out;
 }
 
 std::optional<SatelliteState> NavigationData::satellite_state(SatelliteId id,

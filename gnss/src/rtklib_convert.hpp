@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "coopnav/gnss/ephemeris.hpp"
+#include "coopnav/gnss/observation.hpp"
 #include "coopnav/gnss/satellite.hpp"
 #include "coopnav/gnss/time.hpp"
 #include "rtklib_abi.hpp"
@@ -61,5 +63,20 @@ inline bool from_rtklib_sat(int sat, SatelliteId* id) {
   id->prn = prn;
   return true;
 }
+
+// Observations. An RTKLIB epoch is a run of obsd_t with the same time and receiver.
+// to_obsd returns false when RTKLIB has no number for the satellite.
+bool to_obsd(const SatelliteObservation& in, GpsTimeNs t_gps_ns, std::uint8_t receiver, obsd_t* out);
+bool from_obsd(const obsd_t& in, SatelliteObservation* out);
+// Writes at most capacity records; returns how many, skipping satellites RTKLIB cannot number.
+int to_obsd_epoch(const ObservationEpoch& in, obsd_t* out, int capacity);
+// Converts n records of one epoch (time and receiver from the first record).
+void from_obsd_epoch(const obsd_t* in, int n, ObservationEpoch* out);
+
+// Ephemerides. Return false when the satellite number is not valid.
+bool to_eph(const KeplerEphemeris& in, eph_t* out);
+bool from_eph(const eph_t& in, KeplerEphemeris* out);
+bool to_geph(const GlonassEphemeris& in, geph_t* out);
+bool from_geph(const geph_t& in, GlonassEphemeris* out);
 
 }  // namespace coopnav::gnss::rtk

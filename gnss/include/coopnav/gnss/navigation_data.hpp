@@ -6,6 +6,9 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
+
+#include "coopnav/gnss/ephemeris.hpp"
 
 #include "coopnav/gnss/satellite.hpp"
 #include "coopnav/gnss/time.hpp"
@@ -32,6 +35,14 @@ class NavigationData {
   static NavigationData from_rinex(const std::string& path);
 
   std::size_t ephemeris_count() const;
+
+  // Adds a broadcast ephemeris, replacing the one of the same satellite, issue
+  // of data and reference time. Returns false (nothing changed) when the
+  // satellite has no RTKLIB number.
+  bool add(const Ephemeris& ephemeris);
+
+  // Every ephemeris held, in storage order.
+  std::vector<Ephemeris> ephemerides() const;
 
   // State of a satellite at GPS time t_tx_gps_ns (signal transmission time), from
   // the broadcast ephemeris; nullopt when no valid ephemeris covers that time.
