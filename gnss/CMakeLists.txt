@@ -3,7 +3,10 @@ coopnav_library(NAME gnss
     src/navigation_data.cpp
     src/observation.cpp
     src/rtklib_convert.cpp
+    src/spp.cpp
     src/spp_rinex.cpp
+    src/cdgnss.cpp
+    src/rinex.cpp
     src/rtklib_callbacks.cpp
   PUBLIC_LIBS Eigen3::Eigen
   PRIVATE_LIBS coopnav::rtklib)
