@@ -7,6 +7,7 @@ coopnav_library(NAME gnss
     src/spp_rinex.cpp
     src/cdgnss.cpp
     src/rinex.cpp
+    src/cdgnss_rinex.cpp
     src/rtklib_callbacks.cpp
   PUBLIC_LIBS Eigen3::Eigen
   PRIVATE_LIBS coopnav::rtklib)

@@ -44,6 +44,22 @@ NavigationData NavigationData::from_rinex(const std::string& path) {
   return data;
 }
 
+NavigationData NavigationData::from_rinex(const std::vector<std::string>& paths) {
+  NavigationData data;
+  for (const std::string& path : paths) {
+    if (std::FILE* f = std::fopen(path.c_str(), "r")) {
+      std::fclose(f);
+    } else {
+      throw std::runtime_error("cannot open RINEX navigation file '" + path + "'");
+    }
+    if (readrnx(path.c_str(), 0, "", nullptr, &data.impl_->nav, nullptr) <= 0) {
+      throw std::runtime_error("'" + path + "' is not a readable RINEX navigation file");
+    }
+  }
+  uniqnav(&data.impl_->nav);
+  return data;
+}
+
 std::size_t NavigationData::ephemeris_count() const {
   return static_cast<std::size_t>(impl_->nav.n + impl_->nav.ng + impl_->nav.ns);
 }

@@ -1,7 +1,20 @@
 add_executable(coopnav
   main.cpp
   spp_command.cpp
+  cdgnss_command.cpp
   dds_check_command.cpp)
 target_compile_options(coopnav PRIVATE ${COOPNAV_WARNINGS})
 target_compile_definitions(coopnav PRIVATE COOPNAV_VERSION="${PROJECT_VERSION}")
 target_link_libraries(coopnav PRIVATE coopnav::gnss coopnav::bus CLI11::CLI11)
+
+# The offline CDGNSS tool on RTKLIB's GEONET pair (when scripts/setup fetched it).
+set(_geonet "${COOPNAV_RTKLIB_CACHE}/test/data/rinex")
+if(EXISTS "${_geonet}/07590920.05o")
+  add_test(NAME cli_cdgnss_geonet
+    COMMAND coopnav cdgnss --base ${_geonet}/07590920.05o --rover ${_geonet}/30400920.05o
+            --nav ${_geonet}/07590920.05n --out ${CMAKE_CURRENT_BINARY_DIR}/cdgnss_geonet.csv)
+  set_tests_properties(cli_cdgnss_geonet PROPERTIES LABELS realdata TIMEOUT 60
+    PASS_REGULAR_EXPRESSION "fix ratio 100.0 %.*length 33[0-9][0-9]\\.[0-9]+ m.*wrote 115 lines")
+  add_test(NAME cli_cdgnss_usage_error COMMAND coopnav cdgnss --base /nonexistent --rover x --nav y)
+  set_tests_properties(cli_cdgnss_usage_error PROPERTIES LABELS unit WILL_FAIL TRUE)
+endif()

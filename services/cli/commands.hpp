@@ -13,6 +13,7 @@ struct Registry {
 };
 
 void add_spp_command(CLI::App& app, Registry& registry);
+void add_cdgnss_command(CLI::App& app, Registry& registry);
 void add_dds_check_command(CLI::App& app, Registry& registry);
 
 }  // namespace coopnav::cli

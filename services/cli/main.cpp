@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("coopnav ") + COOPNAV_VERSION);
   coopnav::cli::Registry registry;
   coopnav::cli::add_spp_command(app, registry);
+  coopnav::cli::add_cdgnss_command(app, registry);
   coopnav::cli::add_dds_check_command(app, registry);
   try {
     app.parse(argc, argv);

@@ -33,6 +33,8 @@ class NavigationData {
   // Reads a RINEX navigation file (v2 or v3, any constellation RTKLIB knows).
   // Throws std::runtime_error naming the file when it cannot be read.
   static NavigationData from_rinex(const std::string& path);
+  // Several files (e.g. a GPS and a Galileo file) merged into one set.
+  static NavigationData from_rinex(const std::vector<std::string>& paths);
 
   std::size_t ephemeris_count() const;
 
