@@ -8,6 +8,7 @@ coopnav_library(NAME gnss
     src/cdgnss.cpp
     src/rinex.cpp
     src/cdgnss_rinex.cpp
+    src/receiver.cpp
     src/rtklib_callbacks.cpp
   PUBLIC_LIBS Eigen3::Eigen
   PRIVATE_LIBS coopnav::rtklib)
