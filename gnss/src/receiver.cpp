@@ -120,6 +120,10 @@ ReceiverDecoder::ReceiverDecoder(ReceiverFormat format, std::uint8_t receiver)
     : impl_(std::make_unique<Impl>(format, receiver)) {}
 ReceiverDecoder::~ReceiverDecoder() = default;
 
+void ReceiverDecoder::set_approximate_time(GpsTimeNs t_gps_ns) {
+  if (impl_->rtcm) impl_->rtcm->time = rtk::to_gtime(t_gps_ns);
+}
+
 void ReceiverDecoder::on_epoch(EpochSink sink) { impl_->epoch_sink = std::move(sink); }
 void ReceiverDecoder::on_ephemeris(EphemerisSink sink) { impl_->ephemeris_sink = std::move(sink); }
 

@@ -43,6 +43,12 @@ class ReceiverDecoder {
   ReceiverDecoder(const ReceiverDecoder&) = delete;
   ReceiverDecoder& operator=(const ReceiverDecoder&) = delete;
 
+  // RTCM 3 observation messages carry only the time of week: the decoder takes
+  // the week from this time (by default the computer's clock, right for live
+  // streams; a recorded log needs a time within half a week of it). UBX carries
+  // the week itself and ignores it.
+  void set_approximate_time(GpsTimeNs t_gps_ns);
+
   void on_epoch(EpochSink sink);
   void on_ephemeris(EphemerisSink sink);
 
