@@ -7,10 +7,12 @@
 namespace coopnav::gnss {
 
 CdgnssRinexRun run_cdgnss_rinex(const std::string& base_obs, const std::string& rover_obs,
-                                const std::vector<std::string>& nav_files, CdgnssOptions options) {
+                                const std::vector<std::string>& nav_files, CdgnssOptions options,
+                                const RinexNavFixes& fixes) {
   const RinexObservations base = read_rinex_observations(base_obs, 2);
   const RinexObservations rover = read_rinex_observations(rover_obs, 1);
-  const NavigationData nav = NavigationData::from_rinex(nav_files);
+  NavigationData nav = NavigationData::from_rinex(nav_files);
+  if (fixes.clamp_galileo_accuracy) nav.clamp_galileo_accuracy();
   if (options.mode != CdgnssMode::moving_base && options.base_ecef_m.isZero()) {
     if (base.approx_position_ecef_m.norm() < 6.0e6) {
       throw std::invalid_argument("'" + base_obs + "' has no APPROX POSITION XYZ: give the base position");

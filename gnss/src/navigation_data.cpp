@@ -112,6 +112,26 @@ bool NavigationData::add(const Ephemeris& ephemeris) {
   return true;
 }
 
+std::size_t NavigationData::clamp_galileo_accuracy() {
+  constexpr int kLargestSisaIndex = 125;  // 6 m; 126..254 spare, 255 "no accuracy prediction"
+  nav_t& nav = impl_->nav;
+  std::size_t changed = 0;
+  for (int i = 0; i < nav.n; ++i) {
+    if (satsys(nav.eph[i].sat, nullptr) == SYS_GAL && nav.eph[i].sva > kLargestSisaIndex) {
+      nav.eph[i].sva = kLargestSisaIndex;
+      ++changed;
+    }
+  }
+  return changed;
+}
+
+// RTKLIB b34 setseleph(SYS_GAL, sel): 0 I/NAV, 1 F/NAV.
+void select_galileo_message(GalileoMessage message) { setseleph(SYS_GAL, message == GalileoMessage::fnav ? 1 : 0); }
+
+GalileoMessage selected_galileo_message() {
+  return getseleph(SYS_GAL) == 1 ? GalileoMessage::fnav : GalileoMessage::inav;
+}
+
 std::vector<Ephemeris> NavigationData::ephemerides() const {
   std::vector<Ephemeris> out;
   const nav_t& nav = impl_->nav;

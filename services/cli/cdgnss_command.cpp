@@ -62,6 +62,7 @@ void add_cdgnss_command(CLI::App& app, Registry& registry) {
     std::string base, rover, out, mode = "moving-base", ar = "continuous";
     std::vector<std::string> nav;
     gnss::CdgnssOptions engine;
+    bool fnav = false, clamp_sisa = false;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("cdgnss", "carrier-phase differential baseline from RINEX files (RTKLIB)");
@@ -82,6 +83,9 @@ void add_cdgnss_command(CLI::App& app, Registry& registry) {
   cmd->add_option("--ratio", opt->engine.ratio_threshold, "ratio-test threshold (default 3)")
       ->check(CLI::Range(1.0, 100.0));
   cmd->add_flag("!--no-galileo", opt->engine.galileo, "use GPS only");
+  cmd->add_flag("--galileo-fnav", opt->fnav, "use Galileo F/NAV ephemerides (RTKLIB takes I/NAV only by default)");
+  cmd->add_flag("--clamp-galileo-sisa", opt->clamp_sisa,
+                "treat Galileo SISA values beyond 6 m as 6 m instead of dropping the satellite");
   cmd->callback([opt, &registry] {
     registry.action = [opt] {
       gnss::CdgnssOptions o = opt->engine;
@@ -94,7 +98,8 @@ void add_cdgnss_command(CLI::App& app, Registry& registry) {
                                                      : gnss::AmbiguityMode::continuous;
       gnss::CdgnssRinexRun run;
       try {
-        run = gnss::run_cdgnss_rinex(opt->base, opt->rover, opt->nav, o);
+        if (opt->fnav) gnss::select_galileo_message(gnss::GalileoMessage::fnav);
+        run = gnss::run_cdgnss_rinex(opt->base, opt->rover, opt->nav, o, {.clamp_galileo_accuracy = opt->clamp_sisa});
       } catch (const std::exception& e) {
         std::fprintf(stderr, "cdgnss: %s\n", e.what());
         return 2;

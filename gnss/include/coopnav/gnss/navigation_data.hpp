@@ -43,6 +43,12 @@ class NavigationData {
   // satellite has no RTKLIB number.
   bool add(const Ephemeris& ephemeris);
 
+  // Galileo SISA beyond the 6 m the index can express (some simulators write
+  // 25 m) is read by RTKLIB as "no accuracy prediction", and such satellites
+  // are then dropped. This sets those to the largest valid index (6 m).
+  // Returns how many ephemerides changed.
+  std::size_t clamp_galileo_accuracy();
+
   // Every ephemeris held, in storage order.
   std::vector<Ephemeris> ephemerides() const;
 
@@ -57,5 +63,13 @@ class NavigationData {
  private:
   std::unique_ptr<Impl> impl_;
 };
+
+// Which Galileo navigation message RTKLIB's orbit selection accepts. PROCESS-WIDE
+// (RTKLIB keeps it in a global): set it once at start-up, before any engine runs.
+// RTKLIB 2.4.3 b34 accepts only I/NAV by default; a file with F/NAV records only
+// (data source bit 8) needs fnav or its Galileo satellites are silently unused.
+enum class GalileoMessage : std::uint8_t { inav, fnav };
+void select_galileo_message(GalileoMessage message);
+GalileoMessage selected_galileo_message();
 
 }  // namespace coopnav::gnss
