@@ -1,3 +1,7 @@
 coopnav_benchmark(NAME bench_foundation
   SOURCES foundation_bench.cpp
   LIBS coopnav::estimator coopnav::gnss coopnav::test_support)
+coopnav_benchmark(NAME bench_gnss
+  SOURCES gnss_bench.cpp
+  LIBS coopnav::gnss coopnav::rtklib coopnav::test_support)
+target_include_directories(bench_gnss PRIVATE ${PROJECT_SOURCE_DIR}/gnss/src)

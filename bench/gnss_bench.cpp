@@ -1,0 +1,161 @@
+// GNSS hot paths: one CDGNSS epoch per deputy (engine vs bare RTKLIB rtkpos on
+// the same records), the chief's cost with 1..64 deputies, SPP per epoch, and
+// UBX decoding throughput. Data: RTKLIB's GEONET pair 0759/3040 (L1+L2, ~8
+// GPS satellites) and the u-blox F9P log of ../shared/data.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "coopnav/gnss/cdgnss.hpp"
+#include "coopnav/gnss/receiver.hpp"
+#include "coopnav/gnss/rinex.hpp"
+#include "coopnav/gnss/spp.hpp"
+#include "coopnav/testing/data.hpp"
+// RTKLIB's header defines macros such as lock(): after every standard header.
+#include "cdgnss_options.hpp"
+#include "navigation_data_impl.hpp"
+#include "rtklib_convert.hpp"
+
+namespace {
+
+using namespace coopnav::gnss;
+
+struct Geonet {
+  RinexObservations chief, deputy;
+  NavigationData nav;
+  std::size_t epochs = 0;  // paired epochs used (the last ones of the files have no solution)
+};
+
+const Geonet* geonet() {
+  static const std::unique_ptr<Geonet> data = []() -> std::unique_ptr<Geonet> {
+    const auto dir = coopnav::testing::rtklib_test_data_dir();
+    const auto b = coopnav::testing::data_file(dir, "rinex/07590920.05o");
+    const auto r = coopnav::testing::data_file(dir, "rinex/30400920.05o");
+    const auto n = coopnav::testing::data_file(dir, "rinex/07590920.05n");
+    if (!b || !r || !n) return nullptr;
+    auto g = std::make_unique<Geonet>(Geonet{read_rinex_observations(b->string(), 2),
+                                             read_rinex_observations(r->string(), 1),
+                                             NavigationData::from_rinex(n->string()), 0});
+    g->epochs = std::min<std::size_t>(110, std::min(g->chief.epochs.size(), g->deputy.epochs.size()));
+    return g;
+  }();
+  return data.get();
+}
+
+// One epoch per iteration, deputies = state.range(0); a fresh engine each pass
+// over the file (time cannot go backwards), rebuilt outside the timed region.
+void BM_CdgnssEpoch(benchmark::State& state) {
+  const Geonet* g = geonet();
+  if (g == nullptr) {
+    state.SkipWithError("RTKLIB test data absent: run scripts/setup");
+    return;
+  }
+  const auto deputies = static_cast<DeputyId>(state.range(0));
+  std::size_t solutions = 0;
+  CdgnssOptions options;
+  options.mode = state.range(1) ? CdgnssMode::moving_base : CdgnssMode::kinematic;
+  options.base_ecef_m = g->chief.approx_position_ecef_m;
+  auto make = [&] {
+    auto e = std::make_unique<CdgnssEngine>(g->nav, options, [&solutions](const CdgnssBaseline&) { ++solutions; });
+    for (DeputyId id = 0; id < deputies; ++id) e->add_deputy(id);
+    return e;
+  };
+  auto engine = make();
+  std::size_t i = 0;
+  for (auto _ : state) {
+    if (i == g->epochs) {
+      state.PauseTiming();
+      engine = make();
+      i = 0;
+      state.ResumeTiming();
+    }
+    engine->push_chief(g->chief.epochs[i]);
+    for (DeputyId id = 0; id < deputies; ++id) engine->push_deputy(id, g->deputy.epochs[i]);
+    ++i;
+  }
+  state.counters["deputies"] = static_cast<double>(deputies);
+  state.counters["per_deputy_us"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * deputies, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["solutions"] = static_cast<double>(solutions);
+}
+BENCHMARK(BM_CdgnssEpoch)->ArgsProduct({{1}, {0, 1}})->ArgNames({"deputies", "moving_base"})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CdgnssEpoch)->ArgsProduct({{4, 16, 64}, {1}})->ArgNames({"deputies", "moving_base"})->Unit(benchmark::kMicrosecond);
+
+// The same records through RTKLIB alone: rtkpos on pre-merged rover + base arrays.
+void BM_BareRtkpos(benchmark::State& state) {
+  const Geonet* g = geonet();
+  if (g == nullptr) {
+    state.SkipWithError("RTKLIB test data absent: run scripts/setup");
+    return;
+  }
+  CdgnssOptions options;
+  options.mode = state.range(0) ? CdgnssMode::moving_base : CdgnssMode::kinematic;
+  options.base_ecef_m = g->chief.approx_position_ecef_m;
+  const prcopt_t opt = coopnav::gnss::rtk::cdgnss_prcopt(options);
+  std::vector<std::vector<obsd_t>> merged(g->epochs);
+  for (std::size_t i = 0; i < g->epochs; ++i) {
+    merged[i].resize(2 * MAXOBS);
+    const int nu = coopnav::gnss::rtk::to_obsd_epoch(g->deputy.epochs[i], merged[i].data(), MAXOBS);
+    const int nr = coopnav::gnss::rtk::to_obsd_epoch(g->chief.epochs[i], merged[i].data() + nu, MAXOBS);
+    for (int k = nu; k < nu + nr; ++k) merged[i][static_cast<std::size_t>(k)].rcv = 2;
+    merged[i].resize(static_cast<std::size_t>(nu + nr));
+  }
+  auto rtk = std::make_unique<rtk_t>();
+  rtkinit(rtk.get(), &opt);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    if (i == g->epochs) {
+      state.PauseTiming();
+      rtkfree(rtk.get());
+      rtkinit(rtk.get(), &opt);
+      i = 0;
+      state.ResumeTiming();
+    }
+    rtkpos(rtk.get(), merged[i].data(), static_cast<int>(merged[i].size()), &g->nav.impl().nav);
+    benchmark::DoNotOptimize(rtk->sol.rr[0]);
+    ++i;
+  }
+  rtkfree(rtk.get());
+}
+BENCHMARK(BM_BareRtkpos)->Arg(0)->Arg(1)->ArgName("moving_base")->Unit(benchmark::kMicrosecond);
+
+void BM_SppEpoch(benchmark::State& state) {
+  const Geonet* g = geonet();
+  if (g == nullptr) {
+    state.SkipWithError("RTKLIB test data absent: run scripts/setup");
+    return;
+  }
+  std::size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(solve_spp(g->chief.epochs[i], g->nav));
+    i = (i + 1) % g->epochs;
+  }
+}
+BENCHMARK(BM_SppEpoch)->Unit(benchmark::kMicrosecond);
+
+void BM_UbxDecode(benchmark::State& state) {
+  const auto path = coopnav::testing::data_file(coopnav::testing::shared_data_dir(),
+                                                "gnss/instinct_ublox_f9p/Spirent_F9P_static_15min_GE.ubx");
+  if (!path) {
+    state.SkipWithError("../shared/data/gnss/instinct_ublox_f9p absent");
+    return;
+  }
+  std::ifstream in(*path, std::ios::binary);
+  const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  std::size_t epochs = 0;
+  for (auto _ : state) {
+    ReceiverDecoder decoder(ReceiverFormat::ubx);
+    decoder.on_epoch([&epochs](const ObservationEpoch&) { ++epochs; });
+    decoder.feed(bytes);
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * bytes.size()));
+  state.counters["epochs"] = static_cast<double>(epochs) / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_UbxDecode)->Unit(benchmark::kMillisecond);
+
+}  // namespace
