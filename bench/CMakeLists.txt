@@ -6,3 +6,8 @@ coopnav_benchmark(NAME bench_estimator
   SOURCES estimator_bench.cpp
   LIBS coopnav::estimator)
 target_include_directories(bench_estimator PRIVATE ${PROJECT_SOURCE_DIR}/estimator/tests)
+
+coopnav_benchmark(NAME bench_gnss
+  SOURCES gnss_bench.cpp
+  LIBS coopnav::gnss coopnav::rtklib coopnav::test_support)
+target_include_directories(bench_gnss PRIVATE ${PROJECT_SOURCE_DIR}/gnss/src)

@@ -6,6 +6,9 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
+
+#include "coopnav/gnss/ephemeris.hpp"
 
 #include "coopnav/gnss/satellite.hpp"
 #include "coopnav/gnss/time.hpp"
@@ -30,8 +33,24 @@ class NavigationData {
   // Reads a RINEX navigation file (v2 or v3, any constellation RTKLIB knows).
   // Throws std::runtime_error naming the file when it cannot be read.
   static NavigationData from_rinex(const std::string& path);
+  // Several files (e.g. a GPS and a Galileo file) merged into one set.
+  static NavigationData from_rinex(const std::vector<std::string>& paths);
 
   std::size_t ephemeris_count() const;
+
+  // Adds a broadcast ephemeris, replacing the one of the same satellite, issue
+  // of data and reference time. Returns false (nothing changed) when the
+  // satellite has no RTKLIB number.
+  bool add(const Ephemeris& ephemeris);
+
+  // Galileo SISA beyond the 6 m the index can express (some simulators write
+  // 25 m) is read by RTKLIB as "no accuracy prediction", and such satellites
+  // are then dropped. This sets those to the largest valid index (6 m).
+  // Returns how many ephemerides changed.
+  std::size_t clamp_galileo_accuracy();
+
+  // Every ephemeris held, in storage order.
+  std::vector<Ephemeris> ephemerides() const;
 
   // State of a satellite at GPS time t_tx_gps_ns (signal transmission time), from
   // the broadcast ephemeris; nullopt when no valid ephemeris covers that time.
@@ -44,5 +63,13 @@ class NavigationData {
  private:
   std::unique_ptr<Impl> impl_;
 };
+
+// Which Galileo navigation message RTKLIB's orbit selection accepts. PROCESS-WIDE
+// (RTKLIB keeps it in a global): set it once at start-up, before any engine runs.
+// RTKLIB 2.4.3 b34 accepts only I/NAV by default; a file with F/NAV records only
+// (data source bit 8) needs fnav or its Galileo satellites are silently unused.
+enum class GalileoMessage : std::uint8_t { inav, fnav };
+void select_galileo_message(GalileoMessage message);
+GalileoMessage selected_galileo_message();
 
 }  // namespace coopnav::gnss
