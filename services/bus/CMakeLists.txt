@@ -13,8 +13,13 @@ coopnav_library(NAME bus
     src/probe.cpp
     src/probe_cyclone.cpp
     src/probe_fastdds.cpp
-  PUBLIC_LIBS coopnav::msgs
-  PRIVATE_LIBS CycloneDDS::ddsc fastrtps fastcdr)
+    src/topics.cpp
+    src/bus.cpp
+    src/endpoints.cpp
+    src/cyclone_backend.cpp
+    src/fastdds_backend.cpp
+  PUBLIC_LIBS coopnav::msgs Threads::Threads
+  PRIVATE_LIBS coopnav_envelope_cyclone coopnav_envelope_fastdds CycloneDDS::ddsc fastrtps fastcdr)
 target_include_directories(coopnav_bus PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 add_subdirectory(tests)

@@ -1,5 +1,6 @@
-add_library(coopnav_test_support STATIC data.cpp)
+add_library(coopnav_test_support STATIC data.cpp processes.cpp)
 add_library(coopnav::test_support ALIAS coopnav_test_support)
 target_include_directories(coopnav_test_support PUBLIC include)
 target_compile_definitions(coopnav_test_support PRIVATE COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(coopnav_test_support PUBLIC GTest::gtest)
+target_compile_options(coopnav_test_support PRIVATE ${COOPNAV_WARNINGS})
+target_link_libraries(coopnav_test_support PUBLIC GTest::gtest Threads::Threads)

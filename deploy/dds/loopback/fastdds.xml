@@ -10,6 +10,7 @@
       <transport_descriptor>
         <transport_id>coopnav_udp_loopback</transport_id>
         <type>UDPv4</type>
+        <maxInitialPeersRange>64</maxInitialPeersRange>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>
