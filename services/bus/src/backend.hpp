@@ -27,6 +27,11 @@ struct RawSample {
   HandleId instance{};  // instance handle (vehicle, subject)
 };
 
+// A sample with seq 0 and an empty payload is a writer's goodbye: it is written
+// just before a clean deletion, because a Fast DDS 2.9 reader is not told at once
+// when a Cyclone writer is deleted (it notices the lease expiry a second later).
+inline constexpr std::uint64_t kGoodbyeSeq = 0;
+
 // Called on the vendor's listener thread, one call at a time per reader.
 class ReaderListener {
  public:
@@ -46,6 +51,8 @@ class EnvelopeWriter {
                      std::int64_t stamp_ns, const std::uint8_t* payload, std::size_t size) = 0;
   virtual void assert_liveliness() = 0;
   virtual std::size_t matched_readers() const = 0;
+  // Waits until reliable readers acknowledged everything written, at most `timeout_ns`.
+  virtual void wait_for_acks(std::int64_t timeout_ns) = 0;
 };
 
 class EnvelopeReader {

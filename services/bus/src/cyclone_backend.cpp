@@ -93,6 +93,7 @@ class CycloneWriter final : public EnvelopeWriter {
     return dds_write(writer_, &e) == DDS_RETCODE_OK;
   }
   void assert_liveliness() override { (void)dds_assert_liveliness(writer_); }
+  void wait_for_acks(std::int64_t timeout_ns) override { (void)dds_wait_for_acks(writer_, timeout_ns); }
   std::size_t matched_readers() const override {
     dds_publication_matched_status_t st{};
     if (dds_get_publication_matched_status(writer_, &st) != DDS_RETCODE_OK) return 0;

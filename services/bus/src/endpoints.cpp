@@ -27,6 +27,8 @@ std::string_view to_string(PublishResult r) {
 namespace detail {
 namespace {
 
+constexpr std::int64_t kGoodbyeAckTimeoutNs = 200'000'000;
+
 const TopicSpec& checked_topic(std::string_view topic, std::string_view message_type) {
   const TopicSpec& spec = find_topic(topic);
   if (spec.message_type != message_type) {
@@ -57,7 +59,14 @@ PublisherCore::PublisherCore(const Bus& bus, std::string_view topic, std::string
   impl_->bus->add_writer(impl_->writer.get());
 }
 
-PublisherCore::~PublisherCore() { impl_->bus->remove_writer(impl_->writer.get()); }
+PublisherCore::~PublisherCore() {
+  impl_->bus->remove_writer(impl_->writer.get());
+  // Goodbye, so that readers of every vendor report writer_gone at once.
+  static const std::string kNoSubject;
+  if (impl_->writer->write(impl_->bus->options.vehicle, kNoSubject, kGoodbyeSeq, impl_->bus->now_gps_ns(), nullptr, 0)) {
+    impl_->writer->wait_for_acks(kGoodbyeAckTimeoutNs);
+  }
+}
 
 const TopicSpec& PublisherCore::spec() const { return *impl_->spec; }
 const std::string& PublisherCore::vehicle() const { return impl_->bus->options.vehicle; }
@@ -148,6 +157,7 @@ struct SubscriptionCore::Impl final : ReaderListener {
   }
 
   void on_sample(const RawSample& s) override {
+    if (s.seq == kGoodbyeSeq && s.size == 0) return on_writer_lost(s.writer, LeftReason::writer_gone);
     if (s.size > spec->max_payload_bytes) {
       return count(DropReason::oversized, s, std::to_string(s.size) + " bytes");
     }

@@ -78,6 +78,7 @@ class FastWriter final : public EnvelopeWriter {
     return writer_->write(&envelope_);
   }
   void assert_liveliness() override { (void)writer_->assert_liveliness(); }
+  void wait_for_acks(std::int64_t timeout_ns) override { (void)writer_->wait_for_acknowledgments(to_duration(timeout_ns)); }
   std::size_t matched_readers() const override {
     fdds::PublicationMatchedStatus st;
     if (writer_->get_publication_matched_status(st) != ReturnCode_t::RETCODE_OK) return 0;
