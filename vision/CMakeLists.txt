@@ -1,7 +1,9 @@
 coopnav_library(NAME vision
   SOURCES
-    src/pinhole.cpp
+    src/azel.cpp
+    src/calibration_io.cpp
+    src/camera_model.cpp
   PUBLIC_LIBS Eigen3::Eigen
-  PRIVATE_LIBS coopnav::opencv)
+  PRIVATE_LIBS coopnav::opencv yaml-cpp)
 
 add_subdirectory(tests)
