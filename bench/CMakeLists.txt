@@ -11,3 +11,7 @@ coopnav_benchmark(NAME bench_gnss
   SOURCES gnss_bench.cpp
   LIBS coopnav::gnss coopnav::rtklib coopnav::test_support)
 target_include_directories(bench_gnss PRIVATE ${PROJECT_SOURCE_DIR}/gnss/src)
+
+coopnav_benchmark(NAME bench_sim
+  SOURCES sim_bench.cpp
+  LIBS coopnav::sim coopnav::gnss coopnav::test_support)

@@ -37,6 +37,7 @@ void draw_panel(cv::Mat& img, const Panel& p, cv::Rect area, const std::string& 
     }
   }
   if (!(x1 > x0)) x1 = x0 + 1.0;
+  if (x0 > 0.0 && x0 < 0.05 * (x1 - x0)) x0 = 0.0;  // time axes start at 0
   if (!(y1 > y0)) {
     y0 -= 1.0;
     y1 += 1.0;
@@ -79,16 +80,25 @@ void draw_panel(cv::Mat& img, const Panel& p, cv::Rect area, const std::string& 
 
 cv::Mat draw(const std::vector<Panel>& panels, int columns, const std::string& x_label, const std::string& heading) {
   const int rows = static_cast<int>((panels.size() + static_cast<std::size_t>(columns) - 1) / static_cast<std::size_t>(columns));
-  const int legend_h = 50;
+  const int legend_h = 66;
   cv::Mat img(rows * kPanelH + legend_h, columns * kPanelW, CV_8UC3, cv::Scalar(255, 255, 255));
-  cv::putText(img, heading, {10, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  // The heading wraps at the figure's width.
+  const std::size_t chars_per_line = static_cast<std::size_t>(img.cols / 9);
+  std::string rest = heading;
+  for (int line = 0; line < 2 && !rest.empty(); ++line) {
+    std::size_t cut = rest.size() <= chars_per_line ? rest.size() : rest.rfind(' ', chars_per_line);
+    if (cut == std::string::npos || cut == 0) cut = std::min(rest.size(), chars_per_line);
+    cv::putText(img, rest.substr(0, cut), {10, 18 + 18 * line}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1,
+                cv::LINE_AA);
+    rest = cut < rest.size() ? rest.substr(cut + 1) : "";
+  }
   // Legend from the first panel's labelled lines.
   int lx = 10;
   if (!panels.empty()) {
     for (const auto& l : panels.front().lines) {
       if (l.label.empty()) continue;
-      cv::line(img, {lx, 38}, {lx + 25, 38}, l.color, 2, cv::LINE_AA);
-      cv::putText(img, l.label, {lx + 30, 42}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+      cv::line(img, {lx, 54}, {lx + 25, 54}, l.color, 2, cv::LINE_AA);
+      cv::putText(img, l.label, {lx + 30, 58}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
       lx += 40 + 9 * static_cast<int>(l.label.size());
     }
   }

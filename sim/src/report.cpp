@@ -157,7 +157,7 @@ std::string summary_json(const Scenario& s, const MonteCarloResult& mc, const Ru
     << "  \"scenario\": \"" << json_escape(s.name) << "\",\n"
     << "  \"description\": \"" << json_escape(s.description) << "\",\n"
     << "  \"runs\": " << mc.runs.size() << ",\n"
-    << "  \"fidelity\": \"" << (opt.fidelity == Fidelity::measurement ? "measurement" : "full") << "\",\n"
+    << "  \"fidelity\": \"" << "measurement" << "\",\n"
     << "  \"duration_s\": " << (opt.duration_s > 0 ? std::min(opt.duration_s, s.duration_s) : s.duration_s) << ",\n"
     << "  \"rms_from_s\": " << s.rms_from_s << ",\n"
     << "  \"first_seed\": " << s.seed << ",\n"

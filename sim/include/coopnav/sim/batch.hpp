@@ -18,7 +18,9 @@ class NavigationData;
 
 namespace coopnav::sim {
 
-enum class Fidelity { measurement, full };
+// Measurement level: CDGNSS baselines and camera LOS drawn from truth with the scenario's
+// error models, as the paper's simulator does.
+enum class Fidelity { measurement };
 
 struct ErrorStats {
   Eigen::Vector3d rms = Eigen::Vector3d::Zero();
