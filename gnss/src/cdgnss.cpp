@@ -44,6 +44,11 @@ prcopt_t cdgnss_prcopt(const CdgnssOptions& o) {
     case AmbiguityMode::fix_and_hold: opt.modear = ARMODE_FIXHOLD; break;
   }
   opt.thresar[0] = o.ratio_threshold;
+  // Broadcast ionosphere and Saastamoinen troposphere: they improve the SPP fixes
+  // rtkpos makes of both receivers (in moving base the chief's position and the
+  // NED frame come from it); double differences over short baselines cancel both.
+  opt.ionoopt = IONOOPT_BRDC;
+  opt.tropopt = TROPOPT_SAAS;
   opt.refpos = POSOPT_POS;
   for (int i = 0; i < 3; ++i) opt.rb[i] = o.base_ecef_m[i];
   return opt;

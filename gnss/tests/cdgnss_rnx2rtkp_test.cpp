@@ -56,6 +56,8 @@ std::map<GpsTimeNs, ReferenceEpoch> run_rnx2rtkp(const CdgnssOptions& o, const s
       << "pos1-soltype=forward\n"
       << "pos1-elmask=" << o.elevation_mask_deg << "\n"
       << "pos1-navsys=" << navsys << "\n"
+      << "pos1-ionoopt=brdc\n"
+      << "pos1-tropopt=saas\n"
       << "pos2-armode=" << ar << "\n"
       << "pos2-arthres=" << o.ratio_threshold << "\n"
       << "out-solformat=enu\n"

@@ -100,6 +100,11 @@ void run_against_truth(CdgnssMode mode, const char* label) {
     galileo_used += b.satellites > 7;
   }
   ASSERT_GT(compared, 580);
+  // The chief's own fix: SPP of its observations in moving base, the given position otherwise.
+  double chief_error_m = 0.0;
+  for (const CdgnssBaseline& b : run.baselines) chief_error_m = std::max(chief_error_m, (b.r_chief_ecef_m - kBaseEcefM).norm());
+  std::printf("Spirent %s: chief position error at most %.2f m\n", label, chief_error_m);
+  EXPECT_LT(chief_error_m, mode == CdgnssMode::moving_base ? 10.0 : 1e-3);
   const Eigen::Vector3d rms = (sum_sq / compared).cwiseSqrt();
   const double fix_ratio = static_cast<double>(fixed) / static_cast<double>(run.baselines.size());
   std::printf("Spirent %s: %d fixed epochs vs truth, fix ratio %.1f %%, RMS N %.2f E %.2f D %.2f mm, "
