@@ -10,6 +10,7 @@ coopnav_library(NAME gnss
     src/cdgnss_rinex.cpp
     src/receiver.cpp
     src/byte_stream.cpp
+    src/observable_simulator.cpp
     src/rtklib_callbacks.cpp
   PUBLIC_LIBS Eigen3::Eigen
   PRIVATE_LIBS coopnav::rtklib)

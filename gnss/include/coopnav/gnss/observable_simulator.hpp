@@ -1,0 +1,66 @@
+// Simulated raw observables for any number of receivers, from broadcast
+// ephemerides (satellite orbits and clocks), deterministic for a seed.
+//
+// Per observation: geometric range (Sagnac-corrected) + receiver clock bias
+// and drift - satellite clock + Klobuchar ionosphere and Saastamoinen
+// troposphere with slowly varying residuals + orbit / satellite-clock error,
+// the last three shared by every receiver (they cancel over short baselines,
+// as in reality), + per-receiver thermal noise and elevation-dependent
+// Gauss-Markov multipath; carrier phase with a random integer ambiguity per
+// receiver, satellite and frequency; optional cycle slips; elevation mask;
+// C/N0 by elevation. L1/E1, optionally L2/E5b.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+
+#include "coopnav/gnss/navigation_data.hpp"
+#include "coopnav/gnss/observation.hpp"
+
+namespace coopnav::gnss {
+
+struct ObservableSimOptions {
+  std::uint64_t seed = 1;
+  bool gps = true, galileo = true;
+  bool second_frequency = false;           // GPS L2 (P(Y), code W) and Galileo E5b
+  double elevation_mask_deg = 10.0;
+  double code_noise_zenith_m = 0.25;       // 1 sigma, grows as 1/sin(elevation)
+  double phase_noise_zenith_m = 0.002;
+  double multipath_code_m = 0.4;           // Gauss-Markov, at 10 deg elevation; less higher up
+  double multipath_phase_m = 0.003;
+  double multipath_correlation_s = 20.0;
+  double atmosphere_residual_m = 0.05;     // shared residual of the iono + tropo models
+  double orbit_clock_error_m = 0.3;        // shared broadcast orbit + clock error along the line of sight
+  double shared_error_correlation_s = 300.0;
+  double clock_drift_sps = 1.0e-8;         // receiver clock drift (s/s); bias starts at +-100 us
+};
+
+class ObservableSimulator {
+ public:
+  // nav must outlive the simulator.
+  ObservableSimulator(const NavigationData& nav, const ObservableSimOptions& options);
+  ~ObservableSimulator();
+  ObservableSimulator(const ObservableSimulator&) = delete;
+  ObservableSimulator& operator=(const ObservableSimulator&) = delete;
+
+  // A new receiver with its own clock, noise, multipath and ambiguities.
+  int add_receiver();
+
+  // Observations of receiver at true GPS time t_gps_ns, antenna at r_ecef_m moving at v_ecef_mps.
+  // Calls must go forward in time per receiver. receiver_number is RTKLIB's
+  // (1 rover / deputy, 2 base / chief).
+  ObservationEpoch observe(int receiver, GpsTimeNs t_gps_ns, const Eigen::Vector3d& r_ecef_m,
+                           const Eigen::Vector3d& v_ecef_mps, std::uint8_t receiver_number = 1);
+
+  // The next observation of satellite by receiver jumps by `cycles` on every
+  // frequency and carries the loss-of-lock flag.
+  void inject_cycle_slip(int receiver, SatelliteId satellite, int cycles);
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace coopnav::gnss

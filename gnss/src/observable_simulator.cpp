@@ -1,0 +1,209 @@
+#include "coopnav/gnss/observable_simulator.hpp"
+
+#include <array>
+#include <cmath>
+#include <optional>
+#include <map>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+#include "navigation_data_impl.hpp"
+#include "rtklib_convert.hpp"
+
+namespace coopnav::gnss {
+namespace {
+
+// First-order Gauss-Markov process, exact discretisation.
+struct GaussMarkov {
+  double value = 0.0;
+  GpsTimeNs t = 0;
+  bool started = false;
+  double step(GpsTimeNs now, double sigma, double tau_s, std::mt19937_64& rng) {
+    std::normal_distribution<double> n(0.0, 1.0);
+    if (!started) {
+      value = sigma * n(rng);
+      started = true;
+    } else {
+      const double phi = std::exp(-static_cast<double>(now - t) * 1e-9 / tau_s);
+      value = phi * value + sigma * std::sqrt(std::max(0.0, 1.0 - phi * phi)) * n(rng);
+    }
+    t = now;
+    return value;
+  }
+};
+
+struct Frequency {
+  std::uint8_t code;
+  double hz;
+};
+
+struct SatelliteTrack {  // one receiver, one satellite
+  std::array<long long, 2> ambiguity_cycles{};
+  bool has_ambiguity = false;
+  GaussMarkov multipath_code, multipath_phase;
+  int pending_slip_cycles = 0;
+  bool pending_slip = false;
+  double lock_time_s = 0.0;
+  GpsTimeNs last_seen = 0;
+};
+
+struct Receiver {
+  std::mt19937_64 rng;
+  double clock_bias_s = 0.0;
+  GpsTimeNs clock_t = 0;
+  bool clock_started = false;
+  std::map<int, SatelliteTrack> tracks;  // by RTKLIB satellite number
+};
+
+struct SharedError {  // per satellite, common to all receivers
+  GaussMarkov atmosphere, orbit_clock;
+};
+
+}  // namespace
+
+struct ObservableSimulator::Impl {
+  const NavigationData& nav;
+  ObservableSimOptions options;
+  std::mt19937_64 shared_rng;
+  std::vector<Receiver> receivers;
+  std::map<int, SharedError> shared;
+  std::vector<int> satellites;  // candidate RTKLIB satellite numbers
+
+  Impl(const NavigationData& n, const ObservableSimOptions& o) : nav(n), options(o), shared_rng(o.seed) {
+    for (int prn = 1; prn <= 32 && o.gps; ++prn) satellites.push_back(satno(SYS_GPS, prn));
+    for (int prn = 1; prn <= 36 && o.galileo; ++prn) satellites.push_back(satno(SYS_GAL, prn));
+  }
+};
+
+ObservableSimulator::ObservableSimulator(const NavigationData& nav, const ObservableSimOptions& options)
+    : impl_(std::make_unique<Impl>(nav, options)) {
+  if (!options.gps && !options.galileo) throw std::invalid_argument("ObservableSimOptions: no constellation");
+}
+ObservableSimulator::~ObservableSimulator() = default;
+
+int ObservableSimulator::add_receiver() {
+  Receiver r;
+  r.rng.seed(impl_->options.seed * 1'000'003ULL + impl_->receivers.size() + 1);
+  std::uniform_real_distribution<double> bias(-1e-4, 1e-4);
+  r.clock_bias_s = bias(r.rng);
+  impl_->receivers.push_back(std::move(r));
+  return static_cast<int>(impl_->receivers.size()) - 1;
+}
+
+void ObservableSimulator::inject_cycle_slip(int receiver, SatelliteId satellite, int cycles) {
+  Receiver& r = impl_->receivers.at(static_cast<std::size_t>(receiver));
+  SatelliteTrack& track = r.tracks[rtk::to_rtklib_sat(satellite)];
+  track.pending_slip_cycles += cycles;
+  track.pending_slip = true;
+}
+
+ObservationEpoch ObservableSimulator::observe(int receiver, GpsTimeNs t, const Eigen::Vector3d& r_ecef_m,
+                                              const Eigen::Vector3d& v_ecef_mps, std::uint8_t receiver_number) {
+  Impl& m = *impl_;
+  const ObservableSimOptions& o = m.options;
+  Receiver& rx = m.receivers.at(static_cast<std::size_t>(receiver));
+  // Receiver clock: bias integrates a drift that wanders slowly.
+  if (rx.clock_started) rx.clock_bias_s += o.clock_drift_sps * static_cast<double>(t - rx.clock_t) * 1e-9;
+  rx.clock_t = t;
+  rx.clock_started = true;
+  const double dtr_s = rx.clock_bias_s;
+
+  ObservationEpoch epoch;
+  epoch.receiver = receiver_number;
+  // The time tag is receiver time: true time plus the clock bias.
+  epoch.t_gps_ns = t + static_cast<GpsTimeNs>(std::llround(dtr_s * 1e9));
+  const double rr[3] = {r_ecef_m.x(), r_ecef_m.y(), r_ecef_m.z()};
+  double pos[3];
+  ecef2pos(rr, pos);
+  const nav_t& nav = m.nav.impl().nav;
+  std::normal_distribution<double> unit(0.0, 1.0);
+
+  for (int sat : m.satellites) {
+    SatelliteId id;
+    rtk::from_rtklib_sat(sat, &id);
+    // Light time: iterate the transmission time (true GPST), Sagnac by rotating the satellite.
+    double tau = 0.075, rho = 0.0;
+    std::optional<SatelliteState> s;
+    Eigen::Vector3d r_sat;
+    for (int it = 0; it < 3; ++it) {
+      s = m.nav.satellite_state(id, t - static_cast<GpsTimeNs>(std::llround(tau * 1e9)));
+      if (!s) break;
+      const double a = OMGE * tau;
+      r_sat = Eigen::Vector3d(std::cos(a) * s->r_ecef_m.x() + std::sin(a) * s->r_ecef_m.y(),
+                              -std::sin(a) * s->r_ecef_m.x() + std::cos(a) * s->r_ecef_m.y(), s->r_ecef_m.z());
+      rho = (r_sat - r_ecef_m).norm();
+      tau = rho / CLIGHT;
+    }
+    if (!s) continue;
+    const Eigen::Vector3d los = (r_sat - r_ecef_m) / rho;
+    const double e[3] = {los.x(), los.y(), los.z()};
+    double azel[2];
+    satazel(pos, e, azel);
+    SatelliteTrack& track = rx.tracks[sat];
+    if (azel[1] < o.elevation_mask_deg * D2R) {
+      track.has_ambiguity = false;  // set: lock lost, a new ambiguity when it rises again
+      track.lock_time_s = 0.0;
+      continue;
+    }
+    const double sin_el = std::sin(azel[1]);
+    const gtime_t gt = rtk::to_gtime(t);
+    const double iono_l1_m = ionmodel(gt, nav.ion_gps, pos, azel);
+    const double tropo_m = tropmodel(gt, pos, azel, 0.7);
+    SharedError& shared = m.shared[sat];
+    const double atmosphere_residual_m =
+        shared.atmosphere.step(t, o.atmosphere_residual_m, o.shared_error_correlation_s, m.shared_rng) / sin_el;
+    const double orbit_clock_m = shared.orbit_clock.step(t, o.orbit_clock_error_m, o.shared_error_correlation_s, m.shared_rng);
+    const double elevation_weight = std::sin(10.0 * D2R) / sin_el;
+    const double mp_code_m = track.multipath_code.step(t, o.multipath_code_m * elevation_weight, o.multipath_correlation_s, rx.rng);
+    const double mp_phase_m = track.multipath_phase.step(t, o.multipath_phase_m * elevation_weight, o.multipath_correlation_s, rx.rng);
+    // Range rate along the line of sight, with both clock drifts, for the Doppler.
+    const double range_rate_mps =
+        los.dot(s->v_ecef_mps - v_ecef_mps) - CLIGHT * s->clock_drift_sps + CLIGHT * o.clock_drift_sps;
+
+    if (!track.has_ambiguity) {
+      std::uniform_int_distribution<long long> n(-1'000'000, 1'000'000);
+      track.ambiguity_cycles = {n(rx.rng), n(rx.rng)};
+      track.has_ambiguity = true;
+      track.lock_time_s = 0.0;
+    } else {
+      track.lock_time_s += static_cast<double>(t - track.last_seen) * 1e-9;
+    }
+    track.last_seen = t;
+    const bool slipped = track.pending_slip;
+    if (slipped) {
+      track.ambiguity_cycles[0] += track.pending_slip_cycles;
+      track.ambiguity_cycles[1] += track.pending_slip_cycles;
+      track.pending_slip = false;
+      track.pending_slip_cycles = 0;
+      track.lock_time_s = 0.0;
+    }
+
+    SatelliteObservation obs;
+    obs.satellite = id;
+    const Frequency freqs[2] = {
+        {CODE_L1C, FREQ1},
+        id.system == Constellation::gps ? Frequency{CODE_L2W, FREQ2} : Frequency{CODE_L7Q, FREQ7}};
+    const int nfreq = o.second_frequency ? 2 : 1;
+    const double common_m = rho + CLIGHT * (dtr_s - s->clock_bias_s) + tropo_m + orbit_clock_m;
+    for (int f = 0; f < nfreq; ++f) {
+      const double hz = freqs[f].hz;
+      const double lambda_m = CLIGHT / hz;
+      const double iono_m = iono_l1_m * (FREQ1 / hz) * (FREQ1 / hz) + atmosphere_residual_m;
+      SignalObservation& sig = obs.signals[static_cast<std::size_t>(f)];
+      sig.rtklib_code = freqs[f].code;
+      sig.pseudorange_m = common_m + iono_m + mp_code_m + o.code_noise_zenith_m / sin_el * unit(rx.rng);
+      const double phase_m = common_m - iono_m + mp_phase_m + o.phase_noise_zenith_m / sin_el * unit(rx.rng);
+      sig.carrier_phase_cycles = phase_m / lambda_m + static_cast<double>(track.ambiguity_cycles[static_cast<std::size_t>(f)]);
+      sig.doppler_hz = static_cast<float>(-range_rate_mps / lambda_m);
+      // C/N0 from 35 dB-Hz at the horizon to 50 dB-Hz at zenith.
+      sig.cn0_millidbhz = static_cast<std::uint16_t>(std::lround((35.0 + 15.0 * sin_el) * 1000.0));
+      sig.loss_of_lock = slipped ? 1 : 0;
+      sig.lock_time_s = track.lock_time_s;
+    }
+    epoch.satellites.push_back(obs);
+  }
+  return epoch;
+}
+
+}  // namespace coopnav::gnss

@@ -1,0 +1,162 @@
+// Simulated observables through the CDGNSS engine: chief and deputy about 100 m
+// apart, both moving, 5 Hz, GPS + Galileo L1/E1, broadcast orbits of the
+// Spirent navigation files. The fixed baseline against the simulated truth.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "coopnav/gnss/cdgnss.hpp"
+#include "coopnav/gnss/observable_simulator.hpp"
+#include "coopnav/testing/data.hpp"
+
+namespace coopnav::gnss {
+namespace {
+
+struct GalileoSelection {
+  GalileoMessage saved = selected_galileo_message();
+  explicit GalileoSelection(GalileoMessage m) { select_galileo_message(m); }
+  ~GalileoSelection() { select_galileo_message(saved); }
+};
+
+// Local NED at the start point -> ECEF rotation.
+Eigen::Matrix3d C_en(double lat, double lon) {
+  Eigen::Matrix3d C;
+  C << -std::sin(lat) * std::cos(lon), -std::sin(lon), -std::cos(lat) * std::cos(lon),  //
+      -std::sin(lat) * std::sin(lon), std::cos(lon), -std::cos(lat) * std::sin(lon),    //
+      std::cos(lat), 0.0, -std::sin(lat);
+  return C;
+}
+
+struct SimRun {
+  std::vector<CdgnssBaseline> baselines;
+  std::vector<Eigen::Vector3d> truth_ned;  // per baseline
+  DeputyHealth health;
+  double first_fix_s = -1.0;
+};
+
+SimRun simulate(const NavigationData& nav, std::uint64_t seed, bool with_slip_and_outage) {
+  ObservableSimOptions o;
+  o.seed = seed;
+  ObservableSimulator sim(nav, o);
+  const int chief_rx = sim.add_receiver();
+  const int deputy_rx = sim.add_receiver();
+  const Eigen::Vector3d start(4157177.0658, 671230.4766, 4774767.0311);  // Spirent base, Stuttgart
+  const double lat = 48.780735783 * M_PI / 180.0, lon = 9.171992250 * M_PI / 180.0;
+  const Eigen::Matrix3d C = C_en(lat, lon);
+
+  SimRun run;
+  CdgnssOptions options;
+  options.frequencies = 1;
+  CdgnssEngine engine(nav, options, [&](const CdgnssBaseline& b) { run.baselines.push_back(b); });
+  engine.add_deputy(1);
+  const GpsTimeNs t0 = gps_time_from_week_tow(2244, 36030.0);
+  std::vector<std::pair<GpsTimeNs, Eigen::Vector3d>> truth;
+  constexpr int kEpochs = 5 * 180;  // 3 minutes at 5 Hz
+  for (int k = 0; k < kEpochs; ++k) {
+    const double s = k * 0.2;
+    const GpsTimeNs t = t0 + static_cast<GpsTimeNs>(k) * 200'000'000;
+    // Chief flies north at 5 m/s, climbing 0.5 m/s; the deputy circles 100 m east of it.
+    const Eigen::Vector3d chief_ned(5.0 * s, 0.0, -0.5 * s);
+    const Eigen::Vector3d chief_v_ned(5.0, 0.0, -0.5);
+    const double w = 2 * M_PI / 60.0;
+    const Eigen::Vector3d offset_ned(10.0 * std::sin(w * s), 100.0 + 10.0 * std::cos(w * s), -5.0);
+    const Eigen::Vector3d offset_v_ned(10.0 * w * std::cos(w * s), -10.0 * w * std::sin(w * s), 0.0);
+    const Eigen::Vector3d r_chief = start + C * chief_ned;
+    const Eigen::Vector3d r_deputy = start + C * (chief_ned + offset_ned);
+    const ObservationEpoch chief = sim.observe(chief_rx, t, r_chief, C * chief_v_ned, 2);
+    const ObservationEpoch deputy = sim.observe(deputy_rx, t, r_deputy, C * (chief_v_ned + offset_v_ned), 1);
+    if (with_slip_and_outage && k == 5 * 60) {
+      // From the next epoch on, every deputy satellite slips by 7 cycles (the worst case).
+      for (const auto& sat : deputy.satellites) sim.inject_cycle_slip(deputy_rx, sat.satellite, 7);
+    }
+    engine.push_chief(chief);
+    const bool outage = with_slip_and_outage && k >= 5 * 100 && k < 5 * 130;  // 30 s without the deputy
+    const std::size_t before = run.baselines.size();
+    if (!outage) engine.push_deputy(1, deputy);
+    if (run.baselines.size() > before) {
+      // Truth r_s->d in NED at the chief (the start-point NED differs by < 1e-4 rad over 1 km).
+      run.truth_ned.push_back(offset_ned);
+      if (run.first_fix_s < 0 && run.baselines.back().status == FixStatus::fixed) run.first_fix_s = s;
+    }
+  }
+  run.health = *engine.health(1);
+  return run;
+}
+
+TEST(ObservableSimulator, FormationBaselineFixesToCentimetres) {
+  const auto dir = testing::data_file(testing::shared_data_dir(), "gnss/instinct_spirent_rtk");
+  COOPNAV_REQUIRE_DATA(dir, "Spirent navigation files (../shared/data/gnss/instinct_spirent_rtk)");
+  const GalileoSelection fnav(GalileoMessage::fnav);
+  NavigationData nav = NavigationData::from_rinex(
+      std::vector<std::string>{(*dir / "RINEX_GN_Spirent.23N").string(), (*dir / "RINEX_EN_Spirent.23L").string()});
+  nav.clamp_galileo_accuracy();
+
+  for (bool events : {false, true}) {
+    const SimRun run = simulate(nav, 11, events);
+    ASSERT_GT(run.baselines.size(), 500u);
+    double h2 = 0, v2 = 0;
+    int fixed = 0, fixed_after_outage = 0;
+    double refix_s = -1;
+    for (std::size_t i = 0; i < run.baselines.size(); ++i) {
+      const CdgnssBaseline& b = run.baselines[i];
+      if (b.status != FixStatus::fixed) continue;
+      const Eigen::Vector3d err = b.r_sd_ned_m - run.truth_ned[i];
+      h2 += err.head<2>().squaredNorm();
+      v2 += err.z() * err.z();
+      ++fixed;
+      const double s = static_cast<double>(b.t_gps_ns - run.baselines.front().t_gps_ns) * 1e-9;
+      if (events && s > 130.0) {
+        ++fixed_after_outage;
+        if (refix_s < 0) refix_s = s - 130.0;
+      }
+    }
+    ASSERT_GT(fixed, 100);
+    const double rms_h = std::sqrt(h2 / fixed), rms_v = std::sqrt(v2 / fixed);
+    std::printf("simulated %s: %zu solutions, %d fixed, first fix after %.1f s, RMS horizontal %.1f mm, vertical "
+                "%.1f mm, resets %llu%s\n",
+                events ? "with slip + 30 s outage" : "clean", run.baselines.size(), fixed, run.first_fix_s,
+                1e3 * rms_h, 1e3 * rms_v, static_cast<unsigned long long>(run.health.resets),
+                events ? (", re-fix " + std::to_string(refix_s) + " s after the outage").c_str() : "");
+    EXPECT_GE(run.first_fix_s, 0.0);
+    EXPECT_LT(run.first_fix_s, 60.0);
+    EXPECT_LT(rms_h, 0.02);
+    EXPECT_LT(rms_v, 0.04);
+    if (events) {
+      EXPECT_GT(fixed_after_outage, 100);  // recovered
+      EXPECT_GE(refix_s, 0.0);
+      EXPECT_LT(refix_s, 30.0);
+    } else {
+      EXPECT_GT(static_cast<double>(fixed) / static_cast<double>(run.baselines.size()), 0.7);
+    }
+  }
+}
+
+TEST(ObservableSimulator, DeterministicForASeed) {
+  const auto dir = testing::data_file(testing::shared_data_dir(), "gnss/instinct_spirent_rtk");
+  COOPNAV_REQUIRE_DATA(dir, "Spirent navigation files");
+  const NavigationData nav = NavigationData::from_rinex((*dir / "RINEX_GN_Spirent.23N").string());
+  auto one = [&](std::uint64_t seed) {
+    ObservableSimOptions o;
+    o.seed = seed;
+    o.galileo = false;
+    o.second_frequency = true;
+    ObservableSimulator sim(nav, o);
+    const int rx = sim.add_receiver();
+    return sim.observe(rx, gps_time_from_week_tow(2244, 36100.0), Eigen::Vector3d(4157177.0658, 671230.4766, 4774767.0311),
+                       Eigen::Vector3d::Zero());
+  };
+  const ObservationEpoch a = one(5), b = one(5), c = one(6);
+  ASSERT_GE(a.satellites.size(), 5u);
+  ASSERT_EQ(a.satellites.size(), b.satellites.size());
+  for (std::size_t i = 0; i < a.satellites.size(); ++i) {
+    EXPECT_EQ(a.satellites[i].signals[0].pseudorange_m, b.satellites[i].signals[0].pseudorange_m);
+    EXPECT_EQ(a.satellites[i].signals[1].carrier_phase_cycles, b.satellites[i].signals[1].carrier_phase_cycles);
+    EXPECT_NE(a.satellites[i].signals[0].pseudorange_m, c.satellites[i].signals[0].pseudorange_m);
+    EXPECT_EQ(a.satellites[i].signals[1].rtklib_code, 20);  // GPS L2 P(Y) (CODE_L2W)
+    EXPECT_GT(a.satellites[i].signals[0].cn0_dbhz(), 35.0);
+  }
+}
+
+}  // namespace
+}  // namespace coopnav::gnss
