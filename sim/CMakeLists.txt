@@ -8,6 +8,7 @@ coopnav_library(NAME sim
     src/report.cpp
     src/plot.cpp
     src/paper.cpp
+    src/cdgnss_chain.cpp
   PUBLIC_LIBS coopnav::estimator coopnav::gnss coopnav::vision
   PRIVATE_LIBS yaml-cpp coopnav::geographiclib coopnav::opencv Threads::Threads)
 

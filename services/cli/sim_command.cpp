@@ -25,12 +25,12 @@ void print_errors(const char* label, const sim::Aggregate& a) {
 
 }  // namespace
 
-int run_sim_case(const std::string& scenario_path, int runs, const std::string& out_dir,
+int run_sim_case(const std::string& scenario_path, int runs, const std::string& fidelity, const std::string& out_dir,
                  double duration_s, int threads, bool quiet) {
   const sim::Scenario s = sim::load_scenario(scenario_path);
   const auto nav = gnss::NavigationData::from_rinex(sim::resolve_nav_file(s.gnss.nav_file, COOPNAV_SOURCE_DIR));
   sim::RunOptions opt;
-  opt.fidelity = sim::Fidelity::measurement;
+  opt.fidelity = fidelity == "cdgnss" ? sim::Fidelity::cdgnss : sim::Fidelity::measurement;
   opt.duration_s = duration_s;
   std::mutex print_mutex;
   auto progress = [&](int done, int total) {
@@ -59,15 +59,17 @@ void add_sim_command(CLI::App& app, Registry& registry) {
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--runs", opt->runs, "Monte Carlo runs (seeds seed..seed+N-1)")->check(CLI::Range(1, 100000));
-  cmd->add_option("--fidelity", opt->fidelity, "measurement (CDGNSS and camera errors drawn from truth)")
-      ->check(CLI::IsMember({"measurement"}));
+  cmd->add_option("--fidelity", opt->fidelity,
+                  "measurement (CDGNSS and camera errors drawn from truth) | cdgnss (baselines from simulated raw "
+                  "observables through the CDGNSS engine)")
+      ->check(CLI::IsMember({"measurement", "cdgnss"}));
   cmd->add_option("--out", opt->out, "output folder (summary.json, runs/*.csv, figures/*.png)");
   cmd->add_option("--duration", opt->duration_s, "shorten the scenario to this many seconds")->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", opt->threads, "worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
   cmd->callback([opt, &registry] {
     registry.action = [opt] {
       try {
-        return run_sim_case(opt->scenario, opt->runs, opt->out, opt->duration_s, opt->threads, false);
+        return run_sim_case(opt->scenario, opt->runs, opt->fidelity, opt->out, opt->duration_s, opt->threads, false);
       } catch (const std::exception& e) {
         std::fprintf(stderr, "sim: %s\n", e.what());
         return 2;

@@ -12,6 +12,7 @@
 #include "coopnav/estimator/cooperative_filter.hpp"
 #include "coopnav/estimator/earth.hpp"
 #include "coopnav/gnss/navigation_data.hpp"
+#include "cdgnss_chain.hpp"
 #include "coopnav/sim/sensors.hpp"
 
 namespace coopnav::sim {
@@ -150,7 +151,9 @@ RunResult run_once(const Scenario& scenario, const gnss::NavigationData& nav, st
     s.duration_s = std::min(s.duration_s, opt.duration_s);
     s.rms_from_s = std::min(s.rms_from_s, 0.2 * s.duration_s);
   }
-  const SensorStreams data = simulate_chief_sensors(s, nav, seed);
+  SensorStreams data = simulate_chief_sensors(s, nav, seed);
+  CdgnssChainStats chain;
+  if (opt.fidelity == Fidelity::cdgnss) chain = apply_cdgnss_chain(s, nav, seed, data);
   const std::int64_t t0_ns = gnss::gps_time_from_week_tow(s.gps_week, s.start_tow_s);
   const VehicleSpec& chief = s.chief();
 
@@ -250,6 +253,9 @@ RunResult run_once(const Scenario& scenario, const gnss::NavigationData& nav, st
   }
   result.coop = acc[0].e;
   result.nocoop = acc[1].e;
+  result.coop.cdgnss_fixed = chain.fixed;
+  result.coop.cdgnss_float = chain.floating;
+  result.coop.cdgnss_dropped = chain.dropped;
   return result;
 }
 
@@ -281,6 +287,9 @@ void accumulate(const std::vector<FilterErrors>& runs, Aggregate& out) {
     out.mean.pseudorange_rejected += r.pseudorange_rejected;
     out.mean.magnetometer_fused += r.magnetometer_fused;
     out.mean.magnetometer_rejected += r.magnetometer_rejected;
+    out.mean.cdgnss_fixed += r.cdgnss_fixed;
+    out.mean.cdgnss_float += r.cdgnss_float;
+    out.mean.cdgnss_dropped += r.cdgnss_dropped;
     for (const auto& [key, count] : r.rejected_by_reason) out.mean.rejected_by_reason[key] += count;
   }
   out.mean.final_nees = nees / n;

@@ -49,6 +49,8 @@ std::string filter_block(const Aggregate& a, const std::string& indent) {
     << ", \"magnetometer\": " << m.magnetometer_fused << "},\n"
     << indent << "  \"rejected_total\": {\"cooperative\": " << m.cooperative_rejected
     << ", \"pseudorange\": " << m.pseudorange_rejected << ", \"magnetometer\": " << m.magnetometer_rejected << "},\n"
+    << indent << "  \"cdgnss_baselines\": {\"fixed\": " << m.cdgnss_fixed << ", \"float\": " << m.cdgnss_float
+    << ", \"dropped\": " << m.cdgnss_dropped << "},\n"
     << indent << "  \"rejected_by_reason\": {";
   bool first = true;
   for (const auto& [key, count] : m.rejected_by_reason) {
@@ -157,7 +159,7 @@ std::string summary_json(const Scenario& s, const MonteCarloResult& mc, const Ru
     << "  \"scenario\": \"" << json_escape(s.name) << "\",\n"
     << "  \"description\": \"" << json_escape(s.description) << "\",\n"
     << "  \"runs\": " << mc.runs.size() << ",\n"
-    << "  \"fidelity\": \"" << "measurement" << "\",\n"
+    << "  \"fidelity\": \"" << (opt.fidelity == Fidelity::measurement ? "measurement" : "cdgnss") << "\",\n"
     << "  \"duration_s\": " << (opt.duration_s > 0 ? std::min(opt.duration_s, s.duration_s) : s.duration_s) << ",\n"
     << "  \"rms_from_s\": " << s.rms_from_s << ",\n"
     << "  \"first_seed\": " << s.seed << ",\n"

@@ -103,3 +103,26 @@ TEST(Report, WritesSummaryCsvAndFigures) {
 
 }  // namespace
 }  // namespace coopnav::sim
+
+namespace coopnav::sim {
+namespace {
+
+TEST(Batch, CdgnssFidelityFeedsEngineBaselinesToTheFilter) {
+  const auto nav_path = testing::data_file(testing::rtklib_test_data_dir(), "rinex/brdc1820.10n");
+  COOPNAV_REQUIRE_DATA(nav_path, "RTKLIB broadcast navigation file brdc1820.10n");
+  const auto nav = gnss::NavigationData::from_rinex(nav_path->string());
+  const Scenario s = load_scenario(case_file("mu0_dchi70_r100"));
+  RunOptions opt;
+  opt.duration_s = 30.0;
+  opt.fidelity = Fidelity::cdgnss;
+  const RunResult r = run_once(s, nav, 3, opt);
+  // L1 + L2 GPS, 100 m baselines: RTKLIB fixes within a few epochs and keeps the fix.
+  EXPECT_GE(r.coop.cdgnss_fixed, 50u);
+  EXPECT_LE(r.coop.cdgnss_dropped, 6u);
+  EXPECT_GE(r.coop.cooperative_fused, r.coop.cdgnss_fixed - 2);
+  EXPECT_TRUE(finite(r.coop));
+  EXPECT_LT(r.coop.att_deg.rms.x(), 0.3);  // heading debiased as at measurement level
+}
+
+}  // namespace
+}  // namespace coopnav::sim

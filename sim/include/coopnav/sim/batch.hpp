@@ -18,9 +18,11 @@ class NavigationData;
 
 namespace coopnav::sim {
 
-// Measurement level: CDGNSS baselines and camera LOS drawn from truth with the scenario's
-// error models, as the paper's simulator does.
-enum class Fidelity { measurement };
+// measurement: CDGNSS baselines and camera LOS drawn from truth with the scenario's error
+//   models, as the paper's simulator does.
+// cdgnss: the baselines come from simulated raw observables of every vehicle through the
+//   CDGNSS engine (RTKLIB moving base); the camera LOS stays at measurement level.
+enum class Fidelity { measurement, cdgnss };
 
 struct ErrorStats {
   Eigen::Vector3d rms = Eigen::Vector3d::Zero();
@@ -35,6 +37,7 @@ struct FilterErrors {
   std::uint64_t cooperative_fused = 0, cooperative_rejected = 0;
   std::uint64_t pseudorange_fused = 0, pseudorange_rejected = 0;
   std::uint64_t magnetometer_fused = 0, magnetometer_rejected = 0;
+  std::uint64_t cdgnss_fixed = 0, cdgnss_float = 0, cdgnss_dropped = 0;  // fidelity cdgnss only
   double final_nees = 0.0;       // normalised estimation error squared over the biases and attitude
   std::map<std::string, std::uint64_t> rejected_by_reason;  // "source/reason" -> count
 };
