@@ -53,6 +53,8 @@ struct CooperativeFilter::Impl {
   NavState x;
   ErrorCovariance P = ErrorCovariance::Identity();
   Eigen::Vector3d w_corrected_b = Eigen::Vector3d::Zero();
+  ImuSample last_imu;  // latest accepted raw sample (kept across initialize)
+  bool has_last_imu = false;
   std::array<double, kMaxPseudorangeRows + 1> gate{};
   std::array<SourceCounters, static_cast<int>(Source::count)> counters{};
   std::vector<DeputyStats> deputies;
@@ -73,7 +75,7 @@ struct CooperativeFilter::Impl {
   PseudorangeMeasurement pr_meas;
   std::array<PseudorangeRowInfo, kMaxPseudorangeRows> pr_info{};
   PositionVelocityMeasurement pv_meas;
-  ErrorCovariance phi_p, joseph_m, joseph_p;
+  ErrorCovariance phi_p, fpf, joseph_m, joseph_p;
 
   explicit Impl(const FilterConfig& c) : cfg(c) {
     for (int dof = 1; dof <= kMaxPseudorangeRows; ++dof) gate[dof] = chi_square_quantile(cfg.gate_probability, dof);
@@ -119,11 +121,12 @@ struct CooperativeFilter::Impl {
       x.accel_bias_b_mps2 *= std::exp(-dt / cfg.accel_bias_tau_s);
       x.gyro_bias_b_radps *= std::exp(-dt / cfg.gyro_bias_tau_s);
       x.clock_bias_m += x.clock_drift_mps * dt;
-      // First-order covariance propagation P += (F P + P F^T) dt + Q_d, F from its non-zero
-      // blocks. The dropped F P F^T dt^2 term is second order: F's eigenvalues (Schuler, Earth
-      // rate, 1/tau) times dt are below 1e-5 at IMU rates (docs/estimator.md).
+      // P = Phi P Phi^T + Q_d with Phi = I + F dt, expanded as P + (G + G^T) dt + F G^T dt^2
+      // with G = F P, both products from F's non-zero blocks. The dt^2 term is what keeps P
+      // positive semi-definite when it is thin along some direction (e.g. after a ZUPT).
       multiply_by_error_dynamics(F, P, phi_p);
-      P.noalias() += dt * (phi_p + phi_p.transpose());
+      multiply_by_error_dynamics(F, phi_p.transpose(), fpf);
+      P.noalias() += dt * (phi_p + phi_p.transpose()) + (dt * dt) * fpf;
       P += Q;
       P = 0.5 * (P + P.transpose()).eval();
       remaining -= step_ns;
@@ -142,6 +145,8 @@ struct CooperativeFilter::Impl {
     const std::int64_t dt_ns = s.t_gps_ns - x.t_gps_ns;
     if (dt_ns > cfg.max_imu_interval_ns) return reject(Source::imu, Reason::imu_gap);
     propagate_core(s, dt_ns);
+    last_imu = s;
+    has_last_imu = true;
     ++newest_seq;
     Epoch& e = epoch(newest_seq);
     e.seq = newest_seq;
@@ -208,8 +213,16 @@ struct CooperativeFilter::Impl {
       K = Kt.transpose();
     }
     if (!std::isfinite(nis)) return reject(s, Reason::numerical_failure, 0.0, m);
-    if (apply_gate && cfg.gate_enabled && nis > gate[std::min(m, kMaxPseudorangeRows)])
-      return reject(s, Reason::gate_rejected, nis, m);
+    bool bypassed = false;
+    if (apply_gate && cfg.gate_enabled && nis > gate[std::min(m, kMaxPseudorangeRows)]) {
+      SourceCounters& c = counter(s);
+      if (cfg.gate_bypass_after_rejections <= 0 || replaying ||
+          c.consecutive_gate_rejections < static_cast<std::uint64_t>(cfg.gate_bypass_after_rejections)) {
+        if (!replaying) c.consecutive_gate_rejections++;
+        return reject(s, Reason::gate_rejected, nis, m);
+      }
+      bypassed = true;
+    }
     const ErrorVector dx = K * y;
     // Joseph form (I - K H) P (I - K H)^T + K R K^T, evaluated in O(n^2 m):
     // M = (I - K H) P = P - K (P H^T)^T, then M (I - K H)^T = M - (M H^T) K^T.
@@ -242,8 +255,11 @@ struct CooperativeFilter::Impl {
     o.fused = true;
     o.nis = nis;
     o.rows = m;
+    o.gate_bypassed = bypassed;
     if (!replaying) {
       SourceCounters& c = counter(s);
+      c.consecutive_gate_rejections = 0;
+      c.gate_bypassed += bypassed ? 1 : 0;
       c.fused++;
       c.nis_sum += nis;
       c.nis_rows += static_cast<std::uint64_t>(m);
@@ -361,7 +377,13 @@ struct CooperativeFilter::Impl {
   template <class Apply, class Log>
   UpdateOutcome at_stamp(Source s, std::int64_t t, Apply&& apply, Log&& fill_log) {
     if (!initialized) return reject(s, Reason::not_initialized);
-    if (t > x.t_gps_ns + cfg.stamp_tolerance_ns) return reject(s, Reason::ahead_of_state);
+    if (t > x.t_gps_ns + cfg.stamp_tolerance_ns) {
+      if (t - x.t_gps_ns > cfg.max_extrapolation_ns || !has_last_imu) return reject(s, Reason::ahead_of_state);
+      // Propagate to the stamp with the latest IMU sample held (a history epoch of its own).
+      ImuSample held = last_imu;
+      held.t_gps_ns = t;
+      if (!propagate(held).fused) return reject(s, Reason::ahead_of_state);
+    }
     std::int64_t target = newest_seq;
     if (t < x.t_gps_ns - cfg.stamp_tolerance_ns) {
       if (x.t_gps_ns - t > cfg.history_horizon_ns) return reject(s, Reason::too_old);

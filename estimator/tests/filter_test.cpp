@@ -80,8 +80,16 @@ TEST(Filter, ZeroVelocityAndMagnetometerFuseAndShrinkCovariance) {
   EXPECT_EQ(f.update_magnetometer_heading(kT0, kNaN, 0.01).reason, Reason::non_finite_input);
   EXPECT_EQ(f.update_magnetometer_heading(kT0, 1.0, 0.0).reason, Reason::absurd_value);
   EXPECT_EQ(f.update_zero_velocity(kT0 + 1'000'000'000, 0.01).reason, Reason::ahead_of_state);
+  // Slightly ahead of the latest IMU sample: propagated to the stamp with that sample held.
+  ImuSample s = test::ideal_imu(kT0 + kImuStepNs, rest_state(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  ASSERT_TRUE(f.propagate(s).fused);
+  EXPECT_TRUE(f.update_zero_velocity(kT0 + kImuStepNs + 8'000'000, 0.01).fused);
+  EXPECT_EQ(f.state().t_gps_ns, kT0 + kImuStepNs + 8'000'000);
+  s.t_gps_ns += kImuStepNs + 8'000'000;
+  EXPECT_TRUE(f.propagate(s).fused);
   EXPECT_EQ(f.counters(Source::magnetometer).fused, 1u);
   EXPECT_EQ(f.counters(Source::magnetometer).rejected_total(), 3u);
+  EXPECT_EQ(f.counters(Source::zero_velocity).rejected[static_cast<int>(Reason::ahead_of_state)], 1u);
   EXPECT_TRUE(state_finite(f));
 }
 

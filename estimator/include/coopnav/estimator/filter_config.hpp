@@ -37,6 +37,10 @@ struct FilterConfig {
   // chi2(m) at this probability. gate_enabled = false fuses everything finite.
   double gate_probability = 0.9999;
   bool gate_enabled = true;
+  // After this many consecutive gate rejections of one source the next measurement of that
+  // source is fused without the gate (the filter has drifted beyond its covariance, e.g. after a
+  // long GNSS outage); 0 never bypasses. Counted in SourceCounters::gate_bypassed.
+  int gate_bypass_after_rejections = 20;
 
   // Cooperation switches: off runs the same filter without cooperative measurements;
   // a non-empty allow list restricts fusion to those deputies.
@@ -57,6 +61,9 @@ struct FilterConfig {
   // treated as "now" (measurements within it are applied to the nearest IMU epoch).
   std::int64_t history_horizon_ns = 1'000'000'000;
   std::int64_t stamp_tolerance_ns = 2'500'000;
+  // A measurement stamped after the latest IMU sample by at most this much is applied after
+  // propagating to its stamp with that sample held; later ones are rejected (ahead_of_state).
+  std::int64_t max_extrapolation_ns = 20'000'000;
   int history_capacity = 1024;        // IMU epochs kept (at most history_horizon_ns of them)
   int measurement_log_capacity = 512; // fused measurements kept for re-application
 

@@ -45,6 +45,7 @@ struct UpdateOutcome {
   int rows = 0;            // rows fused (or tested, when rejected by the gate)
   int rows_excluded = 0;   // rows dropped before fusing (e.g. satellites failing their own gate)
   bool delayed = false;    // applied at a past stamp and re-propagated to the present
+  bool gate_bypassed = false;  // fused after config.gate_bypass_after_rejections consecutive rejections
 };
 
 struct SourceCounters {
@@ -53,6 +54,8 @@ struct SourceCounters {
   double nis_sum = 0.0;  // over fused measurements
   std::uint64_t nis_rows = 0;
   std::uint64_t delayed = 0;
+  std::uint64_t gate_bypassed = 0;
+  std::uint64_t consecutive_gate_rejections = 0;
 
   std::uint64_t rejected_total() const;
   double mean_nis_per_row() const { return nis_rows ? nis_sum / static_cast<double>(nis_rows) : 0.0; }
