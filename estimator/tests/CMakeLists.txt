@@ -5,3 +5,7 @@ coopnav_test(NAME estimator_unit_tests LABEL unit
 coopnav_test(NAME estimator_realdata_tests LABEL realdata
   SOURCES realdata_drive_test.cpp
   LIBS coopnav::estimator)
+
+coopnav_test(NAME estimator_allocation_tests LABEL unit
+  SOURCES allocation_test.cpp
+  LIBS coopnav::estimator)
