@@ -21,6 +21,15 @@ constexpr double kNsToS = 1e-9;
 // Sub-step used to bridge an IMU gap, so that Phi = I + F dt stays a good approximation.
 constexpr std::int64_t kGapSubStepNs = 10'000'000;
 
+void symmetrize_in_place(ErrorCovariance& P) {
+  for (int c = 1; c < kErrorStateDim; ++c)
+    for (int r = 0; r < c; ++r) {
+      const double v = 0.5 * (P(r, c) + P(c, r));
+      P(r, c) = v;
+      P(c, r) = v;
+    }
+}
+
 struct Epoch {
   std::int64_t seq = -1;
   NavState x;
@@ -115,7 +124,7 @@ struct CooperativeFilter::Impl {
       const std::int64_t step_ns = remaining > cfg.max_imu_gap_ns ? kGapSubStepNs : remaining;
       const double dt = static_cast<double>(step_ns) * kNsToS;
       const ErrorDynamicsBlocks F = error_dynamics_blocks(x, f, cfg);
-      const ErrorCovariance Q = discrete_process_noise(x, cfg, dt);
+      const ProcessNoiseTerms Q = process_noise_terms(x, cfg, dt);
       strapdown_step(x, f, w, dt);
       // Gauss-Markov bias estimates decay with the model.
       x.accel_bias_b_mps2 *= std::exp(-dt / cfg.accel_bias_tau_s);
@@ -127,8 +136,8 @@ struct CooperativeFilter::Impl {
       multiply_by_error_dynamics(F, P, phi_p);
       multiply_by_error_dynamics(F, phi_p.transpose(), fpf);
       P.noalias() += dt * (phi_p + phi_p.transpose()) + (dt * dt) * fpf;
-      P += Q;
-      P = 0.5 * (P + P.transpose()).eval();
+      add_process_noise(Q, P);
+      symmetrize_in_place(P);
       remaining -= step_ns;
     }
     x.t_gps_ns = s.t_gps_ns;
@@ -245,7 +254,7 @@ struct CooperativeFilter::Impl {
     } else {
       P_new.noalias() -= MHt_minus_KR.lazyProduct(K.transpose());
     }
-    P_new = 0.5 * (P_new + P_new.transpose()).eval();
+    symmetrize_in_place(P_new);
     if (!P_new.allFinite() || (P_new.diagonal().array() <= 0.0).any()) return reject(s, Reason::numerical_failure, nis, m);
     const NavState x_new = inject_error(x, dx);
     if (!is_finite(x_new)) return reject(s, Reason::numerical_failure, nis, m);

@@ -103,34 +103,51 @@ ErrorCovariance error_dynamics_jacobian(const NavState& x, const Eigen::Vector3d
   return F;
 }
 
-ErrorCovariance discrete_process_noise(const NavState& x, const FilterConfig& config, double dt) {
-  using namespace error_index;
-  ErrorCovariance Q = ErrorCovariance::Zero();
+ProcessNoiseTerms process_noise_terms(const NavState& x, const FilterConfig& config, double dt) {
+  ProcessNoiseTerms q;
   const double vrw2 = config.imu.velocity_random_walk_mps_per_sqrt_s * config.imu.velocity_random_walk_mps_per_sqrt_s;
   const double arw2 = config.imu.angular_random_walk_rad_per_sqrt_s * config.imu.angular_random_walk_rad_per_sqrt_s;
   // White accelerometer noise enters velocity as C_b^n w_a; isotropic, so C Q C^T = q I.
-  Q.block<3, 3>(kVelocity, kVelocity).diagonal().setConstant(vrw2 * dt);
-  Q.block<3, 3>(kAttitude, kAttitude).diagonal().setConstant(arw2 * dt);
-  // Position picks up the integrated velocity noise (second-order term, in geodetic units).
+  q.velocity = vrw2 * dt;
+  q.attitude = arw2 * dt;
+  // Position picks up the integrated velocity noise (geodetic units): VRW^2 dt^3/3 and dt^2/2.
   const earth::Radii r = earth::radii_of_curvature(x.lat_rad);
-  const double rm_h = r.meridian_m + x.height_m;
-  const double rn_h_cos = (r.transverse_m + x.height_m) * std::cos(x.lat_rad);
-  const double pos_q = vrw2 * dt * dt * dt / 3.0;
-  Q(kPosition, kPosition) = pos_q / (rm_h * rm_h);
-  Q(kPosition + 1, kPosition + 1) = pos_q / (rn_h_cos * rn_h_cos);
-  Q(kPosition + 2, kPosition + 2) = pos_q;
-  Q(kPosition, kVelocity) = Q(kVelocity, kPosition) = vrw2 * dt * dt / 2.0 / rm_h;
-  Q(kPosition + 1, kVelocity + 1) = Q(kVelocity + 1, kPosition + 1) = vrw2 * dt * dt / 2.0 / rn_h_cos;
-  Q(kPosition + 2, kVelocity + 2) = Q(kVelocity + 2, kPosition + 2) = -vrw2 * dt * dt / 2.0;
+  const Eigen::Vector3d to_geodetic(1.0 / (r.meridian_m + x.height_m),
+                                    1.0 / ((r.transverse_m + x.height_m) * std::cos(x.lat_rad)), -1.0);
+  q.position = vrw2 * dt * dt * dt / 3.0 * to_geodetic.cwiseProduct(to_geodetic);
+  q.position_velocity = vrw2 * dt * dt / 2.0 * to_geodetic;
   // Gauss-Markov: Q_d = sigma^2 (1 - exp(-2 dt / tau)).
   const double sa = config.imu.accel_bias_stability_mps2, sg = config.imu.gyro_bias_stability_radps;
-  Q.block<3, 3>(kAccelBias, kAccelBias).diagonal().setConstant(sa * sa * -std::expm1(-2.0 * dt / config.accel_bias_tau_s));
-  Q.block<3, 3>(kGyroBias, kGyroBias).diagonal().setConstant(sg * sg * -std::expm1(-2.0 * dt / config.gyro_bias_tau_s));
+  q.accel_bias = sa * sa * -std::expm1(-2.0 * dt / config.accel_bias_tau_s);
+  q.gyro_bias = sg * sg * -std::expm1(-2.0 * dt / config.gyro_bias_tau_s);
   // Two-state clock.
   const double sf = config.clock_white_frequency_psd_m2ps, sgc = config.clock_random_walk_frequency_psd_m2ps3;
-  Q(kClockBias, kClockBias) = sf * dt + sgc * dt * dt * dt / 3.0;
-  Q(kClockBias, kClockDrift) = Q(kClockDrift, kClockBias) = sgc * dt * dt / 2.0;
-  Q(kClockDrift, kClockDrift) = sgc * dt;
+  q.clock_bias = sf * dt + sgc * dt * dt * dt / 3.0;
+  q.clock_bias_drift = sgc * dt * dt / 2.0;
+  q.clock_drift = sgc * dt;
+  return q;
+}
+
+void add_process_noise(const ProcessNoiseTerms& q, ErrorCovariance& P) {
+  using namespace error_index;
+  for (int i = 0; i < 3; ++i) {
+    P(kPosition + i, kPosition + i) += q.position(i);
+    P(kPosition + i, kVelocity + i) += q.position_velocity(i);
+    P(kVelocity + i, kPosition + i) += q.position_velocity(i);
+    P(kVelocity + i, kVelocity + i) += q.velocity;
+    P(kAttitude + i, kAttitude + i) += q.attitude;
+    P(kAccelBias + i, kAccelBias + i) += q.accel_bias;
+    P(kGyroBias + i, kGyroBias + i) += q.gyro_bias;
+  }
+  P(kClockBias, kClockBias) += q.clock_bias;
+  P(kClockBias, kClockDrift) += q.clock_bias_drift;
+  P(kClockDrift, kClockBias) += q.clock_bias_drift;
+  P(kClockDrift, kClockDrift) += q.clock_drift;
+}
+
+ErrorCovariance discrete_process_noise(const NavState& x, const FilterConfig& config, double dt) {
+  ErrorCovariance Q = ErrorCovariance::Zero();
+  add_process_noise(process_noise_terms(x, config, dt), Q);
   return Q;
 }
 

@@ -14,7 +14,18 @@ namespace coopnav::estimator {
 ErrorCovariance error_dynamics_jacobian(const NavState& x, const Eigen::Vector3d& specific_force_b_mps2,
                                         const Eigen::Vector3d& angular_rate_b_radps, const FilterConfig& config);
 
-// Discrete process noise over dt_s (diagonal blocks plus the clock's 2x2 block).
+// The non-zero terms of the discrete process noise over dt (diagonal blocks, the position-velocity
+// cross terms of integrated white acceleration, and the clock's 2x2 block).
+struct ProcessNoiseTerms {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();           // geodetic units
+  Eigen::Vector3d position_velocity = Eigen::Vector3d::Zero();  // geodetic x m/s
+  double velocity = 0.0, attitude = 0.0, accel_bias = 0.0, gyro_bias = 0.0;
+  double clock_bias = 0.0, clock_bias_drift = 0.0, clock_drift = 0.0;
+};
+ProcessNoiseTerms process_noise_terms(const NavState& x, const FilterConfig& config, double dt_s);
+void add_process_noise(const ProcessNoiseTerms& q, ErrorCovariance& P);
+
+// Discrete process noise over dt_s as a full matrix (the same terms).
 ErrorCovariance discrete_process_noise(const NavState& x, const FilterConfig& config, double dt_s);
 
 }  // namespace coopnav::estimator
