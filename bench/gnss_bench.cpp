@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "coopnav/gnss/cdgnss.hpp"
+#include "coopnav/gnss/observable_simulator.hpp"
 #include "coopnav/gnss/receiver.hpp"
 #include "coopnav/gnss/rinex.hpp"
 #include "coopnav/gnss/spp.hpp"
@@ -157,5 +158,38 @@ void BM_UbxDecode(benchmark::State& state) {
   state.counters["epochs"] = static_cast<double>(epochs) / static_cast<double>(state.iterations());
 }
 BENCHMARK(BM_UbxDecode)->Unit(benchmark::kMillisecond);
+
+// One receiver's simulated epoch (GPS + Galileo L1/E1, ~15 satellites in view).
+void BM_SimulateEpoch(benchmark::State& state) {
+  const auto dir = coopnav::testing::data_file(coopnav::testing::shared_data_dir(), "gnss/instinct_spirent_rtk");
+  if (!dir) {
+    state.SkipWithError("../shared/data/gnss/instinct_spirent_rtk absent");
+    return;
+  }
+  const GalileoMessage saved = selected_galileo_message();
+  select_galileo_message(GalileoMessage::fnav);
+  NavigationData nav = NavigationData::from_rinex(
+      std::vector<std::string>{(*dir / "RINEX_GN_Spirent.23N").string(), (*dir / "RINEX_EN_Spirent.23L").string()});
+  nav.clamp_galileo_accuracy();
+  ObservableSimulator sim(nav, ObservableSimOptions{});
+  int rx = sim.add_receiver();
+  const Eigen::Vector3d r(4157177.0658, 671230.4766, 4774767.0311);
+  GpsTimeNs t = gps_time_from_week_tow(2244, 36030.0);
+  std::size_t satellites = 0;
+  for (auto _ : state) {
+    const ObservationEpoch e = sim.observe(rx, t, r, Eigen::Vector3d::Zero());
+    satellites += e.satellites.size();
+    t += 10'000'000;
+    if (t > gps_time_from_week_tow(2244, 39000.0)) {  // time runs forward per receiver: start a new one
+      state.PauseTiming();
+      t = gps_time_from_week_tow(2244, 36030.0);
+      rx = sim.add_receiver();
+      state.ResumeTiming();
+    }
+  }
+  state.counters["satellites"] = static_cast<double>(satellites) / static_cast<double>(state.iterations());
+  select_galileo_message(saved);
+}
+BENCHMARK(BM_SimulateEpoch)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
