@@ -3,6 +3,7 @@
 // health counters, resets, deputies joining and leaving.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -263,6 +264,28 @@ TEST(Spp, PerEpochMatchesTheFileRun) {
   ObservationEpoch nan_epoch = data->chief.epochs[3];
   for (auto& sat : nan_epoch.satellites) sat.signals[0].pseudorange_m = std::numeric_limits<double>::quiet_NaN();
   EXPECT_FALSE(solve_spp(nan_epoch, data->nav).has_value());  // no valid L1 pseudorange left
+}
+
+}  // namespace
+}  // namespace coopnav::gnss
+
+namespace coopnav::gnss {
+namespace {
+
+TEST(RinexReplay, AsFastAsPossibleAndPacedAndStoppable) {
+  REQUIRE_GEONET();
+  const auto& epochs = data->chief.epochs;
+  std::size_t seen = 0;
+  EXPECT_EQ(replay(epochs, 0.0, [&](const ObservationEpoch&) { return ++seen, true; }), epochs.size());
+  EXPECT_EQ(seen, epochs.size());
+  // Paced: 10 epochs 30 s apart at 3000x take at least 9 * 30 / 3000 s = 90 ms.
+  const std::vector<ObservationEpoch> first(epochs.begin(), epochs.begin() + 10);
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_EQ(replay(first, 3000.0, [](const ObservationEpoch&) { return true; }), 10u);
+  EXPECT_GE(std::chrono::steady_clock::now() - start, std::chrono::milliseconds(89));
+  // Stops when the consumer says so.
+  EXPECT_EQ(replay(epochs, 0.0, [](const ObservationEpoch& e) { return e.t_gps_ns < 0; }), 1u);
+  EXPECT_THROW(read_rinex_observations("/nonexistent.obs"), std::runtime_error);
 }
 
 }  // namespace
