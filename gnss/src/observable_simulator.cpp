@@ -76,6 +76,48 @@ struct ObservableSimulator::Impl {
   }
 };
 
+NavigationData make_nominal_constellation(GpsTimeNs t_gps_ns, double hours, bool gps, bool galileo) {
+  struct Design {
+    Constellation system;
+    int planes, slots;
+    double radius_m, inclination_deg, phasing_deg;
+  };
+  std::vector<Design> designs;
+  if (gps) designs.push_back({Constellation::gps, 6, 4, 26'559'700.0, 55.0, 15.0});
+  if (galileo) designs.push_back({Constellation::galileo, 3, 8, 29'600'000.0, 56.0, 15.0});
+  NavigationData nav;
+  const int steps = std::max(1, static_cast<int>(std::ceil(hours / 2.0)) + 1);
+  for (const Design& d : designs) {
+    const double n_radps = std::sqrt(3.986005e14 / (d.radius_m * d.radius_m * d.radius_m));
+    for (int plane = 0; plane < d.planes; ++plane) {
+      for (int slot = 0; slot < d.slots; ++slot) {
+        const int prn = plane * d.slots + slot + 1;
+        const double u0_rad = (slot * 360.0 / d.slots + plane * d.phasing_deg) * D2R;
+        for (int step = 0; step < steps; ++step) {
+          const GpsTimeNs toe = t_gps_ns + static_cast<GpsTimeNs>(step) * 7200 * kNsPerSecond;
+          KeplerEphemeris k;
+          k.satellite = {d.system, prn};
+          k.iode = k.iodc = step % 1024;
+          k.accuracy_index = d.system == Constellation::galileo ? 107 : 0;  // SISA ~3 m / URA 2 m
+          k.week = gps_week(toe);
+          k.code = d.system == Constellation::galileo ? (1 << 0) | (1 << 2) | (1 << 8) | (1 << 9) : 0;
+          k.toe_gps_ns = k.toc_gps_ns = toe;
+          k.transmission_gps_ns = toe - 60 * kNsPerSecond;
+          k.toe_of_week_s = gps_tow_s(toe);
+          k.semi_major_axis_m = d.radius_m;
+          k.inclination_rad = d.inclination_deg * D2R;
+          // Inertially fixed planes: RTKLIB's OMG0 is referred to the start of the week.
+          k.right_ascension_rad = plane * 360.0 / d.planes * D2R;
+          k.mean_anomaly_rad = std::remainder(u0_rad + n_radps * static_cast<double>(toe - t_gps_ns) * 1e-9, 2 * PI);
+          k.fit_interval_h = 4.0;
+          nav.add(k);
+        }
+      }
+    }
+  }
+  return nav;
+}
+
 ObservableSimulator::ObservableSimulator(const NavigationData& nav, const ObservableSimOptions& options)
     : impl_(std::make_unique<Impl>(nav, options)) {
   if (!options.gps && !options.galileo) throw std::invalid_argument("ObservableSimOptions: no constellation");

@@ -132,6 +132,34 @@ TEST(ObservableSimulator, FormationBaselineFixesToCentimetres) {
   }
 }
 
+TEST(ObservableSimulator, NominalConstellationNeedsNoFiles) {
+  const GpsTimeNs t0 = gps_time_from_week_tow(2244, 36030.0);
+  const NavigationData nav = make_nominal_constellation(t0, 2.0);
+  EXPECT_EQ(nav.ephemeris_count(), 48u * 2);
+  // Orbit radius and period as designed.
+  const auto g1 = nav.satellite_state({Constellation::gps, 1}, t0 + 600 * kNsPerSecond);
+  const auto e1 = nav.satellite_state({Constellation::galileo, 1}, t0 + 600 * kNsPerSecond);
+  ASSERT_TRUE(g1 && e1);
+  EXPECT_NEAR(g1->r_ecef_m.norm(), 26'559'700.0, 1.0);
+  EXPECT_NEAR(e1->r_ecef_m.norm(), 29'600'000.0, 1.0);
+  // The same engine run as with the Spirent files: moving formation, GPS + Galileo L1/E1.
+  const SimRun run = simulate(nav, 3, false);
+  ASSERT_GT(run.baselines.size(), 800u);
+  double h2 = 0;
+  int fixed = 0;
+  for (std::size_t i = 0; i < run.baselines.size(); ++i) {
+    if (run.baselines[i].status != FixStatus::fixed) continue;
+    h2 += (run.baselines[i].r_sd_ned_m - run.truth_ned[i]).head<2>().squaredNorm();
+    ++fixed;
+  }
+  ASSERT_GT(fixed, 600);
+  const double rms_h = std::sqrt(h2 / fixed);
+  std::printf("nominal constellation: %d/%zu fixed, %d satellites, RMS horizontal %.1f mm\n", fixed,
+              run.baselines.size(), run.baselines.back().satellites, 1e3 * rms_h);
+  EXPECT_GE(run.baselines.back().satellites, 10);
+  EXPECT_LT(rms_h, 0.02);
+}
+
 TEST(ObservableSimulator, DeterministicForASeed) {
   const auto dir = testing::data_file(testing::shared_data_dir(), "gnss/instinct_spirent_rtk");
   COOPNAV_REQUIRE_DATA(dir, "Spirent navigation files");

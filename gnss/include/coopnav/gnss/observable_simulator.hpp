@@ -36,6 +36,17 @@ struct ObservableSimOptions {
   double clock_drift_sps = 1.0e-8;         // receiver clock drift (s/s); bias starts at +-100 us
 };
 
+// Broadcast ephemerides of a nominal constellation, so that a simulation needs no
+// downloaded navigation file: GPS as 24 satellites in 6 planes (55 deg, orbit
+// radius 26,559.7 km, planes 60 deg apart, slots 90 deg apart, 15 deg phasing
+// between planes), Galileo as its Walker 24/3/1 design (56 deg, 29,600 km).
+// Circular orbits, zero satellite clocks, healthy; one ephemeris every 2 h from
+// t_gps_ns over `hours`, each valid for RTKLIB within +-2 h of its reference.
+// Galileo records carry both I/NAV and F/NAV source bits (usable with either
+// select_galileo_message()).
+NavigationData make_nominal_constellation(GpsTimeNs t_gps_ns, double hours = 24.0, bool gps = true,
+                                          bool galileo = true);
+
 class ObservableSimulator {
  public:
   // nav must outlive the simulator.
