@@ -1,3 +1,9 @@
 coopnav_benchmark(NAME bench_foundation
   SOURCES foundation_bench.cpp
   LIBS coopnav::estimator coopnav::gnss coopnav::test_support)
+
+coopnav_benchmark(NAME bench_bus
+  SOURCES bus_bench.cpp
+  LIBS coopnav::bus coopnav_bus_test_support coopnav::test_support)
+target_compile_definitions(bench_bus PRIVATE COOPNAV_BUS_PROBE="$<TARGET_FILE:bus_probe>")
+add_dependencies(bench_bus bus_probe)

@@ -20,5 +20,6 @@ target_include_directories(bus_integration_tests PRIVATE ${CMAKE_CURRENT_SOURCE_
 coopnav_test(NAME bus_multiprocess_tests LABEL multiprocess
   SOURCES multiprocess_test.cpp
   LIBS coopnav::bus coopnav_bus_test_support)
-target_compile_definitions(bus_multiprocess_tests PRIVATE COOPNAV_BUS_PROBE="$<TARGET_FILE:bus_probe>")
+target_compile_definitions(bus_multiprocess_tests PRIVATE COOPNAV_BUS_PROBE="$<TARGET_FILE:bus_probe>"
+  COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(bus_multiprocess_tests bus_probe)

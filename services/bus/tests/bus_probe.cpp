@@ -129,15 +129,17 @@ int run_sub(Bus& bus, const Args& a) {
 
 template <class Msg>
 int run_echo(Bus& bus, const Args& a) {
+  // Republished from this thread, not from the listener: a Cyclone write that is
+  // delivered to the same reader whose listener is running would wait for itself.
   Publisher<Msg> pub(bus, a.topic);
-  Msg copy;
-  Subscription<Msg> sub(bus, a.topic, [&](const Msg& m, const SampleMeta& meta) {
-    if (meta.vehicle != a.from) return;
-    copy = m;  // decode happened; re-encode and send back under this vehicle's name
-    (void)pub.publish(copy);
-  });
+  Subscription<Msg> sub(bus, a.topic);
   say("READY");
-  while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  while (!g_stop) {
+    if (!sub.wait(std::chrono::milliseconds(20))) continue;
+    while (auto r = sub.take()) {
+      if (r->vehicle == a.from) (void)pub.publish(r->message);
+    }
+  }
   say("DONE");
   return 0;
 }

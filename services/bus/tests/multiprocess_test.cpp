@@ -42,14 +42,16 @@ std::vector<std::string> probe(const std::string& mode, Vendor v, int domain, co
 }
 
 // Writer process -> reader process on one topic: `count` messages, each compared field by field.
-void expect_transfer(Vendor writer, Vendor reader, int domain, std::string_view topic, int count) {
+void expect_transfer(Vendor writer, Vendor reader, int domain, std::string_view topic, int count,
+                     const std::string& writer_config = {}, const std::string& reader_config = {}) {
   ProcessGroup group;
-  auto& sub = group.start(probe("sub", reader, domain, "chief", topic, {"--expect", std::to_string(count),
-                                                                          "--timeout-ms", "15000"}), "sub");
+  auto& sub = group.start(probe("sub", reader, domain, "chief", topic,
+                                {"--expect", std::to_string(count), "--timeout-ms", "15000", "--dds-config",
+                                 reader_config}), "sub");
   ASSERT_TRUE(sub.wait_for_line("READY", 10s)) << group.report();
   auto& pub = group.start(probe("pub", writer, domain, "deputy1", topic,
                                 {"--count", std::to_string(count), "--period-ms", "20", "--wait-readers", "1",
-                                 "--linger-ms", "500"}), "pub");
+                                 "--linger-ms", "500", "--dds-config", writer_config}), "pub");
   ASSERT_TRUE(sub.wait_for_line("DONE", 20s)) << group.report();
   EXPECT_EQ(sub.wait_exit(5s), 0) << group.report();
   EXPECT_EQ(sub.count_lines(" ok"), static_cast<std::size_t>(count)) << topic << "\n" << group.report();
@@ -162,6 +164,28 @@ INSTANTIATE_TEST_SUITE_P(Pairings, Interop,
                                            Pairing{Vendor::fastdds, Vendor::cyclone},
                                            Pairing{Vendor::cyclone, Vendor::fastdds}),
                          pairing_name);
+
+// The swarm variants of deploy/dds/swarm/ (as shipped: loopback examples only).
+std::string swarm_config(const std::string& file) { return std::string(COOPNAV_SOURCE_DIR) + "/deploy/dds/swarm/" + file; }
+
+TEST_F(MultiProcess, SwarmConfigsCarryDataAcrossVendors) {
+  expect_transfer(Vendor::cyclone, Vendor::cyclone, 200, topic::nav_state, 3, swarm_config("cyclonedds.xml"),
+                  swarm_config("cyclonedds.xml"));
+  expect_transfer(Vendor::fastdds, Vendor::fastdds, 201, topic::nav_state, 3, swarm_config("fastdds.xml"),
+                  swarm_config("fastdds.xml"));
+  expect_transfer(Vendor::fastdds, Vendor::cyclone, 202, topic::nav_state, 3, swarm_config("fastdds.xml"),
+                  swarm_config("cyclonedds.xml"));
+  expect_transfer(Vendor::cyclone, Vendor::fastdds, 203, topic::gnss_raw, 3, swarm_config("cyclonedds.xml"),
+                  swarm_config("fastdds.xml"));
+}
+
+TEST_F(MultiProcess, FastddsDiscoveryServerConfigs) {
+  std::string why;
+  if (!coopnav::testing::enter_private_network_namespace(&why)) GTEST_SKIP() << "needs its own port 11811: " << why;
+  // The reader is the discovery server, the writer its client.
+  expect_transfer(Vendor::fastdds, Vendor::fastdds, 204, topic::nav_state, 3,
+                  swarm_config("fastdds-discovery-client.xml"), swarm_config("fastdds-discovery-server.xml"));
+}
 
 // Twenty participants: 0 all Cyclone, 1 all Fast DDS, 2 alternating.
 class Swarm : public MultiProcess, public ::testing::WithParamInterface<int> {};
