@@ -89,3 +89,31 @@ TEST(Topics, HeaderCheckNamesEachInconsistency) {
 
 }  // namespace
 }  // namespace coopnav::bus
+
+#include "coopnav/bus/status_counters.hpp"
+
+namespace coopnav::bus {
+namespace {
+
+TEST(StatusCounters, EveryCounterTravelsInVehicleStatus) {
+  TopicCounters c;
+  c.topic = "coopnav/imu";
+  c.published = 1, c.publish_failed = 2, c.accepted = 3, c.unparsable = 4, c.wrong_type = 5;
+  c.unsupported_schema = 6, c.inconsistent_envelope = 7, c.from_future = 8, c.too_old = 9, c.oversized = 10;
+  c.queue_overflow = 11, c.peers_joined = 12, c.peers_left = 13;
+  v1::VehicleStatus status;
+  status.add_bus_counters()->set_topic("stale entry");
+  fill_status_counters({c}, status);
+  ASSERT_EQ(status.bus_counters_size(), 1);
+  const v1::BusTopicCounters& out = status.bus_counters(0);
+  EXPECT_EQ(out.topic(), "coopnav/imu");
+  // The fields are numbered in the order of TopicCounters: field k+1 holds k.
+  const auto* d = out.GetDescriptor();
+  for (int field = 2; field <= 14; ++field) {
+    EXPECT_EQ(out.GetReflection()->GetUInt64(out, d->FindFieldByNumber(field)), static_cast<std::uint64_t>(field - 1))
+        << d->FindFieldByNumber(field)->name();
+  }
+}
+
+}  // namespace
+}  // namespace coopnav::bus
