@@ -15,3 +15,9 @@ target_include_directories(bench_gnss PRIVATE ${PROJECT_SOURCE_DIR}/gnss/src)
 coopnav_benchmark(NAME bench_sim
   SOURCES sim_bench.cpp
   LIBS coopnav::sim coopnav::gnss coopnav::test_support)
+
+coopnav_benchmark(NAME bench_bus
+  SOURCES bus_bench.cpp
+  LIBS coopnav::bus coopnav_bus_test_support coopnav::test_support)
+target_compile_definitions(bench_bus PRIVATE COOPNAV_BUS_PROBE="$<TARGET_FILE:bus_probe>")
+add_dependencies(bench_bus bus_probe)
