@@ -372,7 +372,7 @@ struct SmallTargetDetector::Impl {
       if (!a.valid) continue;
       Detection d;
       d.pixel_px = {origin.x + a.cx, origin.y + a.cy};
-      const double floor = params.centroid_floor_px + 0.01 * extent;
+      const double floor = params.centroid_floor_px + 0.003 * extent;
       d.cov_px2 = (a.cov_px2 + floor * floor * Eigen::Matrix2d::Identity()) *
                   static_cast<double>(b.fragments * b.fragments);
       // Against a background difference the matched-filter peak is the SNR. A morphology output

@@ -215,7 +215,7 @@ TEST(Detector, CovarianceGrowsForFaintAndLargeBlobs) {
     EXPECT_FALSE(r.detections.empty());
     return r.detections.empty() ? 0.0 : r.detections.front().cov_px2.trace();
   };
-  EXPECT_GT(cov_of(10.0, 0.3), 1.2 * cov_of(10.0, 0.75));  // faint
+  EXPECT_GT(cov_of(10.0, 0.3), 1.5 * cov_of(10.0, 0.75));  // faint
   EXPECT_GT(cov_of(20.0, 0.6), 1.2 * cov_of(8.0, 0.6));  // large
 }
 

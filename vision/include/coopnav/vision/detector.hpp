@@ -32,7 +32,7 @@ struct DetectorParams {
   double kernel_scale = 1.25;         // morphology kernel side = kernel_scale * expected size + 3 px
   double min_size_ratio = 0.25;       // accepted blob extent relative to the expected size
   double max_size_ratio = 3.0;
-  double centroid_floor_px = 0.05;    // model error kept in the covariance even for bright blobs
+  double centroid_floor_px = 0.03;    // model error kept in the covariance even for bright blobs (+0.3 % of the extent)
   double elongation_penalty = 0.8;    // score factor exp(-penalty * (elongation - 1))
   double min_score = 6.0;             // weaker blobs are not reported
   int max_detections = 8;             // per window
