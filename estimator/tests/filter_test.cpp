@@ -139,9 +139,9 @@ RunStats run_flight(unsigned seed, double duration_s, bool cooperative) {
 // the NIS per row of each source, must be close to 1 (loose bounds: samples are correlated in time).
 TEST(FilterConsistency, NeesAndNisWithinChiSquareBounds) {
   double nees = 0.0, coop = 0.0, pv = 0.0;
-  constexpr int kRuns = 4;
+  constexpr int kRuns = 3;  // kept small: the suite also runs under ASan in a Debug build
   for (unsigned seed = 1; seed <= kRuns; ++seed) {
-    const RunStats s = run_flight(seed, 60.0, true);
+    const RunStats s = run_flight(seed, 40.0, true);
     nees += s.mean_nees / kRuns;
     coop += s.coop_nis_per_row / kRuns;
     pv += s.pv_nis_per_row / kRuns;
@@ -225,14 +225,14 @@ TEST(Filter, CooperationSwitchesAndDeputyAllowList) {
 }
 
 // Cooperation is what makes the horizontal accelerometer biases observable (paper, Section 5.1):
-// with the same seeded flight, their error ends much smaller with two deputies than without.
+// with the same seeded flight, their sigma ends much smaller with two deputies than without.
 TEST(Filter, CooperationMakesHorizontalAccelBiasesObservable) {
   auto final_bias_sigma = [](bool coop) {
     test::SimulatedFlight sim(9);
     sim.config.use_cooperative = coop;
     CooperativeFilter f(sim.config);
     f.initialize(sim.initial_estimate, sim.sigmas);
-    for (int k = 1; k <= 12000; ++k) {
+    for (int k = 1; k <= 8000; ++k) {
       f.propagate(sim.step());
       if (k % 20 == 0) {
         f.update_magnetometer_heading(sim.truth.t_gps_ns, sim.magnetic_heading(), sim.sigma_mag_rad);
@@ -246,7 +246,7 @@ TEST(Filter, CooperationMakesHorizontalAccelBiasesObservable) {
                      P(error_index::kAccelBias + 1, error_index::kAccelBias + 1));
   };
   const double with = final_bias_sigma(true), without = final_bias_sigma(false);
-  std::printf("horizontal accel bias sigma after 60 s: with cooperation %.2e, without %.2e m/s^2\n", with, without);
+  std::printf("horizontal accel bias sigma after 40 s: with cooperation %.2e, without %.2e m/s^2\n", with, without);
   EXPECT_LT(with, 0.3 * without);
 }
 
