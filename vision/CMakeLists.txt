@@ -5,6 +5,7 @@ coopnav_library(NAME vision
     src/calibration_io.cpp
     src/camera_model.cpp
     src/detector.cpp
+    src/frame_source.cpp
     src/image.cpp
     src/renderer.cpp
     src/search_window.cpp
