@@ -21,3 +21,7 @@ coopnav_benchmark(NAME bench_bus
   LIBS coopnav::bus coopnav_bus_test_support coopnav::test_support)
 target_compile_definitions(bench_bus PRIVATE COOPNAV_BUS_PROBE="$<TARGET_FILE:bus_probe>")
 add_dependencies(bench_bus bus_probe)
+
+coopnav_benchmark(NAME bench_vision
+  SOURCES vision_bench.cpp
+  LIBS coopnav::vision)

@@ -126,9 +126,13 @@ struct CooperativeFilter::Impl {
       const ErrorDynamicsBlocks F = error_dynamics_blocks(x, f, cfg);
       const ProcessNoiseTerms Q = process_noise_terms(x, cfg, dt);
       strapdown_step(x, f, w, dt);
-      // The bias estimates hold: the turn-on bias (repeatability) is a random constant, and
-      // only the in-run part wanders (Gauss-Markov in the error state's F and Q). Decaying
-      // the estimate towards zero would pull a 5 mg turn-on bias away at b / tau.
+      // By default the bias estimates hold: the turn-on bias (repeatability) is a random
+      // constant and only the in-run part wanders (Gauss-Markov in the error state's F and Q);
+      // decaying the estimate would pull a 5 mg turn-on bias away at b / tau.
+      if (cfg.bias_estimates_decay) {
+        x.accel_bias_b_mps2 *= std::exp(-dt / cfg.accel_bias_tau_s);
+        x.gyro_bias_b_radps *= std::exp(-dt / cfg.gyro_bias_tau_s);
+      }
       x.clock_bias_m += x.clock_drift_mps * dt;
       // P = Phi P Phi^T + Q_d with Phi = I + F dt, expanded as P + (G + G^T) dt + F G^T dt^2
       // with G = F P, both products from F's non-zero blocks. The dt^2 term is what keeps P

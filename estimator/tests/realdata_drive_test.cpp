@@ -104,6 +104,7 @@ TEST(RealDataDrive, LooseCouplingOutageDriftAgainstRtk) {
   cfg.imu.gyro_bias_stability_radps = 1e-4;
   cfg.accel_bias_tau_s = 300.0;
   cfg.gyro_bias_tau_s = 300.0;
+  cfg.bias_estimates_decay = true;  // MEMS without a turn-on figure: the whole bias is zero-mean Gauss-Markov
   cfg.r_antenna_b_m = Eigen::Vector3d(0.0, -0.05, 0.0);
   cfg.use_cooperative = false;
   cfg.use_pseudoranges = false;

@@ -17,6 +17,11 @@ struct FilterConfig {
   // figure and whose correlation time is given here (the paper does not state one).
   double accel_bias_tau_s = 3600.0;
   double gyro_bias_tau_s = 3600.0;
+  // What the bias estimate does between updates. false (default): it holds, for a bias made of a
+  // turn-on value (the repeatability figure, a random constant) plus the Gauss-Markov in-run part,
+  // as in a datasheet grade like Table 1. true: the whole bias is a zero-mean Gauss-Markov process
+  // and its estimate decays with tau, which suits MEMS units without a turn-on figure.
+  bool bias_estimates_decay = false;
 
   // Receiver clock (two-state model): white frequency and random-walk frequency noise PSDs,
   // from Allan coefficients h0 = 2e-19, h-2 = 2e-20 of a TCXO: S_f = c^2 h0 / 2, S_g = 2 pi^2 c^2 h-2.
