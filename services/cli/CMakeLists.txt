@@ -4,11 +4,18 @@ add_executable(coopnav
   cdgnss_command.cpp
   dds_check_command.cpp
   sim_command.cpp
-  paper_command.cpp)
+  paper_command.cpp
+  swarm.cpp
+  sensors_command.cpp
+  gnss_service_command.cpp
+  vision_command.cpp
+  estimator_command.cpp
+  monitor_command.cpp
+  launch_command.cpp)
 target_compile_options(coopnav PRIVATE ${COOPNAV_WARNINGS})
 target_compile_definitions(coopnav PRIVATE COOPNAV_VERSION="${PROJECT_VERSION}")
 target_compile_definitions(coopnav PRIVATE COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(coopnav PRIVATE coopnav::gnss coopnav::sim coopnav::bus CLI11::CLI11)
+target_link_libraries(coopnav PRIVATE coopnav::gnss coopnav::sim coopnav::estimator coopnav::bus yaml-cpp CLI11::CLI11)
 
 # The offline CDGNSS tool on RTKLIB's GEONET pair (when scripts/setup fetched it).
 set(_geonet "${COOPNAV_RTKLIB_CACHE}/test/data/rinex")
@@ -21,3 +28,11 @@ if(EXISTS "${_geonet}/07590920.05o")
   add_test(NAME cli_cdgnss_usage_error COMMAND coopnav cdgnss --base /nonexistent --rover x --nav y)
   set_tests_properties(cli_cdgnss_usage_error PROPERTIES LABELS unit WILL_FAIL TRUE)
 endif()
+
+# The live swarm: every service its own process, deputies joining and leaving.
+coopnav_test(NAME swarm_multiprocess_tests LABEL multiprocess TIMEOUT 180
+  SOURCES tests/swarm_multiprocess_test.cpp
+  LIBS coopnav::test_support)
+target_compile_definitions(swarm_multiprocess_tests PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>"
+  COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(swarm_multiprocess_tests coopnav)

@@ -17,5 +17,11 @@ void add_cdgnss_command(CLI::App& app, Registry& registry);
 void add_dds_check_command(CLI::App& app, Registry& registry);
 void add_sim_command(CLI::App& app, Registry& registry);
 void add_paper_command(CLI::App& app, Registry& registry);
+void add_sensors_command(CLI::App& app, Registry& registry);
+void add_gnss_command(CLI::App& app, Registry& registry);
+void add_vision_command(CLI::App& app, Registry& registry);
+void add_estimator_command(CLI::App& app, Registry& registry);
+void add_monitor_command(CLI::App& app, Registry& registry);
+void add_launch_command(CLI::App& app, Registry& registry);
 
 }  // namespace coopnav::cli

@@ -15,6 +15,12 @@ int main(int argc, char** argv) {
   coopnav::cli::add_dds_check_command(app, registry);
   coopnav::cli::add_sim_command(app, registry);
   coopnav::cli::add_paper_command(app, registry);
+  coopnav::cli::add_sensors_command(app, registry);
+  coopnav::cli::add_gnss_command(app, registry);
+  coopnav::cli::add_vision_command(app, registry);
+  coopnav::cli::add_estimator_command(app, registry);
+  coopnav::cli::add_monitor_command(app, registry);
+  coopnav::cli::add_launch_command(app, registry);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

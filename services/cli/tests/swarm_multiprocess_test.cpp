@@ -1,0 +1,140 @@
+// The live swarm across processes: every service of the chief is its own process and DDS
+// participant; deputies join and leave at runtime. Join/leave: chief + deputy1, deputy2
+// joins at t = 20 s, is SIGKILLed at t = 40 s and restarted at t = 55 s (simulated time,
+// run faster than real time); the chief's nav/state (as the monitor's JSON shows it) must
+// use 1, 2, 1, 2 deputies in those phases, the CDGNSS engine of deputy2 must be created,
+// dropped and recreated, and every other process must end cleanly.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "coopnav/testing/processes.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+using coopnav::testing::ChildProcess;
+using coopnav::testing::ProcessGroup;
+
+const std::string kCoopnav = COOPNAV_EXE;
+const std::string kScenario = std::string(COOPNAV_SOURCE_DIR) + "/sim/scenarios/paper/mu0_dchi70_r100.yaml";
+constexpr double kRate = 3.0;        // simulated seconds per wall second
+constexpr double kDuration_s = 90.0;
+
+std::int64_t unix_now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+double number_after(const std::string& line, const std::string& key) {
+  const auto p = line.find("\"" + key + "\":");
+  if (p == std::string::npos) return -1.0;
+  return std::stod(line.substr(p + key.size() + 3));
+}
+
+struct Swarm {
+  ProcessGroup group;
+  std::string clock;
+  int domain;
+  std::int64_t anchor_ns;
+
+  Swarm(int domain_id, double lead_s) : domain(domain_id) {
+    anchor_ns = unix_now_ns() + static_cast<std::int64_t>(lead_s * 1e9);
+    char rate[16];
+    std::snprintf(rate, sizeof rate, "%g", kRate);
+    clock = std::string("sim:scenario:") + rate + ":" + std::to_string(anchor_ns);
+  }
+  std::vector<std::string> service(const std::string& name, const std::string& vehicle, const std::string& dds,
+                                   std::vector<std::string> extra = {}) const {
+    std::vector<std::string> argv{kCoopnav, name, "--vehicle", vehicle, "--domain", std::to_string(domain), "--dds", dds,
+                                  "--scenario", kScenario, "--clock", clock, "--duration", std::to_string(kDuration_s)};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    return argv;
+  }
+  // Sleeps until the simulated time t_s of the run.
+  void wait_until_sim(double t_s) const {
+    const std::int64_t wall_ns = anchor_ns + static_cast<std::int64_t>(t_s / kRate * 1e9);
+    const std::int64_t d = wall_ns - unix_now_ns();
+    if (d > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(d));
+  }
+};
+
+class SwarmMultiProcess : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string why;
+    if (!coopnav::testing::enter_private_network_namespace(&why)) {
+      std::printf("no private network namespace (%s): isolation by domain id only\n", why.c_str());
+    }
+  }
+};
+
+void run_join_leave(int domain, const std::string& chief_dds, const std::string& deputy_dds) {
+  Swarm s(domain, 4.0);
+  auto& monitor = s.group.start({kCoopnav, "monitor", "--json", "--domain", std::to_string(domain), "--dds", chief_dds,
+                                 "--scenario", kScenario, "--clock", s.clock, "--until", std::to_string(kDuration_s + 2)},
+                                "monitor");
+  auto& sensors = s.group.start(s.service("sensors", "chief", chief_dds), "chief/sensors");
+  auto& gnss = s.group.start(s.service("gnss", "chief", chief_dds, {"--cdgnss"}), "chief/gnss");
+  auto& vision = s.group.start(s.service("vision", "chief", chief_dds), "chief/vision");
+  auto& estimator = s.group.start(s.service("estimator", "chief", chief_dds), "chief/estimator");
+  auto& deputy1 = s.group.start(s.service("gnss", "deputy1", deputy_dds), "deputy1/gnss");
+
+  s.wait_until_sim(20.0);
+  auto* deputy2 = &s.group.start(s.service("gnss", "deputy2", deputy_dds), "deputy2/gnss");
+  s.wait_until_sim(40.0);
+  deputy2->signal(SIGKILL);
+  EXPECT_EQ(deputy2->wait_exit(5s), 128 + SIGKILL) << s.group.report();
+  s.wait_until_sim(55.0);
+  deputy2 = &s.group.start(s.service("gnss", "deputy2", deputy_dds), "deputy2/gnss again");
+
+  const auto wall_left = std::chrono::seconds(static_cast<int>((kDuration_s + 15.0) / kRate) + 20);
+  for (ChildProcess* p : {&sensors, &gnss, &vision, &deputy1, deputy2, &monitor}) {
+    EXPECT_EQ(p->wait_exit(wall_left), 0) << p->name() << "\n" << s.group.report();
+  }
+  EXPECT_EQ(estimator.wait_exit(20s), 0) << s.group.report();
+
+  // Deputies in the chief's filter per phase (windows clear of the transitions).
+  struct Phase {
+    double from_s, to_s;
+    std::size_t deputies;
+  };
+  const Phase phases[] = {{8, 18, 1}, {32, 39, 2}, {48, 54, 1}, {72, 88, 2}};
+  for (const Phase& ph : phases) {
+    int lines = 0, matching = 0;
+    for (const std::string& l : monitor.lines()) {
+      if (l.find("\"event\":\"nav\"") == std::string::npos) continue;
+      const double t = number_after(l, "t_s");
+      if (t < ph.from_s || t > ph.to_s) continue;
+      ++lines;
+      if (number_after(l, "n_deputies") == static_cast<double>(ph.deputies)) ++matching;
+    }
+    EXPECT_GE(lines, 8) << "phase " << ph.from_s << "-" << ph.to_s << " s\n" << s.group.report();
+    EXPECT_EQ(matching, lines) << "phase " << ph.from_s << "-" << ph.to_s << " s: " << matching << " of " << lines
+                               << " nav/state with " << ph.deputies << " deputies\n"
+                               << s.group.report();
+  }
+  // The engine of deputy2 was created, dropped and created again; deputy1's never dropped.
+  EXPECT_EQ(gnss.count_lines("engine created for deputy2"), 2u) << gnss.output();
+  EXPECT_EQ(gnss.count_lines("engine dropped for deputy2"), 1u) << gnss.output();
+  EXPECT_EQ(gnss.count_lines("engine created for deputy1"), 1u) << gnss.output();
+  EXPECT_EQ(gnss.count_lines("engine dropped for deputy1"), 0u) << gnss.output();
+  // The monitor saw deputy2 leave (liveliness lost after SIGKILL) and come back.
+  std::size_t d2_left = 0, d2_joined = 0;
+  for (const std::string& l : monitor.lines()) {
+    if (l.find("\"vehicle\":\"deputy2\"") == std::string::npos || l.find("\"event\":\"peer\"") == std::string::npos) continue;
+    if (l.find("\"change\":\"left\"") != std::string::npos) ++d2_left;
+    if (l.find("\"change\":\"joined\"") != std::string::npos) ++d2_joined;
+  }
+  EXPECT_GE(d2_left, 1u) << monitor.output();
+  EXPECT_GE(d2_joined, 2u) << monitor.output();
+  EXPECT_EQ(estimator.count_lines("estimator: summary coop"), 1u) << estimator.output();
+}
+
+TEST_F(SwarmMultiProcess, JoinLeaveMixedVendors) { run_join_leave(181, "cyclone", "fastdds"); }
+
+}  // namespace
