@@ -4,6 +4,7 @@
 // run), stops everything cleanly on SIGINT/SIGTERM, and prints a summary.
 #include <fcntl.h>
 #include <poll.h>
+#include <sys/prctl.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -41,6 +42,7 @@ struct Manifest {
   double rate = 1.0, duration_s = 0.0;
   RestartPolicy restart = RestartPolicy::on_failure;
   int max_restarts = 3;
+  double restart_delay_s = 1.0;  // wall seconds before a crashed service is started again
   bool monitor = true;
   std::vector<ServiceSpec> services;
 };
@@ -66,6 +68,8 @@ Manifest load_manifest(const std::string& path) {
   if (root["clock_rate"]) m.rate = root["clock_rate"].as<double>();
   if (root["duration_s"]) m.duration_s = root["duration_s"].as<double>();
   if (root["max_restarts"]) m.max_restarts = root["max_restarts"].as<int>();
+  if (root["restart_delay_s"]) m.restart_delay_s = root["restart_delay_s"].as<double>();
+  if (!(m.restart_delay_s >= 0.0 && m.restart_delay_s < 600.0)) fail("restart_delay_s: expected 0 to 600 s");
   if (root["monitor"]) m.monitor = root["monitor"].as<bool>();
   if (root["restart"]) {
     const auto r = root["restart"].as<std::string>();
@@ -110,7 +114,8 @@ struct Child {
   std::string pending;
   int starts = 0, crashes = 0;
   int last_status = 0;
-  bool finished = false, scheduled_stop = false;
+  bool finished = false, scheduled_stop = false, restart_pending = false;
+  std::int64_t restart_at_ns = 0;
 };
 
 std::string self_exe() {
@@ -128,6 +133,8 @@ void start_child(Child& c) {
     dup2(fds[1], STDOUT_FILENO);
     dup2(fds[1], STDERR_FILENO);
     setpgid(0, 0);  // a terminal's Ctrl-C goes to the launcher, which stops the children in order
+    prctl(PR_SET_PDEATHSIG, SIGTERM);  // and a launcher that dies takes its children with it
+    if (getppid() == 1) _exit(1);
     std::vector<char*> args;
     for (auto& a : c.argv) args.push_back(a.data());
     args.push_back(nullptr);
@@ -187,8 +194,9 @@ int run_launch(const std::string& manifest_path, double rate_override, double du
   if (duration_override > 0) m.duration_s = duration_override;
   const sim::Scenario sc = sim::load_scenario(m.scenario);
   const double duration = m.duration_s > 0 ? std::min(m.duration_s, sc.duration_s) : sc.duration_s;
-  // Every process shares one clock: the scenario start 1.5 wall seconds from now (time to discover).
-  const std::int64_t anchor_ns = swarm::unix_now_ns() + 1'500'000'000;
+  // Every process shares one clock: the scenario starts 3 wall seconds from now (time to
+  // load the scenario and discover each other).
+  const std::int64_t anchor_ns = swarm::unix_now_ns() + 3'000'000'000;
   char rate[32];
   std::snprintf(rate, sizeof rate, "%g", m.rate);
   const std::string clock = std::string("sim:scenario:") + rate + ":" + std::to_string(anchor_ns);
@@ -239,7 +247,11 @@ int run_launch(const std::string& manifest_path, double rate_override, double du
         if (c.pid > 0) kill(c.pid, SIGKILL);
     }
     for (auto& c : children) {
-      if (!stopping && c.pid < 0 && !c.finished && !c.scheduled_stop && t >= c.spec.start_s - 0.5 * m.rate &&
+      if (!stopping && c.restart_pending && swarm::unix_now_ns() >= c.restart_at_ns) {
+        c.restart_pending = false;
+        start_child(c);
+      }
+      if (!stopping && c.pid < 0 && !c.restart_pending && c.starts == 0 && !c.finished && !c.scheduled_stop && t >= c.spec.start_s - 0.5 * m.rate &&
           (c.spec.stop_s < 0 || t < c.spec.stop_s)) {
         start_child(c);
       }
@@ -274,7 +286,10 @@ int run_launch(const std::string& manifest_path, double rate_override, double du
                            (m.restart == RestartPolicy::always || (m.restart == RestartPolicy::on_failure && failed)) &&
                            c.crashes <= m.max_restarts;
       if (restart) {
-        start_child(c);
+        c.restart_pending = true;
+        c.restart_at_ns = swarm::unix_now_ns() + static_cast<std::int64_t>(m.restart_delay_s * 1e9);
+        std::printf("launch: restarting %s in %.1f s (crash %d of at most %d)\n", c.label.c_str(), m.restart_delay_s, c.crashes,
+                    m.max_restarts);
         any_running = true;
       } else {
         c.finished = true;
@@ -282,7 +297,7 @@ int run_launch(const std::string& manifest_path, double rate_override, double du
     }
     bool pending = false;
     for (auto& c : children)
-      if (c.pid < 0 && !c.finished && !stopping) pending = true;
+      if ((c.pid < 0 && !c.finished && !stopping) || (c.restart_pending && !stopping)) pending = true;
     if (!any_running && (!pending || stopping)) break;
   }
   std::printf("launch: summary of %s\n", m.name.c_str());

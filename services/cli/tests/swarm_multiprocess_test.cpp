@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <signal.h>
+
 #include <csignal>
 #include <cstdio>
 #include <string>
@@ -136,5 +138,49 @@ void run_join_leave(int domain, const std::string& chief_dds, const std::string&
 }
 
 TEST_F(SwarmMultiProcess, JoinLeaveMixedVendors) { run_join_leave(181, "cyclone", "fastdds"); }
+
+}  // namespace
+
+namespace {
+
+// The launcher: a killed service is restarted by the on-failure policy (and the chief's
+// engine for it recreated), SIGTERM stops every process, the summary lists them.
+TEST_F(SwarmMultiProcess, LauncherRestartsKilledServiceAndStopsOnSigterm) {
+  const std::string manifest = ::testing::TempDir() + "/swarm_launch_test.yaml";
+  {
+    std::FILE* f = std::fopen(manifest.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fprintf(f,
+                 "name: launcher-test\nscenario: %s\ndomain: 182\nclock_rate: 3\nduration_s: 200\nrestart: on-failure\n"
+                 "max_restarts: 2\nrestart_delay_s: 3\nmonitor: true\nvehicles:\n  - {id: chief, role: chief, dds: cyclone}\n"
+                 "  - {id: deputy1, role: deputy, dds: fastdds}\n",
+                 kScenario.c_str());
+    std::fclose(f);
+  }
+  ProcessGroup group;
+  auto& launcher = group.start({kCoopnav, "launch", manifest, "--json"}, "launch");
+  const auto started = launcher.wait_for_line("started deputy1/gnss (pid ", 30s);
+  ASSERT_TRUE(started) << group.report();
+  ASSERT_TRUE(launcher.wait_for_line("engine created for deputy1", 30s)) << group.report();
+  const pid_t deputy = static_cast<pid_t>(std::stol(started->substr(started->find("(pid ") + 5)));
+  ASSERT_GT(deputy, 1);
+  ASSERT_EQ(::kill(deputy, SIGKILL), 0);
+  ASSERT_TRUE(launcher.wait_for_line("deputy1/gnss ended: killed", 10s)) << group.report();
+  // Restarted by policy; the chief drops the engine and recreates it from the new data.
+  const auto deadline = std::chrono::steady_clock::now() + 40s;
+  while (std::chrono::steady_clock::now() < deadline && launcher.count_lines("engine created for deputy1") < 2)
+    std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(launcher.count_lines("started deputy1/gnss"), 2u) << group.report();
+  EXPECT_EQ(launcher.count_lines("engine dropped for deputy1"), 1u) << group.report();
+  EXPECT_EQ(launcher.count_lines("engine created for deputy1"), 2u) << group.report();
+  launcher.signal(SIGTERM);
+  EXPECT_EQ(launcher.wait_exit(20s), 0) << group.report();
+  EXPECT_EQ(launcher.count_lines("launch: summary of launcher-test"), 1u) << group.report();
+  EXPECT_EQ(launcher.count_lines("deputy1/gnss           starts 2 crashes 1"), 1u) << group.report();
+  for (const char* service : {"chief/sensors", "chief/gnss", "chief/vision", "chief/estimator", "ground/monitor"}) {
+    EXPECT_EQ(launcher.count_lines(std::string(service) + " ended: exit 0"), 1u) << service << "\n" << group.report();
+  }
+  std::remove(manifest.c_str());
+}
 
 }  // namespace
