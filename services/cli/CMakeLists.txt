@@ -36,3 +36,22 @@ coopnav_test(NAME swarm_multiprocess_tests LABEL multiprocess TIMEOUT 180
 target_compile_definitions(swarm_multiprocess_tests PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>"
   COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(swarm_multiprocess_tests coopnav)
+
+# Configuration errors of the swarm services are reported with the reason.
+set(_paper_scenario "${PROJECT_SOURCE_DIR}/sim/scenarios/paper/mu0_dchi70_r100.yaml")
+add_test(NAME cli_swarm_bad_clock
+  COMMAND coopnav estimator --vehicle chief --scenario ${_paper_scenario} --clock sim:abc)
+set_tests_properties(cli_swarm_bad_clock PROPERTIES LABELS unit TIMEOUT 30
+  PASS_REGULAR_EXPRESSION "--clock: START 'abc' is not an integer")
+add_test(NAME cli_swarm_bad_rate
+  COMMAND coopnav sensors --vehicle chief --scenario ${_paper_scenario} --clock sim:scenario:0)
+set_tests_properties(cli_swarm_bad_rate PROPERTIES LABELS unit TIMEOUT 30
+  PASS_REGULAR_EXPRESSION "RATE '0' must be a number in \\(0, 1000\\]")
+add_test(NAME cli_swarm_unknown_vehicle
+  COMMAND coopnav gnss --vehicle nobody --scenario ${_paper_scenario})
+set_tests_properties(cli_swarm_unknown_vehicle PROPERTIES LABELS unit TIMEOUT 30
+  PASS_REGULAR_EXPRESSION "vehicle 'nobody' is not in scenario")
+add_test(NAME cli_swarm_manifest_without_scenario
+  COMMAND coopnav launch ${PROJECT_SOURCE_DIR}/deploy/dds/loopback/cyclonedds.xml)
+set_tests_properties(cli_swarm_manifest_without_scenario PROPERTIES LABELS unit TIMEOUT 30
+  PASS_REGULAR_EXPRESSION "launch: .*cyclonedds.xml: ")
