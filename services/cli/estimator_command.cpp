@@ -15,6 +15,7 @@
 #include <random>
 #include <vector>
 
+#include "coopnav/sim/initial_estimate.hpp"
 #include "commands.hpp"
 #include "coopnav/bus/publisher.hpp"
 #include "coopnav/bus/subscription.hpp"
@@ -57,16 +58,6 @@ estimator::FilterConfig filter_config(const sim::Scenario& s, bool cooperative) 
   return c;
 }
 
-estimator::InitialSigmas initial_sigmas(const sim::Scenario& s) {
-  estimator::InitialSigmas sig = estimator::InitialSigmas::from_grade(estimator::to_si(s.imu.grade));
-  sig.position_ned_m = Eigen::Vector3d(3.0, 3.0, 5.0);
-  sig.velocity_ned_mps = Eigen::Vector3d::Constant(0.1);
-  sig.attitude_rad = Eigen::Vector3d(0.3 * swarm::kDeg, 0.3 * swarm::kDeg, 3.0 * swarm::kDeg);
-  sig.clock_bias_m = 30.0;
-  sig.clock_drift_mps = 1.0;
-  return sig;
-}
-
 estimator::NavState truth_state(const v1::SimTruth& t) {
   estimator::NavState x;
   x.t_gps_ns = t.header().t_gps_ns();
@@ -80,26 +71,6 @@ estimator::NavState truth_state(const v1::SimTruth& t) {
   x.clock_bias_m = t.clock_bias_m();
   x.clock_drift_mps = t.clock_drift_mps();
   return x;
-}
-
-estimator::NavState perturbed(const estimator::NavState& truth_in, const estimator::InitialSigmas& sig, std::uint64_t seed) {
-  estimator::NavState truth = truth_in;
-  truth.accel_bias_b_mps2.setZero();  // biases start at zero
-  truth.gyro_bias_b_radps.setZero();
-  std::mt19937_64 rng(seed ^ 0xA5A5A5A5ULL);
-  std::normal_distribution<double> n(0.0, 1.0);
-  estimator::ErrorVector dx = estimator::ErrorVector::Zero();
-  const auto r = estimator::earth::radii_of_curvature(truth.lat_rad);
-  dx(ei::kPosition + 0) = sig.position_ned_m.x() * n(rng) / (r.meridian_m + truth.height_m);
-  dx(ei::kPosition + 1) = sig.position_ned_m.y() * n(rng) / ((r.transverse_m + truth.height_m) * std::cos(truth.lat_rad));
-  dx(ei::kPosition + 2) = sig.position_ned_m.z() * n(rng);
-  for (int i = 0; i < 3; ++i) {
-    dx(ei::kVelocity + i) = sig.velocity_ned_mps[i] * n(rng);
-    dx(ei::kAttitude + i) = sig.attitude_rad[i] * n(rng);
-  }
-  dx(ei::kClockBias) = sig.clock_bias_m * n(rng);
-  dx(ei::kClockDrift) = sig.clock_drift_mps * n(rng);
-  return estimator::inject_error(truth, -dx);
 }
 
 // Satellite positions at transmission for a receiver near r_rx (light time and Sagnac).
@@ -233,7 +204,7 @@ int run_estimator(const Options& opt) {
   std::fflush(stdout);
 
   estimator::CooperativeFilter coop(filter_config(s, true)), nocoop(filter_config(s, false));
-  const estimator::InitialSigmas sig = initial_sigmas(s);
+  const estimator::InitialSigmas sig = sim::initial_sigmas(s);
   bool initialized = false;
   std::int64_t init_ns = 0;
   std::map<std::int64_t, estimator::NavState> truth;  // by stamp, for the closing summary
@@ -266,7 +237,7 @@ int run_estimator(const Options& opt) {
         swarm::nap_ms(5);
         continue;
       }
-      const estimator::NavState x0 = perturbed(truth.rbegin()->second, sig, ctx.seed);
+      const estimator::NavState x0 = sim::perturbed_initial_estimate(truth.rbegin()->second, sig, ctx.seed);
       coop.initialize(x0, sig);
       nocoop.initialize(x0, sig);
       init_ns = x0.t_gps_ns;

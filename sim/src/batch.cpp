@@ -13,6 +13,7 @@
 #include "coopnav/estimator/earth.hpp"
 #include "coopnav/gnss/navigation_data.hpp"
 #include "cdgnss_chain.hpp"
+#include "coopnav/sim/initial_estimate.hpp"
 #include "coopnav/sim/sensors.hpp"
 
 namespace coopnav::sim {
@@ -34,49 +35,6 @@ estimator::FilterConfig filter_config(const Scenario& s, bool cooperative) {
   c.use_cooperative = cooperative;
   c.apply_troposphere_model = false;  // the measurement-level simulator has no atmosphere
   return c;
-}
-
-estimator::InitialSigmas initial_sigmas(const Scenario& s) {
-  estimator::InitialSigmas sig = estimator::InitialSigmas::from_grade(estimator::to_si(s.imu.grade));
-  sig.position_ned_m = Eigen::Vector3d(3.0, 3.0, 5.0);
-  sig.velocity_ned_mps = Eigen::Vector3d::Constant(0.1);
-  // Levelling gives roll and pitch to a few tenths of a degree; heading comes from the
-  // (biased) magnetometer.
-  sig.attitude_rad = Eigen::Vector3d(0.3 * kDeg, 0.3 * kDeg, 3.0 * kDeg);
-  sig.clock_bias_m = 30.0;
-  sig.clock_drift_mps = 1.0;
-  return sig;
-}
-
-// The initial estimate: truth perturbed by one draw of the initial covariance, so the
-// filter starts consistent (biases start at zero; the true ones are drawn from the
-// repeatability by the IMU model).
-estimator::NavState initial_estimate(const TruthState& x, double clock_m, double drift_mps, std::int64_t t_ns,
-                                     const estimator::InitialSigmas& sig, std::uint64_t seed) {
-  std::mt19937_64 rng(seed ^ 0xA5A5A5A5ULL);
-  std::normal_distribution<double> n(0.0, 1.0);
-  estimator::NavState truth;
-  truth.t_gps_ns = t_ns;
-  truth.lat_rad = x.lat_rad;
-  truth.lon_rad = x.lon_rad;
-  truth.height_m = x.height_m;
-  truth.v_ned_mps = x.v_ned_mps;
-  truth.q_nb = x.q_nb;
-  truth.clock_bias_m = clock_m;
-  truth.clock_drift_mps = drift_mps;
-  estimator::ErrorVector dx = estimator::ErrorVector::Zero();
-  const estimator::earth::Radii r = estimator::earth::radii_of_curvature(x.lat_rad);
-  dx(ei::kPosition + 0) = sig.position_ned_m.x() * n(rng) / (r.meridian_m + x.height_m);
-  dx(ei::kPosition + 1) = sig.position_ned_m.y() * n(rng) / ((r.transverse_m + x.height_m) * std::cos(x.lat_rad));
-  dx(ei::kPosition + 2) = sig.position_ned_m.z() * n(rng);
-  for (int i = 0; i < 3; ++i) {
-    dx(ei::kVelocity + i) = sig.velocity_ned_mps[i] * n(rng);
-    dx(ei::kAttitude + i) = sig.attitude_rad[i] * n(rng);
-  }
-  dx(ei::kClockBias) = sig.clock_bias_m * n(rng);
-  dx(ei::kClockDrift) = sig.clock_drift_mps * n(rng);
-  // The estimate is the truth moved by -dx (errors are true minus estimated).
-  return estimator::inject_error(truth, -dx);
 }
 
 // Heading/pitch/roll errors and their sigmas from rho: rho rotated into the heading frame
@@ -159,8 +117,16 @@ RunResult run_once(const Scenario& scenario, const gnss::NavigationData& nav, st
 
   const estimator::InitialSigmas sig = initial_sigmas(s);
   const TruthState x0 = truth_at(*chief.path, s.origin, 0.0);
-  const estimator::NavState start =
-      initial_estimate(x0, data.true_receiver_clock_bias_m0, s.gnss.receiver_clock_drift_mps, t0_ns, sig, seed);
+  estimator::NavState truth0;
+  truth0.t_gps_ns = t0_ns;
+  truth0.lat_rad = x0.lat_rad;
+  truth0.lon_rad = x0.lon_rad;
+  truth0.height_m = x0.height_m;
+  truth0.v_ned_mps = x0.v_ned_mps;
+  truth0.q_nb = x0.q_nb;
+  truth0.clock_bias_m = data.true_receiver_clock_bias_m0;
+  truth0.clock_drift_mps = s.gnss.receiver_clock_drift_mps;
+  const estimator::NavState start = perturbed_initial_estimate(truth0, sig, seed);
 
   estimator::CooperativeFilter coop(filter_config(s, true)), nocoop(filter_config(s, false));
   coop.initialize(start, sig);
