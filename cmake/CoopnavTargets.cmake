@@ -27,12 +27,21 @@ function(coopnav_library)
 endfunction()
 
 # coopnav_test(NAME <name> SOURCES ... LIBS ... LABEL unit|integration|multiprocess|realdata
-#              [TIMEOUT seconds])
+#              [TIMEOUT seconds] [SANITIZER_ENVIRONMENT VAR=value ...])
 # One GoogleTest binary; every test case becomes its own ctest entry with the label.
+# Sanitizer builds (unoptimised, instrumented) get five times the time-out, and
+# SANITIZER_ENVIRONMENT is set for their runs only.
 function(coopnav_test)
-  cmake_parse_arguments(ARG "" "NAME;LABEL;TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "NAME;LABEL;TIMEOUT" "SOURCES;LIBS;SANITIZER_ENVIRONMENT" ${ARGN})
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 120)
+  endif()
+  set(extra_properties)
+  if(COOPNAV_SANITIZE)
+    math(EXPR ARG_TIMEOUT "${ARG_TIMEOUT} * 5")
+    if(ARG_SANITIZER_ENVIRONMENT)
+      set(extra_properties ENVIRONMENT "${ARG_SANITIZER_ENVIRONMENT}")
+    endif()
   endif()
   add_executable(${ARG_NAME} ${ARG_SOURCES})
   set_target_properties(${ARG_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
@@ -40,7 +49,7 @@ function(coopnav_test)
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_LIBS} coopnav::test_support GTest::gtest GTest::gtest_main)
   gtest_discover_tests(${ARG_NAME}
     TEST_PREFIX "${ARG_NAME}."
-    PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT}
+    PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT} ${extra_properties}
     DISCOVERY_TIMEOUT 60)
 endfunction()
 
