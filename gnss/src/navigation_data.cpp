@@ -31,17 +31,7 @@ NavigationData::NavigationData(NavigationData&&) noexcept = default;
 NavigationData& NavigationData::operator=(NavigationData&&) noexcept = default;
 
 NavigationData NavigationData::from_rinex(const std::string& path) {
-  NavigationData data;
-  if (std::FILE* f = std::fopen(path.c_str(), "r")) {
-    std::fclose(f);
-  } else {
-    throw std::runtime_error("cannot open RINEX navigation file '" + path + "'");
-  }
-  if (readrnx(path.c_str(), 0, "", nullptr, &data.impl_->nav, nullptr) <= 0) {
-    throw std::runtime_error("'" + path + "' is not a readable RINEX navigation file");
-  }
-  uniqnav(&data.impl_->nav);
-  return data;
+  return from_rinex(std::vector<std::string>{path});
 }
 
 NavigationData NavigationData::from_rinex(const std::vector<std::string>& paths) {

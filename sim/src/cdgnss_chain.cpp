@@ -1,32 +1,25 @@
 #include "cdgnss_chain.hpp"
 
-#include <GeographicLib/Geocentric.hpp>
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
 #include <optional>
 
+#include "coopnav/estimator/geodesy.hpp"
 #include "coopnav/gnss/cdgnss.hpp"
 #include "coopnav/gnss/observable_simulator.hpp"
 
 namespace coopnav::sim {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
-
 struct EcefState {
   Eigen::Vector3d r, v;
 };
 
 EcefState ecef_of(const TruthState& x) {
-  EcefState e;
-  GeographicLib::Geocentric::WGS84().Forward(x.lat_rad / kDeg, x.lon_rad / kDeg, x.height_m, e.r.x(), e.r.y(), e.r.z());
-  const double sl = std::sin(x.lat_rad), cl = std::cos(x.lat_rad), so = std::sin(x.lon_rad), co = std::cos(x.lon_rad);
-  Eigen::Matrix3d C_en;  // ECEF -> NED
-  C_en << -sl * co, -sl * so, cl, -so, co, 0.0, -cl * co, -cl * so, -sl;
-  e.v = C_en.transpose() * x.v_ned_mps;
-  return e;
+  return {estimator::geodesy::geodetic_to_ecef(x.lat_rad, x.lon_rad, x.height_m),
+          estimator::geodesy::C_en(x.lat_rad, x.lon_rad) * x.v_ned_mps};
 }
 
 }  // namespace

@@ -1,12 +1,12 @@
 #include "coopnav/sim/sensors.hpp"
 
-#include <GeographicLib/Geocentric.hpp>
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
 #include <stdexcept>
 
+#include "coopnav/estimator/geodesy.hpp"
 #include "coopnav/estimator/imu_grade.hpp"
 #include "coopnav/gnss/navigation_data.hpp"
 
@@ -41,17 +41,10 @@ struct GaussMarkov3 {
 };
 
 Eigen::Vector3d ecef_of(const TruthState& x) {
-  Eigen::Vector3d r;
-  GeographicLib::Geocentric::WGS84().Forward(x.lat_rad / kDeg, x.lon_rad / kDeg, x.height_m, r.x(), r.y(), r.z());
-  return r;
+  return estimator::geodesy::geodetic_to_ecef(x.lat_rad, x.lon_rad, x.height_m);
 }
 
-Eigen::Matrix3d C_ecef_to_ned(double lat, double lon) {
-  const double sl = std::sin(lat), cl = std::cos(lat), so = std::sin(lon), co = std::cos(lon);
-  Eigen::Matrix3d c;
-  c << -sl * co, -sl * so, cl, -so, co, 0.0, -cl * co, -cl * so, -sl;
-  return c;
-}
+Eigen::Matrix3d C_ecef_to_ned(double lat, double lon) { return estimator::geodesy::C_en(lat, lon).transpose(); }
 
 double wrap_pi(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
 
