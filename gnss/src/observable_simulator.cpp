@@ -1,5 +1,6 @@
 #include "coopnav/gnss/observable_simulator.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <optional>
@@ -60,6 +61,50 @@ struct SharedError {  // per satellite, common to all receivers
   GaussMarkov atmosphere, orbit_clock;
 };
 
+// SplitMix64: a counter-based draw, the same for the same key in every process.
+std::uint64_t mix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ULL;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
+  return x ^ (x >> 31);
+}
+
+double keyed_normal(std::uint64_t key) {  // Box-Muller from two keyed uniforms
+  const double u1 = (static_cast<double>(mix64(key) >> 11) + 0.5) * 0x1.0p-53;
+  const double u2 = (static_cast<double>(mix64(key ^ 0x5851F42D4C957F2DULL) >> 11) + 0.5) * 0x1.0p-53;
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * PI * u2);
+}
+
+// First-order Gauss-Markov process on a 1 s grid from an origin whose innovations are
+// keyed by (seed, satellite, process, step): a deterministic function of time, linear
+// between grid points. Values are advanced from the last step computed (from the origin
+// on first use), so a late starter gets the same values as a simulator running since t0.
+struct KeyedGaussMarkov {
+  long long step = -1;
+  double value = 0.0, next = 0.0;
+  double at(GpsTimeNs t, GpsTimeNs origin, std::uint64_t key, double sigma, double tau_s) {
+    const double x_s = std::max(0.0, static_cast<double>(t - origin) * 1e-9);
+    const long long k = static_cast<long long>(std::floor(x_s));
+    const double phi = std::exp(-1.0 / tau_s), q = std::sqrt(std::max(0.0, 1.0 - phi * phi));
+    if (step < 0) {
+      step = 0;
+      value = sigma * keyed_normal(key * 1'000'003ULL);
+      next = phi * value + sigma * q * keyed_normal(key * 1'000'003ULL + 1);
+    }
+    while (step < k) {  // calls go forward in time per receiver; an earlier t stays on the current step
+      ++step;
+      value = next;
+      next = phi * value + sigma * q * keyed_normal(key * 1'000'003ULL + static_cast<std::uint64_t>(step) + 1);
+    }
+    const double frac = std::clamp(x_s - static_cast<double>(step), 0.0, 1.0);
+    return value + (next - value) * frac;
+  }
+};
+
+struct KeyedSharedError {
+  KeyedGaussMarkov atmosphere, orbit_clock;
+};
+
 }  // namespace
 
 struct ObservableSimulator::Impl {
@@ -68,6 +113,7 @@ struct ObservableSimulator::Impl {
   std::mt19937_64 shared_rng;
   std::vector<Receiver> receivers;
   std::map<int, SharedError> shared;
+  std::map<int, KeyedSharedError> keyed_shared;
   std::vector<int> satellites;  // candidate RTKLIB satellite numbers
 
   Impl(const NavigationData& n, const ObservableSimOptions& o) : nav(n), options(o), shared_rng(o.seed) {
@@ -124,9 +170,11 @@ ObservableSimulator::ObservableSimulator(const NavigationData& nav, const Observ
 }
 ObservableSimulator::~ObservableSimulator() = default;
 
-int ObservableSimulator::add_receiver() {
+int ObservableSimulator::add_receiver() { return add_receiver(impl_->options.seed * 1'000'003ULL + impl_->receivers.size() + 1); }
+
+int ObservableSimulator::add_receiver(std::uint64_t receiver_seed) {
   Receiver r;
-  r.rng.seed(impl_->options.seed * 1'000'003ULL + impl_->receivers.size() + 1);
+  r.rng.seed(receiver_seed);
   std::uniform_real_distribution<double> bias(-1e-4, 1e-4);
   r.clock_bias_s = bias(r.rng);
   impl_->receivers.push_back(std::move(r));
@@ -192,10 +240,19 @@ ObservationEpoch ObservableSimulator::observe(int receiver, GpsTimeNs t, const E
     const gtime_t gt = rtk::to_gtime(t);
     const double iono_l1_m = ionmodel(gt, nav.ion_gps, pos, azel);
     const double tropo_m = tropmodel(gt, pos, azel, 0.7);
-    SharedError& shared = m.shared[sat];
-    const double atmosphere_residual_m =
-        shared.atmosphere.step(t, o.atmosphere_residual_m, o.shared_error_correlation_s, m.shared_rng) / sin_el;
-    const double orbit_clock_m = shared.orbit_clock.step(t, o.orbit_clock_error_m, o.shared_error_correlation_s, m.shared_rng);
+    double atmosphere_residual_m = 0.0, orbit_clock_m = 0.0;
+    if (o.shared_error_origin_gps_ns > 0) {
+      KeyedSharedError& shared = m.keyed_shared[sat];
+      const std::uint64_t key = mix64(o.seed) ^ (static_cast<std::uint64_t>(sat) << 40);
+      atmosphere_residual_m = shared.atmosphere.at(t, o.shared_error_origin_gps_ns, key, o.atmosphere_residual_m,
+                                                   o.shared_error_correlation_s) / sin_el;
+      orbit_clock_m = shared.orbit_clock.at(t, o.shared_error_origin_gps_ns, key ^ (1ULL << 63), o.orbit_clock_error_m,
+                                            o.shared_error_correlation_s);
+    } else {
+      SharedError& shared = m.shared[sat];
+      atmosphere_residual_m = shared.atmosphere.step(t, o.atmosphere_residual_m, o.shared_error_correlation_s, m.shared_rng) / sin_el;
+      orbit_clock_m = shared.orbit_clock.step(t, o.orbit_clock_error_m, o.shared_error_correlation_s, m.shared_rng);
+    }
     const double elevation_weight = std::sin(10.0 * D2R) / sin_el;
     const double mp_code_m = track.multipath_code.step(t, o.multipath_code_m * elevation_weight, o.multipath_correlation_s, rx.rng);
     const double mp_phase_m = track.multipath_phase.step(t, o.multipath_phase_m * elevation_weight, o.multipath_correlation_s, rx.rng);

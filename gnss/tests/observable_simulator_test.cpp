@@ -186,5 +186,41 @@ TEST(ObservableSimulator, DeterministicForASeed) {
   }
 }
 
+// Shared errors keyed by time: two simulators (two processes) with the same seed and origin
+// draw the same atmosphere and orbit errors, even when one starts 100 s later; without the
+// origin they are drawn in call order and differ. Receiver noise, multipath and clock drift
+// are off so that a pseudorange differs only by the shared errors.
+TEST(ObservableSimulator, SharedErrorsKeyedByTimeAgreeAcrossSimulators) {
+  const GpsTimeNs t0 = gps_time_from_week_tow(2244, 36030.0);
+  const NavigationData nav = make_nominal_constellation(t0, 2.0, true, false);
+  const Eigen::Vector3d r(4157177.0658, 671230.4766, 4774767.0311);
+  auto run = [&](GpsTimeNs origin, double first_s) {
+    ObservableSimOptions o;
+    o.seed = 11;
+    o.galileo = false;
+    o.code_noise_zenith_m = o.phase_noise_zenith_m = o.multipath_code_m = o.multipath_phase_m = 0.0;
+    o.clock_drift_sps = 0.0;
+    o.shared_error_origin_gps_ns = origin;
+    ObservableSimulator sim(nav, o);
+    const int rx = sim.add_receiver(77);
+    ObservationEpoch last;
+    for (double t_s = first_s; t_s <= 200.0; t_s += 1.0)
+      last = sim.observe(rx, t0 + static_cast<GpsTimeNs>(t_s * 1e9), r, Eigen::Vector3d::Zero());
+    return last;
+  };
+  const ObservationEpoch a = run(t0, 0.0), b = run(t0, 100.0), c = run(0, 0.0), d = run(0, 100.0);
+  ASSERT_GE(a.satellites.size(), 5u);
+  ASSERT_EQ(a.satellites.size(), b.satellites.size());
+  ASSERT_EQ(c.satellites.size(), d.satellites.size());
+  double max_keyed = 0.0, max_call_order = 0.0;
+  for (std::size_t i = 0; i < a.satellites.size(); ++i) {
+    max_keyed = std::max(max_keyed, std::abs(a.satellites[i].signals[0].pseudorange_m - b.satellites[i].signals[0].pseudorange_m));
+    max_call_order =
+        std::max(max_call_order, std::abs(c.satellites[i].signals[0].pseudorange_m - d.satellites[i].signals[0].pseudorange_m));
+  }
+  EXPECT_LT(max_keyed, 1e-6);
+  EXPECT_GT(max_call_order, 1e-3);
+}
+
 }  // namespace
 }  // namespace coopnav::gnss

@@ -8,6 +8,7 @@ add_executable(coopnav
   swarm.cpp
   sensors_command.cpp
   gnss_service_command.cpp
+  raw_messages.cpp
   vision_command.cpp
   estimator_command.cpp
   monitor_command.cpp

@@ -140,6 +140,11 @@ struct ErrorAccumulator {
   }
 };
 
+// A baseline and a LOS of one deputy epoch meet on the epoch's millisecond: the engine stamps
+// a baseline at the deputy's measurement time (its time tag minus the receiver clock bias it
+// estimates), the camera at its exposure; both lie within nanoseconds of the epoch.
+std::int64_t epoch_key_ms(std::int64_t t_ns) { return (t_ns + 500'000) / 1'000'000; }
+
 struct CoopPartial {
   std::optional<v1::CdgnssBaseline> baseline;
   std::optional<v1::VisionLos> los;
@@ -150,6 +155,7 @@ struct Options {
   double rate_hz = 2.0;
   double deputy_window_s = 1.0;
   bool compare = true;
+  bool trace = false;
 };
 
 void fill_sources(v1::NavState& out, const estimator::CooperativeFilter& f, std::uint64_t& rejected_total) {
@@ -262,7 +268,7 @@ int run_estimator(const Options& opt) {
       const auto& l = *it->second.los;
       estimator::CooperativeObs o;
       o.deputy_id = key.second;
-      o.t_gps_ns = key.first;
+      o.t_gps_ns = b.header().t_gps_ns();  // the engine's measurement time (the LOS is on the same epoch)
       o.az_rad = l.azimuth_rad();
       o.el_rad = l.elevation_rad();
       const auto& ca = l.azel_cov_rad2().upper();
@@ -278,7 +284,7 @@ int run_estimator(const Options& opt) {
         ++wrong_vehicle;
         continue;
       }
-      const auto key = std::make_pair(b->message.header().t_gps_ns(), b->message.deputy());
+      const auto key = std::make_pair(epoch_key_ms(b->message.header().t_gps_ns()), b->message.deputy());
       partial[key].baseline = std::move(b->message);
       complete(key);
     }
@@ -287,12 +293,12 @@ int run_estimator(const Options& opt) {
         ++wrong_vehicle;
         continue;
       }
-      const auto key = std::make_pair(l->message.header().t_gps_ns(), l->message.deputy());
+      const auto key = std::make_pair(epoch_key_ms(l->message.header().t_gps_ns()), l->message.deputy());
       partial[key].los = std::move(l->message);
       complete(key);
     }
     // Halves that found no partner within the filter's history are counted and dropped.
-    while (!partial.empty() && partial.begin()->first.first < last_imu_ns - 3'000'000'000) {
+    while (!partial.empty() && partial.begin()->first.first * 1'000'000 < last_imu_ns - 3'000'000'000) {
       ++unpaired;
       partial.erase(partial.begin());
     }
@@ -340,7 +346,13 @@ int run_estimator(const Options& opt) {
       // Cooperative pairs are older than the IMU by the pairing waits: applied at their own stamp.
       std::sort(coop_ready.begin(), coop_ready.end(), [](const auto& a, const auto& b) { return a.t_gps_ns < b.t_gps_ns; });
       while (!coop_ready.empty() && coop_ready.front().t_gps_ns <= t_ns) {
-        if (coop_ready.front().t_gps_ns > init_ns) coop.update_cooperative(coop_ready.front());
+        if (coop_ready.front().t_gps_ns > init_ns) {
+          const auto outcome = coop.update_cooperative(coop_ready.front());
+          if (opt.trace && outcome.fused)
+            std::printf("trace fused %s %lld %lld\n", coop_ready.front().deputy_id.c_str(),
+                        static_cast<long long>(epoch_key_ms(coop_ready.front().t_gps_ns)),
+                        static_cast<long long>(swarm::unix_now_ns()));
+        }
         coop_ready.pop_front();
       }
 
@@ -407,7 +419,8 @@ int run_estimator(const Options& opt) {
                   coop.deputies().size());
       std::fflush(stdout);
     }
-    swarm::nap_ms(3);
+    if (opt.trace) std::fflush(stdout);
+    swarm::nap_ms(opt.trace ? 1 : 3);
   }
   std::printf("estimator: done: %llu nav/state published; rejected before fusing: %llu wrong vehicle, %llu stale IMU, "
               "%llu unpaired cooperative halves, %llu unusable satellites\n",
@@ -431,6 +444,7 @@ void add_estimator_command(CLI::App& app, Registry& registry) {
   cmd->add_option("--rate", opt->rate_hz, "nav/state rate, Hz of simulated time")->check(CLI::Range(0.1, 200.0));
   cmd->add_option("--deputy-window", opt->deputy_window_s, "a deputy counts as used when fused within this many seconds")
       ->check(CLI::Range(0.1, 60.0));
+  cmd->add_flag("--trace", opt->trace, "print 'trace fused ID EPOCH_MS WALL_NS' per fused cooperative epoch (latency benchmark)");
   cmd->add_flag("!--no-compare", opt->compare, "do not run the non-cooperative filter beside it");
   cmd->callback([&registry, opt] {
     registry.action = [opt] {

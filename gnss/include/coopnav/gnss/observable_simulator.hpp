@@ -34,6 +34,11 @@ struct ObservableSimOptions {
   double orbit_clock_error_m = 0.3;        // shared broadcast orbit + clock error along the line of sight
   double shared_error_correlation_s = 300.0;
   double clock_drift_sps = 1.0e-8;         // receiver clock drift (s/s); bias starts at +-100 us
+  // > 0: the shared errors (atmosphere residual, orbit + clock) are a function of (seed,
+  // satellite, time) on a 1 s grid from this epoch, so that separate simulators with the same
+  // seed (one per vehicle, in separate processes, started at any time) draw the same ones.
+  // 0: one random stream drawn in call order (shared only within one simulator).
+  GpsTimeNs shared_error_origin_gps_ns = 0;
 };
 
 // Broadcast ephemerides of a nominal constellation, so that a simulation needs no
@@ -57,6 +62,9 @@ class ObservableSimulator {
 
   // A new receiver with its own clock, noise, multipath and ambiguities.
   int add_receiver();
+  // The same with the receiver's own seed (noise, multipath, ambiguities, clock), so that a
+  // vehicle simulated alone in its process draws what it draws beside the others.
+  int add_receiver(std::uint64_t receiver_seed);
 
   // Observations of receiver at true GPS time t_gps_ns, antenna at r_ecef_m moving at v_ecef_mps.
   // Calls must go forward in time per receiver. receiver_number is RTKLIB's

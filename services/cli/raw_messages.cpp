@@ -1,0 +1,154 @@
+#include "raw_messages.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <set>
+
+namespace coopnav::cli {
+namespace {
+
+v1::Constellation to_v1(gnss::Constellation c) {
+  switch (c) {
+    case gnss::Constellation::gps: return v1::CONSTELLATION_GPS;
+    case gnss::Constellation::glonass: return v1::CONSTELLATION_GLONASS;
+    case gnss::Constellation::galileo: return v1::CONSTELLATION_GALILEO;
+    case gnss::Constellation::beidou: return v1::CONSTELLATION_BEIDOU;
+    case gnss::Constellation::qzss: return v1::CONSTELLATION_QZSS;
+    case gnss::Constellation::sbas: return v1::CONSTELLATION_SBAS;
+    case gnss::Constellation::irnss: return v1::CONSTELLATION_IRNSS;
+  }
+  return v1::CONSTELLATION_UNSPECIFIED;
+}
+
+std::optional<gnss::Constellation> from_v1(v1::Constellation c) {
+  switch (c) {
+    case v1::CONSTELLATION_GPS: return gnss::Constellation::gps;
+    case v1::CONSTELLATION_GLONASS: return gnss::Constellation::glonass;
+    case v1::CONSTELLATION_GALILEO: return gnss::Constellation::galileo;
+    case v1::CONSTELLATION_BEIDOU: return gnss::Constellation::beidou;
+    case v1::CONSTELLATION_QZSS: return gnss::Constellation::qzss;
+    case v1::CONSTELLATION_SBAS: return gnss::Constellation::sbas;
+    case v1::CONSTELLATION_IRNSS: return gnss::Constellation::irnss;
+    default: return std::nullopt;
+  }
+}
+
+constexpr int kMaxSatellitesPerEpoch = 128;
+
+}  // namespace
+
+std::string satellite_key(const gnss::SatelliteId& id) {
+  static const char letters[] = {'G', 'R', 'E', 'C', 'J', 'S', 'I'};
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "%c%02d", letters[static_cast<int>(id.system)], id.prn);
+  return buf;
+}
+
+void to_message(const gnss::ObservationEpoch& e, v1::GnssRawEpoch& out) {
+  out.mutable_header()->set_t_gps_ns(e.t_gps_ns);
+  out.set_receiver_index(e.receiver);
+  for (const auto& s : e.satellites) {
+    auto* so = out.add_satellites();
+    so->mutable_satellite()->set_constellation(to_v1(s.satellite.system));
+    so->mutable_satellite()->set_prn(static_cast<std::uint32_t>(s.satellite.prn));
+    for (int slot = 0; slot < gnss::kSignalSlots; ++slot) {
+      const auto& sig = s.signals[static_cast<std::size_t>(slot)];
+      if (sig.empty()) continue;
+      auto* o = so->add_signals();
+      o->set_rtklib_code(sig.rtklib_code);
+      o->set_rinex_code(gnss::signal_code_name(sig.rtklib_code));
+      o->set_frequency_slot(static_cast<std::uint32_t>(slot));
+      o->set_pseudorange_m(sig.pseudorange_m);
+      o->set_carrier_phase_cycles(sig.carrier_phase_cycles);
+      o->set_doppler_hz(sig.doppler_hz);
+      o->set_cn0_dbhz(sig.cn0_dbhz());
+      o->set_loss_of_lock(sig.loss_of_lock);
+      o->set_lock_time_s(sig.lock_time_s);
+    }
+  }
+}
+
+std::optional<gnss::ObservationEpoch> from_message(const v1::GnssRawEpoch& m, RawRejects& rejects, std::string* why) {
+  auto fail = [&](const char* what) -> std::optional<gnss::ObservationEpoch> {
+    if (why) *why = what;
+    return std::nullopt;
+  };
+  if (m.header().t_gps_ns() <= 0) return fail("no time tag");
+  if (m.satellites_size() > kMaxSatellitesPerEpoch) return fail("more satellites than a receiver tracks");
+  gnss::ObservationEpoch e;
+  e.t_gps_ns = m.header().t_gps_ns();
+  e.receiver = m.receiver_index() == 2 ? 2 : 1;
+  std::set<std::pair<int, int>> seen;
+  for (const auto& so : m.satellites()) {
+    const auto system = from_v1(so.satellite().constellation());
+    const int prn = static_cast<int>(so.satellite().prn());
+    if (!system || prn <= 0 || prn > 200 || !seen.emplace(static_cast<int>(*system), prn).second) {
+      ++rejects.satellites;
+      continue;
+    }
+    gnss::SatelliteObservation s;
+    s.satellite = {*system, prn};
+    bool any = false;
+    for (const auto& o : so.signals()) {
+      if (o.frequency_slot() >= static_cast<std::uint32_t>(gnss::kSignalSlots) || o.rtklib_code() == 0 || o.rtklib_code() > 255 ||
+          !s.signals[o.frequency_slot()].empty()) {
+        ++rejects.signals;
+        continue;
+      }
+      auto& sig = s.signals[o.frequency_slot()];
+      sig.rtklib_code = static_cast<std::uint8_t>(o.rtklib_code());
+      sig.pseudorange_m = o.pseudorange_m();
+      sig.carrier_phase_cycles = o.carrier_phase_cycles();
+      sig.doppler_hz = static_cast<float>(o.doppler_hz());
+      const double cn0 = o.cn0_dbhz();
+      sig.cn0_millidbhz = std::isfinite(cn0) && cn0 > 0.0 && cn0 < 65.0 ? static_cast<std::uint16_t>(std::lround(cn0 * 1000.0)) : 0;
+      sig.loss_of_lock = static_cast<std::uint8_t>(o.loss_of_lock() & 0x3u);
+      sig.lock_time_s = std::isfinite(o.lock_time_s()) ? o.lock_time_s() : 0.0;
+      any = true;
+    }
+    if (any) e.satellites.push_back(s);
+    else ++rejects.satellites;
+  }
+  return e;
+}
+
+void to_message(const gnss::KeplerEphemeris& k, v1::GnssEphemeris& out) {
+  auto* o = out.mutable_kepler();
+  o->mutable_satellite()->set_constellation(to_v1(k.satellite.system));
+  o->mutable_satellite()->set_prn(static_cast<std::uint32_t>(k.satellite.prn));
+  o->set_iode(k.iode);
+  o->set_iodc(k.iodc);
+  o->set_accuracy_index(k.accuracy_index);
+  o->set_health(k.health);
+  o->set_week(k.week);
+  o->set_code(k.code);
+  o->set_flag(k.flag);
+  o->set_toe_gps_ns(k.toe_gps_ns);
+  o->set_toc_gps_ns(k.toc_gps_ns);
+  o->set_transmission_gps_ns(k.transmission_gps_ns);
+  o->set_semi_major_axis_m(k.semi_major_axis_m);
+  o->set_eccentricity(k.eccentricity);
+  o->set_inclination_rad(k.inclination_rad);
+  o->set_right_ascension_rad(k.right_ascension_rad);
+  o->set_argument_of_perigee_rad(k.argument_of_perigee_rad);
+  o->set_mean_anomaly_rad(k.mean_anomaly_rad);
+  o->set_mean_motion_correction_radps(k.mean_motion_correction_radps);
+  o->set_right_ascension_rate_radps(k.right_ascension_rate_radps);
+  o->set_inclination_rate_radps(k.inclination_rate_radps);
+  o->set_crc_m(k.crc_m);
+  o->set_crs_m(k.crs_m);
+  o->set_cuc_rad(k.cuc_rad);
+  o->set_cus_rad(k.cus_rad);
+  o->set_cic_rad(k.cic_rad);
+  o->set_cis_rad(k.cis_rad);
+  o->set_toe_of_week_s(k.toe_of_week_s);
+  o->set_fit_interval_h(k.fit_interval_h);
+  o->set_clock_bias_s(k.clock_bias_s);
+  o->set_clock_drift_sps(k.clock_drift_sps);
+  o->set_clock_drift_rate_sps2(k.clock_drift_rate_sps2);
+  for (double g : k.group_delay_s) o->add_group_delay_s(g);
+  o->set_semi_major_axis_rate_mps(k.semi_major_axis_rate_mps);
+  o->set_mean_motion_rate_radps2(k.mean_motion_rate_radps2);
+}
+
+}  // namespace coopnav::cli

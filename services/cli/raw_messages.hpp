@@ -1,0 +1,33 @@
+// Conversions at the bus edge between the gnss library's types and coopnav.v1 messages:
+// raw observation epochs (gnss/raw) and broadcast ephemerides (gnss/ephemeris).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "coopnav/gnss/ephemeris.hpp"
+#include "coopnav/gnss/observation.hpp"
+#include "coopnav/v1/gnss_ephemeris.pb.h"
+#include "coopnav/v1/gnss_raw.pb.h"
+
+namespace coopnav::cli {
+
+void to_message(const gnss::ObservationEpoch& e, v1::GnssRawEpoch& out);
+
+// What from_message dropped from a received epoch.
+struct RawRejects {
+  std::uint64_t satellites = 0;  // unknown constellation, PRN out of range, duplicates
+  std::uint64_t signals = 0;     // slot out of range, code unknown
+};
+
+// nullopt (and *why set) when the epoch as a whole is unusable: no time tag, too many
+// satellites for one receiver. Bad satellites and signals are dropped and counted.
+std::optional<gnss::ObservationEpoch> from_message(const v1::GnssRawEpoch& m, RawRejects& rejects, std::string* why);
+
+void to_message(const gnss::KeplerEphemeris& k, v1::GnssEphemeris& out);
+
+// "G05" style subject key of a satellite.
+std::string satellite_key(const gnss::SatelliteId& id);
+
+}  // namespace coopnav::cli
