@@ -1,10 +1,13 @@
 // coopnav launch MANIFEST: starts every service of every vehicle of a swarm manifest
 // (deploy/*.yaml) as its own process, prefixes their output, restarts crashed services by
 // policy, starts and stops vehicles at their scheduled simulated times (join/leave during a
-// run), stops everything cleanly on SIGINT/SIGTERM, and prints a summary.
+// run), adds and removes vehicles on request while it runs (`coopnav launch MANIFEST --add ID`
+// / `--remove ID` from another shell, through the running launcher's control FIFO), stops
+// everything cleanly on SIGINT/SIGTERM, and prints a summary.
 #include <fcntl.h>
 #include <poll.h>
 #include <sys/prctl.h>
+#include <sys/stat.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -12,6 +15,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <filesystem>
@@ -186,8 +190,35 @@ std::string describe(int status) {
   return "status " + std::to_string(status);
 }
 
+// The control FIFO of a manifest's launcher: given, or one per manifest name in the runtime directory.
+std::string control_path(const Manifest& m, const std::string& given) {
+  if (!given.empty()) return given;
+  const char* dir = std::getenv("XDG_RUNTIME_DIR");
+  return std::string(dir && *dir ? dir : "/tmp") + "/coopnav-launch-" + m.name + ".ctl";
+}
+
+// `--add ID` / `--remove ID`: one line to the running launcher. Exit 1 when none is running.
+int send_control(const std::string& manifest_path, const std::string& control, const std::string& line) {
+  const Manifest m = load_manifest(manifest_path);
+  const std::string path = control_path(m, control);
+  const int fd = open(path.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
+    std::fprintf(stderr, "launch: no launcher of %s is listening on %s (%s)\n", m.name.c_str(), path.c_str(), std::strerror(errno));
+    return 1;
+  }
+  const std::string text = line + "\n";
+  const ssize_t n = write(fd, text.data(), text.size());
+  close(fd);
+  if (n != static_cast<ssize_t>(text.size())) {
+    std::fprintf(stderr, "launch: writing to %s: %s\n", path.c_str(), std::strerror(errno));
+    return 1;
+  }
+  std::printf("launch: sent '%s' to the launcher of %s (%s)\n", line.c_str(), m.name.c_str(), path.c_str());
+  return 0;
+}
+
 int run_launch(const std::string& manifest_path, double rate_override, double duration_override, const std::string& dds_override,
-               bool json_monitor) {
+               bool json_monitor, const std::string& control) {
   swarm::install_stop_handlers();
   Manifest m = load_manifest(manifest_path);
   if (rate_override > 0) m.rate = rate_override;
@@ -231,10 +262,93 @@ int run_launch(const std::string& manifest_path, double rate_override, double du
               m.domain, sc.name.c_str(), duration, m.rate, clock.c_str());
   std::fflush(stdout);
 
+  auto make_child = [&](const ServiceSpec& s, const std::string& dds_name) {
+    Child c;
+    c.spec = s;
+    c.label = s.vehicle + "/" + s.service;
+    const std::string dds = dds_override.empty() ? dds_name : dds_override;
+    c.argv = {exe, s.service, "--vehicle", s.vehicle, "--domain", std::to_string(m.domain), "--dds", dds,
+              "--scenario", m.scenario, "--clock", clock, "--duration", dur};
+    if (s.service == "gnss" && s.chief) c.argv.push_back("--cdgnss");
+    return c;
+  };
+  // Control FIFO: `coopnav launch MANIFEST --add ID [--vehicle-dds V]` / `--remove ID` write one line here.
+  const std::string fifo = control_path(m, control);
+  unlink(fifo.c_str());
+  int control_fd = -1, control_keep_fd = -1;
+  if (mkfifo(fifo.c_str(), 0600) == 0) {
+    control_fd = open(fifo.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    control_keep_fd = open(fifo.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);  // no EOF when a client closes
+    std::printf("launch: control %s (coopnav launch %s --add ID | --remove ID)\n", fifo.c_str(), manifest_path.c_str());
+  } else {
+    std::printf("launch: no control FIFO at %s (%s): --add/--remove unavailable\n", fifo.c_str(), std::strerror(errno));
+  }
+  std::fflush(stdout);
+  std::string control_pending;
+  std::uint64_t control_rejected = 0;
   bool stopping = false;
+  auto running_vehicle = [&](const std::string& id) {
+    for (const auto& c : children)
+      if (c.spec.vehicle == id && !c.finished && !c.scheduled_stop) return true;
+    return false;
+  };
+  auto handle_control = [&](const std::string& line, double t) {
+    char verb[16] = {}, id[128] = {}, vendor[32] = {};
+    const int n = std::sscanf(line.c_str(), "%15s %127s %31s", verb, id, vendor);
+    const sim::VehicleSpec* v = nullptr;
+    for (const auto& x : sc.vehicles)
+      if (n >= 2 && x.id == id) v = &x;
+    auto reject = [&](const std::string& why) {
+      ++control_rejected;
+      std::printf("launch: control '%s' rejected: %s\n", line.c_str(), why.c_str());
+    };
+    if (n < 2 || (std::strcmp(verb, "add") != 0 && std::strcmp(verb, "remove") != 0)) return reject("expected 'add ID [VENDOR]' or 'remove ID'");
+    if (std::strcmp(verb, "add") == 0) {
+      if (v == nullptr) return reject(std::string(id) + " is not a vehicle of scenario " + sc.name);
+      if (v->role == sim::Role::chief) return reject("the chief is part of the manifest; add deputies");
+      if (running_vehicle(id)) return reject(std::string(id) + " is running already");
+      const std::string dds = n >= 3 ? vendor : "cyclone";
+      if (dds != "cyclone" && dds != "fastdds") return reject("vendor '" + dds + "': expected cyclone or fastdds");
+      if (stopping || t >= duration) return reject("the run is ending");
+      std::printf("launch: %s joins at t=%.1f s (added, %s)\n", id, t, dds.c_str());
+      ServiceSpec spec{id, "gnss", dds, false, t, -1.0};
+      children.push_back(make_child(spec, dds));
+      start_child(children.back());
+      return;
+    }
+    bool any = false;
+    for (auto& c : children) {
+      if (c.spec.vehicle != id || c.finished || c.scheduled_stop) continue;
+      if (c.spec.chief) return reject("the chief cannot be removed; stop the launcher");
+      any = true;
+      c.scheduled_stop = true;
+      c.restart_pending = false;
+      if (c.pid > 0) kill(c.pid, SIGTERM);
+      else c.finished = true;
+    }
+    if (!any) return reject(std::string(id) + " is not running");
+    std::printf("launch: %s leaves at t=%.1f s (removed)\n", id, t);
+  };
+
   std::int64_t stop_deadline_ns = 0;
   while (true) {
     const double t = static_cast<double>(run_clock.now_gps_ns() - run_clock.start_gps_ns()) * 1e-9;
+    if (control_fd >= 0) {
+      char buf[512];
+      ssize_t n;
+      while ((n = read(control_fd, buf, sizeof buf)) > 0) control_pending.append(buf, static_cast<std::size_t>(n));
+      std::size_t pos;
+      while ((pos = control_pending.find('\n')) != std::string::npos) {
+        const std::string line = control_pending.substr(0, pos);
+        control_pending.erase(0, pos + 1);
+        if (!line.empty()) handle_control(line, t);
+      }
+      if (control_pending.size() > 4096) {
+        ++control_rejected;
+        control_pending.clear();
+      }
+      std::fflush(stdout);
+    }
     if (swarm::stop_requested() && !stopping) {
       stopping = true;
       stop_deadline_ns = swarm::unix_now_ns() + 5'000'000'000;
@@ -300,7 +414,13 @@ int run_launch(const std::string& manifest_path, double rate_override, double du
       if ((c.pid < 0 && !c.finished && !stopping) || (c.restart_pending && !stopping)) pending = true;
     if (!any_running && (!pending || stopping)) break;
   }
+  if (control_fd >= 0) {
+    close(control_fd);
+    close(control_keep_fd);
+    unlink(fifo.c_str());
+  }
   std::printf("launch: summary of %s\n", m.name.c_str());
+  if (control_rejected > 0) std::printf("launch:   %llu control requests rejected\n", static_cast<unsigned long long>(control_rejected));
   int failures = 0;
   for (const auto& c : children) {
     const bool ok = c.starts > 0 && WIFEXITED(c.last_status) && WEXITSTATUS(c.last_status) == 0;
@@ -317,7 +437,7 @@ int run_launch(const std::string& manifest_path, double rate_override, double du
 
 void add_launch_command(CLI::App& app, Registry& registry) {
   struct Options {
-    std::string manifest, dds;
+    std::string manifest, dds, control, add, remove, add_dds = "cyclone";
     double rate = 0.0, duration_s = 0.0;
     bool json = false;
   };
@@ -328,10 +448,17 @@ void add_launch_command(CLI::App& app, Registry& registry) {
   cmd->add_option("--duration", opt->duration_s, "override the simulated duration, s")->check(CLI::Range(0.0, 1e6));
   cmd->add_option("--dds", opt->dds, "run every vehicle on this vendor")->check(CLI::IsMember({"cyclone", "fastdds"}));
   cmd->add_flag("--json", opt->json, "the monitor prints JSON lines instead of the table");
+  cmd->add_option("--control", opt->control, "control FIFO (default: $XDG_RUNTIME_DIR or /tmp, coopnav-launch-NAME.ctl)");
+  auto* add = cmd->add_option("--add", opt->add, "ask the running launcher of MANIFEST to start this deputy (from the scenario)");
+  auto* remove = cmd->add_option("--remove", opt->remove, "ask the running launcher of MANIFEST to stop this deputy");
+  add->excludes(remove);
+  cmd->add_option("--vehicle-dds", opt->add_dds, "vendor of the vehicle --add starts")->check(CLI::IsMember({"cyclone", "fastdds"}));
   cmd->callback([&registry, opt] {
     registry.action = [opt] {
       try {
-        return run_launch(opt->manifest, opt->rate, opt->duration_s, opt->dds, opt->json);
+        if (!opt->add.empty()) return send_control(opt->manifest, opt->control, "add " + opt->add + " " + opt->add_dds);
+        if (!opt->remove.empty()) return send_control(opt->manifest, opt->control, "remove " + opt->remove);
+        return run_launch(opt->manifest, opt->rate, opt->duration_s, opt->dds, opt->json, opt->control);
       } catch (const std::exception& e) {
         std::fprintf(stderr, "launch: %s\n", e.what());
         return 2;

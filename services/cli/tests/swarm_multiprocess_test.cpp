@@ -185,3 +185,116 @@ TEST_F(SwarmMultiProcess, LauncherRestartsKilledServiceAndStopsOnSigterm) {
 }
 
 }  // namespace
+
+namespace {
+
+// Eight deputies on one chief: every baseline from the CDGNSS engine (one RTKLIB rtk_t per
+// deputy, discovered from gnss/raw), and the chief's filter fuses all eight.
+TEST_F(SwarmMultiProcess, EightDeputiesAllFusedFromTheEngine) {
+  const std::string scenario = std::string(COOPNAV_SOURCE_DIR) + "/sim/scenarios/swarm/eight_deputies.yaml";
+  constexpr int kDomain = 184;
+  constexpr double kRate8 = 4.0, kDuration8_s = 40.0;
+  const std::int64_t anchor_ns = unix_now_ns() + 5'000'000'000;
+  const std::string clock = "sim:scenario:4:" + std::to_string(anchor_ns);
+  ProcessGroup group;
+  auto service = [&](const std::string& name, const std::string& vehicle, std::vector<std::string> extra = {}) {
+    std::vector<std::string> argv{kCoopnav, name, "--vehicle", vehicle, "--domain", std::to_string(kDomain), "--scenario", scenario,
+                                  "--clock", clock, "--duration", std::to_string(kDuration8_s)};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    return argv;
+  };
+  auto& monitor = group.start({kCoopnav, "monitor", "--json", "--domain", std::to_string(kDomain), "--scenario", scenario, "--clock",
+                               clock, "--until", std::to_string(kDuration8_s + 2)},
+                              "monitor");
+  auto& sensors = group.start(service("sensors", "chief"), "chief/sensors");
+  auto& gnss = group.start(service("gnss", "chief", {"--cdgnss"}), "chief/gnss");
+  auto& vision = group.start(service("vision", "chief"), "chief/vision");
+  auto& estimator = group.start(service("estimator", "chief"), "chief/estimator");
+  std::vector<ChildProcess*> deputies;
+  for (int j = 1; j <= 8; ++j)
+    deputies.push_back(&group.start(service("gnss", "deputy" + std::to_string(j)), "deputy" + std::to_string(j) + "/gnss"));
+
+  const auto wall = std::chrono::seconds(static_cast<int>(kDuration8_s / kRate8) + 40);
+  for (ChildProcess* p : deputies) EXPECT_EQ(p->wait_exit(wall), 0) << p->name() << "\n" << group.report();
+  for (ChildProcess* p : {&sensors, &gnss, &vision, &monitor}) EXPECT_EQ(p->wait_exit(wall), 0) << p->name() << "\n" << group.report();
+  EXPECT_EQ(estimator.wait_exit(20s), 0) << group.report();
+
+  for (int j = 1; j <= 8; ++j) {
+    const std::string d = "deputy" + std::to_string(j);
+    // One engine per deputy, never dropped; its baselines are the engine's fixed or float solutions.
+    EXPECT_EQ(gnss.count_lines("engine created for " + d + " "), 1u) << gnss.output();
+    EXPECT_EQ(gnss.count_lines("engine dropped for " + d + " "), 0u) << gnss.output();
+    std::size_t solved = 0;
+    for (const std::string& l : gnss.lines()) {
+      if (l.find("cdgnss: " + d + ": ") != 0) continue;
+      const auto p = l.find("baselines published");
+      ASSERT_NE(p, std::string::npos) << l;
+      solved = std::stoul(l.substr(l.rfind(", ", p) + 2));
+    }
+    EXPECT_GE(solved, 25u) << d << "\n" << gnss.output();
+    // The estimator fused this deputy.
+    std::size_t fused = 0;
+    for (const std::string& l : estimator.lines())
+      if (l.find("estimator: deputy " + d + " fused ") == 0) fused = std::stoul(l.substr(l.find(" fused ") + 7));
+    EXPECT_GE(fused, 20u) << d << "\n" << estimator.output();
+  }
+  // Every nav/state well into the run has all eight deputies in the filter.
+  int lines = 0, eight = 0;
+  for (const std::string& l : monitor.lines()) {
+    if (l.find("\"event\":\"nav\"") == std::string::npos) continue;
+    const double t = number_after(l, "t_s");
+    if (t < 15.0 || t > 36.0) continue;
+    ++lines;
+    if (number_after(l, "n_deputies") == 8.0) ++eight;
+  }
+  EXPECT_GE(lines, 20) << group.report();
+  EXPECT_EQ(eight, lines) << eight << " of " << lines << " nav/state with 8 deputies\n" << group.report();
+}
+
+// A deputy added to and removed from a running launcher from another shell
+// (`coopnav launch MANIFEST --add ID`, `--remove ID`, through its control FIFO).
+TEST_F(SwarmMultiProcess, LauncherAddsAndRemovesAVehicleWhileRunning) {
+  const std::string manifest = ::testing::TempDir() + "/swarm_add_test.yaml";
+  const std::string control = ::testing::TempDir() + "/swarm_add_test.ctl";
+  {
+    std::FILE* f = std::fopen(manifest.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fprintf(f,
+                 "name: add-test\nscenario: %s\ndomain: 185\nclock_rate: 3\nduration_s: 200\nrestart: on-failure\n"
+                 "monitor: false\nvehicles:\n  - {id: chief, role: chief, dds: cyclone}\n"
+                 "  - {id: deputy1, role: deputy, dds: cyclone}\n",
+                 kScenario.c_str());
+    std::fclose(f);
+  }
+  ProcessGroup group;
+  auto& launcher = group.start({kCoopnav, "launch", manifest, "--control", control}, "launch");
+  ASSERT_TRUE(launcher.wait_for_line("engine created for deputy1", 40s)) << group.report();
+  auto control_cmd = [&](std::vector<std::string> args, const std::string& name) {
+    std::vector<std::string> argv{kCoopnav, "launch", manifest, "--control", control};
+    argv.insert(argv.end(), args.begin(), args.end());
+    auto& p = group.start(argv, name);
+    return p.wait_exit(10s);
+  };
+  EXPECT_EQ(control_cmd({"--add", "deputy2", "--vehicle-dds", "fastdds"}, "add deputy2"), 0) << group.report();
+  ASSERT_TRUE(launcher.wait_for_line("engine created for deputy2", 30s)) << group.report();
+  EXPECT_EQ(launcher.count_lines("deputy2 joins at t="), 1u) << group.report();
+  // Bad requests are rejected with the reason and change nothing.
+  EXPECT_EQ(control_cmd({"--add", "deputy2"}, "add deputy2 again"), 0);
+  EXPECT_EQ(control_cmd({"--add", "nobody"}, "add nobody"), 0);
+  ASSERT_TRUE(launcher.wait_for_line("nobody is not a vehicle of scenario", 10s)) << group.report();
+  EXPECT_EQ(launcher.count_lines("deputy2 is running already"), 1u) << group.report();
+  // Removed: its process ends cleanly and the chief drops its engine; deputy1 stays.
+  EXPECT_EQ(control_cmd({"--remove", "deputy2"}, "remove deputy2"), 0) << group.report();
+  ASSERT_TRUE(launcher.wait_for_line("deputy2/gnss ended: exit 0", 15s)) << group.report();
+  ASSERT_TRUE(launcher.wait_for_line("engine dropped for deputy2", 20s)) << group.report();
+  EXPECT_EQ(launcher.count_lines("engine dropped for deputy1"), 0u) << group.report();
+  launcher.signal(SIGTERM);
+  EXPECT_EQ(launcher.wait_exit(20s), 0) << group.report();
+  EXPECT_EQ(launcher.count_lines("launch:   deputy2/gnss           starts 1 crashes 0 last exit 0"), 1u) << group.report();
+  EXPECT_EQ(launcher.count_lines("2 control requests rejected"), 1u) << group.report();
+  // No launcher listening any more: the request fails with the reason.
+  EXPECT_EQ(control_cmd({"--add", "deputy2"}, "add without launcher"), 1) << group.report();
+  std::remove(manifest.c_str());
+}
+
+}  // namespace
