@@ -21,15 +21,6 @@ constexpr double kNsToS = 1e-9;
 // Sub-step used to bridge an IMU gap, so that Phi = I + F dt stays a good approximation.
 constexpr std::int64_t kGapSubStepNs = 10'000'000;
 
-void symmetrize_in_place(ErrorCovariance& P) {
-  for (int c = 1; c < kErrorStateDim; ++c)
-    for (int r = 0; r < c; ++r) {
-      const double v = 0.5 * (P(r, c) + P(c, r));
-      P(r, c) = v;
-      P(c, r) = v;
-    }
-}
-
 struct Epoch {
   std::int64_t seq = -1;
   NavState x;
@@ -84,7 +75,8 @@ struct CooperativeFilter::Impl {
   PseudorangeMeasurement pr_meas;
   std::array<PseudorangeRowInfo, kMaxPseudorangeRows> pr_info{};
   PositionVelocityMeasurement pv_meas;
-  ErrorCovariance phi_p, fpf, joseph_m, joseph_p;
+  ErrorCovariance phi_p, joseph_m, joseph_p;
+  double decay_dt = -1.0, decay_accel = 1.0, decay_gyro = 1.0;  // exp(-dt / tau) of the latest dt
 
   explicit Impl(const FilterConfig& c) : cfg(c) {
     for (int dof = 1; dof <= kMaxPseudorangeRows; ++dof) gate[dof] = chi_square_quantile(cfg.gate_probability, dof);
@@ -123,25 +115,27 @@ struct CooperativeFilter::Impl {
     while (remaining > 0) {
       const std::int64_t step_ns = remaining > cfg.max_imu_gap_ns ? kGapSubStepNs : remaining;
       const double dt = static_cast<double>(step_ns) * kNsToS;
-      const ErrorDynamicsBlocks F = error_dynamics_blocks(x, f, cfg);
-      const ProcessNoiseTerms Q = process_noise_terms(x, cfg, dt);
-      strapdown_step(x, f, w, dt);
+      const LocalEarth earth_terms(x.lat_rad);
+      const ErrorDynamicsBlocks F = error_dynamics_blocks(x, f, cfg, earth_terms);
+      const ProcessNoiseTerms Q = process_noise_terms(x, cfg, dt, earth_terms);
+      strapdown_step(x, f, w, dt, earth_terms);
       // By default the bias estimates hold: the turn-on bias (repeatability) is a random
       // constant and only the in-run part wanders (Gauss-Markov in the error state's F and Q);
       // decaying the estimate would pull a 5 mg turn-on bias away at b / tau.
       if (cfg.bias_estimates_decay) {
-        x.accel_bias_b_mps2 *= std::exp(-dt / cfg.accel_bias_tau_s);
-        x.gyro_bias_b_radps *= std::exp(-dt / cfg.gyro_bias_tau_s);
+        if (dt != decay_dt) {
+          decay_dt = dt;
+          decay_accel = std::exp(-dt / cfg.accel_bias_tau_s);
+          decay_gyro = std::exp(-dt / cfg.gyro_bias_tau_s);
+        }
+        x.accel_bias_b_mps2 *= decay_accel;
+        x.gyro_bias_b_radps *= decay_gyro;
       }
       x.clock_bias_m += x.clock_drift_mps * dt;
-      // P = Phi P Phi^T + Q_d with Phi = I + F dt, expanded as P + (G + G^T) dt + F G^T dt^2
-      // with G = F P, both products from F's non-zero blocks. The dt^2 term is what keeps P
-      // positive semi-definite when it is thin along some direction (e.g. after a ZUPT).
-      multiply_by_error_dynamics(F, P, phi_p);
-      multiply_by_error_dynamics(F, phi_p.transpose(), fpf);
-      P.noalias() += dt * (phi_p + phi_p.transpose()) + (dt * dt) * fpf;
+      // P = Phi P Phi^T + Q_d with Phi = I + F dt, from F's non-zero blocks (the full product:
+      // its dt^2 term is what keeps P positive semi-definite when it is thin, e.g. after a ZUPT).
+      propagate_covariance(F, dt, P, phi_p);
       add_process_noise(Q, P);
-      symmetrize_in_place(P);
       remaining -= step_ns;
     }
     x.t_gps_ns = s.t_gps_ns;
@@ -179,91 +173,21 @@ struct CooperativeFilter::Impl {
   }
 
   // ---- the one update routine: Joseph form with a chi-square gate -------------------------
-  template <int R, int MaxR>
-  UpdateOutcome fuse(Source s, const Eigen::Matrix<double, R, 1, Eigen::ColMajor, MaxR, 1>& y,
-                     const Eigen::Matrix<double, R, kErrorStateDim, Eigen::RowMajor, MaxR, kErrorStateDim>& H,
-                     const Eigen::Matrix<double, R, R, Eigen::ColMajor, MaxR, MaxR>& Rm, bool apply_gate = true) {
-    using GainMatrix = Eigen::Matrix<double, kErrorStateDim, R, Eigen::ColMajor, kErrorStateDim, MaxR>;
-    using InnovationCov = Eigen::Matrix<double, R, R, Eigen::ColMajor, MaxR, MaxR>;
-    const int m = static_cast<int>(y.rows());
-    if (m == 0) return reject(s, Reason::too_few_rows);
-    if (!y.allFinite() || !H.allFinite() || !Rm.allFinite()) return reject(s, Reason::non_finite_input);
-    // H is sparse (an attitude block, or position + clock): work on its non-zero columns only,
-    // with coefficient-based (lazy) products that avoid GEMM packing overhead at these sizes.
-    using ColumnBlock =
-        Eigen::Matrix<double, R, Eigen::Dynamic, (MaxR == 1 ? Eigen::RowMajor : Eigen::ColMajor), MaxR, kErrorStateDim>;
-    using StateColumns = Eigen::Matrix<double, kErrorStateDim, Eigen::Dynamic, Eigen::ColMajor, kErrorStateDim, kErrorStateDim>;
-    std::array<int, kErrorStateDim> cols{};
-    int k = 0;
-    for (int c = 0; c < kErrorStateDim; ++c)
-      if ((H.col(c).array() != 0.0).any()) cols[static_cast<std::size_t>(k++)] = c;
-    ColumnBlock Hc(m, k);
-    StateColumns Pc(kErrorStateDim, k);
-    for (int j = 0; j < k; ++j) {
-      Hc.col(j) = H.col(cols[static_cast<std::size_t>(j)]);
-      Pc.col(j) = P.col(cols[static_cast<std::size_t>(j)]);
+  // Bookkeeping of a gate decision: true when the measurement must be rejected.
+  bool gate_rejects(Source s, double nis, int m, bool apply_gate, bool& bypassed) {
+    bypassed = false;
+    if (!apply_gate || !cfg.gate_enabled || nis <= gate[std::min(m, kMaxPseudorangeRows)]) return false;
+    SourceCounters& c = counter(s);
+    if (cfg.gate_bypass_after_rejections <= 0 || replaying ||
+        c.consecutive_gate_rejections < static_cast<std::uint64_t>(cfg.gate_bypass_after_rejections)) {
+      if (!replaying) c.consecutive_gate_rejections++;
+      return true;
     }
-    const GainMatrix PHt = Pc.lazyProduct(Hc.transpose());
-    // Rows of P H^T at the non-zero columns: H P H^T = Hc * these.
-    Eigen::Matrix<double, Eigen::Dynamic, R, Eigen::ColMajor, kErrorStateDim, MaxR> PHt_rows_at_cols(k, m);
-    for (int j = 0; j < k; ++j) PHt_rows_at_cols.row(j) = PHt.row(cols[static_cast<std::size_t>(j)]);
-    InnovationCov S = Hc.lazyProduct(PHt_rows_at_cols) + Rm;
-    S = 0.5 * (S + S.transpose()).eval();
-    const Eigen::LLT<InnovationCov> llt(S);
-    if (llt.info() != Eigen::Success) return reject(s, Reason::numerical_failure, 0.0, m);
-    GainMatrix K;
-    double nis = 0.0;
-    if constexpr (R != Eigen::Dynamic && R <= 4) {
-      const InnovationCov S_inv = S.inverse();  // closed form for these sizes
-      nis = y.dot(S_inv * y);
-      K.noalias() = PHt.lazyProduct(S_inv);
-    } else {
-      nis = y.dot(llt.solve(y));
-      // K = P H^T S^-1 from the Cholesky factor: K^T = L^-T L^-1 (P H^T)^T.
-      Eigen::Matrix<double, R, kErrorStateDim, Eigen::ColMajor, MaxR, kErrorStateDim> Kt = PHt.transpose();
-      llt.matrixL().solveInPlace(Kt);
-      llt.matrixU().solveInPlace(Kt);
-      K = Kt.transpose();
-    }
-    if (!std::isfinite(nis)) return reject(s, Reason::numerical_failure, 0.0, m);
-    bool bypassed = false;
-    if (apply_gate && cfg.gate_enabled && nis > gate[std::min(m, kMaxPseudorangeRows)]) {
-      SourceCounters& c = counter(s);
-      if (cfg.gate_bypass_after_rejections <= 0 || replaying ||
-          c.consecutive_gate_rejections < static_cast<std::uint64_t>(cfg.gate_bypass_after_rejections)) {
-        if (!replaying) c.consecutive_gate_rejections++;
-        return reject(s, Reason::gate_rejected, nis, m);
-      }
-      bypassed = true;
-    }
-    const ErrorVector dx = K * y;
-    // Joseph form (I - K H) P (I - K H)^T + K R K^T, evaluated in O(n^2 m):
-    // M = (I - K H) P = P - K (P H^T)^T, then M (I - K H)^T = M - (M H^T) K^T.
-    ErrorCovariance& M = joseph_m;
-    M = P;
-    if constexpr (R == Eigen::Dynamic) {
-      M.noalias() -= K * PHt.transpose();  // blocked GEMM wins for many rows
-    } else {
-      M.noalias() -= K.lazyProduct(PHt.transpose());
-    }
-    StateColumns Mc(kErrorStateDim, k);
-    for (int j = 0; j < k; ++j) Mc.col(j) = M.col(cols[static_cast<std::size_t>(j)]);
-    // P+ = M - (M H^T) K^T + K R K^T = M - (M H^T - K R) K^T.
-    GainMatrix MHt_minus_KR = Mc.lazyProduct(Hc.transpose());
-    MHt_minus_KR.noalias() -= K.lazyProduct(Rm);
-    ErrorCovariance& P_new = joseph_p;
-    P_new = M;
-    if constexpr (R == Eigen::Dynamic) {
-      P_new.noalias() -= MHt_minus_KR * K.transpose();
-    } else {
-      P_new.noalias() -= MHt_minus_KR.lazyProduct(K.transpose());
-    }
-    symmetrize_in_place(P_new);
-    if (!P_new.allFinite() || (P_new.diagonal().array() <= 0.0).any()) return reject(s, Reason::numerical_failure, nis, m);
-    const NavState x_new = inject_error(x, dx);
-    if (!is_finite(x_new)) return reject(s, Reason::numerical_failure, nis, m);
-    x = x_new;
-    P = P_new;
+    bypassed = true;
+    return false;
+  }
+
+  UpdateOutcome accept(Source s, double nis, int m, bool bypassed) {
     UpdateOutcome o;
     o.fused = true;
     o.nis = nis;
@@ -278,6 +202,153 @@ struct CooperativeFilter::Impl {
       c.nis_rows += static_cast<std::uint64_t>(m);
     }
     return o;
+  }
+
+  // Indices of H's non-zero columns (an attitude block, or position + clock, ...).
+  template <class HType>
+  static int nonzero_columns(const HType& H, std::array<int, kErrorStateDim>& cols) {
+    int k = 0;
+    for (int c = 0; c < kErrorStateDim; ++c)
+      if ((H.col(c).array() != 0.0).any()) cols[static_cast<std::size_t>(k++)] = c;
+    return k;
+  }
+
+  // ---- the one update routine: Joseph form with a chi-square gate -------------------------
+  template <int R, int MaxR>
+  UpdateOutcome fuse(Source s, const Eigen::Matrix<double, R, 1, Eigen::ColMajor, MaxR, 1>& y,
+                     const Eigen::Matrix<double, R, kErrorStateDim, Eigen::RowMajor, MaxR, kErrorStateDim>& H,
+                     const Eigen::Matrix<double, R, R, Eigen::ColMajor, MaxR, MaxR>& Rm, bool apply_gate = true) {
+    using GainMatrix = Eigen::Matrix<double, kErrorStateDim, R, Eigen::ColMajor, kErrorStateDim, MaxR>;
+    using InnovationCov = Eigen::Matrix<double, R, R, Eigen::ColMajor, MaxR, MaxR>;
+    const int m = static_cast<int>(y.rows());
+    if (m == 0) return reject(s, Reason::too_few_rows);
+    if (!y.allFinite() || !H.allFinite() || !Rm.allFinite()) return reject(s, Reason::non_finite_input);
+    if constexpr (R == Eigen::Dynamic) {
+      // Uncorrelated rows (pseudoranges, a PV fix with diagonal sigmas): one scalar update per row.
+      bool diagonal = true;
+      for (int c = 0; c < m && diagonal; ++c)
+        for (int r = 0; r < m; ++r)
+          if (r != c && Rm(r, c) != 0.0) {
+            diagonal = false;
+            break;
+          }
+      if (diagonal) return fuse_sequential(s, y, H, Rm, apply_gate);
+    }
+    // Work on H's non-zero columns only, with coefficient-based (lazy) products that avoid GEMM
+    // packing overhead at these sizes.
+    using ColumnBlock =
+        Eigen::Matrix<double, R, Eigen::Dynamic, (MaxR == 1 ? Eigen::RowMajor : Eigen::ColMajor), MaxR, kErrorStateDim>;
+    std::array<int, kErrorStateDim> cols{};
+    const int k = nonzero_columns(H, cols);
+    ColumnBlock Hc(m, k);
+    for (int j = 0; j < k; ++j) Hc.col(j) = H.col(cols[static_cast<std::size_t>(j)]);
+    // A = P H^T, from P's columns at H's non-zero columns.
+    GainMatrix A(kErrorStateDim, m);
+    A.setZero();
+    for (int j = 0; j < k; ++j)
+      for (int r = 0; r < m; ++r) A.col(r).noalias() += Hc(r, j) * P.col(cols[static_cast<std::size_t>(j)]);
+    // S = H P H^T + R = Hc (rows of A at the non-zero columns) + R.
+    InnovationCov S = Rm;
+    for (int j = 0; j < k; ++j) S.noalias() += Hc.col(j) * A.row(cols[static_cast<std::size_t>(j)]);
+    S = 0.5 * (S + S.transpose()).eval();
+    const Eigen::LLT<InnovationCov> llt(S);
+    if (llt.info() != Eigen::Success) return reject(s, Reason::numerical_failure, 0.0, m);
+    GainMatrix K;
+    double nis = 0.0;
+    if constexpr (R != Eigen::Dynamic && R <= 4) {
+      const InnovationCov S_inv = S.inverse();  // closed form for these sizes
+      nis = y.dot(S_inv * y);
+      K.noalias() = A.lazyProduct(S_inv);
+    } else {
+      nis = y.dot(llt.solve(y));
+      // K = P H^T S^-1 from the Cholesky factor: K^T = L^-T L^-1 (P H^T)^T.
+      Eigen::Matrix<double, R, kErrorStateDim, Eigen::ColMajor, MaxR, kErrorStateDim> Kt = A.transpose();
+      llt.matrixL().solveInPlace(Kt);
+      llt.matrixU().solveInPlace(Kt);
+      K = Kt.transpose();
+    }
+    if (!std::isfinite(nis)) return reject(s, Reason::numerical_failure, 0.0, m);
+    bool bypassed = false;
+    if (gate_rejects(s, nis, m, apply_gate, bypassed)) return reject(s, Reason::gate_rejected, nis, m);
+    const ErrorVector dx = K * y;
+    // Joseph form: (I - K H) P (I - K H)^T + K R K^T = P - K A^T - A K^T + K S K^T for any gain K
+    // (A = P H^T, S = H A + R), i.e. the symmetric rank-2m update P + C K^T + K C^T with
+    // C = K S / 2 - A: O(n^2 m), symmetric by construction, first-order insensitive to gain error.
+    GainMatrix C = A;
+    C.noalias() = 0.5 * K.lazyProduct(S) - A;
+    if (!K.allFinite() || !C.allFinite()) return reject(s, Reason::numerical_failure, nis, m);
+    for (int i = 0; i < kErrorStateDim; ++i)
+      if (!(P(i, i) + 2.0 * C.row(i).dot(K.row(i)) > 0.0)) return reject(s, Reason::numerical_failure, nis, m);
+    const NavState x_new = inject_error(x, dx);
+    if (!is_finite(x_new)) return reject(s, Reason::numerical_failure, nis, m);
+    ErrorCovariance& D = joseph_m;
+    if constexpr (R == Eigen::Dynamic) {
+      D.noalias() = C * K.transpose();
+    } else {
+      D.noalias() = C.lazyProduct(K.transpose());
+    }
+    P += D + D.transpose();
+    x = x_new;
+    return accept(s, nis, m, bypassed);
+  }
+
+  // Rows with uncorrelated noise, fused one at a time: with diagonal R this is exactly the batch
+  // update, and the sum of the scalar innovations' nu^2 / s is exactly the batch NIS
+  // y^T S^-1 y, so the gate is the same. For a scalar row with K = P h / s the Joseph product
+  // (I - K h) P (I - K h)^T + K r K^T equals P - a a^T / s (a = P h^T), applied as a symmetric
+  // rank-1 update. P is restored when the gate or a check fails.
+  template <int R, int MaxR>
+  UpdateOutcome fuse_sequential(Source s, const Eigen::Matrix<double, R, 1, Eigen::ColMajor, MaxR, 1>& y,
+                                const Eigen::Matrix<double, R, kErrorStateDim, Eigen::RowMajor, MaxR, kErrorStateDim>& H,
+                                const Eigen::Matrix<double, R, R, Eigen::ColMajor, MaxR, MaxR>& Rm, bool apply_gate) {
+    const int m = static_cast<int>(y.rows());
+    std::array<int, kErrorStateDim> cols{};
+    const int k = nonzero_columns(H, cols);
+    ErrorCovariance& P_before = joseph_p;
+    P_before = P;
+    ErrorVector dx = ErrorVector::Zero();
+    double nis = 0.0;
+    bool ok = true;
+    for (int r = 0; r < m && ok; ++r) {
+      ErrorVector a = ErrorVector::Zero();
+      double h_dx = 0.0;
+      for (int j = 0; j < k; ++j) {
+        const int c = cols[static_cast<std::size_t>(j)];
+        const double h = H(r, c);
+        if (h == 0.0) continue;
+        a.noalias() += h * P.col(c);
+        h_dx += h * dx(c);
+      }
+      double hph = 0.0;
+      for (int j = 0; j < k; ++j) hph += H(r, cols[static_cast<std::size_t>(j)]) * a(cols[static_cast<std::size_t>(j)]);
+      const double s_r = hph + Rm(r, r);
+      if (!(s_r > 0.0) || !std::isfinite(s_r)) {
+        ok = false;
+        break;
+      }
+      const double nu = y(r) - h_dx;
+      nis += nu * nu / s_r;
+      dx.noalias() += (nu / s_r) * a;
+      // P -= b b^T with b = a / sqrt(s): exactly symmetric (b(i) b(j) = b(j) b(i) in rounding).
+      const ErrorVector b = a / std::sqrt(s_r);
+      for (int c = 0; c < kErrorStateDim; ++c) P.col(c).noalias() -= b(c) * b;
+    }
+    if (!ok || !std::isfinite(nis)) {
+      P = P_before;
+      return reject(s, Reason::numerical_failure, 0.0, m);
+    }
+    bool bypassed = false;
+    if (gate_rejects(s, nis, m, apply_gate, bypassed)) {
+      P = P_before;
+      return reject(s, Reason::gate_rejected, nis, m);
+    }
+    const NavState x_new = inject_error(x, dx);
+    if (!is_finite(x_new) || !dx.allFinite() || !(P.diagonal().array() > 0.0).all()) {
+      P = P_before;
+      return reject(s, Reason::numerical_failure, nis, m);
+    }
+    x = x_new;
+    return accept(s, nis, m, bypassed);
   }
 
   // ---- measurement sources at the current state ---------------------------------------------
@@ -549,7 +620,9 @@ UpdateOutcome CooperativeFilter::update_pseudoranges(std::int64_t t, std::span<c
       [&](LoggedMeasurement& l) {
         const int slot = static_cast<int>(m.pr_log_next % static_cast<std::int64_t>(m.pr_log.size()));
         ++m.pr_log_next;
-        m.pr_log[static_cast<std::size_t>(slot)] = kept;
+        PseudorangeEpochLog& dst = m.pr_log[static_cast<std::size_t>(slot)];
+        dst.count = kept.count;
+        std::copy_n(kept.obs.begin(), kept.count, dst.obs.begin());
         l.pseudorange_slot = slot;
       });
   o.rows_excluded += dropped;

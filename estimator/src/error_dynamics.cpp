@@ -16,17 +16,21 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& a) {
 }  // namespace
 
 ErrorDynamicsBlocks error_dynamics_blocks(const NavState& x, const Eigen::Vector3d& f_b, const FilterConfig& config) {
+  return error_dynamics_blocks(x, f_b, config, LocalEarth(x.lat_rad));
+}
+
+ErrorDynamicsBlocks error_dynamics_blocks(const NavState& x, const Eigen::Vector3d& f_b, const FilterConfig& config,
+                                          const LocalEarth& e) {
   using namespace error_index;
-  const double lat = x.lat_rad, h = x.height_m;
+  const double h = x.height_m;
   const Eigen::Vector3d& v = x.v_ned_mps;
-  const double sl = std::sin(lat), cl = std::cos(lat), tl = sl / cl;
-  const earth::Radii r = earth::radii_of_curvature(lat);
-  const double rn_h = r.transverse_m + h, rm_h = r.meridian_m + h;
+  const double sl = e.sin_lat, cl = e.cos_lat, tl = sl / cl;
+  const double rn_h = e.transverse_m + h, rm_h = e.meridian_m + h;
   // Derivatives of the radii with latitude.
   const double e2 = earth::kEccentricitySq;
-  const double w2 = 1.0 - e2 * sl * sl;
-  const double d_rn = earth::kSemiMajorAxis_m * e2 * sl * cl / (w2 * std::sqrt(w2));
-  const double d_rm = 3.0 * earth::kSemiMajorAxis_m * (1.0 - e2) * e2 * sl * cl / (w2 * w2 * std::sqrt(w2));
+  const double w2 = e.w2;
+  const double d_rn = earth::kSemiMajorAxis_m * e2 * sl * cl / (w2 * e.w);
+  const double d_rm = 3.0 * earth::kSemiMajorAxis_m * (1.0 - e2) * e2 * sl * cl / (w2 * w2 * e.w);
   const double W = earth::kRotationRate_radps;
 
   const Eigen::Vector3d w_ie(W * cl, 0.0, -W * sl);
@@ -60,7 +64,7 @@ ErrorDynamicsBlocks error_dynamics_blocks(const NavState& x, const Eigen::Vector
   b.pv(2, 2) = -1.0;
 
   // Velocity: v' = C_b^n (f~ - b_a) + g - (2 w_ie + w_en) x v.
-  const earth::GravityGradient gg = earth::gravity_gradient_closed_form(lat, h);
+  const earth::GravityGradient gg = gravity_gradient_closed_form(e, h);
   Eigen::Matrix3d dg_dp = Eigen::Matrix3d::Zero();
   dg_dp(2, 0) = gg.d_down_d_lat_mps2_per_rad;
   dg_dp(2, 2) = gg.d_down_d_height_per_s2;
@@ -104,6 +108,10 @@ ErrorCovariance error_dynamics_jacobian(const NavState& x, const Eigen::Vector3d
 }
 
 ProcessNoiseTerms process_noise_terms(const NavState& x, const FilterConfig& config, double dt) {
+  return process_noise_terms(x, config, dt, LocalEarth(x.lat_rad));
+}
+
+ProcessNoiseTerms process_noise_terms(const NavState& x, const FilterConfig& config, double dt, const LocalEarth& e) {
   ProcessNoiseTerms q;
   const double vrw2 = config.imu.velocity_random_walk_mps_per_sqrt_s * config.imu.velocity_random_walk_mps_per_sqrt_s;
   const double arw2 = config.imu.angular_random_walk_rad_per_sqrt_s * config.imu.angular_random_walk_rad_per_sqrt_s;
@@ -111,9 +119,8 @@ ProcessNoiseTerms process_noise_terms(const NavState& x, const FilterConfig& con
   q.velocity = vrw2 * dt;
   q.attitude = arw2 * dt;
   // Position picks up the integrated velocity noise (geodetic units): VRW^2 dt^3/3 and dt^2/2.
-  const earth::Radii r = earth::radii_of_curvature(x.lat_rad);
-  const Eigen::Vector3d to_geodetic(1.0 / (r.meridian_m + x.height_m),
-                                    1.0 / ((r.transverse_m + x.height_m) * std::cos(x.lat_rad)), -1.0);
+  const Eigen::Vector3d to_geodetic(1.0 / (e.meridian_m + x.height_m),
+                                    1.0 / ((e.transverse_m + x.height_m) * e.cos_lat), -1.0);
   q.position = vrw2 * dt * dt * dt / 3.0 * to_geodetic.cwiseProduct(to_geodetic);
   q.position_velocity = vrw2 * dt * dt / 2.0 * to_geodetic;
   // Gauss-Markov: Q_d = sigma^2 (1 - exp(-2 dt / tau)).

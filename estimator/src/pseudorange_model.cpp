@@ -19,17 +19,24 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& a) {
 }
 }  // namespace
 
-double troposphere_delay_m(double lat_rad, double height_m, double elevation_rad) {
-  if (elevation_rad <= 0.0 || height_m < -100.0 || height_m > 1e4) return 0.0;
+namespace {
+// Saastamoinen zenith delay (hydrostatic + wet) with a standard atmosphere; 0 outside -100 m..10 km.
+double troposphere_zenith_delay_m(double lat_rad, double height_m) {
+  if (height_m < -100.0 || height_m > 1e4) return 0.0;
   const double hgt = std::max(height_m, 0.0);
   constexpr double kRelativeHumidity = 0.7;
   const double pressure_hpa = 1013.25 * std::pow(1.0 - 2.2557e-5 * hgt, 5.2568);
   const double temp_k = 15.0 - 6.5e-3 * hgt + 273.16;
   const double e_hpa = 6.108 * kRelativeHumidity * std::exp((17.15 * temp_k - 4684.0) / (temp_k - 38.45));
-  const double cos_z = std::sin(elevation_rad);  // zenith angle z = 90 deg - el
-  const double hydro = 0.0022768 * pressure_hpa / (1.0 - 0.00266 * std::cos(2.0 * lat_rad) - 0.00028 * hgt / 1e3) / cos_z;
-  const double wet = 0.002277 * (1255.0 / temp_k + 0.05) * e_hpa / cos_z;
+  const double hydro = 0.0022768 * pressure_hpa / (1.0 - 0.00266 * std::cos(2.0 * lat_rad) - 0.00028 * hgt / 1e3);
+  const double wet = 0.002277 * (1255.0 / temp_k + 0.05) * e_hpa;
   return hydro + wet;
+}
+}  // namespace
+
+double troposphere_delay_m(double lat_rad, double height_m, double elevation_rad) {
+  if (elevation_rad <= 0.0) return 0.0;
+  return troposphere_zenith_delay_m(lat_rad, height_m) / std::sin(elevation_rad);  // cos(zenith angle)
 }
 
 int linearize_pseudoranges(const NavState& x, std::span<const PseudorangeObs> obs, const FilterConfig& config,
@@ -51,6 +58,11 @@ int linearize_pseudoranges(const NavState& x, std::span<const PseudorangeObs> ob
                          v.z() * Eigen::Vector3d(cl * so, -cl * co, 0.0);
   }
 
+  // Per epoch, not per satellite: the zenith troposphere and the mask's sine.
+  const double tropo_zenith_m = config.apply_troposphere_model ? troposphere_zenith_delay_m(x.lat_rad, x.height_m) : 0.0;
+  const double sin_mask = std::sin(config.elevation_mask_rad);
+  const double sigma_zenith_sq = config.pseudorange_sigma_zenith_m * config.pseudorange_sigma_zenith_m;
+
   int rows = 0;
   int doppler_rows = 0;
   for (const PseudorangeObs& o : obs) doppler_rows += o.has_doppler ? 1 : 0;
@@ -66,12 +78,12 @@ int linearize_pseudoranges(const NavState& x, std::span<const PseudorangeObs> ob
     const double geometric = d.norm();
     if (!(geometric > 1.0)) continue;
     const Eigen::Vector3d u = d / geometric;  // receiver -> satellite, ECEF
-    const Eigen::Vector3d u_ned = C_en.transpose() * u;
-    const double el = std::asin(std::clamp(-u_ned.z(), -1.0, 1.0));
-    if (el < config.elevation_mask_rad) continue;
+    const double sin_el = -C_en.col(2).dot(u);  // -(u in NED).down
+    if (sin_el < sin_mask || sin_el <= 0.0) continue;
+    const double el = std::asin(std::min(sin_el, 1.0));
 
     const double sagnac = kOmegaOverC * (o.r_sat_ecef_m.x() * r_rx.y() - o.r_sat_ecef_m.y() * r_rx.x());
-    const double tropo = config.apply_troposphere_model ? troposphere_delay_m(x.lat_rad, x.height_m, el) : 0.0;
+    const double tropo = tropo_zenith_m / sin_el;
     const double predicted = geometric + sagnac + x.clock_bias_m - o.sat_clock_bias_m + o.iono_delay_m + tropo;
     // d range / d r_rx = -u^T plus the Sagnac term's gradient.
     const Eigen::RowVector3d d_range_d_rrx =
@@ -83,8 +95,8 @@ int linearize_pseudoranges(const NavState& x, std::span<const PseudorangeObs> ob
     out.H(rows, kClockBias) = 1.0;
     double sigma = o.sigma_m;
     if (!(sigma > 0.0)) {
-      const double b = config.pseudorange_sigma_elevation_m / std::sin(el);
-      sigma = std::sqrt(config.pseudorange_sigma_zenith_m * config.pseudorange_sigma_zenith_m + b * b);
+      const double b = config.pseudorange_sigma_elevation_m / sin_el;
+      sigma = std::sqrt(sigma_zenith_sq + b * b);
     }
     out.R(rows, rows) = sigma * sigma;
     info[rows] = {i, false, el};
