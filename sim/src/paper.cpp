@@ -1,8 +1,10 @@
 #include "coopnav/sim/paper.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <vector>
 
 namespace coopnav::sim {
 namespace {
@@ -56,6 +58,40 @@ Eigen::Vector3d accel_rms_between(const CaseResult& c, double t_from, double t_t
 }
 
 double horizontal(const Eigen::Vector3d& v) { return std::hypot(v.x(), v.y()); }
+
+// Convergence time of the horizontal accelerometer biases, read the way Figs. 18-19 are: the
+// Monte Carlo RMS of the horizontal b_a error at each recorded instant, and the first time after
+// which it stays within 1.5 times its RMS over the last 60 s (its converged level). -1 if none.
+double convergence_time_s(const CaseResult& c) {
+  if (c.mc.runs.empty()) return -1.0;
+  const std::size_t rows = c.mc.runs.front().coop_series.size();
+  std::vector<double> t(rows), ms(rows, 0.0);
+  for (const RunResult& run : c.mc.runs) {
+    for (std::size_t i = 0; i < rows && i < run.coop_series.size(); ++i) {
+      const SeriesRow& r = run.coop_series[i];
+      t[i] = r.t_s;
+      const Eigen::Vector3d e = r.acc_bias_est - r.acc_bias_true;
+      ms[i] += (e.x() * e.x() + e.y() * e.y()) / static_cast<double>(c.mc.runs.size());
+    }
+  }
+  if (rows == 0) return -1.0;
+  const double end = t.back();
+  double tail = 0.0;
+  std::size_t n_tail = 0;
+  for (std::size_t i = 0; i < rows; ++i) {
+    if (t[i] >= end - 60.0) {
+      tail += ms[i];
+      ++n_tail;
+    }
+  }
+  const double level = 1.5 * std::sqrt(tail / static_cast<double>(std::max<std::size_t>(n_tail, 1)));
+  double t_conv = -1.0;
+  for (std::size_t i = rows; i-- > 0;) {
+    if (std::sqrt(ms[i]) > level) break;
+    t_conv = t[i];
+  }
+  return t_conv;
+}
 
 }  // namespace
 
@@ -223,18 +259,29 @@ std::vector<Verdict> judge_conclusions(const std::map<std::string, CaseResult>& 
     }
     out.push_back(v);
   }
-  {  // 7. steady deputy
+  {  // 7. steady deputy (Figs. 18-19): slow convergence, judged on the horizontal accelerometer biases
     Verdict v;
     v.claim = "A steady deputy converges only after about 200 s, and one at the chief's altitude does better";
     const auto a = r.find("case3_steady_deputy"), b = r.find("case3_steady_deputy_same_altitude");
     if (a != r.end() && b != r.end()) {
       const double end = a->second.scenario.duration_s;
-      const Eigen::Vector3d early = accel_rms_between(a->second, a->second.scenario.rms_from_s, 200.0);
+      const double from = a->second.scenario.rms_from_s;
+      const Eigen::Vector3d early = accel_rms_between(a->second, from, 200.0);
       const Eigen::Vector3d late = accel_rms_between(a->second, 200.0, end + 1.0);
-      const Eigen::Vector3d same_alt = accel_rms_between(b->second, 200.0, end + 1.0);
-      v.reproduced = horizontal(late) < 0.7 * horizontal(early) && horizontal(same_alt) < horizontal(late);
-      v.evidence = "b_a RMS 60-200 s " + vec(early, 1e-3) + "e-3, after 200 s " + vec(late, 1e-3) +
-                   "e-3 (paper [13.0, 7.6, 0.11]e-3); same altitude after 200 s " + vec(same_alt, 1e-3) + "e-3 m/s^2";
+      const Eigen::Vector3d whole = accel_rms_between(a->second, from, end + 1.0);
+      const Eigen::Vector3d same_alt = accel_rms_between(b->second, from, end + 1.0);
+      const Eigen::Vector3d same_alt_late = accel_rms_between(b->second, 200.0, end + 1.0);
+      const double t_a = convergence_time_s(a->second), t_b = convergence_time_s(b->second);
+      // "Only after about 200 s": converged level reached late (not before 120 s) and the error
+      // after 200 s clearly below the one before. "Does better": lower horizontal b_a RMS from
+      // 60 s, the number printed in both figures.
+      v.reproduced = t_a >= 120.0 && horizontal(late) < 0.7 * horizontal(early) &&
+                     horizontal(same_alt) < horizontal(whole);
+      v.evidence = "convergence time (horizontal b_a within 1.5x its final level) " + fmt("%.0f", t_a) + " s (same altitude " +
+                   fmt("%.0f", t_b) + " s); b_a RMS 60-200 s " + vec(early, 1e-3) + "e-3, after 200 s " + vec(late, 1e-3) +
+                   "e-3 (paper [13.0, 7.6, 0.11]e-3); horizontal b_a RMS from 60 s " + fmt("%.2e", horizontal(whole)) +
+                   " vs same altitude " + fmt("%.2e", horizontal(same_alt)) + " m/s^2 (same altitude after 200 s " +
+                   vec(same_alt_late, 1e-3) + "e-3)";
     }
     out.push_back(v);
   }

@@ -223,6 +223,8 @@ Scenario load_scenario(const std::string& path) {
   s.cooperative.cdgnss_sigma_ned_m = rd.vec3(child(coop, "cdgnss_sigma_ned_m"), "cooperative.cdgnss_sigma_ned_m", s.cooperative.cdgnss_sigma_ned_m);
   s.cooperative.cdgnss_correlated_sigma_ned_m = rd.vec3(child(coop, "cdgnss_correlated_sigma_ned_m"), "cooperative.cdgnss_correlated_sigma_ned_m", s.cooperative.cdgnss_correlated_sigma_ned_m);
   s.cooperative.cdgnss_correlation_time_s = rd.positive(child(coop, "cdgnss_correlation_time_s"), "cooperative.cdgnss_correlation_time_s", s.cooperative.cdgnss_correlation_time_s);
+  s.cooperative.cdgnss_chief_variance_share = rd.number(child(coop, "cdgnss_chief_variance_share"), "cooperative.cdgnss_chief_variance_share", s.cooperative.cdgnss_chief_variance_share);
+  if (s.cooperative.cdgnss_chief_variance_share < 0.0 || s.cooperative.cdgnss_chief_variance_share > 1.0) rd.fail("cooperative.cdgnss_chief_variance_share", "must be in [0, 1]");
   s.cooperative.camera_correlated_sigma_deg = rd.number(child(coop, "camera_correlated_sigma_deg"), "cooperative.camera_correlated_sigma_deg", 0.0);
   if (s.cooperative.camera_correlated_sigma_deg < 0.0) rd.fail("cooperative.camera_correlated_sigma_deg", "must be >= 0");
   s.cooperative.camera_correlation_time_s = rd.positive(child(coop, "camera_correlation_time_s"), "cooperative.camera_correlation_time_s", s.cooperative.camera_correlation_time_s);

@@ -158,14 +158,24 @@ SensorStreams simulate_chief_sensors(const Scenario& s, const gnss::NavigationDa
   // --- cooperative measurements (measurement level) -----------------------
   const Eigen::Matrix3d C_bc = camera_C_bc(s.cooperative);
   const double cam_sigma = s.cooperative.camera_sigma_deg * kDeg;
-  const Eigen::Vector3d& sd = s.cooperative.cdgnss_sigma_ned_m;
-  const Eigen::Vector3d& sc = s.cooperative.cdgnss_correlated_sigma_ned_m;
   const double coop_dt = 1.0 / s.cooperative.rate_hz;
-  // The engine reports the total error variance; the filter treats it as white.
-  const Eigen::Vector3d reported_var = sd.cwiseAbs2() + sc.cwiseAbs2();
+  // The engine reports the total error variance of each baseline; the filter treats it as white.
+  const Eigen::Vector3d reported_var =
+      s.cooperative.cdgnss_sigma_ned_m.cwiseAbs2() + s.cooperative.cdgnss_correlated_sigma_ned_m.cwiseAbs2();
+  // Antenna errors: the chief's share of the variance is common to every baseline.
+  const double share = s.cooperative.cdgnss_chief_variance_share;
+  const Eigen::Vector3d sd_chief = s.cooperative.cdgnss_sigma_ned_m * std::sqrt(share);
+  const Eigen::Vector3d sd_deputy = s.cooperative.cdgnss_sigma_ned_m * std::sqrt(1.0 - share);
+  const Eigen::Vector3d sc_chief = s.cooperative.cdgnss_correlated_sigma_ned_m * std::sqrt(share);
+  const Eigen::Vector3d sc_deputy = s.cooperative.cdgnss_correlated_sigma_ned_m * std::sqrt(1.0 - share);
   const double phi = std::exp(-coop_dt / s.cooperative.cdgnss_correlation_time_s);
+  const double drive = std::sqrt(1.0 - phi * phi);
+  auto draw = [&](const Eigen::Vector3d& sigma) {
+    return Eigen::Vector3d(sigma.x() * unit(rng), sigma.y() * unit(rng), sigma.z() * unit(rng));
+  };
+  Eigen::Vector3d chief_correlated = draw(sc_chief);
   std::vector<Eigen::Vector3d> correlated(deputies.size());
-  for (auto& c : correlated) c = Eigen::Vector3d(sc.x() * unit(rng), sc.y() * unit(rng), sc.z() * unit(rng));
+  for (auto& c : correlated) c = draw(sc_deputy);
   const double cam_corr_sigma = s.cooperative.camera_correlated_sigma_deg * kDeg;
   const double cam_phi = std::exp(-coop_dt / s.cooperative.camera_correlation_time_s);
   std::vector<Eigen::Vector2d> camera_correlated(deputies.size());
@@ -176,12 +186,13 @@ SensorStreams simulate_chief_sensors(const Scenario& s, const gnss::NavigationDa
     const Eigen::Vector3d r_s = ecef_of(xs);
     const Eigen::Matrix3d C_en = C_ecef_to_ned(xs.lat_rad, xs.lon_rad);
     const Eigen::Matrix3d C_n2b = xs.q_nb.toRotationMatrix().transpose();
+    chief_correlated = phi * chief_correlated + drive * draw(sc_chief);
+    const Eigen::Vector3d chief_error = chief_correlated + draw(sd_chief);
     for (std::size_t j = 0; j < deputies.size(); ++j) {
       const VehicleSpec* d = deputies[j];
       const TruthState xd = truth_at(*d->path, s.origin, t);
       Eigen::Vector3d& corr = correlated[j];
-      const double drive = std::sqrt(1.0 - phi * phi);
-      corr = phi * corr + drive * Eigen::Vector3d(sc.x() * unit(rng), sc.y() * unit(rng), sc.z() * unit(rng));
+      corr = phi * corr + drive * draw(sc_deputy);
       CooperativeMeasurement m;
       m.t_s = t;
       m.delivered_t_s = t + s.cooperative.latency_s;
@@ -196,7 +207,7 @@ SensorStreams simulate_chief_sensors(const Scenario& s, const gnss::NavigationDa
       m.az_rad = azel.x() + cam_corr.x() + cam_sigma * unit(rng);
       m.el_rad = azel.y() + cam_corr.y() + cam_sigma * unit(rng);
       m.cov_azel_rad2 = Eigen::Matrix2d::Identity() * cam_var;
-      m.r_sd_ned_m = m.true_r_sd_ned_m + corr + Eigen::Vector3d(sd.x() * unit(rng), sd.y() * unit(rng), sd.z() * unit(rng));
+      m.r_sd_ned_m = m.true_r_sd_ned_m + (corr + draw(sd_deputy)) - chief_error;
       m.cov_r_sd_ned_m2 = reported_var.asDiagonal();
       out.cooperative.push_back(m);
     }

@@ -55,5 +55,42 @@ TEST(PaperJudgement, Table2FactorOfTwo) {
   EXPECT_NE(v.evidence.find("mu0_dchi20_r40 cell att(1)"), std::string::npos);
 }
 
+// A steady-deputy case whose horizontal b_a error is `early` until t_conv and `late` after.
+CaseResult steady(double t_conv, double early, double late) {
+  CaseResult c;
+  c.scenario.duration_s = 300.0;
+  c.scenario.rms_from_s = 60.0;
+  RunResult run;
+  for (double t = 0.1; t <= 300.0; t += 0.1) {
+    SeriesRow row;
+    row.t_s = t;
+    for (Eigen::Vector3d* v : {&row.acc_bias_sigma, &row.gyro_bias_est, &row.gyro_bias_true, &row.gyro_bias_sigma,
+                               &row.att_err_deg, &row.att_sigma_deg}) {
+      v->setZero();
+    }
+    row.acc_bias_true = Eigen::Vector3d::Zero();
+    row.acc_bias_est = Eigen::Vector3d(t < t_conv ? early : late, 0.0, 0.0);
+    run.coop_series.push_back(row);
+  }
+  c.mc.runs.push_back(run);
+  return c;
+}
+
+TEST(PaperJudgement, SteadyDeputyIsJudgedOnConvergenceTime) {
+  const std::string claim = "A steady deputy converges only after about 200 s";
+  std::map<std::string, CaseResult> r;
+  r["case3_steady_deputy"] = steady(200.0, 30e-3, 10e-3);
+  r["case3_steady_deputy_same_altitude"] = steady(100.0, 20e-3, 8e-3);
+  const Verdict ok = find(judge_conclusions(r), claim);
+  EXPECT_TRUE(ok.reproduced) << ok.evidence;
+  EXPECT_NE(ok.evidence.find("convergence time (horizontal b_a within 1.5x its final level) 200 s"), std::string::npos)
+      << ok.evidence;
+  r["case3_steady_deputy"] = steady(40.0, 30e-3, 10e-3);  // converges early: not the paper's Fig. 18
+  EXPECT_FALSE(find(judge_conclusions(r), claim).reproduced);
+  r["case3_steady_deputy"] = steady(200.0, 30e-3, 10e-3);
+  r["case3_steady_deputy_same_altitude"] = steady(200.0, 40e-3, 12e-3);  // same altitude worse
+  EXPECT_FALSE(find(judge_conclusions(r), claim).reproduced);
+}
+
 }  // namespace
 }  // namespace coopnav::sim

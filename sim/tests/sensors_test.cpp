@@ -2,7 +2,10 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <numbers>
+#include <string>
+#include <vector>
 
 #include "coopnav/gnss/navigation_data.hpp"
 #include "coopnav/sim/scenario.hpp"
@@ -14,17 +17,17 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-Scenario short_scenario() {
+Scenario short_scenario(const std::string& extra_cooperative = "") {
   const auto path = std::filesystem::temp_directory_path() / "coopnav_sensors_test.yaml";
   std::ofstream(path) << R"(
 name: sensors
 duration_s: 6
 start: {gps_week: 1590, tow_s: 381600}
-cooperative: {rate_hz: 5, camera_lever_arm_b_m: [0, 0, 0]}
+cooperative: {rate_hz: 5, camera_lever_arm_b_m: [0, 0, 0])" + extra_cooperative + R"(}
 vehicles:
   - {id: chief, role: chief, path: {kind: line, speed_mps: 5, course_deg: 90, altitude_m: 20}}
   - {id: ahead, role: deputy, path: {kind: offset, of: chief, offset_ned_m: [0, 100, 0]}}
-)";
+)" + (extra_cooperative.empty() ? "" : "  - {id: right, role: deputy, path: {kind: offset, of: chief, offset_ned_m: [-100, 0, 0]}}\n");
   return load_scenario(path.string());
 }
 
@@ -70,6 +73,29 @@ TEST(Sensors, CameraAzElFollowEquation9) {
   EXPECT_NEAR(azel_from_crf({1, 1, 0}).x(), 45 * kDeg, 1e-12);                 // right is positive azimuth
   EXPECT_NEAR(azel_from_crf({1, 0, -1}).y(), 45 * kDeg, 1e-12);                // up (negative axis 3) is positive elevation
   EXPECT_NEAR(azel_from_crf({-1, 1e-9, 0}).x(), 180 * kDeg, 1e-6);             // behind: atan2 keeps the quadrant
+}
+
+// Moving-base CDGNSS: with the whole error on the chief antenna both baselines of an epoch carry
+// the same error; with none on it they are independent.
+TEST(Sensors, ChiefAntennaShareMakesBaselineErrorsCommon) {
+  const auto nav_path = testing::data_file(testing::rtklib_test_data_dir(), "rinex/brdc1820.10n");
+  COOPNAV_REQUIRE_DATA(nav_path, "RTKLIB broadcast navigation file brdc1820.10n");
+  const auto nav = gnss::NavigationData::from_rinex(nav_path->string());
+  auto max_difference = [&](const std::string& share) {
+    const Scenario s = short_scenario(", cdgnss_chief_variance_share: " + share +
+                                      ", cdgnss_sigma_ned_m: [0.02, 0.02, 0.04], cdgnss_correlated_sigma_ned_m: [0.03, 0.03, 0.1]");
+    const SensorStreams a = simulate_chief_sensors(s, nav, 3);
+    std::map<double, std::vector<Eigen::Vector3d>> errors;
+    for (const auto& m : a.cooperative) errors[m.t_s].push_back(m.r_sd_ned_m - m.true_r_sd_ned_m);
+    double worst = 0.0;
+    for (const auto& [t, e] : errors) {
+      EXPECT_EQ(e.size(), 2u);
+      worst = std::max(worst, (e[0] - e[1]).norm());
+    }
+    return worst;
+  };
+  EXPECT_LT(max_difference("1.0"), 1e-9);
+  EXPECT_GT(max_difference("0.0"), 0.01);
 }
 
 }  // namespace

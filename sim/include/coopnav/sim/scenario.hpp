@@ -51,6 +51,11 @@ struct CooperativeSetup {
   // Time-correlated part (multipath, residual atmosphere): first-order Gauss-Markov per axis.
   Eigen::Vector3d cdgnss_correlated_sigma_ned_m{0.0, 0.0, 0.0};
   double cdgnss_correlation_time_s = 60.0;
+  // Each baseline's error is the deputy antenna's error minus the chief antenna's (moving base:
+  // every baseline of an epoch shares the chief's multipath and noise). This is the fraction of
+  // each baseline's error variance (white and correlated alike) owned by the chief antenna, so
+  // common to all baselines; 0 draws the baselines independently.
+  double cdgnss_chief_variance_share = 0.0;
   double camera_sigma_deg = 0.030;          // IFOV of the paper's chief camera (white part)
   // Time-correlated part of the LOS error (centroid bias as the target's aspect changes,
   // residual calibration): first-order Gauss-Markov on az and el.
