@@ -24,4 +24,4 @@ add_dependencies(bench_bus bus_probe)
 
 coopnav_benchmark(NAME bench_vision
   SOURCES vision_bench.cpp
-  LIBS coopnav::vision)
+  LIBS coopnav::vision coopnav::opencv)

@@ -2,6 +2,8 @@
 // rendering and LOS conversion. Frames are rendered once outside the timed loops.
 #include <benchmark/benchmark.h>
 
+#include <opencv2/core.hpp>
+
 #include "coopnav/vision/azel.hpp"
 #include "coopnav/vision/camera_model.hpp"
 #include "coopnav/vision/detector.hpp"
@@ -11,6 +13,9 @@
 namespace cv_ = coopnav::vision;
 
 namespace {
+
+// One core: OpenCV's own worker threads off, so that CPU and wall time are the cost on one core.
+[[maybe_unused]] const bool kSingleThreaded = (cv::setNumThreads(1), true);
 
 cv_::CameraModel flea(int w = 1600, int h = 1200) {
   cv_::CameraModel c;

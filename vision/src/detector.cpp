@@ -1,6 +1,8 @@
 #include "coopnav/vision/detector.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
 #include <Eigen/Cholesky>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
@@ -44,8 +46,10 @@ struct SmallTargetDetector::Impl {
   cv::Mat kernel;
   bool background_mode = false;
   double contrast_level = 0.0;  // background level of the unsmoothed contrast
-  cv::Mat contrast8, tophat8, contrast, smooth, smooth_signed, centroid_source, background, diff, mask, labels, stats, centroids;
-  std::vector<float> samples;
+  cv::Mat contrast8, tophat8, morph_tmp8, morph_closed8, contrast, smooth, smooth_signed, centroid_source, centroid_buf,
+      background, diff, mask, labels, stats, centroids;
+  std::vector<float> samples, in_bin;
+  std::vector<std::uint32_t> bins;
   std::vector<Moments> moments;
   std::vector<int> high, low_only;
 
@@ -57,13 +61,25 @@ struct SmallTargetDetector::Impl {
     }
   }
 
+  // Black-hat = closing - image, top-hat = image - opening, written as the separable rectangular
+  // dilate/erode pair into reused buffers (cv::morphologyEx allocates its intermediate per call).
   void local_contrast(const cv::Mat& roi8) {
+    const auto black_hat = [&](cv::Mat& out) {
+      cv::dilate(roi8, morph_tmp8, kernel);
+      cv::erode(morph_tmp8, morph_closed8, kernel);
+      cv::subtract(morph_closed8, roi8, out);
+    };
+    const auto top_hat = [&](cv::Mat& out) {
+      cv::erode(roi8, morph_tmp8, kernel);
+      cv::dilate(morph_tmp8, morph_closed8, kernel);
+      cv::subtract(roi8, morph_closed8, out);
+    };
     switch (params.polarity) {
-      case Polarity::dark: cv::morphologyEx(roi8, contrast8, cv::MORPH_BLACKHAT, kernel); break;
-      case Polarity::bright: cv::morphologyEx(roi8, contrast8, cv::MORPH_TOPHAT, kernel); break;
+      case Polarity::dark: black_hat(contrast8); break;
+      case Polarity::bright: top_hat(contrast8); break;
       case Polarity::either:
-        cv::morphologyEx(roi8, contrast8, cv::MORPH_BLACKHAT, kernel);
-        cv::morphologyEx(roi8, tophat8, cv::MORPH_TOPHAT, kernel);
+        black_hat(contrast8);
+        top_hat(tophat8);
         cv::max(contrast8, tophat8, contrast8);
         break;
     }
@@ -107,10 +123,14 @@ struct SmallTargetDetector::Impl {
     centroid_source = contrast;
   }
 
+  // The regular subsample every robust statistic uses: about 16000 points, rows stepped by
+  // `step`, columns offset per row; x + 1 stays inside the row (for neighbour differences).
+  static int sample_step(const cv::Mat& m) { return std::max(1, static_cast<int>(std::sqrt(m.total() / 16000.0))); }
+
   // Median of a regular subsample of `m` (CV_32F), and the deviation 1.4826 * MAD; with
   // `horizontal_difference` the samples are m(x+1) - m(x) (pixel noise * sqrt(2), background removed).
   void robust_stats(const cv::Mat& m, bool horizontal_difference, double& median, double& sigma) {
-    const int step = std::max(1, static_cast<int>(std::sqrt(m.total() / 16000.0)));
+    const int step = sample_step(m);
     samples.clear();
     for (int y = 0; y < m.rows; y += step) {
       const float* r = m.ptr<float>(y);
@@ -122,13 +142,81 @@ struct SmallTargetDetector::Impl {
       sigma = params.min_noise_dn;
       return;
     }
-    const auto mid = samples.begin() + static_cast<std::ptrdiff_t>(samples.size() / 2);
-    std::nth_element(samples.begin(), mid, samples.end());
-    median = *mid;
+    const std::size_t k = samples.size() / 2;
+    median = select_kth(samples, k);
     for (float& v : samples) v = std::abs(v - static_cast<float>(median));
-    std::nth_element(samples.begin(), mid, samples.end());
-    sigma = 1.4826 * static_cast<double>(*mid);
+    sigma = 1.4826 * select_kth(samples, k);
     if (horizontal_difference) sigma /= std::sqrt(2.0);
+  }
+
+  // The same statistics of 8-bit data (values or neighbour differences) from a histogram: the
+  // samples are integers, so the k-th value is read off the cumulative counts, exactly what
+  // sorting the samples would give, in one pass.
+  void robust_stats_u8(const cv::Mat& m, bool horizontal_difference, double& median, double& sigma) const {
+    const int step = sample_step(m);
+    constexpr int kOffset = 255;  // differences span -255..255
+    std::array<std::uint32_t, 511> hist{};
+    for (int y = 0; y < m.rows; y += step) {
+      const std::uint8_t* r = m.ptr<std::uint8_t>(y);
+      const int x_first = (y / step) % step;
+      if (horizontal_difference) {
+        for (int x = x_first; x + 1 < m.cols; x += step) ++hist[static_cast<std::size_t>(r[x + 1] - r[x] + kOffset)];
+      } else {
+        for (int x = x_first; x + 1 < m.cols; x += step) ++hist[static_cast<std::size_t>(r[x] + kOffset)];
+      }
+    }
+    std::size_t n = 0;
+    for (const std::uint32_t c : hist) n += c;
+    if (n == 0) {
+      median = 0.0;
+      sigma = params.min_noise_dn;
+      return;
+    }
+    const std::size_t k = n / 2;
+    const auto kth = [k](const auto& h) {
+      std::size_t c = 0;
+      for (std::size_t i = 0; i < h.size(); ++i) {
+        c += h[i];
+        if (c > k) return static_cast<int>(i);
+      }
+      return static_cast<int>(h.size()) - 1;
+    };
+    const int med = kth(hist) - kOffset;
+    std::array<std::uint32_t, 511> dev{};
+    for (std::size_t i = 0; i < hist.size(); ++i)
+      dev[static_cast<std::size_t>(std::abs(static_cast<int>(i) - kOffset - med))] += hist[i];
+    median = med;
+    sigma = 1.4826 * kth(dev);
+    if (horizontal_difference) sigma /= std::sqrt(2.0);
+  }
+
+  // k-th smallest of `v` (what std::nth_element would put at k), by a histogram over the value
+  // range that leaves only the samples of one bin to select among. `v` keeps its values.
+  double select_kth(std::vector<float>& v, std::size_t k) {
+    const auto [lo_it, hi_it] = std::minmax_element(v.begin(), v.end());
+    const float lo = *lo_it, hi = *hi_it;
+    if (!(hi > lo) || !std::isfinite(hi - lo)) {
+      auto mid = v.begin() + static_cast<std::ptrdiff_t>(k);
+      std::nth_element(v.begin(), mid, v.end());
+      return *mid;
+    }
+    constexpr int kBins = 4096;
+    const float scale = static_cast<float>(kBins) / (hi - lo);
+    const auto bin_of = [&](float x) { return std::min(kBins - 1, static_cast<int>((x - lo) * scale)); };
+    bins.assign(kBins, 0u);
+    for (float x : v) ++bins[static_cast<std::size_t>(bin_of(x))];
+    std::size_t below = 0;
+    int b = 0;
+    for (; b < kBins; ++b) {
+      if (below + bins[static_cast<std::size_t>(b)] > k) break;
+      below += bins[static_cast<std::size_t>(b)];
+    }
+    in_bin.clear();
+    for (float x : v)
+      if (bin_of(x) == b) in_bin.push_back(x);
+    const auto mid = in_bin.begin() + static_cast<std::ptrdiff_t>(k - below);
+    std::nth_element(in_bin.begin(), mid, in_bin.end());
+    return *mid;
   }
 
   // Local contrast by morphology. The pixel noise comes from neighbour differences of the raw
@@ -136,12 +224,11 @@ struct SmallTargetDetector::Impl {
   // output is neither zero-mean nor white).
   void morphology_stats(const cv::Mat& roi8, double expected, double& median, double& sigma_raw,
                         double& sigma_smooth) {
-    roi8.convertTo(diff, CV_32F);
     double unused = 0.0;
-    robust_stats(diff, true, unused, sigma_raw);
+    robust_stats_u8(roi8, true, unused, sigma_raw);
     sigma_raw = std::max(params.min_noise_dn, sigma_raw);
     double spread = 0.0;
-    robust_stats(contrast, false, contrast_level, spread);
+    robust_stats_u8(contrast8, false, contrast_level, spread);
     const double s_px = smoothing_px(expected);
     cv::GaussianBlur(contrast, smooth, cv::Size(0, 0), s_px);
     double spread_smooth = 0.0;
@@ -152,9 +239,12 @@ struct SmallTargetDetector::Impl {
     // The centroid uses the raw pixels against a local quadratic background (a cloud edge is
     // smooth over the aperture, the morphology output is not); either polarity keeps the
     // morphology output.
-    if (params.polarity == Polarity::dark) centroid_source = -diff;
-    if (params.polarity == Polarity::bright) centroid_source = diff;
-    if (params.polarity == Polarity::either) centroid_source = contrast;
+    if (params.polarity == Polarity::either) {
+      centroid_source = contrast;
+    } else {
+      roi8.convertTo(centroid_buf, CV_32F, params.polarity == Polarity::dark ? -1.0 : 1.0);
+      centroid_source = centroid_buf;
+    }
     sigma_smooth = std::max(0.1 * params.min_noise_dn, sigma_smooth);
   }
 
