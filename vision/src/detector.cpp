@@ -48,7 +48,8 @@ struct SmallTargetDetector::Impl {
   double contrast_level = 0.0;  // background level of the unsmoothed contrast
   cv::Mat contrast8, tophat8, morph_tmp8, morph_closed8, contrast, smooth, smooth_signed, centroid_source, centroid_buf,
       background, diff, mask, labels, stats, centroids;
-  std::vector<float> samples, in_bin;
+  std::vector<float> samples;
+  std::array<std::vector<float>, 2> in_bin;
   std::vector<std::uint32_t> bins;
   std::vector<Moments> moments;
   std::vector<int> high, low_only;
@@ -190,32 +191,35 @@ struct SmallTargetDetector::Impl {
     if (horizontal_difference) sigma /= std::sqrt(2.0);
   }
 
-  // k-th smallest of `v` (what std::nth_element would put at k), by a histogram over the value
-  // range that leaves only the samples of one bin to select among. `v` keeps its values.
+  // k-th smallest of `v` (what std::nth_element would put at k), by histograms over the value
+  // range that narrow the candidates to the samples of one bin (repeated while that bin is
+  // crowded, e.g. a flat contrast), then a selection among those. `v` keeps its values (reordered).
   double select_kth(std::vector<float>& v, std::size_t k) {
-    const auto [lo_it, hi_it] = std::minmax_element(v.begin(), v.end());
-    const float lo = *lo_it, hi = *hi_it;
-    if (!(hi > lo) || !std::isfinite(hi - lo)) {
-      auto mid = v.begin() + static_cast<std::ptrdiff_t>(k);
-      std::nth_element(v.begin(), mid, v.end());
-      return *mid;
+    constexpr int kBins = 1024;
+    std::vector<float>* src = &v;
+    for (int level = 0; level < 4 && src->size() > 256; ++level) {
+      const auto [lo_it, hi_it] = std::minmax_element(src->begin(), src->end());
+      const float lo = *lo_it, hi = *hi_it;
+      if (!(hi > lo) || !std::isfinite(hi - lo)) break;
+      const float scale = static_cast<float>(kBins) / (hi - lo);
+      const auto bin_of = [&](float x) { return std::min(kBins - 1, static_cast<int>((x - lo) * scale)); };
+      bins.assign(kBins, 0u);
+      for (float x : *src) ++bins[static_cast<std::size_t>(bin_of(x))];
+      std::size_t below = 0;
+      int b = 0;
+      for (; b < kBins; ++b) {
+        if (below + bins[static_cast<std::size_t>(b)] > k) break;
+        below += bins[static_cast<std::size_t>(b)];
+      }
+      std::vector<float>& dst = in_bin[static_cast<std::size_t>(level % 2)];
+      dst.clear();
+      for (float x : *src)
+        if (bin_of(x) == b) dst.push_back(x);
+      k -= below;
+      src = &dst;
     }
-    constexpr int kBins = 4096;
-    const float scale = static_cast<float>(kBins) / (hi - lo);
-    const auto bin_of = [&](float x) { return std::min(kBins - 1, static_cast<int>((x - lo) * scale)); };
-    bins.assign(kBins, 0u);
-    for (float x : v) ++bins[static_cast<std::size_t>(bin_of(x))];
-    std::size_t below = 0;
-    int b = 0;
-    for (; b < kBins; ++b) {
-      if (below + bins[static_cast<std::size_t>(b)] > k) break;
-      below += bins[static_cast<std::size_t>(b)];
-    }
-    in_bin.clear();
-    for (float x : v)
-      if (bin_of(x) == b) in_bin.push_back(x);
-    const auto mid = in_bin.begin() + static_cast<std::ptrdiff_t>(k - below);
-    std::nth_element(in_bin.begin(), mid, in_bin.end());
+    const auto mid = src->begin() + static_cast<std::ptrdiff_t>(k);
+    std::nth_element(src->begin(), mid, src->end());
     return *mid;
   }
 

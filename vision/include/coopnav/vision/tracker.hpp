@@ -70,6 +70,10 @@ class DeputyTracker {
 
   TrackState state(int deputy_id) const;  // lost for an unknown deputy
 
+  // A camera on a pan-tilt head (or re-calibrated in flight): body -> camera rotation for the
+  // frames that follow, v_cv = C_bc_cv * v_b.
+  void set_extrinsics(const Eigen::Matrix3d& C_bc_cv) { camera_.C_bc_cv = C_bc_cv; }
+
  private:
   struct Track {
     TrackState state = TrackState::lost;
