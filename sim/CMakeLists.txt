@@ -9,6 +9,7 @@ coopnav_library(NAME sim
     src/plot.cpp
     src/paper.cpp
     src/cdgnss_chain.cpp
+    src/camera_chain.cpp
     src/initial_estimate.cpp
   PUBLIC_LIBS coopnav::estimator coopnav::gnss coopnav::vision
   PRIVATE_LIBS yaml-cpp coopnav::geographiclib coopnav::opencv Threads::Threads)

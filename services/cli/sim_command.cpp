@@ -30,7 +30,9 @@ int run_sim_case(const std::string& scenario_path, int runs, const std::string& 
   const sim::Scenario s = sim::load_scenario(scenario_path);
   const auto nav = gnss::NavigationData::from_rinex(sim::resolve_nav_file(s.gnss.nav_file, COOPNAV_SOURCE_DIR));
   sim::RunOptions opt;
-  opt.fidelity = fidelity == "cdgnss" ? sim::Fidelity::cdgnss : sim::Fidelity::measurement;
+  opt.fidelity = fidelity == "cdgnss" ? sim::Fidelity::cdgnss
+                 : fidelity == "full" ? sim::Fidelity::full
+                                      : sim::Fidelity::measurement;
   opt.duration_s = duration_s;
   std::mutex print_mutex;
   auto progress = [&](int done, int total) {
@@ -44,6 +46,13 @@ int run_sim_case(const std::string& scenario_path, int runs, const std::string& 
   std::printf("sim: %s, %d runs in %.2f s -> %s/summary.json\n", s.name.c_str(), runs, mc.wall_time_s, out_dir.c_str());
   print_errors("coop", mc.coop);
   print_errors("nocoop", mc.nocoop);
+  if (opt.fidelity == sim::Fidelity::full) {
+    const sim::FilterErrors& c = mc.coop.mean;
+    std::printf("camera: %llu frames, %llu measured, %llu missed; pixel error RMS %.3f px, pixel NEES %.2f, LOS RMS %.4f deg\n",
+                static_cast<unsigned long long>(c.camera_frames), static_cast<unsigned long long>(c.camera_measured),
+                static_cast<unsigned long long>(c.camera_missed), c.camera_pixel_rms_px, c.camera_pixel_nees,
+                c.camera_los_rms_deg);
+  }
   return 0;
 }
 
@@ -61,8 +70,9 @@ void add_sim_command(CLI::App& app, Registry& registry) {
   cmd->add_option("--runs", opt->runs, "Monte Carlo runs (seeds seed..seed+N-1)")->check(CLI::Range(1, 100000));
   cmd->add_option("--fidelity", opt->fidelity,
                   "measurement (CDGNSS and camera errors drawn from truth) | cdgnss (baselines from simulated raw "
-                  "observables through the CDGNSS engine)")
-      ->check(CLI::IsMember({"measurement", "cdgnss"}));
+                  "observables through the CDGNSS engine) | full (cdgnss, and the camera LOS from rendered frames through "
+                  "the detector and tracker)")
+      ->check(CLI::IsMember({"measurement", "cdgnss", "full"}));
   cmd->add_option("--out", opt->out, "output folder (summary.json, runs/*.csv, figures/*.png)");
   cmd->add_option("--duration", opt->duration_s, "shorten the scenario to this many seconds")->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", opt->threads, "worker threads (0: all cores)")->check(CLI::NonNegativeNumber);

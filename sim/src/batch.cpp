@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <memory>
 #include <cmath>
 #include <mutex>
 #include <numbers>
@@ -12,6 +13,7 @@
 #include "coopnav/estimator/cooperative_filter.hpp"
 #include "coopnav/estimator/earth.hpp"
 #include "coopnav/gnss/navigation_data.hpp"
+#include "coopnav/sim/camera_chain.hpp"
 #include "cdgnss_chain.hpp"
 #include "coopnav/sim/initial_estimate.hpp"
 #include "coopnav/sim/sensors.hpp"
@@ -111,7 +113,9 @@ RunResult run_once(const Scenario& scenario, const gnss::NavigationData& nav, st
   }
   SensorStreams data = simulate_chief_sensors(s, nav, seed);
   CdgnssChainStats chain;
-  if (opt.fidelity == Fidelity::cdgnss) chain = apply_cdgnss_chain(s, nav, seed, data);
+  if (opt.fidelity != Fidelity::measurement) chain = apply_cdgnss_chain(s, nav, seed, data);
+  std::unique_ptr<CameraChain> camera;
+  if (opt.fidelity == Fidelity::full) camera = std::make_unique<CameraChain>(s, seed);
   const std::int64_t t0_ns = gnss::gps_time_from_week_tow(s.gps_week, s.start_tow_s);
   const VehicleSpec& chief = s.chief();
 
@@ -170,7 +174,9 @@ RunResult run_once(const Scenario& scenario, const gnss::NavigationData& nav, st
       }
     }
     for (; i_coop < data.cooperative.size() && data.cooperative[i_coop].delivered_t_s <= t_now; ++i_coop) {
-      const CooperativeMeasurement& c = data.cooperative[i_coop];
+      CooperativeMeasurement c = data.cooperative[i_coop];
+      if (camera && !camera->measure(c, coop.state().q_nb, coop.covariance().block<3, 3>(ei::kAttitude, ei::kAttitude)))
+        continue;  // not detected in the rendered frame
       estimator::CooperativeObs o;
       o.deputy_id = c.deputy_id;
       o.t_gps_ns = t0_ns + to_ns(c.t_s);
@@ -222,6 +228,18 @@ RunResult run_once(const Scenario& scenario, const gnss::NavigationData& nav, st
   result.coop.cdgnss_fixed = chain.fixed;
   result.coop.cdgnss_float = chain.floating;
   result.coop.cdgnss_dropped = chain.dropped;
+  if (camera) {
+    const CameraChainStats& c = camera->stats();
+    result.coop.camera_frames = c.frames;
+    result.coop.camera_measured = c.measured;
+    result.coop.camera_missed = c.missed;
+    if (c.measured > 0) {
+      const double n = static_cast<double>(c.measured);
+      result.coop.camera_pixel_rms_px = std::sqrt(c.sum_sq_pixel_err_px2 / n);
+      result.coop.camera_pixel_nees = c.sum_nees_px / n;
+      result.coop.camera_los_rms_deg = std::sqrt(c.sum_sq_los_err_rad2 / (2 * n)) / kDeg;
+    }
+  }
   return result;
 }
 
@@ -256,12 +274,27 @@ void accumulate(const std::vector<FilterErrors>& runs, Aggregate& out) {
     out.mean.cdgnss_fixed += r.cdgnss_fixed;
     out.mean.cdgnss_float += r.cdgnss_float;
     out.mean.cdgnss_dropped += r.cdgnss_dropped;
+    out.mean.camera_frames += r.camera_frames;
+    out.mean.camera_measured += r.camera_measured;
+    out.mean.camera_missed += r.camera_missed;
+    out.mean.camera_pixel_rms_px += r.camera_pixel_rms_px / n;
+    out.mean.camera_pixel_nees += r.camera_pixel_nees / n;
+    out.mean.camera_los_rms_deg += r.camera_los_rms_deg / n;
     for (const auto& [key, count] : r.rejected_by_reason) out.mean.rejected_by_reason[key] += count;
   }
   out.mean.final_nees = nees / n;
 }
 
 }  // namespace
+
+const char* to_string(Fidelity f) {
+  switch (f) {
+    case Fidelity::measurement: return "measurement";
+    case Fidelity::cdgnss: return "cdgnss";
+    case Fidelity::full: return "full";
+  }
+  return "unknown";
+}
 
 MonteCarloResult run_monte_carlo(const Scenario& s, const gnss::NavigationData& nav, int runs, const RunOptions& opt,
                                  int threads, const std::function<void(int, int)>& progress) {

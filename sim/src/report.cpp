@@ -51,6 +51,9 @@ std::string filter_block(const Aggregate& a, const std::string& indent) {
     << ", \"pseudorange\": " << m.pseudorange_rejected << ", \"magnetometer\": " << m.magnetometer_rejected << "},\n"
     << indent << "  \"cdgnss_baselines\": {\"fixed\": " << m.cdgnss_fixed << ", \"float\": " << m.cdgnss_float
     << ", \"dropped\": " << m.cdgnss_dropped << "},\n"
+    << indent << "  \"camera\": {\"frames\": " << m.camera_frames << ", \"measured\": " << m.camera_measured
+    << ", \"missed\": " << m.camera_missed << ", \"pixel_rms_px\": " << m.camera_pixel_rms_px
+    << ", \"pixel_nees\": " << m.camera_pixel_nees << ", \"los_rms_deg\": " << m.camera_los_rms_deg << "},\n"
     << indent << "  \"rejected_by_reason\": {";
   bool first = true;
   for (const auto& [key, count] : m.rejected_by_reason) {
@@ -159,7 +162,7 @@ std::string summary_json(const Scenario& s, const MonteCarloResult& mc, const Ru
     << "  \"scenario\": \"" << json_escape(s.name) << "\",\n"
     << "  \"description\": \"" << json_escape(s.description) << "\",\n"
     << "  \"runs\": " << mc.runs.size() << ",\n"
-    << "  \"fidelity\": \"" << (opt.fidelity == Fidelity::measurement ? "measurement" : "cdgnss") << "\",\n"
+    << "  \"fidelity\": \"" << to_string(opt.fidelity) << "\",\n"
     << "  \"duration_s\": " << (opt.duration_s > 0 ? std::min(opt.duration_s, s.duration_s) : s.duration_s) << ",\n"
     << "  \"rms_from_s\": " << s.rms_from_s << ",\n"
     << "  \"first_seed\": " << s.seed << ",\n"

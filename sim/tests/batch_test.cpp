@@ -126,3 +126,32 @@ TEST(Batch, CdgnssFidelityFeedsEngineBaselinesToTheFilter) {
 
 }  // namespace
 }  // namespace coopnav::sim
+
+namespace coopnav::sim {
+namespace {
+
+// Full chain: CDGNSS engine baselines and camera LOS from rendered frames through the detector.
+TEST(Batch, FullFidelityFusesCameraDetections) {
+  const auto nav_path = testing::data_file(testing::rtklib_test_data_dir(), "rinex/brdc1820.10n");
+  COOPNAV_REQUIRE_DATA(nav_path, "RTKLIB broadcast navigation file brdc1820.10n");
+  const auto nav = gnss::NavigationData::from_rinex(nav_path->string());
+  const Scenario s = load_scenario(case_file("mu0_dchi70_r100"));
+  RunOptions opt;
+  opt.duration_s = 20.0;
+  opt.fidelity = Fidelity::full;
+  const RunResult r = run_once(s, nav, 3, opt);
+  // One frame per cooperative measurement with a baseline; nearly all deputies detected.
+  EXPECT_EQ(r.coop.camera_frames, r.coop.cdgnss_fixed + r.coop.cdgnss_float);
+  EXPECT_GE(r.coop.camera_measured, r.coop.camera_frames - 2);
+  EXPECT_EQ(r.coop.camera_measured + r.coop.camera_missed, r.coop.camera_frames);
+  // Sub-pixel detections; the LOS error is of the order of the IFOV (0.03 deg).
+  EXPECT_GT(r.coop.camera_pixel_rms_px, 0.0);
+  EXPECT_LT(r.coop.camera_pixel_rms_px, 0.6);
+  EXPECT_LT(r.coop.camera_los_rms_deg, 0.03);
+  EXPECT_GE(r.coop.cooperative_fused, r.coop.camera_measured - 2);
+  EXPECT_TRUE(finite(r.coop));
+  EXPECT_LT(r.coop.att_deg.rms.x(), 0.3);
+}
+
+}  // namespace
+}  // namespace coopnav::sim

@@ -22,7 +22,10 @@ namespace coopnav::sim {
 //   models, as the paper's simulator does.
 // cdgnss: the baselines come from simulated raw observables of every vehicle through the
 //   CDGNSS engine (RTKLIB moving base); the camera LOS stays at measurement level.
-enum class Fidelity { measurement, cdgnss };
+// full: cdgnss, and the camera LOS from rendered frames through the detector and tracker
+//   (search windows from the baseline and the filter's attitude).
+enum class Fidelity { measurement, cdgnss, full };
+const char* to_string(Fidelity f);
 
 struct ErrorStats {
   Eigen::Vector3d rms = Eigen::Vector3d::Zero();
@@ -37,7 +40,11 @@ struct FilterErrors {
   std::uint64_t cooperative_fused = 0, cooperative_rejected = 0;
   std::uint64_t pseudorange_fused = 0, pseudorange_rejected = 0;
   std::uint64_t magnetometer_fused = 0, magnetometer_rejected = 0;
-  std::uint64_t cdgnss_fixed = 0, cdgnss_float = 0, cdgnss_dropped = 0;  // fidelity cdgnss only
+  std::uint64_t cdgnss_fixed = 0, cdgnss_float = 0, cdgnss_dropped = 0;  // fidelity cdgnss and full
+  // Fidelity full: rendered frames, deputies measured / missed, detection error against the
+  // rendered truth (RMS px and mean pixel NEES, 2 when consistent) and LOS error (RMS deg, per axis).
+  std::uint64_t camera_frames = 0, camera_measured = 0, camera_missed = 0;
+  double camera_pixel_rms_px = 0.0, camera_pixel_nees = 0.0, camera_los_rms_deg = 0.0;
   double final_nees = 0.0;       // normalised estimation error squared over the biases and attitude
   std::map<std::string, std::uint64_t> rejected_by_reason;  // "source/reason" -> count
 };

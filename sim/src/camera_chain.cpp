@@ -1,0 +1,150 @@
+#include "coopnav/sim/camera_chain.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "coopnav/gnss/navigation_data.hpp"
+#include "coopnav/vision/azel.hpp"
+#include "coopnav/vision/renderer.hpp"
+#include "coopnav/vision/tracker.hpp"
+
+namespace coopnav::sim {
+namespace {
+
+constexpr int kViewPx = 320;
+constexpr double kSpan_m = 0.65;  // deputy rotor tip to tip
+
+// OpenCV camera axes from the paper's CRF axes: cv = (crf2, crf3, crf1).
+const Eigen::Matrix3d kCvFromCrf = (Eigen::Matrix3d() << 0, 1, 0, 0, 0, 1, 1, 0, 0).finished();
+
+// Pan-tilt head pointed along u_c (chief CRF): columns are the head's CRF axes (boresight,
+// right, down) in the chief's CRF, so v_crf_chief = R * v_crf_head.
+Eigen::Matrix3d head_rotation(const Eigen::Vector3d& u_c) {
+  const Eigen::Vector3d b = u_c.normalized();
+  Eigen::Vector3d r = Eigen::Vector3d::UnitZ().cross(b);
+  r = r.norm() < 1e-6 ? Eigen::Vector3d::UnitY() : r.normalized();
+  Eigen::Matrix3d R;
+  R.col(0) = b;
+  R.col(1) = r;
+  R.col(2) = b.cross(r);
+  return R;
+}
+
+Eigen::Vector2d azel_vec(const Eigen::Vector3d& u_crf) {
+  const vision::AzEl a = vision::azel_from_crf(u_crf);
+  return {a.az_rad, a.el_rad};
+}
+
+}  // namespace
+
+struct CameraChain::Impl {
+  const Scenario& s;
+  Eigen::Matrix3d C_bc;  // body -> chief CRF
+  vision::CameraModel view;
+  vision::FrameRenderer renderer;
+  std::map<std::string, std::unique_ptr<vision::DeputyTracker>> trackers;
+  vision::RenderedFrame frame;
+  std::int64_t t0_ns;
+  std::int64_t frame_index = 0;
+
+  static vision::CameraModel make_view(const Scenario& sc) {
+    vision::CameraModel c;
+    const double ifov_rad = sc.cooperative.camera_sigma_deg * std::numbers::pi / 180.0;
+    c.fx_px = c.fy_px = 1.0 / ifov_rad;
+    c.cx_px = c.cy_px = 0.5 * (kViewPx - 1);
+    c.width_px = c.height_px = kViewPx;
+    c.r_sc_b_m = sc.cooperative.r_sc_b_m;
+    return c;
+  }
+  static vision::RendererParams renderer_params(std::uint64_t seed) {
+    vision::RendererParams p;
+    p.seed = seed * 104729 + 3;
+    p.cloud_cover = 0.3;
+    return p;
+  }
+
+  Impl(const Scenario& sc, std::uint64_t seed)
+      : s(sc), C_bc(camera_C_bc(sc.cooperative)), view(make_view(sc)), renderer(view, renderer_params(seed)),
+        t0_ns(gnss::gps_time_from_week_tow(sc.gps_week, sc.start_tow_s)) {}
+};
+
+CameraChain::CameraChain(const Scenario& s, std::uint64_t seed) : impl_(std::make_unique<Impl>(s, seed)) {}
+CameraChain::~CameraChain() = default;
+
+bool CameraChain::measure(CooperativeMeasurement& m, const Eigen::Quaterniond& q_nb_est,
+                          const Eigen::Matrix3d& P_att_rad2) {
+  Impl& im = *impl_;
+  ++stats_.frames;
+  const Eigen::Vector3d& r_sc_b = im.s.cooperative.r_sc_b_m;
+  // Point the head at the predicted LOS (baseline + attitude estimate).
+  const Eigen::Vector3d u_c_pred = im.C_bc * (q_nb_est.conjugate() * m.r_sd_ned_m - r_sc_b);
+  const Eigen::Matrix3d R_head = head_rotation(u_c_pred);
+  im.view.C_bc_cv = kCvFromCrf * R_head.transpose() * im.C_bc;
+  auto& tracker = im.trackers[m.deputy_id];
+  if (!tracker) tracker = std::make_unique<vision::DeputyTracker>(im.view);
+  tracker->set_extrinsics(im.view.C_bc_cv);
+
+  // The frame, rendered from truth.
+  const TruthState x = truth_at(*im.s.chief().path, im.s.origin, m.t_s);
+  const Eigen::Vector3d r_cd_b_true = x.q_nb.conjugate() * m.true_r_sd_ned_m - r_sc_b;
+  vision::RenderDeputy d;
+  d.deputy_id = 1;
+  d.r_cd_cv_m = im.view.C_bc_cv * r_cd_b_true;
+  d.span_m = kSpan_m;
+  d.yaw_rad = 0.3 + 0.05 * m.t_s;
+  d.darkness = 0.6;
+  im.renderer.render_into(im.frame, im.frame_index++, {d});
+
+  vision::DeputyPrediction p;
+  p.deputy_id = 1;
+  p.r_sd_ned_m = m.r_sd_ned_m;
+  p.P_r_sd_ned_m2 = m.cov_r_sd_ned_m2;
+  p.q_nb = q_nb_est;
+  p.P_att_rad2 = P_att_rad2;
+  p.span_m = kSpan_m;
+  const std::int64_t t_ns = im.t0_ns + static_cast<std::int64_t>(std::llround(m.t_s * 1e9));
+  const vision::FrameResult r = tracker->process(im.frame.image, t_ns, {p});
+  last_ = CameraObservation{};
+  last_.frame_index = im.frame_index - 1;
+  if (!r.ok() || r.observations.empty() || !r.observations.front().measured) {
+    ++stats_.missed;
+    last_.reason = !r.ok() ? r.error : r.observations.empty() ? "no observation" : r.observations.front().reason;
+    if (r.ok() && !r.observations.empty()) last_.state = r.observations.front().state;
+    return false;
+  }
+  const vision::DeputyObservation& o = r.observations.front();
+  last_.measured = true;
+  last_.pixel_px = o.pixel_px;
+  last_.cov_px2 = o.cov_px2;
+  last_.score = o.score;
+  last_.state = o.state;
+  last_.size_px = im.frame.truth.front().size_px;
+  // Head CRF -> chief CRF: Az/El and the Jacobian of that rotation (central differences).
+  const auto chief_azel = [&](const Eigen::Vector2d& ae) {
+    return azel_vec(R_head * vision::crf_from_azel({ae.x(), ae.y()}));
+  };
+  const Eigen::Vector2d ae_head(o.azel.az_rad, o.azel.el_rad);
+  Eigen::Matrix2d J;
+  const double h = 1e-7;
+  for (int k = 0; k < 2; ++k) {
+    const Eigen::Vector2d dk = Eigen::Vector2d::Unit(k) * h;
+    Eigen::Vector2d diff = chief_azel(ae_head + dk) - chief_azel(ae_head - dk);
+    diff.x() = std::remainder(diff.x(), 2 * std::numbers::pi);
+    J.col(k) = diff / (2 * h);
+  }
+  const Eigen::Vector2d ae = chief_azel(ae_head);
+  m.az_rad = ae.x();
+  m.el_rad = ae.y();
+  m.cov_azel_rad2 = J * o.cov_azel_rad2 * J.transpose();
+
+  ++stats_.measured;
+  const Eigen::Vector2d e_px = o.pixel_px - im.frame.truth.front().pixel_px;
+  stats_.sum_sq_pixel_err_px2 += e_px.squaredNorm();
+  stats_.sum_nees_px += e_px.dot(o.cov_px2.ldlt().solve(e_px));
+  Eigen::Vector2d e_los = ae - azel_vec(im.C_bc * r_cd_b_true);
+  e_los.x() = std::remainder(e_los.x(), 2 * std::numbers::pi);
+  stats_.sum_sq_los_err_rad2 += e_los.squaredNorm();
+  return true;
+}
+
+}  // namespace coopnav::sim
