@@ -37,6 +37,14 @@ target_compile_definitions(swarm_multiprocess_tests PRIVATE COOPNAV_EXE="$<TARGE
   COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(swarm_multiprocess_tests coopnav)
 
+# The vision service: vision/los from detections in rendered frames, fused by the estimator.
+coopnav_test(NAME vision_multiprocess_tests LABEL multiprocess TIMEOUT 120
+  SOURCES tests/vision_multiprocess_test.cpp
+  LIBS coopnav::test_support)
+target_compile_definitions(vision_multiprocess_tests PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>"
+  COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(vision_multiprocess_tests coopnav)
+
 # Configuration errors of the swarm services are reported with the reason.
 set(_paper_scenario "${PROJECT_SOURCE_DIR}/sim/scenarios/paper/mu0_dchi70_r100.yaml")
 add_test(NAME cli_swarm_bad_clock

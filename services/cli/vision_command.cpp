@@ -1,27 +1,81 @@
 // coopnav vision: the chief camera's line of sight to each deputy -> coopnav/vision/los.
-// Simulated at measurement level from the scenario (the batch simulator's az/el with the
-// camera's white and correlated error). Association as the live service does it: a deputy
-// is searched for only where a CDGNSS baseline places it, so a LOS is published for a
-// deputy epoch only after its cdgnss/baseline has arrived.
+// Simulated from the scenario (default --los camera): for every cooperative epoch the chief's
+// camera view of the deputy is rendered from truth (vision renderer), the search window comes
+// from the deputy's cdgnss/baseline and the chief's nav/state (attitude and its covariance),
+// and the detector/tracker's pixel, mapped to Az/El with its covariance, is published
+// (sim::CameraChain, the same chain as `coopnav sim --fidelity full`). Association as in a
+// live run: a deputy is searched for only where a baseline places it, so a LOS is published for
+// a deputy epoch only after its baseline (and a nav/state) has arrived. --los measurement keeps
+// the measurement-level LOS (az/el drawn from truth with the scenario's camera errors).
 #include <cmath>
 #include <cstdio>
 #include <exception>
 #include <map>
 #include <memory>
 #include <mutex>
-#include <set>
+#include <optional>
+
+#include <Eigen/Geometry>
 
 #include "commands.hpp"
 #include "coopnav/bus/publisher.hpp"
 #include "coopnav/bus/subscription.hpp"
+#include "coopnav/sim/camera_chain.hpp"
 #include "coopnav/v1/cdgnss_baseline.pb.h"
+#include "coopnav/v1/nav_state.pb.h"
 #include "coopnav/v1/vision_los.pb.h"
 #include "swarm.hpp"
 
 namespace coopnav::cli {
 namespace {
 
-int run_vision(const swarm::ServiceOptions& opt, double association_wait_s) {
+struct BaselineSample {
+  Eigen::Vector3d r_sd_ned_m = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d cov_m2 = Eigen::Matrix3d::Identity();
+};
+
+struct Attitude {
+  std::int64_t t_gps_ns = 0;
+  Eigen::Quaterniond q_nb = Eigen::Quaterniond::Identity();
+  Eigen::Matrix3d P_att_rad2 = Eigen::Matrix3d::Identity();
+};
+
+v1::TrackState to_proto(vision::TrackState s) {
+  switch (s) {
+    case vision::TrackState::tracking: return v1::TRACK_STATE_TRACKED;
+    case vision::TrackState::reacquired: return v1::TRACK_STATE_REACQUIRED;
+    case vision::TrackState::coasting: return v1::TRACK_STATE_COASTING;
+    case vision::TrackState::lost: return v1::TRACK_STATE_LOST;
+  }
+  return v1::TRACK_STATE_UNSPECIFIED;
+}
+
+// The attitude block of nav/state's covariance (diagonal, labelled rho_n rho_e rho_d).
+std::optional<Attitude> attitude_of(const v1::NavState& n) {
+  Attitude a;
+  a.t_gps_ns = n.header().t_gps_ns();
+  a.q_nb = Eigen::Quaterniond(n.q_nb().w(), n.q_nb().x(), n.q_nb().y(), n.q_nb().z());
+  if (!(std::abs(a.q_nb.norm() - 1.0) < 1e-3)) return std::nullopt;
+  a.q_nb.normalize();
+  a.P_att_rad2.setZero();
+  int found = 0;
+  const auto& cov = n.error_covariance();
+  for (int i = 0; i < n.error_state_labels_size(); ++i) {
+    const std::string& l = n.error_state_labels(i);
+    const int k = l == "rho_n" ? 0 : l == "rho_e" ? 1 : l == "rho_d" ? 2 : -1;
+    if (k < 0) continue;
+    const int idx = cov.cols() > 1 ? i * static_cast<int>(cov.cols()) + i : i;  // diagonal, or a full matrix
+    if (idx >= cov.values_size()) return std::nullopt;
+    const double v = cov.values(idx);
+    if (!std::isfinite(v) || v <= 0.0) return std::nullopt;
+    a.P_att_rad2(k, k) = v;
+    ++found;
+  }
+  if (found != 3) return std::nullopt;
+  return a;
+}
+
+int run_vision(const swarm::ServiceOptions& opt, double association_wait_s, const std::string& los_mode) {
   swarm::install_stop_handlers();
   const swarm::SimContext ctx = swarm::load_sim(opt, true);
   if (ctx.scenario.chief().id != opt.vehicle) {
@@ -29,50 +83,97 @@ int run_vision(const swarm::ServiceOptions& opt, double association_wait_s) {
                  opt.vehicle.c_str());
     return 2;
   }
+  const bool camera_mode = los_mode == "camera";
   bus::Bus bus(swarm::bus_options(opt, ctx.clock, opt.vehicle));
   bus::Publisher<v1::VisionLos> los_pub(bus, bus::topic::vision_los);
   std::mutex mutex;
-  std::set<std::pair<std::string, std::int64_t>> baselines;  // (deputy, epoch) with a baseline
-  bus::Subscription<v1::CdgnssBaseline> baseline_sub(bus, bus::topic::cdgnss_baseline,
-                                                     [&](const v1::CdgnssBaseline& b, const bus::SampleMeta& meta) {
-                                                       if (meta.vehicle != opt.vehicle) return;  // our own chief only
-                                                       std::lock_guard lock(mutex);
-                                                       baselines.emplace(b.deputy(), b.header().t_gps_ns());
-                                                     });
-  std::printf("vision: %s camera on %s domain %d, clock %s\n", opt.vehicle.c_str(), opt.dds.c_str(), opt.domain,
-              ctx.clock.spec().c_str());
+  std::map<std::pair<std::string, std::int64_t>, BaselineSample> baselines;  // (deputy, epoch)
+  std::optional<Attitude> attitude;
+  std::uint64_t bad_nav_states = 0;
+  bus::Subscription<v1::CdgnssBaseline> baseline_sub(
+      bus, bus::topic::cdgnss_baseline, [&](const v1::CdgnssBaseline& b, const bus::SampleMeta& meta) {
+        if (meta.vehicle != opt.vehicle) return;  // our own chief only
+        BaselineSample s;
+        s.r_sd_ned_m = {b.r_sd_ned_m().x(), b.r_sd_ned_m().y(), b.r_sd_ned_m().z()};
+        const auto& u = b.r_sd_cov_ned_m2().upper();
+        if (u.size() == 6) s.cov_m2 << u[0], u[1], u[2], u[1], u[3], u[4], u[2], u[4], u[5];
+        std::lock_guard lock(mutex);
+        baselines[{b.deputy(), b.header().t_gps_ns()}] = s;
+      });
+  bus::Subscription<v1::NavState> nav_sub(bus, bus::topic::nav_state, [&](const v1::NavState& n, const bus::SampleMeta& meta) {
+    if (meta.vehicle != opt.vehicle) return;
+    const auto a = attitude_of(n);
+    std::lock_guard lock(mutex);
+    if (!a) {
+      ++bad_nav_states;
+      return;
+    }
+    if (!attitude || a->t_gps_ns >= attitude->t_gps_ns) attitude = a;
+  });
+  std::printf("vision: %s camera on %s domain %d, clock %s, LOS from %s\n", opt.vehicle.c_str(), opt.dds.c_str(),
+              opt.domain, ctx.clock.spec().c_str(), camera_mode ? "rendered frames (detector)" : "measurement level");
   std::fflush(stdout);
 
+  sim::CameraChain chain(ctx.scenario, ctx.seed);
   const auto& coop = ctx.streams.cooperative;
   std::size_t i = 0;
   const double t_start = std::max(0.0, ctx.now_s());
   while (i < coop.size() && coop[i].t_s < t_start) ++i;
-  std::map<std::string, std::uint64_t> published, unassociated;
+  std::map<std::string, std::uint64_t> published, unassociated, missed, no_attitude;
   std::uint64_t frame = 0;
   v1::VisionLos m;
   while (!swarm::stop_requested()) {
     const double now = ctx.now_s();
     if (now > ctx.scenario.duration_s + association_wait_s + 0.5) break;
     for (; i < coop.size() && coop[i].t_s <= now - association_wait_s; ++i) {
-      const auto& c = coop[i];
+      sim::CooperativeMeasurement c = coop[i];
       const std::int64_t t_ns = ctx.gps_ns_at(c.t_s);
-      bool associated = false;
+      std::optional<BaselineSample> baseline;
+      std::optional<Attitude> att;
       {
         std::lock_guard lock(mutex);
         for (auto it = baselines.lower_bound({c.deputy_id, t_ns - 1'000'000});
-             it != baselines.end() && it->first == c.deputy_id && it->second <= t_ns + 1'000'000; ++it) {
-          associated = true;
+             it != baselines.end() && it->first.first == c.deputy_id && it->first.second <= t_ns + 1'000'000; ++it) {
+          baseline = it->second;
         }
+        att = attitude;
         // Forget epochs well behind the ones still to come.
-        std::erase_if(baselines, [&](const auto& k) { return k.second < t_ns - 10'000'000'000; });
+        std::erase_if(baselines, [&](const auto& k) { return k.first.second < t_ns - 10'000'000'000; });
       }
-      if (!associated) {
+      if (!baseline) {
         ++unassociated[c.deputy_id];
         continue;
       }
       m.Clear();
+      if (camera_mode) {
+        if (!att) {
+          ++no_attitude[c.deputy_id];
+          continue;
+        }
+        c.r_sd_ned_m = baseline->r_sd_ned_m;
+        c.cov_r_sd_ned_m2 = baseline->cov_m2;
+        if (!chain.measure(c, att->q_nb, att->P_att_rad2)) {
+          ++missed[c.deputy_id];
+          continue;
+        }
+        const sim::CameraObservation& o = chain.last();
+        m.mutable_header()->set_source("camera");
+        m.set_pixel_u_px(o.pixel_px.x());
+        m.set_pixel_v_px(o.pixel_px.y());
+        m.mutable_pixel_cov_px2()->add_upper(o.cov_px2(0, 0));
+        m.mutable_pixel_cov_px2()->add_upper(o.cov_px2(0, 1));
+        m.mutable_pixel_cov_px2()->add_upper(o.cov_px2(1, 1));
+        m.set_score(o.score);
+        m.set_track_state(to_proto(o.state));
+        m.set_blob_size_px(o.size_px);
+        m.set_frame_index(static_cast<std::uint64_t>(o.frame_index));
+      } else {
+        m.mutable_header()->set_source("sim-camera");
+        m.set_score(1.0);
+        m.set_track_state(v1::TRACK_STATE_TRACKED);
+        m.set_frame_index(++frame);
+      }
       m.mutable_header()->set_t_gps_ns(t_ns);
-      m.mutable_header()->set_source("sim-camera");
       m.set_deputy(c.deputy_id);
       m.set_camera("cam0");
       const double u1 = std::cos(c.el_rad) * std::cos(c.az_rad), u2 = std::cos(c.el_rad) * std::sin(c.az_rad),
@@ -85,9 +186,6 @@ int run_vision(const swarm::ServiceOptions& opt, double association_wait_s) {
       m.mutable_azel_cov_rad2()->add_upper(c.cov_azel_rad2(0, 0));
       m.mutable_azel_cov_rad2()->add_upper(c.cov_azel_rad2(0, 1));
       m.mutable_azel_cov_rad2()->add_upper(c.cov_azel_rad2(1, 1));
-      m.set_score(1.0);
-      m.set_track_state(v1::TRACK_STATE_TRACKED);
-      m.set_frame_index(++frame);
       if (los_pub.publish(m, c.deputy_id) == bus::PublishResult::ok) ++published[c.deputy_id];
     }
     swarm::nap_ms(5);
@@ -96,6 +194,17 @@ int run_vision(const swarm::ServiceOptions& opt, double association_wait_s) {
   for (const auto& [id, n] : published) std::printf(" %s %llu LOS", id.c_str(), static_cast<unsigned long long>(n));
   for (const auto& [id, n] : unassociated)
     std::printf(" (%s %llu epochs without a baseline)", id.c_str(), static_cast<unsigned long long>(n));
+  for (const auto& [id, n] : no_attitude)
+    std::printf(" (%s %llu epochs before the first nav/state)", id.c_str(), static_cast<unsigned long long>(n));
+  for (const auto& [id, n] : missed)
+    std::printf(" (%s %llu frames without a detection)", id.c_str(), static_cast<unsigned long long>(n));
+  if (camera_mode) {
+    const sim::CameraChainStats& st = chain.stats();
+    std::printf("; camera: %llu frames, %llu detected, pixel error RMS %.3f px", static_cast<unsigned long long>(st.frames),
+                static_cast<unsigned long long>(st.measured),
+                st.measured > 0 ? std::sqrt(st.sum_sq_pixel_err_px2 / static_cast<double>(st.measured)) : 0.0);
+  }
+  if (bad_nav_states > 0) std::printf("; %llu nav/state without a usable attitude", static_cast<unsigned long long>(bad_nav_states));
   std::printf("\n");
   return 0;
 }
@@ -105,13 +214,18 @@ int run_vision(const swarm::ServiceOptions& opt, double association_wait_s) {
 void add_vision_command(CLI::App& app, Registry& registry) {
   auto opt = std::make_shared<swarm::ServiceOptions>();
   auto wait = std::make_shared<double>(0.8);
-  CLI::App* cmd = app.add_subcommand("vision", "chief camera LOS per deputy (simulated, measurement level) -> vision/los");
+  auto los = std::make_shared<std::string>("camera");
+  CLI::App* cmd = app.add_subcommand("vision", "chief camera LOS per deputy (simulated: rendered frames through the detector) -> vision/los");
   swarm::add_service_options(*cmd, *opt);
   cmd->add_option("--association-wait", *wait, "simulated seconds to wait for a deputy's baseline")->check(CLI::Range(0.0, 5.0));
-  cmd->callback([&registry, opt, wait] {
-    registry.action = [opt, wait] {
+  cmd->add_option("--los", *los,
+                  "camera (rendered frames, search windows from cdgnss/baseline and nav/state, detector and tracker) | "
+                  "measurement (az/el drawn from truth with the scenario's camera errors)")
+      ->check(CLI::IsMember({"camera", "measurement"}));
+  cmd->callback([&registry, opt, wait, los] {
+    registry.action = [opt, wait, los] {
       try {
-        return run_vision(*opt, *wait);
+        return run_vision(*opt, *wait, *los);
       } catch (const std::exception& e) {
         std::fprintf(stderr, "vision: %s\n", e.what());
         return 2;
