@@ -25,3 +25,10 @@ add_dependencies(bench_bus bus_probe)
 coopnav_benchmark(NAME bench_vision
   SOURCES vision_bench.cpp
   LIBS coopnav::vision)
+
+# The live swarm as processes: end-to-end latency and the chief's CPU with 1, 4, 16 deputies.
+coopnav_benchmark(NAME bench_swarm
+  SOURCES swarm_bench.cpp
+  LIBS coopnav::test_support)
+target_compile_definitions(bench_swarm PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>" COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(bench_swarm coopnav)
