@@ -12,7 +12,7 @@ vehicles:
   - id: chief
     role: chief
     dds: cyclone
-    services: [sensors, gnss, vision, estimator]   # gnss runs --cdgnss on the chief
+    services: [sensors, gnss, vision, estimator]   # gnss runs --cdgnss on the chief: RTKLIB on the deputies' gnss/raw
   - id: deputy1
     role: deputy
     dds: fastdds
