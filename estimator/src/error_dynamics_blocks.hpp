@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 
 #include "coopnav/estimator/error_dynamics.hpp"
 #include "coopnav/estimator/error_state.hpp"
@@ -28,47 +29,77 @@ ProcessNoiseTerms process_noise_terms(const NavState& x, const FilterConfig& con
 void strapdown_step(NavState& x, const Eigen::Vector3d& specific_force_b_mps2, const Eigen::Vector3d& angular_rate_b_radps,
                     double dt_s, const LocalEarth& earth_terms);
 
-namespace detail {
-// out.col(i) = M.col(i) + dt sum_k F(i, k) M.col(k) for the rows i of one 3x3 block of F:
-// linear combinations of contiguous columns (axpys of 17), skipping F's zero coefficients.
-template <class Out, class In>
-inline void add_block_times_columns(const Eigen::Matrix3d& B, double dt, int row0, int col0, const In& M, Out& out) {
-  for (int c = 0; c < 3; ++c)
-    for (int r = 0; r < 3; ++r) {
-      const double f = B(r, c);
-      if (f != 0.0) out.col(row0 + r).noalias() += (f * dt) * M.col(col0 + c);
-    }
-}
-}  // namespace detail
+// The navigation rows (position, velocity, attitude) of dt F as sparse lists: row i of Phi is
+// e_i + sum_j coeff[i][j] e_{col[i][j]}^T.
+struct TransitionRows {
+  std::array<int, 9> count{};
+  std::array<std::array<int, 15>, 9> col{};
+  std::array<std::array<double, 15>, 9> coeff{};
 
-// out = M Phi^T with Phi = I + F dt, from F's non-zero blocks (out must not alias M). Column i
-// of the result is a combination of M's columns, so every operation is a vectorized axpy.
-inline void multiply_by_transition_transpose(const ErrorDynamicsBlocks& b, double dt, const ErrorCovariance& M,
-                                             ErrorCovariance& out) {
+  TransitionRows(const ErrorDynamicsBlocks& b, double dt) {
+    using namespace error_index;
+    add(b.pp, dt, kPosition, kPosition);
+    add(b.pv, dt, kPosition, kVelocity);
+    add(b.vp, dt, kVelocity, kPosition);
+    add(b.vv, dt, kVelocity, kVelocity);
+    add(b.vr, dt, kVelocity, kAttitude);
+    add(b.vba, dt, kVelocity, kAccelBias);
+    add(b.rp, dt, kAttitude, kPosition);
+    add(b.rv, dt, kAttitude, kVelocity);
+    add(b.rr, dt, kAttitude, kAttitude);
+    add(b.rbg, dt, kAttitude, kGyroBias);
+  }
+
+ private:
+  void add(const Eigen::Matrix3d& B, double dt, int row0, int col0) {
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c)
+        if (B(r, c) != 0.0) {
+          const auto i = static_cast<std::size_t>(row0 + r);
+          const auto n = static_cast<std::size_t>(count[i]++);
+          col[i][n] = col0 + c;
+          coeff[i][n] = B(r, c) * dt;
+        }
+  }
+};
+
+// out = M Phi^T with Phi = I + F dt (out must not alias M). Column i of the result is M's column
+// i plus a combination of M's columns (contiguous, 17 doubles): each is accumulated in registers
+// (8 packets and a scalar) and stored once.
+inline void multiply_by_transition_transpose(const ErrorDynamicsBlocks& b, const TransitionRows& rows, double dt,
+                                             const ErrorCovariance& M, ErrorCovariance& out) {
   using namespace error_index;
-  out = M;  // the identity part
-  using detail::add_block_times_columns;
-  add_block_times_columns(b.pp, dt, kPosition, kPosition, M, out);
-  add_block_times_columns(b.pv, dt, kPosition, kVelocity, M, out);
-  add_block_times_columns(b.vp, dt, kVelocity, kPosition, M, out);
-  add_block_times_columns(b.vv, dt, kVelocity, kVelocity, M, out);
-  add_block_times_columns(b.vr, dt, kVelocity, kAttitude, M, out);
-  add_block_times_columns(b.vba, dt, kVelocity, kAccelBias, M, out);
-  add_block_times_columns(b.rp, dt, kAttitude, kPosition, M, out);
-  add_block_times_columns(b.rv, dt, kAttitude, kVelocity, M, out);
-  add_block_times_columns(b.rr, dt, kAttitude, kAttitude, M, out);
-  add_block_times_columns(b.rbg, dt, kAttitude, kGyroBias, M, out);
-  out.template middleCols<3>(kAccelBias) *= 1.0 - dt * b.inv_tau_accel;
-  out.template middleCols<3>(kGyroBias) *= 1.0 - dt * b.inv_tau_gyro;
-  out.col(kClockBias).noalias() += dt * M.col(kClockDrift);
+  static_assert(kErrorStateDim == 17);
+  using Head = Eigen::Matrix<double, 16, 1>;
+  for (int i = 0; i < 9; ++i) {
+    const double* src = M.data() + kErrorStateDim * i;
+    Head acc = Eigen::Map<const Head>(src);
+    double tail = src[16];
+    const auto ii = static_cast<std::size_t>(i);
+    for (int j = 0; j < rows.count[ii]; ++j) {
+      const double f = rows.coeff[ii][static_cast<std::size_t>(j)];
+      const double* s = M.data() + kErrorStateDim * rows.col[ii][static_cast<std::size_t>(j)];
+      acc.noalias() += f * Eigen::Map<const Head>(s);
+      tail += f * s[16];
+    }
+    double* dst = out.data() + kErrorStateDim * i;
+    Eigen::Map<Head> dst_head(dst);
+    dst_head = acc;
+    dst[16] = tail;
+  }
+  out.template middleCols<3>(kAccelBias) = (1.0 - dt * b.inv_tau_accel) * M.template middleCols<3>(kAccelBias);
+  out.template middleCols<3>(kGyroBias) = (1.0 - dt * b.inv_tau_gyro) * M.template middleCols<3>(kGyroBias);
+  out.col(kClockBias) = M.col(kClockBias) + dt * M.col(kClockDrift);
+  out.col(kClockDrift) = M.col(kClockDrift);
 }
 
 // P = Phi P Phi^T (Phi = I + F dt) as (P Phi^T)^T Phi^T: two passes of the column kernel with a
 // transpose between them, then the two triangles averaged.
 inline void propagate_covariance(const ErrorDynamicsBlocks& b, double dt, ErrorCovariance& P, ErrorCovariance& scratch) {
-  multiply_by_transition_transpose(b, dt, P, scratch);  // P Phi^T
-  P = scratch.transpose();                              // Phi P
-  multiply_by_transition_transpose(b, dt, P, scratch);  // Phi P Phi^T
+  const TransitionRows rows(b, dt);
+  multiply_by_transition_transpose(b, rows, dt, P, scratch);  // P Phi^T
+  P = scratch.transpose();                                    // Phi P
+  multiply_by_transition_transpose(b, rows, dt, P, scratch);  // Phi P Phi^T
   P = 0.5 * (scratch + scratch.transpose());
 }
 
