@@ -126,12 +126,15 @@ struct SmallTargetDetector::Impl {
 
   // The regular subsample every robust statistic uses: about 16000 points, rows stepped by
   // `step`, columns offset per row; x + 1 stays inside the row (for neighbour differences).
-  static int sample_step(const cv::Mat& m) { return std::max(1, static_cast<int>(std::sqrt(m.total() / 16000.0))); }
+  static int sample_step(const cv::Mat& m, double target = 16000.0) {
+    return std::max(1, static_cast<int>(std::sqrt(static_cast<double>(m.total()) / target)));
+  }
 
   // Median of a regular subsample of `m` (CV_32F), and the deviation 1.4826 * MAD; with
   // `horizontal_difference` the samples are m(x+1) - m(x) (pixel noise * sqrt(2), background removed).
-  void robust_stats(const cv::Mat& m, bool horizontal_difference, double& median, double& sigma) {
-    const int step = sample_step(m);
+  void robust_stats(const cv::Mat& m, bool horizontal_difference, double& median, double& sigma,
+                    double target_samples = 16000.0) {
+    const int step = sample_step(m, target_samples);
     samples.clear();
     for (int y = 0; y < m.rows; y += step) {
       const float* r = m.ptr<float>(y);
@@ -236,7 +239,9 @@ struct SmallTargetDetector::Impl {
     const double s_px = smoothing_px(expected);
     cv::GaussianBlur(contrast, smooth, cv::Size(0, 0), s_px);
     double spread_smooth = 0.0;
-    robust_stats(smooth, false, median, spread_smooth);
+    // The smoothed contrast is correlated over the Gaussian's width: a quarter of its pixels
+    // carries nearly all of its statistics.
+    robust_stats(smooth, false, median, spread_smooth, 4000.0);
     // The morphology output is not white: its smoothed spread is the threshold scale, but never
     // less than white pixel noise through the Gaussian, sigma / (2 sqrt(pi) s).
     sigma_smooth = std::max(spread_smooth, sigma_raw / (2.0 * std::sqrt(M_PI) * s_px));
