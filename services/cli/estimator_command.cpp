@@ -152,6 +152,52 @@ struct Options {
   bool compare = true;
 };
 
+// What never reached the filter, as two more sources of nav/state: "bus" (samples the bus
+// dropped, summed over this process's topics, by reason) and "input" (valid samples the
+// service refused: another vehicle's data, IMU samples out of order, unpaired halves).
+struct InputCounts {
+  std::uint64_t wrong_vehicle = 0, stale_imu = 0, unpaired = 0, unusable_sats = 0;
+};
+
+void add_reason(v1::SourceStatistics* s, const char* reason, std::uint64_t n) {
+  if (n == 0) return;
+  auto* rc = s->add_rejected();
+  rc->set_reason(reason);
+  rc->set_count(n);
+}
+
+void fill_input_sources(v1::NavState& out, const bus::Bus& bus, const InputCounts& in) {
+  auto* b = out.add_sources();
+  b->set_source("bus");
+  bus::TopicCounters sum;
+  for (const auto& c : bus.counters()) {
+    sum.accepted += c.accepted;
+    sum.unparsable += c.unparsable;
+    sum.wrong_type += c.wrong_type;
+    sum.unsupported_schema += c.unsupported_schema;
+    sum.inconsistent_envelope += c.inconsistent_envelope;
+    sum.from_future += c.from_future;
+    sum.too_old += c.too_old;
+    sum.oversized += c.oversized;
+    sum.queue_overflow += c.queue_overflow;
+  }
+  b->set_accepted(sum.accepted);
+  add_reason(b, "unparsable", sum.unparsable);
+  add_reason(b, "wrong_type", sum.wrong_type);
+  add_reason(b, "unsupported_schema", sum.unsupported_schema);
+  add_reason(b, "inconsistent_envelope", sum.inconsistent_envelope);
+  add_reason(b, "from_future", sum.from_future);
+  add_reason(b, "too_old", sum.too_old);
+  add_reason(b, "oversized", sum.oversized);
+  add_reason(b, "queue_overflow", sum.queue_overflow);
+  auto* i = out.add_sources();
+  i->set_source("input");
+  add_reason(i, "wrong_vehicle", in.wrong_vehicle);
+  add_reason(i, "stale_imu", in.stale_imu);
+  add_reason(i, "unpaired_cooperative", in.unpaired);
+  add_reason(i, "unusable_satellite", in.unusable_sats);
+}
+
 void fill_sources(v1::NavState& out, const estimator::CooperativeFilter& f, std::uint64_t& rejected_total) {
   rejected_total = 0;
   for (int src = 0; src < static_cast<int>(estimator::Source::count); ++src) {
@@ -213,7 +259,8 @@ int run_estimator(const Options& opt) {
   std::map<std::pair<std::int64_t, std::string>, CoopPartial> partial;
   std::deque<estimator::CooperativeObs> coop_ready;
   std::vector<v1::ImuSample> imu_batch;
-  std::uint64_t wrong_vehicle = 0, before_init = 0, unpaired = 0, unusable_sats = 0, published = 0;
+  InputCounts in;
+  std::uint64_t published = 0;
   const std::int64_t publish_dt_ns = static_cast<std::int64_t>(1e9 / opt.rate_hz);
   std::int64_t next_publish_ns = 0;
   const std::int64_t end_ns = ctx.gps_ns_at(s.duration_s);
@@ -233,7 +280,7 @@ int run_estimator(const Options& opt) {
     }
     if (!initialized) {
       if (truth.empty()) {
-        while (imu_sub.take()) ++before_init;
+        while (imu_sub.take()) ++in.stale_imu;
         swarm::nap_ms(5);
         continue;
       }
@@ -248,11 +295,11 @@ int run_estimator(const Options& opt) {
       std::fflush(stdout);
     }
     while (auto r = raw_sub.take()) {
-      if (r->vehicle != me) ++wrong_vehicle;
+      if (r->vehicle != me) ++in.wrong_vehicle;
       else raws.push_back(std::move(r->message));
     }
     while (auto m = mag_sub.take()) {
-      if (m->vehicle != me) ++wrong_vehicle;
+      if (m->vehicle != me) ++in.wrong_vehicle;
       else mags.push_back(std::move(m->message));
     }
     auto complete = [&](const std::pair<std::int64_t, std::string>& key) {
@@ -275,7 +322,7 @@ int run_estimator(const Options& opt) {
     };
     while (auto b = baseline_sub.take()) {
       if (b->vehicle != me) {
-        ++wrong_vehicle;
+        ++in.wrong_vehicle;
         continue;
       }
       const auto key = std::make_pair(b->message.header().t_gps_ns(), b->message.deputy());
@@ -284,7 +331,7 @@ int run_estimator(const Options& opt) {
     }
     while (auto l = los_sub.take()) {
       if (l->vehicle != me) {
-        ++wrong_vehicle;
+        ++in.wrong_vehicle;
         continue;
       }
       const auto key = std::make_pair(l->message.header().t_gps_ns(), l->message.deputy());
@@ -293,13 +340,13 @@ int run_estimator(const Options& opt) {
     }
     // Halves that found no partner within the filter's history are counted and dropped.
     while (!partial.empty() && partial.begin()->first.first < last_imu_ns - 3'000'000'000) {
-      ++unpaired;
+      ++in.unpaired;
       partial.erase(partial.begin());
     }
 
     imu_batch.clear();
     while (auto m = imu_sub.take()) {
-      if (m->vehicle != me) ++wrong_vehicle;
+      if (m->vehicle != me) ++in.wrong_vehicle;
       else imu_batch.push_back(std::move(m->message));
     }
     std::sort(imu_batch.begin(), imu_batch.end(),
@@ -307,7 +354,7 @@ int run_estimator(const Options& opt) {
     for (const auto& m : imu_batch) {
       const std::int64_t t_ns = m.header().t_gps_ns();
       if (t_ns <= last_imu_ns) {
-        ++before_init;
+        ++in.stale_imu;
         continue;
       }
       estimator::ImuSample sample;
@@ -321,7 +368,7 @@ int run_estimator(const Options& opt) {
       while (!raws.empty() && raws.front().header().t_gps_ns() <= t_ns) {
         const auto& st = coop.state();
         const Eigen::Vector3d r_rx = estimator::geodesy::geodetic_to_ecef(st.lat_rad, st.lon_rad, st.height_m);
-        const auto prs = pseudoranges(raws.front(), *ctx.nav, r_rx, unusable_sats);
+        const auto prs = pseudoranges(raws.front(), *ctx.nav, r_rx, in.unusable_sats);
         const std::int64_t te = raws.front().header().t_gps_ns();
         if (te > init_ns) {
           coop.update_pseudoranges(te, prs);
@@ -383,6 +430,7 @@ int run_estimator(const Options& opt) {
           out.add_error_state_labels(label);
         std::uint64_t rejected = 0;
         fill_sources(out, coop, rejected);
+        fill_input_sources(out, bus, in);
         for (const auto& d : coop.deputies()) {
           if (d.last_fused_t_gps_ns > 0 &&
               static_cast<double>(t_ns - d.last_fused_t_gps_ns) * 1e-9 <= opt.deputy_window_s + 1.0 / s.cooperative.rate_hz)
@@ -411,9 +459,9 @@ int run_estimator(const Options& opt) {
   }
   std::printf("estimator: done: %llu nav/state published; rejected before fusing: %llu wrong vehicle, %llu stale IMU, "
               "%llu unpaired cooperative halves, %llu unusable satellites\n",
-              static_cast<unsigned long long>(published), static_cast<unsigned long long>(wrong_vehicle),
-              static_cast<unsigned long long>(before_init), static_cast<unsigned long long>(unpaired),
-              static_cast<unsigned long long>(unusable_sats));
+              static_cast<unsigned long long>(published), static_cast<unsigned long long>(in.wrong_vehicle),
+              static_cast<unsigned long long>(in.stale_imu), static_cast<unsigned long long>(in.unpaired),
+              static_cast<unsigned long long>(in.unusable_sats));
   for (const auto& d : coop.deputies())
     std::printf("estimator: deputy %s fused %llu rejected %llu\n", d.deputy_id.c_str(), static_cast<unsigned long long>(d.fused),
                 static_cast<unsigned long long>(d.rejected));

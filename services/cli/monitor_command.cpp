@@ -2,7 +2,8 @@
 // heard (role, last heard, GNSS fix, baselines, deputies in the chief's filter, attitude and
 // bias sigmas, error against sim/truth when present) and join/leave events. --json prints
 // one JSON object per line: {"event":"nav",...} per nav/state, {"event":"peer",...} per
-// join/leave, {"event":"summary",...} at exit.
+// join/leave, {"event":"traffic",...} per vehicle and --interval (cumulative fixes, baselines,
+// LOS, nav/state), {"event":"summary",...} at exit.
 #include <cmath>
 #include <cstdio>
 #include <exception>
@@ -36,7 +37,7 @@ struct VehicleView {
   double acc_sigma = 0, gyro_sigma = 0;
   std::optional<v1::SimTruth> truth;
   double heading_err_deg = NAN, acc_err = NAN, gyro_err = NAN;
-  std::uint64_t nav_states = 0;
+  std::uint64_t nav_states = 0, fixes = 0;
   bool online = true;
 };
 
@@ -99,6 +100,7 @@ int run_monitor(const MonitorOptions& opt) {
         auto& v = vehicles[std::string(m.vehicle)];
         v.last_heard_ns = std::max(v.last_heard_ns, m.stamp_ns);
         v.fix = fix_name(f.status());
+        ++v.fixes;
       },
       on_peer);
   bus::Subscription<v1::CdgnssBaseline> baseline_sub(bus, bus::topic::cdgnss_baseline,
@@ -143,12 +145,25 @@ int run_monitor(const MonitorOptions& opt) {
         if (opt.json) {
           std::string used;
           for (const auto& u : v.deputies_used) used += (used.empty() ? "\"" : ",\"") + json_escape(u) + "\"";
+          // Per-deputy fused counts, and what never reached the filter ("bus" and "input" sources).
+          std::string fused, rejected;
+          for (const auto& src : n.sources()) {
+            if (src.source().rfind("coop/", 0) == 0) {
+              fused += (fused.empty() ? "\"" : ",\"") + json_escape(src.source().substr(5)) + "\":" + std::to_string(src.accepted());
+            } else if (src.source() == "bus" || src.source() == "input") {
+              for (const auto& r : src.rejected())
+                rejected += (rejected.empty() ? "\"" : ",\"") + src.source() + "/" + json_escape(r.reason()) + "\":" + std::to_string(r.count());
+            }
+          }
           std::printf(
               "{\"event\":\"nav\",\"vehicle\":\"%s\",\"t_s\":%.3f,\"deputies_used\":[%s],\"n_deputies\":%zu,\"att_sigma_deg\":[%.4f,%.4f,%.4f],"
-              "\"acc_bias_sigma_mps2\":%.3e,\"gyro_bias_sigma_radps\":%.3e,\"heading_err_deg\":%.4f,\"imu_samples\":%llu}\n",
+              "\"acc_bias_sigma_mps2\":%.3e,\"gyro_bias_sigma_radps\":%.3e,\"heading_err_deg\":%.4f,\"acc_bias_err_mps2\":%.4e,"
+              "\"gyro_bias_err_radps\":%.4e,\"imu_samples\":%llu,\"fused\":{%s},\"not_fused\":{%s}}\n",
               json_escape(std::string(m.vehicle)).c_str(), t_rel(n.header().t_gps_ns()), used.c_str(), v.deputies_used.size(),
               v.att_sigma_deg[0], v.att_sigma_deg[1], v.att_sigma_deg[2], v.acc_sigma, v.gyro_sigma,
-              std::isfinite(v.heading_err_deg) ? v.heading_err_deg : 0.0, static_cast<unsigned long long>(n.imu_samples()));
+              std::isfinite(v.heading_err_deg) ? v.heading_err_deg : 0.0, std::isfinite(v.acc_err) ? v.acc_err : -1.0,
+              std::isfinite(v.gyro_err) ? v.gyro_err : -1.0, static_cast<unsigned long long>(n.imu_samples()), fused.c_str(),
+              rejected.c_str());
           std::fflush(stdout);
         }
         ++nav_lines;
@@ -163,6 +178,22 @@ int run_monitor(const MonitorOptions& opt) {
   while (!swarm::stop_requested()) {
     const double now_s = ctx.now_s();
     if (opt.until_s > 0.0 && now_s > opt.until_s) break;
+    // JSON: every interval one "traffic" line per vehicle with its cumulative counts, so that
+    // scripts see which streams keep flowing (e.g. baselines while the estimator restarts).
+    if (opt.json && swarm::unix_now_ns() >= next_table_ns) {
+      next_table_ns += static_cast<std::int64_t>(opt.interval_s * 1e9);
+      std::lock_guard lock(mutex);
+      for (const auto& [id, v] : vehicles) {
+        std::uint64_t baselines = 0;
+        for (const auto& [d, n] : v.baselines) baselines += n;
+        std::printf("{\"event\":\"traffic\",\"vehicle\":\"%s\",\"t_s\":%.3f,\"fixes\":%llu,\"baselines\":%llu,\"los\":%llu,"
+                    "\"nav_states\":%llu}\n",
+                    json_escape(id).c_str(), now_s, static_cast<unsigned long long>(v.fixes),
+                    static_cast<unsigned long long>(baselines), static_cast<unsigned long long>(v.los),
+                    static_cast<unsigned long long>(v.nav_states));
+      }
+      std::fflush(stdout);
+    }
     if (!opt.json && swarm::unix_now_ns() >= next_table_ns) {
       next_table_ns += static_cast<std::int64_t>(opt.interval_s * 1e9);
       std::lock_guard lock(mutex);

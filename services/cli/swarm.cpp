@@ -126,6 +126,7 @@ bus::BusOptions bus_options(const ServiceOptions& opt, const RunClock& clock, co
   b.now_gps_ns = [clock] { return clock.now_gps_ns(); };
   // Faster-than-real-time runs: a sample in flight for a wall millisecond is `rate` ms old.
   b.max_future_ns = static_cast<std::int64_t>(2e9 * std::max(1.0, clock.rate()));
+  b.report_drops_at_close = true;  // every service's log ends with what its bus rejected
   return b;
 }
 

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <string>
 #include <utility>
 
 #include "bus_state.hpp"
@@ -139,7 +140,25 @@ void BusState::remove_writer(EnvelopeWriter* w) {
 }  // namespace detail
 
 Bus::Bus(BusOptions options) : state_(std::make_shared<detail::BusState>(std::move(options))) {}
-Bus::~Bus() = default;
+Bus::~Bus() {
+  if (!state_->options.report_drops_at_close) return;
+  for (const TopicCounters& c : counters()) {
+    if (c.dropped() == 0) continue;
+    std::string reasons;
+    const std::pair<DropReason, std::uint64_t> by_reason[] = {
+        {DropReason::unparsable, c.unparsable},       {DropReason::wrong_type, c.wrong_type},
+        {DropReason::unsupported_schema, c.unsupported_schema}, {DropReason::inconsistent_envelope, c.inconsistent_envelope},
+        {DropReason::from_future, c.from_future},     {DropReason::too_old, c.too_old},
+        {DropReason::oversized, c.oversized},         {DropReason::queue_overflow, c.queue_overflow}};
+    for (const auto& [r, n] : by_reason) {
+      if (n == 0) continue;
+      reasons += (reasons.empty() ? "" : ", ") + std::string(to_string(r)) + " " + std::to_string(n);
+    }
+    std::fprintf(stderr, "coopnav bus: %s closing: %s accepted %llu dropped %llu (%s)\n", state_->options.vehicle.c_str(),
+                 c.topic.c_str(), static_cast<unsigned long long>(c.accepted), static_cast<unsigned long long>(c.dropped()),
+                 reasons.c_str());
+  }
+}
 
 const std::string& Bus::vehicle() const { return state_->options.vehicle; }
 Vendor Bus::vendor() const { return state_->options.vendor; }

@@ -27,6 +27,9 @@ struct BusOptions {
   // GPS time now, ns since 1980-01-06; empty: the system clock (UTC + 18 s leap seconds).
   std::function<std::int64_t()> now_gps_ns;
   std::int64_t max_future_ns = 2'000'000'000;  // samples stamped later than now + this are dropped
+  // At close, one stderr line per topic that dropped samples (accepted and each reason):
+  // the record of what a service rejected, for its log.
+  bool report_drops_at_close = false;
 };
 
 // The system clock as GPS time (leap seconds as of 2017: 18 s).
