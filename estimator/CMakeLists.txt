@@ -14,6 +14,7 @@ coopnav_library(NAME estimator
     src/cooperative_model.cpp
     src/position_velocity_model.cpp
     src/zero_velocity_model.cpp
+    src/non_holonomic_model.cpp
     src/alignment.cpp
     src/cooperative_filter.cpp
   PUBLIC_LIBS Eigen3::Eigen

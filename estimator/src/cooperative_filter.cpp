@@ -11,6 +11,7 @@
 #include "coopnav/estimator/error_dynamics.hpp"
 #include "coopnav/estimator/magnetometer_model.hpp"
 #include "coopnav/estimator/mechanization.hpp"
+#include "coopnav/estimator/non_holonomic_model.hpp"
 #include "coopnav/estimator/zero_velocity_model.hpp"
 #include "error_dynamics_blocks.hpp"
 
@@ -362,6 +363,11 @@ struct CooperativeFilter::Impl {
     return fuse<3, 3>(Source::zero_velocity, m.residual, m.H, m.R);
   }
 
+  UpdateOutcome apply_non_holonomic(double sigma_lateral, double sigma_vertical) {
+    const NonHolonomicMeasurement m = linearize_non_holonomic(x, sigma_lateral, sigma_vertical);
+    return fuse<2, 2>(Source::non_holonomic, m.residual, m.H, m.R);
+  }
+
   UpdateOutcome apply_position_velocity(const PositionVelocityObs& obs) {
     linearize_position_velocity(x, w_corrected_b, obs, cfg, pv_meas);
     return fuse<Eigen::Dynamic, 6>(Source::position_velocity, pv_meas.residual, pv_meas.H, pv_meas.R);
@@ -450,6 +456,7 @@ struct CooperativeFilter::Impl {
     switch (m.source) {
       case Source::magnetometer: return apply_magnetometer(m.value, m.sigma);
       case Source::zero_velocity: return apply_zero_velocity(m.sigma);
+      case Source::non_holonomic: return apply_non_holonomic(m.value, m.sigma);
       case Source::position_velocity: return apply_position_velocity(m.position_velocity);
       case Source::cooperative: return apply_cooperative(m.cooperative);
       case Source::pseudorange: return apply_pseudoranges(pr_log[static_cast<std::size_t>(m.pseudorange_slot)]);
@@ -683,6 +690,19 @@ UpdateOutcome CooperativeFilter::update_zero_velocity(std::int64_t t, double sig
   return m.at_stamp(
       Source::zero_velocity, t, [&] { return m.apply_zero_velocity(sigma); },
       [&](LoggedMeasurement& l) { l.sigma = sigma; });
+}
+
+UpdateOutcome CooperativeFilter::update_non_holonomic(std::int64_t t, double sigma_lateral, double sigma_vertical) {
+  Impl& m = *impl_;
+  if (!std::isfinite(sigma_lateral) || !std::isfinite(sigma_vertical))
+    return m.reject(Source::non_holonomic, Reason::non_finite_input);
+  if (!(sigma_lateral > 0.0) || !(sigma_vertical > 0.0)) return m.reject(Source::non_holonomic, Reason::absurd_value);
+  return m.at_stamp(
+      Source::non_holonomic, t, [&] { return m.apply_non_holonomic(sigma_lateral, sigma_vertical); },
+      [&](LoggedMeasurement& l) {
+        l.value = sigma_lateral;
+        l.sigma = sigma_vertical;
+      });
 }
 
 const NavState& CooperativeFilter::state() const { return impl_->x; }

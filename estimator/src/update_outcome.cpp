@@ -10,6 +10,7 @@ const char* to_string(Source s) {
     case Source::cooperative: return "cooperative";
     case Source::position_velocity: return "position_velocity";
     case Source::zero_velocity: return "zero_velocity";
+    case Source::non_holonomic: return "non_holonomic";
     case Source::count: break;
   }
   return "unknown";

@@ -12,6 +12,7 @@
 #include "coopnav/estimator/error_dynamics.hpp"
 #include "coopnav/estimator/geodesy.hpp"
 #include "coopnav/estimator/magnetometer_model.hpp"
+#include "coopnav/estimator/non_holonomic_model.hpp"
 #include "coopnav/estimator/position_velocity_model.hpp"
 #include "coopnav/estimator/pseudorange_model.hpp"
 #include "coopnav/estimator/zero_velocity_model.hpp"
@@ -171,6 +172,25 @@ TEST(Jacobian, ZeroVelocity) {
   const Eigen::MatrixXd Hn =
       numeric_H(x, 3, [&](const NavState& s) { return Eigen::VectorXd(linearize_zero_velocity(s, 0.1).residual); });
   expect_jacobian_near(linearize_zero_velocity(x, 0.1).H, Hn, 1e-8, "zupt");
+}
+
+TEST(Jacobian, NonHolonomic) {
+  std::mt19937 rng(13);
+  for (int k = 0; k < 4; ++k) {
+    const NavState x = random_state(rng);
+    const Eigen::MatrixXd Hn = numeric_H(
+        x, 2, [&](const NavState& s) { return Eigen::VectorXd(linearize_non_holonomic(s, 0.1, 0.2).residual); });
+    expect_jacobian_near(linearize_non_holonomic(x, 0.1, 0.2).H, Hn, 1e-7, "nhc");
+  }
+  // By hand: level, heading east, moving north at 3 m/s -> lateral body velocity -3 m/s.
+  NavState x;
+  x.q_nb = q_nb_from_euler_321(0.5 * std::numbers::pi, 0.0, 0.0);
+  x.v_ned_mps = Eigen::Vector3d(3.0, 0.0, 0.0);
+  const NonHolonomicMeasurement m = linearize_non_holonomic(x, 0.1, 0.2);
+  EXPECT_NEAR(m.residual(0), 3.0, 1e-12);
+  EXPECT_NEAR(m.residual(1), 0.0, 1e-12);
+  EXPECT_DOUBLE_EQ(m.R(0, 0), 0.01);
+  EXPECT_DOUBLE_EQ(m.R(1, 1), 0.04);
 }
 
 TEST(Jacobian, PositionVelocityWithLeverArm) {

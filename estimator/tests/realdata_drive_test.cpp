@@ -1,12 +1,15 @@
 // Real data: ublox_icm_drive (car, ICM-45686 MEMS IMU at 100 Hz, u-blox RTK 4 Hz). Loose
 // coupling (RTK position and velocity) with simulated 15 s GNSS outages starting 40 s after the
 // first GNSS epoch and every 45 s; the horizontal error at the end of each outage is scored
-// against the RTK solution. Frames and time offsets follow the data's README.txt.
+// against the RTK solution. Frames and time offsets follow the data's README.txt. The car's
+// non-holonomic constraint (zero lateral/vertical body velocity, sigma 0.1 m/s, 10 Hz while moving)
+// is applied throughout; COOPNAV_DRIVE_NHC_SIGMA overrides the sigma (0 switches it off).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -144,6 +147,8 @@ TEST(RealDataDrive, LooseCouplingOutageDriftAgainstRtk) {
   ASSERT_TRUE(f.initialize(x0, sig));
 
   bool heading_aligned = false;
+  const char* nhc_env = std::getenv("COOPNAV_DRIVE_NHC_SIGMA");
+  const double nhc_sigma_mps = nhc_env ? std::atof(nhc_env) : 0.1;
   std::vector<double> drift_m;
   int last_outage = -1;
   std::size_t i_imu = 0;
@@ -153,7 +158,12 @@ TEST(RealDataDrive, LooseCouplingOutageDriftAgainstRtk) {
     const GnssEpoch& e = gnss[g];
     const std::int64_t t = to_ns(e.tow_s);
     while (i_imu < imu.size() && imu[i_imu].t_gps_ns <= t) {
-      if (imu[i_imu].t_gps_ns > f.state().t_gps_ns) f.propagate(imu[i_imu]);
+      if (imu[i_imu].t_gps_ns > f.state().t_gps_ns) {
+        f.propagate(imu[i_imu]);
+        // Non-holonomic constraint at 10 Hz once moving (with or without GNSS).
+        if (nhc_sigma_mps > 0.0 && heading_aligned && i_imu % 10 == 0 && f.state().v_ned_mps.head<2>().norm() > 1.0)
+          f.update_non_holonomic(imu[i_imu].t_gps_ns, nhc_sigma_mps, nhc_sigma_mps);
+      }
       ++i_imu;
     }
     if (t <= x0.t_gps_ns) continue;
@@ -217,9 +227,11 @@ TEST(RealDataDrive, LooseCouplingOutageDriftAgainstRtk) {
               "mean NIS/row %.2f\n",
               median, mean, sorted.back(), static_cast<unsigned long long>(pvc.fused),
               static_cast<unsigned long long>(pvc.rejected_total()), pvc.mean_nis_per_row());
-  // Regression bound at the figure this filter reaches today (6.9 m). The target of a
-  // median under 3 m is NOT met yet (docs/estimator.md, "Real data").
-  EXPECT_LT(median, 7.5);
+  // With the non-holonomic constraint (sigma 0.1 m/s) the median is 2.19 m (6.88 m without it,
+  // COOPNAV_DRIVE_NHC_SIGMA=0); the bound is that figure plus margin, under the 3 m.
+  if (nhc_sigma_mps == 0.1) {
+    EXPECT_LT(median, 2.6);
+  }
   EXPECT_LT(pvc.mean_nis_per_row(), 2.0);
   EXPECT_TRUE(is_finite(f.state()));
 }

@@ -53,6 +53,8 @@ class CooperativeFilter {
   UpdateOutcome update_cooperative(const CooperativeObs& obs);  // eqs. (8)-(11)
   UpdateOutcome update_position_velocity(const PositionVelocityObs& obs);
   UpdateOutcome update_zero_velocity(std::int64_t t_gps_ns, double sigma_mps);
+  // Ground vehicles: zero lateral and vertical body velocity (non_holonomic_model.hpp).
+  UpdateOutcome update_non_holonomic(std::int64_t t_gps_ns, double sigma_lateral_mps, double sigma_vertical_mps);
 
   const NavState& state() const;
   const ErrorCovariance& covariance() const;  // error_state.hpp layout

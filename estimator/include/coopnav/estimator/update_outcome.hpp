@@ -15,6 +15,7 @@ enum class Source : int {
   cooperative,
   position_velocity,
   zero_velocity,
+  non_holonomic,
   count
 };
 
