@@ -1,5 +1,6 @@
 coopnav_test(NAME estimator_unit_tests LABEL unit
   SOURCES earth_test.cpp imu_grade_test.cpp mechanization_test.cpp filter_test.cpp jacobian_test.cpp
+    correlated_errors_test.cpp
   LIBS coopnav::estimator)
 
 coopnav_test(NAME estimator_realdata_tests LABEL realdata

@@ -33,6 +33,8 @@ estimator::FilterConfig filter_config(const Scenario& s, bool cooperative) {
   c.r_sc_b_m = s.cooperative.r_sc_b_m;
   c.elevation_mask_rad = s.gnss.elevation_mask_deg * kDeg;
   c.use_cooperative = cooperative;
+  c.inflate_correlated_cooperative_errors = s.filter.inflate_correlated_cooperative_errors;
+  c.cooperative_interval_s = 1.0 / s.cooperative.rate_hz;
   c.apply_troposphere_model = false;  // the measurement-level simulator has no atmosphere
   return c;
 }
@@ -179,6 +181,10 @@ RunResult run_once(const Scenario& scenario, const gnss::NavigationData& nav, st
       o.cov_azel_rad2 = c.cov_azel_rad2;
       o.r_sd_ned_m = c.r_sd_ned_m;
       o.cov_r_sd_ned_m2 = c.cov_r_sd_ned_m2;
+      o.cov_azel_correlated_rad2 = c.cov_azel_correlated_rad2;
+      o.camera_correlation_time_s = c.camera_correlation_time_s;
+      o.cov_r_sd_correlated_ned_m2 = c.cov_r_sd_correlated_ned_m2;
+      o.cdgnss_correlation_time_s = c.cdgnss_correlation_time_s;
       coop.update_cooperative(o);  // the non-cooperative filter never sees deputies
     }
 

@@ -49,6 +49,13 @@ class Reader {
     return v;
   }
 
+  bool boolean(const YAML::Node& n, const std::string& field, bool fallback) const {
+    if (!n || n.IsNull()) return fallback;
+    bool v = false;
+    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v)) fail(field, "expected true or false, got '" + scalar_text(n) + "'");
+    return v;
+  }
+
   std::string text(const YAML::Node& n, const std::string& field, const std::string& fallback,
                    bool required = false) const {
     if (!n || n.IsNull()) {
@@ -233,6 +240,9 @@ Scenario load_scenario(const std::string& path) {
   s.cooperative.camera_euler_321_deg = rd.vec3(child(coop, "camera_euler_321_deg"), "cooperative.camera_euler_321_deg", s.cooperative.camera_euler_321_deg);
   s.cooperative.latency_s = rd.number(child(coop, "latency_s"), "cooperative.latency_s", 0.0);
   if (s.cooperative.latency_s < 0.0 || s.cooperative.latency_s > 1.0) rd.fail("cooperative.latency_s", "must be in [0, 1] s");
+
+  const auto filter = child(root, "filter");
+  s.filter.inflate_correlated_cooperative_errors = rd.boolean(child(filter, "inflate_correlated_cooperative_errors"), "filter.inflate_correlated_cooperative_errors", false);
 
   const auto vehicles = child(root, "vehicles");
   if (!vehicles || !vehicles.IsSequence() || vehicles.size() == 0) rd.fail("vehicles", "expected a non-empty list");

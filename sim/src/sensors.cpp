@@ -209,6 +209,10 @@ SensorStreams simulate_chief_sensors(const Scenario& s, const gnss::NavigationDa
       m.cov_azel_rad2 = Eigen::Matrix2d::Identity() * cam_var;
       m.r_sd_ned_m = m.true_r_sd_ned_m + (corr + draw(sd_deputy)) - chief_error;
       m.cov_r_sd_ned_m2 = reported_var.asDiagonal();
+      m.cov_azel_correlated_rad2 = Eigen::Matrix2d::Identity() * cam_corr_sigma * cam_corr_sigma;
+      m.camera_correlation_time_s = s.cooperative.camera_correlation_time_s;
+      m.cov_r_sd_correlated_ned_m2 = s.cooperative.cdgnss_correlated_sigma_ned_m.cwiseAbs2().asDiagonal();
+      m.cdgnss_correlation_time_s = s.cooperative.cdgnss_correlation_time_s;
       out.cooperative.push_back(m);
     }
   }

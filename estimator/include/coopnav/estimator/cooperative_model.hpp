@@ -21,6 +21,12 @@ struct CooperativeObs {
   Eigen::Matrix2d cov_azel_rad2 = Eigen::Matrix2d::Zero();
   Eigen::Vector3d r_sd_ned_m = Eigen::Vector3d::Zero();         // CDGNSS baseline chief -> deputy
   Eigen::Matrix3d cov_r_sd_ned_m2 = Eigen::Matrix3d::Zero();
+  // Parts of the two covariances above that are first-order Gauss-Markov with these correlation
+  // times (zero: all white); used only with FilterConfig::inflate_correlated_cooperative_errors.
+  Eigen::Matrix2d cov_azel_correlated_rad2 = Eigen::Matrix2d::Zero();
+  double camera_correlation_time_s = 0.0;
+  Eigen::Matrix3d cov_r_sd_correlated_ned_m2 = Eigen::Matrix3d::Zero();
+  double cdgnss_correlation_time_s = 0.0;
 };
 
 // Eq. (9) with atan2: Az = atan2(u2, u1), El = -asin(u3 / |u|) (written with atan2, scale-free).

@@ -51,6 +51,13 @@ struct FilterConfig {
   // a non-empty allow list restricts fusion to those deputies.
   bool use_cooperative = true;
   std::vector<std::string> deputy_allow_list;
+  // Time-correlated cooperative errors. false (default): R of eq. (11) weighs the whole reported
+  // covariance as white. true: the part an observation marks as first-order Gauss-Markov
+  // (CooperativeObs::*_correlated_*) is multiplied by gauss_markov_variance_factor(tau, dt), dt =
+  // cooperative_interval_s, so the filter draws from N correlated samples only the information of
+  // the effective number of independent ones (docs/estimator.md).
+  bool inflate_correlated_cooperative_errors = false;
+  double cooperative_interval_s = 1.0;
   bool use_pseudoranges = true;
   bool use_magnetometer = true;
 
@@ -79,6 +86,11 @@ struct FilterConfig {
   double max_specific_force_mps2 = 300.0;
   double max_angular_rate_radps = 40.0;
 };
+
+// Variance factor (1 + a) / (1 - a), a = exp(-dt / tau): the variance of the mean of N samples of
+// a first-order Gauss-Markov error, taken dt apart, over that of N independent ones (large N).
+// 1 for tau <= 0 or dt <= 0 (white).
+double gauss_markov_variance_factor(double tau_s, double dt_s);
 
 // 1-sigma initial uncertainty of the error state.
 struct InitialSigmas {

@@ -66,6 +66,13 @@ struct CooperativeSetup {
   double latency_s = 0.0;                   // measurements delivered this late
 };
 
+// Options of the estimator that a scenario may change (defaults: the library's).
+struct FilterOptions {
+  // Weigh the Gauss-Markov part of the cooperative errors by its effective number of independent
+  // samples (estimator::FilterConfig::inflate_correlated_cooperative_errors).
+  bool inflate_correlated_cooperative_errors = false;
+};
+
 // Paper values for this case, when it has them (Table 2 or the text).
 struct PaperReference {
   std::optional<Eigen::Vector3d> acc_bias_rms_mps2, acc_bias_max_mps2;
@@ -87,6 +94,7 @@ struct Scenario {
   MagnetometerSetup magnetometer;
   GnssSetup gnss;
   CooperativeSetup cooperative;
+  FilterOptions filter;
   std::vector<VehicleSpec> vehicles;
   PaperReference reference;
 

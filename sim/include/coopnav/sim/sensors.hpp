@@ -52,6 +52,11 @@ struct CooperativeMeasurement {
   Eigen::Matrix2d cov_azel_rad2 = Eigen::Matrix2d::Identity();
   Eigen::Vector3d r_sd_ned_m = Eigen::Vector3d::Zero();   // CDGNSS baseline chief -> deputy
   Eigen::Matrix3d cov_r_sd_ned_m2 = Eigen::Matrix3d::Identity();
+  // Gauss-Markov parts of the two covariances above and their correlation times (zero: white).
+  Eigen::Matrix2d cov_azel_correlated_rad2 = Eigen::Matrix2d::Zero();
+  double camera_correlation_time_s = 0.0;
+  Eigen::Matrix3d cov_r_sd_correlated_ned_m2 = Eigen::Matrix3d::Zero();
+  double cdgnss_correlation_time_s = 0.0;
   Eigen::Vector3d true_r_sd_ned_m = Eigen::Vector3d::Zero();
 };
 
