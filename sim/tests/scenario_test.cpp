@@ -67,6 +67,15 @@ TEST(Scenario, ErrorsNameTheField) {
             std::string::npos);
 }
 
+TEST(Scenario, FilterOptionsDefaultOffAndParse) {
+  EXPECT_FALSE(load_scenario(write_temp("ok", kMinimal)).filter.inflate_correlated_cooperative_errors);
+  const Scenario on = load_scenario(write_temp("filter_on", std::string(kMinimal) + "filter: {inflate_correlated_cooperative_errors: true}\n"));
+  EXPECT_TRUE(on.filter.inflate_correlated_cooperative_errors);
+  EXPECT_NE(error_of(std::string(kMinimal) + "filter: {inflate_correlated_cooperative_errors: maybe}\n")
+                .find("filter.inflate_correlated_cooperative_errors: expected true or false"),
+            std::string::npos);
+}
+
 TEST(Scenario, EveryShippedScenarioLoads) {
   int count = 0;
   for (const auto& entry : std::filesystem::recursive_directory_iterator(COOPNAV_SCENARIO_DIR)) {
