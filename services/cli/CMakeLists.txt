@@ -55,3 +55,19 @@ add_test(NAME cli_swarm_manifest_without_scenario
   COMMAND coopnav launch ${PROJECT_SOURCE_DIR}/deploy/dds/loopback/cyclonedds.xml)
 set_tests_properties(cli_swarm_manifest_without_scenario PROPERTIES LABELS unit TIMEOUT 30
   PASS_REGULAR_EXPRESSION "launch: .*cyclonedds.xml: ")
+
+# A misbehaving participant for the bad-input test (garbage, wrong vehicle, shifted stamps).
+add_executable(coopnav_rogue tests/rogue_publisher.cpp swarm.cpp)
+set_target_properties(coopnav_rogue PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+target_compile_options(coopnav_rogue PRIVATE ${COOPNAV_WARNINGS})
+target_include_directories(coopnav_rogue PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(coopnav_rogue PRIVATE COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(coopnav_rogue PRIVATE coopnav::gnss coopnav::sim coopnav::bus yaml-cpp CLI11::CLI11)
+
+# Restarts of vision and estimator, the rogue publisher, live against batch accuracy.
+coopnav_test(NAME swarm_robustness_tests LABEL multiprocess TIMEOUT 150
+  SOURCES tests/swarm_robustness_test.cpp
+  LIBS coopnav::test_support)
+target_compile_definitions(swarm_robustness_tests PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>"
+  COOPNAV_ROGUE_EXE="$<TARGET_FILE:coopnav_rogue>" COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(swarm_robustness_tests coopnav coopnav_rogue)

@@ -1,0 +1,426 @@
+// The live swarm under faults, every service its own process (Cyclone DDS chief, Fast DDS
+// deputies, so that every stream crosses vendors):
+//  - vision and estimator SIGKILLed and restarted mid-run: the other processes keep running
+//    and their data keeps flowing; the estimator aligns afresh and converges again;
+//  - a rogue participant on both vendors floods every topic with garbage, mismatched and
+//    time-shifted samples and another vehicle's data: every service counts and rejects them,
+//    nothing crashes, and the chief fuses its deputies as without it;
+//  - the live run's closing errors are close to the batch simulator's on the same scenario.
+// All times below are simulated seconds since the scenario start.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "coopnav/testing/processes.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+using coopnav::testing::ChildProcess;
+using coopnav::testing::ProcessGroup;
+
+const std::string kCoopnav = COOPNAV_EXE;
+const std::string kRogue = COOPNAV_ROGUE_EXE;
+const std::string kScenario = std::string(COOPNAV_SOURCE_DIR) + "/sim/scenarios/paper/mu0_dchi70_r100.yaml";
+
+std::int64_t unix_now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+// The number after "key": in a JSON line (or after "key " in a log line when `json` is false); nullopt when absent.
+std::optional<double> number_after(const std::string& line, const std::string& key, bool json = true) {
+  const std::string k = json ? "\"" + key + "\":" : key + " ";
+  const auto p = line.find(k);
+  if (p == std::string::npos) return std::nullopt;
+  return std::stod(line.substr(p + k.size()));
+}
+double number_or(const std::string& line, const std::string& key, double fallback) {
+  return number_after(line, key).value_or(fallback);
+}
+
+// One nav/state of the chief as the monitor's JSON shows it.
+struct Nav {
+  double t_s = 0;
+  int n_deputies = 0;
+  double heading_sigma_deg = 0, acc_sigma = 0, gyro_sigma = 0, heading_err_deg = 0;
+  double imu_samples = 0;
+  std::string line;
+};
+
+std::vector<Nav> chief_navs(const ChildProcess& monitor) {
+  std::vector<Nav> out;
+  for (const std::string& l : monitor.lines()) {
+    if (l.find("\"event\":\"nav\"") == std::string::npos || l.find("\"vehicle\":\"chief\"") == std::string::npos) continue;
+    Nav n;
+    n.t_s = number_or(l, "t_s", -1);
+    n.n_deputies = static_cast<int>(number_or(l, "n_deputies", -1));
+    const auto p = l.find("\"att_sigma_deg\":[");
+    if (p != std::string::npos) {  // n, e, d tilt; d is heading
+      const std::string v = l.substr(p + 17);
+      n.heading_sigma_deg = std::stod(v.substr(v.find(',', v.find(',') + 1) + 1));
+    }
+    n.acc_sigma = number_or(l, "acc_bias_sigma_mps2", -1);
+    n.gyro_sigma = number_or(l, "gyro_bias_sigma_radps", -1);
+    n.heading_err_deg = number_or(l, "heading_err_deg", 0);
+    n.imu_samples = number_or(l, "imu_samples", -1);
+    n.line = l;
+    out.push_back(n);
+  }
+  return out;
+}
+
+// The chief's cumulative baselines/LOS/fixes as the monitor's "traffic" lines show them.
+struct Traffic {
+  double t_s = 0, baselines = 0, los = 0, fixes = 0, nav_states = 0;
+};
+std::vector<Traffic> traffic_of(const ChildProcess& monitor, const std::string& vehicle) {
+  std::vector<Traffic> out;
+  for (const std::string& l : monitor.lines()) {
+    if (l.find("\"event\":\"traffic\"") == std::string::npos || l.find("\"vehicle\":\"" + vehicle + "\"") == std::string::npos)
+      continue;
+    out.push_back({number_or(l, "t_s", -1), number_or(l, "baselines", 0), number_or(l, "los", 0), number_or(l, "fixes", 0),
+                   number_or(l, "nav_states", 0)});
+  }
+  return out;
+}
+// The last traffic sample at or before t_s.
+Traffic traffic_at(const std::vector<Traffic>& v, double t_s) {
+  Traffic best;
+  for (const Traffic& t : v)
+    if (t.t_s <= t_s) best = t;
+  return best;
+}
+
+struct Swarm {
+  ProcessGroup group;
+  std::string clock;
+  int domain;
+  double rate;
+  double duration_s;
+  std::int64_t anchor_ns;
+  std::string chief_dds = "cyclone", deputy_dds = "fastdds";
+
+  Swarm(int domain_id, double rate_x, double duration, double lead_wall_s)
+      : domain(domain_id), rate(rate_x), duration_s(duration) {
+    anchor_ns = unix_now_ns() + static_cast<std::int64_t>(lead_wall_s * 1e9);
+    char r[16];
+    std::snprintf(r, sizeof r, "%g", rate);
+    clock = std::string("sim:scenario:") + r + ":" + std::to_string(anchor_ns);
+  }
+  std::vector<std::string> service(const std::string& name, const std::string& vehicle, std::vector<std::string> extra = {}) const {
+    const std::string& dds = vehicle == "chief" ? chief_dds : deputy_dds;
+    std::vector<std::string> argv{kCoopnav, name, "--vehicle", vehicle, "--domain", std::to_string(domain), "--dds", dds,
+                                  "--scenario", kScenario, "--clock", clock, "--duration", std::to_string(duration_s)};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    return argv;
+  }
+  ChildProcess& start(const std::string& name, const std::string& vehicle, const std::string& label = {}) {
+    return group.start(service(name, vehicle, name == "gnss" && vehicle == "chief" ? std::vector<std::string>{"--cdgnss"}
+                                                                                    : std::vector<std::string>{}),
+                       label.empty() ? vehicle + "/" + name : label);
+  }
+  ChildProcess& start_monitor() {
+    return group.start({kCoopnav, "monitor", "--json", "--interval", "0.5", "--domain", std::to_string(domain), "--dds", chief_dds,
+                        "--scenario", kScenario, "--clock", clock, "--until", std::to_string(duration_s + 2)},
+                       "monitor");
+  }
+  void wait_until_sim(double t_s) const {
+    const std::int64_t wall_ns = anchor_ns + static_cast<std::int64_t>(t_s / rate * 1e9);
+    const std::int64_t d = wall_ns - unix_now_ns();
+    if (d > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(d));
+  }
+  std::chrono::milliseconds wall_until_end(double slack_s) const {
+    const double left_s = (static_cast<double>(anchor_ns - unix_now_ns()) * 1e-9) + duration_s / rate + slack_s;
+    return std::chrono::milliseconds(static_cast<long long>(std::max(1.0, left_s) * 1000));
+  }
+};
+
+class SwarmRobustness : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string why;
+    if (!coopnav::testing::enter_private_network_namespace(&why)) {
+      std::printf("no private network namespace (%s): isolation by domain id only\n", why.c_str());
+    }
+  }
+};
+
+// ------------------------------------------------------------------ restarts
+
+// Vision killed at 25 s, restarted at 31 s; estimator killed at 45 s, restarted at 50 s.
+TEST_F(SwarmRobustness, VisionAndEstimatorRestartMixedVendors) {
+  Swarm s(184, 4.0, 100.0, 4.0);
+  auto& monitor = s.start_monitor();
+  auto& sensors = s.start("sensors", "chief");
+  auto& gnss = s.start("gnss", "chief");
+  auto* vision = &s.start("vision", "chief");
+  auto* estimator = &s.start("estimator", "chief");
+  auto& deputy1 = s.start("gnss", "deputy1");
+  auto& deputy2 = s.start("gnss", "deputy2");
+  auto others_running = [&](const char* when, std::vector<ChildProcess*> list) {
+    for (ChildProcess* p : list) EXPECT_TRUE(p->running()) << p->name() << " not running " << when << "\n" << s.group.report();
+  };
+
+  s.wait_until_sim(25.0);
+  vision->signal(SIGKILL);
+  EXPECT_EQ(vision->wait_exit(5s), 128 + SIGKILL);
+  s.wait_until_sim(31.0);
+  others_running("while vision was down", {&monitor, &sensors, &gnss, estimator, &deputy1, &deputy2});
+  vision = &s.start("vision", "chief", "chief/vision again");
+
+  s.wait_until_sim(45.0);
+  estimator->signal(SIGKILL);
+  EXPECT_EQ(estimator->wait_exit(5s), 128 + SIGKILL);
+  s.wait_until_sim(50.0);
+  others_running("while the estimator was down", {&monitor, &sensors, &gnss, vision, &deputy1, &deputy2});
+  estimator = &s.start("estimator", "chief", "chief/estimator again");
+
+  for (ChildProcess* p : {&sensors, &gnss, vision, &deputy1, &deputy2, &monitor})
+    EXPECT_EQ(p->wait_exit(s.wall_until_end(25)), 0) << p->name() << "\n" << s.group.report();
+  EXPECT_EQ(estimator->wait_exit(20s), 0) << s.group.report();
+
+  const std::vector<Nav> navs = chief_navs(monitor);
+  auto in = [&](double from, double to) {
+    std::vector<Nav> v;
+    for (const Nav& n : navs)
+      if (n.t_s >= from && n.t_s <= to) v.push_back(n);
+    return v;
+  };
+  // Vision down (25-31 s): nav/state keeps coming at 2 Hz; no deputy is fused from 28 s on
+  // (no LOS); the baselines keep flowing. Back with both deputies once vision returns.
+  const auto vision_down = in(28.0, 31.0);
+  EXPECT_GE(vision_down.size(), 5u) << monitor.output();
+  for (const Nav& n : vision_down) EXPECT_EQ(n.n_deputies, 0) << n.line;
+  const auto chief_traffic = traffic_of(monitor, "chief");
+  EXPECT_GE(traffic_at(chief_traffic, 31.0).baselines - traffic_at(chief_traffic, 26.0).baselines, 2 * 4.0)
+      << monitor.output();
+  const auto vision_back = in(39.0, 44.0);
+  EXPECT_GE(vision_back.size(), 8u) << monitor.output();
+  for (const Nav& n : vision_back) EXPECT_EQ(n.n_deputies, 2) << n.line;
+
+  // Estimator down (45-50 s): no nav/state, while baselines and LOS keep flowing.
+  EXPECT_TRUE(in(46.0, 50.0).empty()) << monitor.output();
+  EXPECT_GE(traffic_at(chief_traffic, 50.0).baselines - traffic_at(chief_traffic, 46.0).baselines, 2 * 3.0) << monitor.output();
+  EXPECT_GE(traffic_at(chief_traffic, 50.0).los - traffic_at(chief_traffic, 46.0).los, 2 * 3.0) << monitor.output();
+  EXPECT_GE(traffic_at(traffic_of(monitor, "deputy1"), 50.0).fixes - traffic_at(traffic_of(monitor, "deputy1"), 46.0).fixes, 3.0);
+
+  // The restarted estimator aligned afresh (from the truth at its start, covariance reset)
+  // and converged again: sigmas back up at the restart, down again at the end, and the
+  // heading error (2 deg magnetometer bias without the deputies) small again.
+  const auto aligned = estimator->wait_for_line("estimator: aligned at t=", 1ms);
+  ASSERT_TRUE(aligned) << estimator->output();
+  EXPECT_GE(std::stod(aligned->substr(aligned->find("t=") + 2)), 49.0) << *aligned;
+  const auto before = in(40.0, 45.0), after = in(50.0, 60.0), end = in(90.0, 100.0);
+  ASSERT_FALSE(before.empty());
+  ASSERT_FALSE(after.empty());
+  ASSERT_GE(end.size(), 10u) << monitor.output();
+  for (const Nav* n : {&before.back(), &after.front(), &end.front(), &end.back()}) std::printf("%s\n", n->line.c_str());
+  EXPECT_LT(after.front().imu_samples, before.back().imu_samples) << "a fresh filter counts from 0\n" << after.front().line;
+  EXPECT_GT(after.front().heading_sigma_deg, 3.0 * before.back().heading_sigma_deg) << after.front().line << "\n" << before.back().line;
+  EXPECT_GT(after.front().acc_sigma, 3.0 * before.back().acc_sigma) << after.front().line << "\n" << before.back().line;
+  for (const Nav& n : end) {
+    EXPECT_EQ(n.n_deputies, 2) << n.line;
+    EXPECT_LT(n.heading_sigma_deg, 0.3 * after.front().heading_sigma_deg) << n.line;
+    EXPECT_LT(n.acc_sigma, 0.5 * after.front().acc_sigma) << n.line;
+    EXPECT_LT(std::abs(n.heading_err_deg), 0.3) << n.line;
+  }
+  EXPECT_EQ(estimator->count_lines("estimator: summary coop"), 1u) << estimator->output();
+}
+
+// ------------------------------------------------------------------ rogue
+
+// The count after `reason ` on the bus's closing line for `topic` in a process's log; 0 when absent.
+double closing_count(const ChildProcess& p, const std::string& topic, const std::string& reason) {
+  const std::string out = p.output();
+  const auto at = out.find("closing: " + topic + " ");
+  if (at == std::string::npos) return 0;
+  const std::string line = out.substr(at, out.find('\n', at) - at);
+  return number_after(line, reason, false).value_or(0);
+}
+
+TEST_F(SwarmRobustness, RoguePublisherIsCountedAndRejectedMixedVendors) {
+  Swarm s(185, 4.0, 60.0, 4.0);
+  auto& monitor = s.start_monitor();
+  auto& sensors = s.start("sensors", "chief");
+  auto& gnss = s.start("gnss", "chief");
+  auto& vision = s.start("vision", "chief");
+  auto& estimator = s.start("estimator", "chief");
+  auto& deputy1 = s.start("gnss", "deputy1");
+  auto& deputy2 = s.start("gnss", "deputy2");
+  // On both vendors; the mismatched and time-shifted samples claim to be the chief.
+  auto& rogue = s.group.start({kRogue, "--domain", std::to_string(s.domain), "--dds", "both", "--scenario", kScenario, "--clock",
+                               s.clock, "--from", "20", "--until", "40", "--impersonate", "chief"},
+                              "rogue");
+
+  EXPECT_EQ(rogue.wait_exit(s.wall_until_end(10)), 0) << rogue.output();
+  for (ChildProcess* p : {&sensors, &gnss, &vision, &deputy1, &deputy2, &monitor})
+    EXPECT_EQ(p->wait_exit(s.wall_until_end(25)), 0) << p->name() << "\n" << s.group.report();
+  EXPECT_EQ(estimator.wait_exit(20s), 0) << s.group.report();
+  const auto sent = rogue.wait_for_line("rogue: sent", 1ms);
+  ASSERT_TRUE(sent) << rogue.output();
+  std::printf("%s\n", sent->c_str());
+  for (const char* kind : {"garbage", "wrong_type", "mismatched", "future", "past", "foreign"})
+    EXPECT_GT(number_after(*sent, kind, false).value_or(0), 100) << kind << ": " << *sent;
+
+  // Each service's bus rejected every kind on every topic it reads (its closing log line).
+  struct Reads {
+    ChildProcess* p;
+    std::vector<std::string> topics;
+  };
+  const std::vector<Reads> reads = {
+      {&estimator, {"coopnav/imu", "coopnav/mag", "coopnav/gnss/raw", "coopnav/cdgnss/baseline", "coopnav/vision/los", "coopnav/sim/truth"}},
+      {&vision, {"coopnav/cdgnss/baseline"}},
+      {&monitor, {"coopnav/gnss/fix", "coopnav/cdgnss/baseline", "coopnav/vision/los", "coopnav/nav/state", "coopnav/sim/truth"}}};
+  for (const Reads& r : reads) {
+    for (const std::string& topic : r.topics) {
+      for (const char* reason : {"unparsable", "wrong_type", "inconsistent_envelope", "from_future", "too_old"})
+        EXPECT_GT(closing_count(*r.p, topic, reason), 0) << r.p->name() << " " << topic << " " << reason << "\n" << r.p->output();
+    }
+  }
+  // The chief's CDGNSS side reads the deputies' GNSS data (gnss/fix or gnss/raw).
+  for (const char* reason : {"unparsable", "wrong_type", "inconsistent_envelope", "from_future", "too_old"})
+    EXPECT_GT(closing_count(gnss, "coopnav/gnss/fix", reason) + closing_count(gnss, "coopnav/gnss/raw", reason), 0)
+        << reason << "\n" << gnss.output();
+
+  // In nav/state: nothing rejected before the rogue; afterwards every reason counted, and
+  // the rogue's well-formed samples refused as another vehicle's.
+  const std::vector<Nav> navs = chief_navs(monitor);
+  ASSERT_FALSE(navs.empty()) << monitor.output();
+  const Nav* quiet = nullptr;
+  const Nav* last = &navs.back();
+  for (const Nav& n : navs)
+    if (n.t_s < 19.0) quiet = &n;
+  ASSERT_NE(quiet, nullptr) << monitor.output();
+  std::printf("last chief nav/state: %s\n", last->line.c_str());
+  for (const char* key : {"bus/unparsable", "bus/wrong_type", "bus/inconsistent_envelope", "bus/from_future", "bus/too_old",
+                          "input/wrong_vehicle"}) {
+    EXPECT_FALSE(number_after(quiet->line, key)) << key << ": " << quiet->line;
+    EXPECT_GT(number_after(last->line, key).value_or(0), 0) << key << ": " << last->line;
+  }
+  EXPECT_EQ(number_after(last->line, "input/stale_imu").value_or(0), number_after(quiet->line, "input/stale_imu").value_or(0))
+      << "the rogue made good IMU samples look stale\n" << last->line;
+
+  // No good data lost under the flood (22-40 s): both deputies in every nav/state, each
+  // fused at the cooperative rate (1 Hz; at most one epoch short to the chi-square gate or
+  // a window edge), every IMU sample (200 Hz) propagated.
+  const Nav* a = nullptr;
+  const Nav* b = nullptr;
+  for (const Nav& n : navs) {
+    if (n.t_s >= 22.0 && n.t_s <= 40.0) {
+      EXPECT_EQ(n.n_deputies, 2) << n.line;
+      if (!a) a = &n;
+      b = &n;
+    }
+  }
+  ASSERT_TRUE(a && b && b->t_s - a->t_s > 15.0) << monitor.output();
+  const double span_s = b->t_s - a->t_s;
+  for (const char* d : {"deputy1", "deputy2"}) {
+    const double fused = number_or(b->line, d, 0) - number_or(a->line, d, 0);
+    EXPECT_GE(fused, std::floor(span_s) - 1.0) << d << " over " << span_s << " s\n" << a->line << "\n" << b->line;
+  }
+  EXPECT_GE(b->imu_samples - a->imu_samples, span_s * 200.0 - 2.0) << a->line << "\n" << b->line;
+  // Nobody good was reported leaving.
+  for (const std::string& l : monitor.lines()) {
+    if (l.find("\"event\":\"peer\"") == std::string::npos || l.find("\"change\":\"left\"") == std::string::npos) continue;
+    const double t = number_or(l, "t_s", -1);
+    if (l.find("\"vehicle\":\"rogue\"") == std::string::npos && t < s.duration_s - 1.0) ADD_FAILURE() << l;
+  }
+}
+
+// ------------------------------------------------------------------ live vs batch
+
+// Three numbers after `label [` in a summary line ("acc bias RMS [a b c]").
+std::optional<std::array<double, 3>> triple_after(const std::string& line, const std::string& label) {
+  const auto p = line.find(label + " [");
+  if (p == std::string::npos) return std::nullopt;
+  std::array<double, 3> v{};
+  if (std::sscanf(line.c_str() + p + label.size() + 2, "%lf %lf %lf", &v[0], &v[1], &v[2]) != 3) return std::nullopt;
+  return v;
+}
+
+struct Rms {
+  std::array<double, 3> acc{}, gyro{}, att{};
+};
+std::optional<Rms> rms_of(const std::string& line) {
+  const auto a = triple_after(line, "acc bias RMS"), g = triple_after(line, "gyro bias RMS"), t = triple_after(line, "att RMS");
+  if (!a || !g || !t) return std::nullopt;
+  return Rms{*a, *g, *t};
+}
+
+// The live demo's scenario shortened to kAccuracyDuration_s, live at 10x and in the batch
+// simulator with the same seed. Both see the same noise streams (every process draws them
+// from the scenario and seed) and the live estimator aligns from the first sim/truth (at
+// t = 0 when the processes are up before the run's start, as here with a 6 s lead) with the
+// batch runner's draw, so they differ only by timing: the live filter fuses cooperative
+// pairs late from its history (after the pairing and association waits) in batches that
+// follow wall-clock scheduling, and may miss an epoch or an IMU sample under load. Measured
+// differences are a few per cent; the tolerance per axis is 25 % of the batch RMS plus a
+// floor (attitude 0.005 deg, accelerometer bias 2e-4 m/s^2, gyro bias 2e-6 rad/s), about
+// what a handful of lost cooperative epochs move a 150 s run. Live cooperation must also
+// remove the magnetometer's heading bias as in the batch run (coop heading RMS below a
+// fifth of the no-cooperation value).
+constexpr double kAccuracyDuration_s = 150.0;
+
+TEST_F(SwarmRobustness, LiveMatchesBatchMixedVendors) {
+  // The batch run first (one realisation, the scenario's seed), so that it does not take
+  // the live run's CPU.
+  const std::string out_dir = ::testing::TempDir() + "/swarm_accuracy_batch";
+  ChildProcess batch({kCoopnav, "sim", "--scenario", kScenario, "--runs", "1", "--threads", "1", "--duration",
+                      std::to_string(kAccuracyDuration_s), "--out", out_dir},
+                     "batch");
+  ASSERT_EQ(batch.wait_exit(60s), 0) << batch.output();
+  Swarm s(186, 10.0, kAccuracyDuration_s, 6.0);
+  auto& sensors = s.start("sensors", "chief");
+  auto& gnss = s.start("gnss", "chief");
+  auto& vision = s.start("vision", "chief");
+  auto& estimator = s.start("estimator", "chief");
+  auto& deputy1 = s.start("gnss", "deputy1");
+  auto& deputy2 = s.start("gnss", "deputy2");
+  for (ChildProcess* p : {&sensors, &gnss, &vision, &deputy1, &deputy2})
+    EXPECT_EQ(p->wait_exit(s.wall_until_end(25)), 0) << p->name() << "\n" << s.group.report();
+  ASSERT_EQ(estimator.wait_exit(20s), 0) << s.group.report();
+
+  auto summary = [](ChildProcess& p, const std::string& prefix) -> std::optional<Rms> {
+    const auto l = p.wait_for_line(prefix, 1ms);
+    return l ? rms_of(*l) : std::nullopt;
+  };
+  const auto live = summary(estimator, "estimator: summary coop");
+  const auto live_nocoop = summary(estimator, "estimator: summary nocoop");
+  const auto ref = summary(batch, "  coop ");
+  const auto ref_nocoop = summary(batch, "  nocoop ");
+  ASSERT_TRUE(live && live_nocoop) << estimator.output();
+  ASSERT_TRUE(ref && ref_nocoop) << batch.output();
+  std::printf("live  coop acc %.2e %.2e %.2e gyro %.2e %.2e %.2e att %.3f %.3f %.3f\n", live->acc[0], live->acc[1], live->acc[2],
+              live->gyro[0], live->gyro[1], live->gyro[2], live->att[0], live->att[1], live->att[2]);
+  std::printf("batch coop acc %.2e %.2e %.2e gyro %.2e %.2e %.2e att %.3f %.3f %.3f\n", ref->acc[0], ref->acc[1], ref->acc[2],
+              ref->gyro[0], ref->gyro[1], ref->gyro[2], ref->att[0], ref->att[1], ref->att[2]);
+  for (const char* what : {"estimator: aligned at", "estimator: deputy", "estimator: summary"}) {
+    for (const std::string& l : estimator.lines())
+      if (l.find(what) != std::string::npos) std::printf("%s\n", l.c_str());
+  }
+  // The comparison holds for a run that started on time (see above).
+  const auto aligned = estimator.wait_for_line("estimator: aligned at t=", 1ms);
+  ASSERT_TRUE(aligned) << estimator.output();
+  EXPECT_LT(std::stod(aligned->substr(aligned->find("t=") + 2)), 1.0) << *aligned;
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(live->att[i], ref->att[i], 0.25 * ref->att[i] + 0.005) << "attitude axis " << i;
+    EXPECT_NEAR(live->acc[i], ref->acc[i], 0.25 * ref->acc[i] + 2e-4) << "accelerometer bias axis " << i;
+    EXPECT_NEAR(live->gyro[i], ref->gyro[i], 0.25 * ref->gyro[i] + 2e-6) << "gyro bias axis " << i;
+    EXPECT_NEAR(live_nocoop->att[i], ref_nocoop->att[i], 0.25 * ref_nocoop->att[i] + 0.005) << "no cooperation, attitude axis " << i;
+  }
+  EXPECT_LT(live->att[0], 0.2 * live_nocoop->att[0]) << "heading: cooperation did not remove the magnetometer bias live";
+  EXPECT_LT(ref->att[0], 0.2 * ref_nocoop->att[0]) << "heading: cooperation did not remove the magnetometer bias in batch";
+}
+
+}  // namespace
