@@ -14,16 +14,25 @@ namespace coopnav::gnss::rtk {
 // gtime_t counts GPST seconds with the time_t epoch (1970-01-01) as origin.
 constexpr std::int64_t kGpsEpochUnixS = 315'964'800;
 
+// The fraction is formed as RTKLIB's epoch2time forms it from a RINEX epoch line
+// (seconds of the minute as the nearest double, less its whole seconds), so records
+// converted from RINEX carry bit-identical time tags. It matters: a time tag one
+// ulp (1e-16 s) off changes RTKLIB's fixed-solution covariance by up to tens of
+// percent after some epochs (docs/gnss.md, "Comparison with rnx2rtkp").
 inline gtime_t to_gtime(GpsTimeNs t_ns) {
-  gtime_t t{};
-  std::int64_t s = t_ns / kNsPerSecond;
-  std::int64_t rem_ns = t_ns % kNsPerSecond;
-  if (rem_ns < 0) {
-    rem_ns += kNsPerSecond;
-    s -= 1;
+  constexpr std::int64_t kNsPerMinute = 60 * kNsPerSecond;
+  std::int64_t minutes = t_ns / kNsPerMinute;
+  std::int64_t ns_in_minute = t_ns % kNsPerMinute;
+  if (ns_in_minute < 0) {
+    ns_in_minute += kNsPerMinute;
+    minutes -= 1;
   }
-  t.time = static_cast<time_t>(s + kGpsEpochUnixS);
-  t.sec = static_cast<double>(rem_ns) * 1e-9;
+  // Both operands are exact, so the quotient is correctly rounded, as strtod is.
+  const double seconds_of_minute = static_cast<double>(ns_in_minute) / 1e9;
+  const double whole_s = std::floor(seconds_of_minute);
+  gtime_t t{};
+  t.time = static_cast<time_t>(kGpsEpochUnixS + minutes * 60 + static_cast<std::int64_t>(whole_s));
+  t.sec = seconds_of_minute - whole_s;
   return t;
 }
 

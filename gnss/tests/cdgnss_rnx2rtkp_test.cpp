@@ -128,21 +128,6 @@ void compare_with_rnx2rtkp(CdgnssOptions options, const char* label) {
     engine.push_deputy(3040, r);
   }
   while (ib < base.epochs.size()) engine.push_chief(base.epochs[ib++]);
-  // Time-tag offset of each rover epoch to the base epoch it pairs with.
-  std::vector<std::pair<GpsTimeNs, double>> tag_offset_s;
-  for (const ObservationEpoch& r : rover.epochs) {
-    double best = 1e9;
-    for (const ObservationEpoch& e : base.epochs) {
-      const double d = static_cast<double>(r.t_gps_ns - e.t_gps_ns) * 1e-9;
-      if (std::fabs(d) < std::fabs(best)) best = d;
-    }
-    tag_offset_s.emplace_back(r.t_gps_ns, best);
-  }
-  const auto tag_offset_at = [&](GpsTimeNs t) {
-    for (const auto& [tr, d] : tag_offset_s) if (std::llabs(tr - t) < 50'000'000) return d;
-    return 1e9;
-  };
-
   const auto reference = run_rnx2rtkp(options, data->rover_obs, data->base_obs, data->nav);
   ASSERT_GT(reference.size(), 100u);
   {
@@ -184,16 +169,12 @@ void compare_with_rnx2rtkp(CdgnssOptions options, const char* label) {
     for (int k = 0; k < 6; ++k) {
       const double s = printed[k];
       const double reference_m2 = s < 0 ? -s * s : s * s;
-      // Within print rounding while the two receivers' time tags are at most 2 ms apart. Beyond
-      // that (from 00:21 on) the statically linked rnx2rtkp (its own RTKLIB build) and
-      // libRTKLib still agree on positions, ratios, status and satellites, but their
-      // fixed-solution covariances drift apart by up to ~50 %: docs/gnss.md, "Known differences".
-      const bool same_build_regime = std::fabs(tag_offset_at(t)) < 0.0025;
-      if (!same_build_regime) continue;
+      // Every epoch: the engine hands rtkpos bit-identical records (time tags included,
+      // rtk::to_gtime), so the covariances agree to print rounding over the whole file.
       ++covariance_checked;
       const double tolerance_m2 = 2.0 * std::fabs(s) * 0.5e-4 + 0.26e-8;
       const double diff = std::fabs(ours_enu[k] - reference_m2);
-      if (same_build_regime) max_sd_diff_m = std::max(max_sd_diff_m, diff);
+      max_sd_diff_m = std::max(max_sd_diff_m, diff);
       EXPECT_LE(diff, tolerance_m2) << label << " epoch " << t << " covariance element " << k;
     }
     // Symmetric, positive definite.
@@ -206,7 +187,7 @@ void compare_with_rnx2rtkp(CdgnssOptions options, const char* label) {
   ASSERT_NE(h, nullptr);
   std::printf("%s: %zu epochs, max |engine - rnx2rtkp| %.2e m, max covariance difference %.2e m^2, fix ratio %.1f %%\n", label,
               reference.size(), max_diff_m, max_sd_diff_m, 100.0 * fix_ratio);
-  EXPECT_GT(covariance_checked, 6 * 35);  // the first ~40 epochs
+  EXPECT_EQ(covariance_checked, 6 * static_cast<int>(reference.size()));
   EXPECT_GT(fix_ratio, 0.95);
   EXPECT_DOUBLE_EQ(h->fix_ratio(), fix_ratio);
   EXPECT_EQ(h->resets, 0u);
