@@ -16,11 +16,23 @@ coopnav_benchmark(NAME bench_sim
   SOURCES sim_bench.cpp
   LIBS coopnav::sim coopnav::gnss coopnav::test_support)
 
+# The plain vendor ping-pong (bench_bus's baseline): the bus's envelope and QoS
+# through each vendor's own API.
+add_library(coopnav_bench_plain_pingpong STATIC plain_pingpong.cpp)
+target_compile_options(coopnav_bench_plain_pingpong PRIVATE ${COOPNAV_WARNINGS})
+target_link_libraries(coopnav_bench_plain_pingpong PUBLIC coopnav::bus
+  PRIVATE coopnav_envelope_cyclone coopnav_envelope_fastdds CycloneDDS::ddsc fastrtps fastcdr)
+add_executable(bench_plain_echo plain_echo.cpp)
+set_target_properties(bench_plain_echo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+target_compile_options(bench_plain_echo PRIVATE ${COOPNAV_WARNINGS})
+target_link_libraries(bench_plain_echo PRIVATE coopnav_bench_plain_pingpong)
+
 coopnav_benchmark(NAME bench_bus
   SOURCES bus_bench.cpp
-  LIBS coopnav::bus coopnav_bus_test_support coopnav::test_support)
-target_compile_definitions(bench_bus PRIVATE COOPNAV_BUS_PROBE="$<TARGET_FILE:bus_probe>")
-add_dependencies(bench_bus bus_probe)
+  LIBS coopnav::bus coopnav_bus_test_support coopnav::test_support coopnav_bench_plain_pingpong)
+target_compile_definitions(bench_bus PRIVATE COOPNAV_BUS_PROBE="$<TARGET_FILE:bus_probe>"
+  COOPNAV_PLAIN_ECHO="$<TARGET_FILE:bench_plain_echo>")
+add_dependencies(bench_bus bus_probe bench_plain_echo)
 
 coopnav_benchmark(NAME bench_vision
   SOURCES vision_bench.cpp

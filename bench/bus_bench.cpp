@@ -1,6 +1,8 @@
 // The bus's hot paths: encode + publish + receive + decode latency against an
-// echo process (bus_probe echo), per backend and mixed, and the throughput of
-// gnss/raw epochs and nav/state samples. One-way latency = round trip / 2.
+// echo process (bus_probe echo), per backend and mixed, beside a plain vendor
+// ping-pong with the same envelope, QoS, configuration and echo mechanism
+// (bench_plain_echo), and the throughput of gnss/raw epochs and nav/state
+// samples. One-way latency = round trip / 2.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -19,6 +21,7 @@
 #include "coopnav/testing/processes.hpp"
 #include "coopnav/v1/gnss_raw.pb.h"
 #include "coopnav/v1/nav_state.pb.h"
+#include "plain_pingpong.hpp"
 #include "support/sample_messages.hpp"
 
 namespace {
@@ -42,6 +45,28 @@ coopnav::v1::NavState sized_state(std::size_t bytes, std::int64_t stamp) {
   while (s.ByteSizeLong() + 8 <= bytes) cov->add_values(1e-3 * cov->values_size());
   cov->set_cols(static_cast<std::uint32_t>(cov->values_size()));
   return s;
+}
+
+// Times each round trip and reports the one-way p50 / p99 (us) and lost samples.
+template <class SendAndWait>
+void measure(benchmark::State& state, SendAndWait send_and_wait) {
+  std::vector<double> one_way_us;
+  one_way_us.reserve(100000);
+  std::int64_t lost = 0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    lost += send_and_wait() ? 0 : 1;
+    const auto t1 = std::chrono::steady_clock::now();
+    if (one_way_us.size() < one_way_us.capacity()) {
+      one_way_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count() / 2.0);
+    }
+  }
+  std::sort(one_way_us.begin(), one_way_us.end());
+  if (!one_way_us.empty()) {
+    state.counters["p50_us"] = one_way_us[one_way_us.size() / 2];
+    state.counters["p99_us"] = one_way_us[std::min(one_way_us.size() - 1, one_way_us.size() * 99 / 100)];
+  }
+  state.counters["lost"] = static_cast<double>(lost);
 }
 
 void round_trip(benchmark::State& state, Vendor mine, Vendor echo_vendor) {
@@ -94,24 +119,8 @@ void round_trip(benchmark::State& state, Vendor mine, Vendor echo_vendor) {
     state.SkipWithError("the echo does not answer");
     return;
   }
-  std::vector<double> one_way_us;
-  one_way_us.reserve(100000);
-  std::int64_t lost = 0;
-  for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
-    lost += send_and_wait(msg) ? 0 : 1;
-    const auto t1 = std::chrono::steady_clock::now();
-    if (one_way_us.size() < one_way_us.capacity()) {
-      one_way_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count() / 2.0);
-    }
-  }
-  std::sort(one_way_us.begin(), one_way_us.end());
-  if (!one_way_us.empty()) {
-    state.counters["p50_us"] = one_way_us[one_way_us.size() / 2];
-    state.counters["p99_us"] = one_way_us[std::min(one_way_us.size() - 1, one_way_us.size() * 99 / 100)];
-  }
+  measure(state, [&] { return send_and_wait(msg); });
   state.counters["payload_B"] = static_cast<double>(msg.ByteSizeLong());
-  state.counters["lost"] = static_cast<double>(lost);
 }
 
 void BM_Latency_Cyclone(benchmark::State& s) { round_trip(s, Vendor::cyclone, Vendor::cyclone); }
@@ -122,6 +131,185 @@ BENCHMARK(BM_Latency_Cyclone)->Arg(256)->Arg(4096)->Iterations(2000)->UseRealTim
 BENCHMARK(BM_Latency_Fastdds)->Arg(256)->Arg(4096)->Iterations(2000)->UseRealTime();
 BENCHMARK(BM_Latency_CycloneToFastddsEcho)->Arg(256)->Arg(4096)->Iterations(2000)->UseRealTime();
 BENCHMARK(BM_Latency_FastddsToCycloneEcho)->Arg(256)->Arg(4096)->Iterations(2000)->UseRealTime();
+
+// The plain vendor ping-pong: the same envelope bytes (a serialized NavState of the
+// same size), topic, QoS and loopback configuration, and the same mechanism as
+// BM_Latency_*: the echo's listener queues, its main thread republishes; here the
+// listener notifies the waiting main thread. No Protobuf, no checks, no counters.
+struct PlainPing {
+  std::mutex mutex;
+  std::condition_variable cv;
+  std::int64_t returned = 0;
+  static void on_sample(void* context, std::string_view vehicle, std::uint64_t, std::int64_t stamp_ns,
+                        const std::uint8_t*, std::size_t) {
+    if (vehicle != "echo") return;
+    auto* self = static_cast<PlainPing*>(context);
+    {
+      std::lock_guard lock(self->mutex);
+      self->returned = stamp_ns;
+    }
+    self->cv.notify_one();
+  }
+};
+
+void plain_round_trip(benchmark::State& state, Vendor vendor) {
+  const auto bytes = static_cast<std::size_t>(state.range(0));
+  const int domain = 230 + static_cast<int>(vendor);
+  coopnav::testing::ProcessGroup group;
+  auto& echo = group.start({COOPNAV_PLAIN_ECHO, "--dds", std::string(to_string(vendor)), "--domain",
+                            std::to_string(domain)});
+  if (!echo.wait_for_line("READY", 10s)) {
+    state.SkipWithError("echo process did not start");
+    return;
+  }
+  PlainPing ping;
+  auto endpoint = coopnav::bench::make_plain_endpoint(vendor, domain, std::string(loopback_config_xml(vendor)),
+                                                      find_topic(topic::nav_state), &PlainPing::on_sample, &ping);
+  const std::string payload = sized_state(bytes, 1).SerializeAsString();
+  const auto* data = reinterpret_cast<const std::uint8_t*>(payload.data());
+  const std::string me = "ping";
+  std::uint64_t seq = 0;
+  auto send_and_wait = [&] {
+    const std::int64_t stamp = std::chrono::steady_clock::now().time_since_epoch().count();
+    endpoint->write(me, ++seq, stamp, data, payload.size());
+    std::unique_lock lock(ping.mutex);
+    return ping.cv.wait_for(lock, 1s, [&] { return ping.returned == stamp; });
+  };
+  const auto wait_until = std::chrono::steady_clock::now() + 10s;
+  while ((endpoint->matched_readers() < 2 || endpoint->matched_writers() < 2) &&
+         std::chrono::steady_clock::now() < wait_until) {
+    std::this_thread::sleep_for(5ms);
+  }
+  int warm = 0;
+  for (int i = 0; i < 200 && warm < 50; ++i) warm += send_and_wait() ? 1 : 0;
+  if (warm < 50) {
+    std::fprintf(stderr, "%s\n", group.report().c_str());
+    state.SkipWithError("the echo does not answer");
+    return;
+  }
+  measure(state, send_and_wait);
+  state.counters["payload_B"] = static_cast<double>(payload.size());
+}
+
+void BM_PlainLatency_Cyclone(benchmark::State& s) { plain_round_trip(s, Vendor::cyclone); }
+void BM_PlainLatency_Fastdds(benchmark::State& s) { plain_round_trip(s, Vendor::fastdds); }
+BENCHMARK(BM_PlainLatency_Cyclone)->Arg(256)->Arg(4096)->Iterations(2000)->UseRealTime();
+BENCHMARK(BM_PlainLatency_Fastdds)->Arg(256)->Arg(4096)->Iterations(2000)->UseRealTime();
+
+// Plain and bus ping-pong of one vendor side by side: both echoes run, and each
+// iteration makes one plain and one bus round trip, so that both see the same
+// load on a shared machine. Reports both p50 / p99 and their difference.
+std::pair<double, double> percentiles(std::vector<double>& v) {
+  std::sort(v.begin(), v.end());
+  if (v.empty()) return {0.0, 0.0};
+  return {v[v.size() / 2], v[std::min(v.size() - 1, v.size() * 99 / 100)]};
+}
+
+void paired_round_trip(benchmark::State& state, Vendor vendor) {
+  const auto bytes = static_cast<std::size_t>(state.range(0));
+  const int plain_domain = 200 + 2 * static_cast<int>(vendor), bus_domain = plain_domain + 1;  // ids <= 232
+  coopnav::testing::ProcessGroup group;
+  // One at a time: start() may move the processes it already holds.
+  const bool plain_ready = group.start({COOPNAV_PLAIN_ECHO, "--dds", std::string(to_string(vendor)), "--domain",
+                                        std::to_string(plain_domain)})
+                               .wait_for_line("READY", 10s).has_value();
+  const bool bus_ready = group.start({COOPNAV_BUS_PROBE, "echo", "--dds", std::string(to_string(vendor)), "--domain",
+                                      std::to_string(bus_domain), "--vehicle", "echo", "--topic",
+                                      std::string(topic::nav_state), "--from", "ping"})
+                             .wait_for_line("READY", 10s).has_value();
+  if (!plain_ready || !bus_ready) {
+    std::fprintf(stderr, "%s\n", group.report().c_str());
+    state.SkipWithError("echo processes did not start");
+    return;
+  }
+  // Plain side.
+  PlainPing ping;
+  auto endpoint = coopnav::bench::make_plain_endpoint(vendor, plain_domain, std::string(loopback_config_xml(vendor)),
+                                                      find_topic(topic::nav_state), &PlainPing::on_sample, &ping);
+  const std::string payload = sized_state(bytes, 1).SerializeAsString();
+  const auto* data = reinterpret_cast<const std::uint8_t*>(payload.data());
+  const std::string me = "ping";
+  std::uint64_t seq = 0;
+  auto plain_send_and_wait = [&] {
+    const std::int64_t stamp = std::chrono::steady_clock::now().time_since_epoch().count();
+    endpoint->write(me, ++seq, stamp, data, payload.size());
+    std::unique_lock lock(ping.mutex);
+    return ping.cv.wait_for(lock, 1s, [&] { return ping.returned == stamp; });
+  };
+  // Bus side (as round_trip above).
+  BusOptions o;
+  o.vendor = vendor;
+  o.domain = bus_domain;
+  o.vehicle = "ping";
+  Bus bus(o);
+  std::mutex mutex;
+  std::condition_variable cv;
+  std::int64_t returned = 0;
+  Publisher<coopnav::v1::NavState> pub(bus, topic::nav_state);
+  Subscription<coopnav::v1::NavState> sub(bus, topic::nav_state,
+                                          [&](const coopnav::v1::NavState& m, const SampleMeta& meta) {
+                                            if (meta.vehicle != "echo") return;
+                                            {
+                                              std::lock_guard lock(mutex);
+                                              returned = m.header().t_gps_ns();
+                                            }
+                                            cv.notify_one();
+                                          });
+  coopnav::v1::NavState msg = sized_state(bytes, bus.now_gps_ns());
+  auto bus_send_and_wait = [&] {
+    const std::int64_t stamp = bus.now_gps_ns();
+    msg.mutable_header()->set_t_gps_ns(stamp);
+    pub.publish(msg);
+    std::unique_lock lock(mutex);
+    return cv.wait_for(lock, 1s, [&] { return returned == stamp; });
+  };
+  const auto wait_until = std::chrono::steady_clock::now() + 10s;
+  while ((endpoint->matched_readers() < 2 || endpoint->matched_writers() < 2 || pub.matched_readers() < 2 ||
+          sub.matched_writers() < 2) &&
+         std::chrono::steady_clock::now() < wait_until) {
+    std::this_thread::sleep_for(5ms);
+  }
+  int warm = 0;
+  for (int i = 0; i < 400 && warm < 100; ++i) warm += (plain_send_and_wait() && bus_send_and_wait()) ? 1 : 0;
+  if (warm < 100) {
+    std::fprintf(stderr, "%s\n", group.report().c_str());
+    state.SkipWithError("an echo does not answer");
+    return;
+  }
+  std::vector<double> plain_us, bus_us;
+  plain_us.reserve(100000);
+  bus_us.reserve(100000);
+  std::int64_t lost = 0;
+  const auto time_one = [&](auto& send_and_wait, std::vector<double>& out) {
+    const auto t0 = std::chrono::steady_clock::now();
+    lost += send_and_wait() ? 0 : 1;
+    const auto t1 = std::chrono::steady_clock::now();
+    if (out.size() < out.capacity()) out.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count() / 2.0);
+  };
+  bool bus_first = false;
+  for (auto _ : state) {
+    // Alternate the order so that neither side always follows the other.
+    if (bus_first) time_one(bus_send_and_wait, bus_us);
+    time_one(plain_send_and_wait, plain_us);
+    if (!bus_first) time_one(bus_send_and_wait, bus_us);
+    bus_first = !bus_first;
+  }
+  const auto [plain_p50, plain_p99] = percentiles(plain_us);
+  const auto [bus_p50, bus_p99] = percentiles(bus_us);
+  state.counters["plain_p50_us"] = plain_p50;
+  state.counters["plain_p99_us"] = plain_p99;
+  state.counters["bus_p50_us"] = bus_p50;
+  state.counters["bus_p99_us"] = bus_p99;
+  state.counters["added_p50_us"] = bus_p50 - plain_p50;
+  state.counters["added_p99_us"] = bus_p99 - plain_p99;
+  state.counters["lost"] = static_cast<double>(lost);
+  state.counters["payload_B"] = static_cast<double>(payload.size());
+}
+
+void BM_PairedLatency_Cyclone(benchmark::State& s) { paired_round_trip(s, Vendor::cyclone); }
+void BM_PairedLatency_Fastdds(benchmark::State& s) { paired_round_trip(s, Vendor::fastdds); }
+BENCHMARK(BM_PairedLatency_Cyclone)->Arg(256)->Arg(4096)->Iterations(5000)->UseRealTime();
+BENCHMARK(BM_PairedLatency_Fastdds)->Arg(256)->Arg(4096)->Iterations(5000)->UseRealTime();
 
 // Throughput: one publisher and one reader participant in this process.
 template <class Msg>
