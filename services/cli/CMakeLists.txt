@@ -8,6 +8,7 @@ add_executable(coopnav
   swarm.cpp
   sensors_command.cpp
   gnss_service_command.cpp
+  raw_messages.cpp
   vision_command.cpp
   estimator_command.cpp
   monitor_command.cpp
@@ -36,6 +37,14 @@ coopnav_test(NAME swarm_multiprocess_tests LABEL multiprocess TIMEOUT 180
 target_compile_definitions(swarm_multiprocess_tests PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>"
   COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(swarm_multiprocess_tests coopnav)
+
+# The vision service: vision/los from detections in rendered frames, fused by the estimator.
+coopnav_test(NAME vision_multiprocess_tests LABEL multiprocess TIMEOUT 120
+  SOURCES tests/vision_multiprocess_test.cpp
+  LIBS coopnav::test_support)
+target_compile_definitions(vision_multiprocess_tests PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>"
+  COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(vision_multiprocess_tests coopnav)
 
 # Configuration errors of the swarm services are reported with the reason.
 set(_paper_scenario "${PROJECT_SOURCE_DIR}/sim/scenarios/paper/mu0_dchi70_r100.yaml")

@@ -49,6 +49,13 @@ class Reader {
     return v;
   }
 
+  bool boolean(const YAML::Node& n, const std::string& field, bool fallback) const {
+    if (!n || n.IsNull()) return fallback;
+    bool v = false;
+    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v)) fail(field, "expected true or false, got '" + scalar_text(n) + "'");
+    return v;
+  }
+
   std::string text(const YAML::Node& n, const std::string& field, const std::string& fallback,
                    bool required = false) const {
     if (!n || n.IsNull()) {
@@ -223,6 +230,8 @@ Scenario load_scenario(const std::string& path) {
   s.cooperative.cdgnss_sigma_ned_m = rd.vec3(child(coop, "cdgnss_sigma_ned_m"), "cooperative.cdgnss_sigma_ned_m", s.cooperative.cdgnss_sigma_ned_m);
   s.cooperative.cdgnss_correlated_sigma_ned_m = rd.vec3(child(coop, "cdgnss_correlated_sigma_ned_m"), "cooperative.cdgnss_correlated_sigma_ned_m", s.cooperative.cdgnss_correlated_sigma_ned_m);
   s.cooperative.cdgnss_correlation_time_s = rd.positive(child(coop, "cdgnss_correlation_time_s"), "cooperative.cdgnss_correlation_time_s", s.cooperative.cdgnss_correlation_time_s);
+  s.cooperative.cdgnss_chief_variance_share = rd.number(child(coop, "cdgnss_chief_variance_share"), "cooperative.cdgnss_chief_variance_share", s.cooperative.cdgnss_chief_variance_share);
+  if (s.cooperative.cdgnss_chief_variance_share < 0.0 || s.cooperative.cdgnss_chief_variance_share > 1.0) rd.fail("cooperative.cdgnss_chief_variance_share", "must be in [0, 1]");
   s.cooperative.camera_correlated_sigma_deg = rd.number(child(coop, "camera_correlated_sigma_deg"), "cooperative.camera_correlated_sigma_deg", 0.0);
   if (s.cooperative.camera_correlated_sigma_deg < 0.0) rd.fail("cooperative.camera_correlated_sigma_deg", "must be >= 0");
   s.cooperative.camera_correlation_time_s = rd.positive(child(coop, "camera_correlation_time_s"), "cooperative.camera_correlation_time_s", s.cooperative.camera_correlation_time_s);
@@ -231,6 +240,9 @@ Scenario load_scenario(const std::string& path) {
   s.cooperative.camera_euler_321_deg = rd.vec3(child(coop, "camera_euler_321_deg"), "cooperative.camera_euler_321_deg", s.cooperative.camera_euler_321_deg);
   s.cooperative.latency_s = rd.number(child(coop, "latency_s"), "cooperative.latency_s", 0.0);
   if (s.cooperative.latency_s < 0.0 || s.cooperative.latency_s > 1.0) rd.fail("cooperative.latency_s", "must be in [0, 1] s");
+
+  const auto filter = child(root, "filter");
+  s.filter.inflate_correlated_cooperative_errors = rd.boolean(child(filter, "inflate_correlated_cooperative_errors"), "filter.inflate_correlated_cooperative_errors", false);
 
   const auto vehicles = child(root, "vehicles");
   if (!vehicles || !vehicles.IsSequence() || vehicles.size() == 0) rd.fail("vehicles", "expected a non-empty list");

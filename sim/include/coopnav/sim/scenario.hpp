@@ -51,6 +51,11 @@ struct CooperativeSetup {
   // Time-correlated part (multipath, residual atmosphere): first-order Gauss-Markov per axis.
   Eigen::Vector3d cdgnss_correlated_sigma_ned_m{0.0, 0.0, 0.0};
   double cdgnss_correlation_time_s = 60.0;
+  // Each baseline's error is the deputy antenna's error minus the chief antenna's (moving base:
+  // every baseline of an epoch shares the chief's multipath and noise). This is the fraction of
+  // each baseline's error variance (white and correlated alike) owned by the chief antenna, so
+  // common to all baselines; 0 draws the baselines independently.
+  double cdgnss_chief_variance_share = 0.0;
   double camera_sigma_deg = 0.030;          // IFOV of the paper's chief camera (white part)
   // Time-correlated part of the LOS error (centroid bias as the target's aspect changes,
   // residual calibration): first-order Gauss-Markov on az and el.
@@ -59,6 +64,13 @@ struct CooperativeSetup {
   Eigen::Vector3d r_sc_b_m{0.10, 0.0, 0.05};   // camera lever arm in body
   Eigen::Vector3d camera_euler_321_deg{0.0, 0.0, 0.0};  // C_b^c as heading/pitch/roll of the camera
   double latency_s = 0.0;                   // measurements delivered this late
+};
+
+// Options of the estimator that a scenario may change (defaults: the library's).
+struct FilterOptions {
+  // Weigh the Gauss-Markov part of the cooperative errors by its effective number of independent
+  // samples (estimator::FilterConfig::inflate_correlated_cooperative_errors).
+  bool inflate_correlated_cooperative_errors = false;
 };
 
 // Paper values for this case, when it has them (Table 2 or the text).
@@ -82,6 +94,7 @@ struct Scenario {
   MagnetometerSetup magnetometer;
   GnssSetup gnss;
   CooperativeSetup cooperative;
+  FilterOptions filter;
   std::vector<VehicleSpec> vehicles;
   PaperReference reference;
 
