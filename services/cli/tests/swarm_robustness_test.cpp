@@ -160,7 +160,7 @@ class SwarmRobustness : public ::testing::Test {
 
 // Vision killed at 25 s, restarted at 31 s; estimator killed at 45 s, restarted at 50 s.
 TEST_F(SwarmRobustness, VisionAndEstimatorRestartMixedVendors) {
-  Swarm s(184, 4.0, 100.0, 4.0);
+  Swarm s(192, 4.0, 100.0, 4.0);
   auto& monitor = s.start_monitor();
   auto& sensors = s.start("sensors", "chief");
   auto& gnss = s.start("gnss", "chief");
@@ -250,7 +250,7 @@ double closing_count(const ChildProcess& p, const std::string& topic, const std:
 }
 
 TEST_F(SwarmRobustness, RoguePublisherIsCountedAndRejectedMixedVendors) {
-  Swarm s(185, 4.0, 60.0, 4.0);
+  Swarm s(193, 4.0, 60.0, 4.0);
   auto& monitor = s.start_monitor();
   auto& sensors = s.start("sensors", "chief");
   auto& gnss = s.start("gnss", "chief");
@@ -380,7 +380,7 @@ TEST_F(SwarmRobustness, LiveMatchesBatchMixedVendors) {
                       std::to_string(kAccuracyDuration_s), "--out", out_dir},
                      "batch");
   ASSERT_EQ(batch.wait_exit(60s), 0) << batch.output();
-  Swarm s(186, 10.0, kAccuracyDuration_s, 6.0);
+  Swarm s(194, 10.0, kAccuracyDuration_s, 6.0);
   auto& sensors = s.start("sensors", "chief");
   auto& gnss = s.start("gnss", "chief");
   auto& vision = s.start("vision", "chief");
