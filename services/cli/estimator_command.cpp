@@ -301,8 +301,9 @@ int run_estimator(const Options& opt) {
       std::fflush(stdout);
     }
     while (auto r = raw_sub.take()) {
-      if (r->vehicle != me) ++in.wrong_vehicle;
-      else raws.push_back(std::move(r->message));
+      // Every deputy publishes gnss/raw for the chief's CDGNSS engine: normal swarm traffic
+      // that is not for this filter, so it is skipped, not counted as rejected.
+      if (r->vehicle == me) raws.push_back(std::move(r->message));
     }
     while (auto m = mag_sub.take()) {
       if (m->vehicle != me) ++in.wrong_vehicle;

@@ -376,7 +376,7 @@ TEST_F(SwarmRobustness, LiveMatchesBatchMixedVendors) {
   // The batch run first (one realisation, the scenario's seed), so that it does not take
   // the live run's CPU.
   const std::string out_dir = ::testing::TempDir() + "/swarm_accuracy_batch";
-  ChildProcess batch({kCoopnav, "sim", "--scenario", kScenario, "--runs", "1", "--threads", "1", "--duration",
+  ChildProcess batch({kCoopnav, "sim", "--scenario", kScenario, "--fidelity", "full", "--runs", "1", "--threads", "1", "--duration",
                       std::to_string(kAccuracyDuration_s), "--out", out_dir},
                      "batch");
   ASSERT_EQ(batch.wait_exit(60s), 0) << batch.output();
