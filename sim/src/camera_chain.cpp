@@ -46,6 +46,7 @@ struct CameraChain::Impl {
   vision::RenderedFrame frame;
   std::int64_t t0_ns;
   std::int64_t frame_index = 0;
+  Eigen::Vector2d head_azel_rad = Eigen::Vector2d::Zero();
 
   static vision::CameraModel make_view(const Scenario& sc) {
     vision::CameraModel c;
@@ -79,10 +80,8 @@ bool CameraChain::measure(CooperativeMeasurement& m, const Eigen::Quaterniond& q
   // Point the head at the predicted LOS (baseline + attitude estimate).
   const Eigen::Vector3d u_c_pred = im.C_bc * (q_nb_est.conjugate() * m.r_sd_ned_m - r_sc_b);
   const Eigen::Matrix3d R_head = head_rotation(u_c_pred);
+  im.head_azel_rad = azel_vec(u_c_pred);
   im.view.C_bc_cv = kCvFromCrf * R_head.transpose() * im.C_bc;
-  auto& tracker = im.trackers[m.deputy_id];
-  if (!tracker) tracker = std::make_unique<vision::DeputyTracker>(im.view);
-  tracker->set_extrinsics(im.view.C_bc_cv);
 
   // The frame, rendered from truth.
   const TruthState x = truth_at(*im.s.chief().path, im.s.origin, m.t_s);
@@ -94,6 +93,44 @@ bool CameraChain::measure(CooperativeMeasurement& m, const Eigen::Quaterniond& q
   d.yaw_rad = 0.3 + 0.05 * m.t_s;
   d.darkness = 0.6;
   im.renderer.render_into(im.frame, im.frame_index++, {d});
+  const std::int64_t t_ns = im.t0_ns + static_cast<std::int64_t>(std::llround(m.t_s * 1e9));
+  if (!detect(m, q_nb_est, P_att_rad2, im.frame.image, t_ns, R_head)) return false;
+  last_.size_px = im.frame.truth.front().size_px;
+  last_.truth_pixel_px = im.frame.truth.front().pixel_px;
+  const Eigen::Vector2d ae(m.az_rad, m.el_rad);
+  const Eigen::Vector2d e_px = last_.pixel_px - im.frame.truth.front().pixel_px;
+  stats_.sum_sq_pixel_err_px2 += e_px.squaredNorm();
+  stats_.sum_nees_px += e_px.dot(last_.cov_px2.ldlt().solve(e_px));
+  Eigen::Vector2d e_los = ae - azel_vec(im.C_bc * r_cd_b_true);
+  e_los.x() = std::remainder(e_los.x(), 2 * std::numbers::pi);
+  stats_.sum_sq_los_err_rad2 += e_los.squaredNorm();
+  return true;
+}
+
+bool CameraChain::measure_frame(CooperativeMeasurement& m, const Eigen::Quaterniond& q_nb_est,
+                                const Eigen::Matrix3d& P_att_rad2, const vision::Image& frame, std::int64_t t_frame_ns,
+                                const Eigen::Vector2d& head_azel_rad) {
+  Impl& im = *impl_;
+  ++stats_.frames;
+  ++im.frame_index;
+  im.head_azel_rad = head_azel_rad;
+  const Eigen::Matrix3d R_head = head_rotation(vision::crf_from_azel({head_azel_rad.x(), head_azel_rad.y()}));
+  im.view.C_bc_cv = kCvFromCrf * R_head.transpose() * im.C_bc;
+  return detect(m, q_nb_est, P_att_rad2, frame, t_frame_ns, R_head);
+}
+
+const vision::Image& CameraChain::last_image() const { return impl_->frame.image; }
+const Eigen::Vector2d& CameraChain::last_head_azel_rad() const { return impl_->head_azel_rad; }
+int CameraChain::view_size_px() const { return kViewPx; }
+
+// The tracker on `frame` (head at R_head, im.view.C_bc_cv already set); fills last_ and m.
+bool CameraChain::detect(CooperativeMeasurement& m, const Eigen::Quaterniond& q_nb_est,
+                         const Eigen::Matrix3d& P_att_rad2, const vision::Image& frame, std::int64_t t_ns,
+                         const Eigen::Matrix3d& R_head) {
+  Impl& im = *impl_;
+  auto& tracker = im.trackers[m.deputy_id];
+  if (!tracker) tracker = std::make_unique<vision::DeputyTracker>(im.view);
+  tracker->set_extrinsics(im.view.C_bc_cv);
 
   vision::DeputyPrediction p;
   p.deputy_id = 1;
@@ -102,8 +139,7 @@ bool CameraChain::measure(CooperativeMeasurement& m, const Eigen::Quaterniond& q
   p.q_nb = q_nb_est;
   p.P_att_rad2 = P_att_rad2;
   p.span_m = kSpan_m;
-  const std::int64_t t_ns = im.t0_ns + static_cast<std::int64_t>(std::llround(m.t_s * 1e9));
-  const vision::FrameResult r = tracker->process(im.frame.image, t_ns, {p});
+  const vision::FrameResult r = tracker->process(frame, t_ns, {p});
   last_ = CameraObservation{};
   last_.frame_index = im.frame_index - 1;
   if (!r.ok() || r.observations.empty() || !r.observations.front().measured) {
@@ -118,7 +154,6 @@ bool CameraChain::measure(CooperativeMeasurement& m, const Eigen::Quaterniond& q
   last_.cov_px2 = o.cov_px2;
   last_.score = o.score;
   last_.state = o.state;
-  last_.size_px = im.frame.truth.front().size_px;
   // Head CRF -> chief CRF: Az/El and the Jacobian of that rotation (central differences).
   const auto chief_azel = [&](const Eigen::Vector2d& ae) {
     return azel_vec(R_head * vision::crf_from_azel({ae.x(), ae.y()}));
@@ -136,14 +171,7 @@ bool CameraChain::measure(CooperativeMeasurement& m, const Eigen::Quaterniond& q
   m.az_rad = ae.x();
   m.el_rad = ae.y();
   m.cov_azel_rad2 = J * o.cov_azel_rad2 * J.transpose();
-
   ++stats_.measured;
-  const Eigen::Vector2d e_px = o.pixel_px - im.frame.truth.front().pixel_px;
-  stats_.sum_sq_pixel_err_px2 += e_px.squaredNorm();
-  stats_.sum_nees_px += e_px.dot(o.cov_px2.ldlt().solve(e_px));
-  Eigen::Vector2d e_los = ae - azel_vec(im.C_bc * r_cd_b_true);
-  e_los.x() = std::remainder(e_los.x(), 2 * std::numbers::pi);
-  stats_.sum_sq_los_err_rad2 += e_los.squaredNorm();
   return true;
 }
 

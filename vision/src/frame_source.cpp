@@ -131,6 +131,7 @@ class FolderSource final : public FrameSource {
       f.index = index_++;
       const cv::Mat m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
       f.image = to_mono8(m);
+      f.name = path.filename().string();
       if (f.image.empty()) {
         ++rejected_;
         last_rejected_ = path.string();
@@ -167,6 +168,20 @@ std::unique_ptr<FrameSource> make_video_source(const std::string& path, std::int
 
 std::unique_ptr<FrameSource> make_image_folder_source(const std::string& dir, std::int64_t t0, std::int64_t period) {
   return std::make_unique<FolderSource>(dir, t0, period);
+}
+
+bool write_image(const std::string& path, const Image& image, std::string* error) {
+  if (!image.consistent() || image.format != PixelFormat::mono8) {
+    if (error) *error = "not a consistent mono8 image";
+    return false;
+  }
+  try {
+    if (cv::imwrite(path, as_mat(image))) return true;
+    if (error) *error = "cannot write " + path;
+  } catch (const cv::Exception& e) {
+    if (error) *error = "cannot write " + path + ": " + e.what();
+  }
+  return false;
 }
 
 std::unique_ptr<FrameSource> make_camera_source(int device, std::function<std::int64_t()> clock) {

@@ -6,9 +6,13 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <regex>
 #include <string>
 #include <thread>
+
+#include <unistd.h>
 
 #include "coopnav/testing/processes.hpp"
 
@@ -65,6 +69,70 @@ TEST(VisionMultiProcess, LosComesFromDetectionsAndIsFused) {
   const std::regex fused(R"(estimator: deputy deputy1 fused (\d+))");
   const std::string est = estimator.output();
   ASSERT_TRUE(std::regex_search(est, m, fused)) << est;
+  EXPECT_GE(std::stoi(m[1]), published / 2) << est;
+}
+
+// Real frames: a run records the frames it renders (--record), a second run against a fresh
+// live chain takes them from the folder (--frames images:DIR, stamps and head pointing from
+// frames.csv) and publishes LOS from detections in those pixels. A corrupt file and a frame of
+// the wrong size in the folder are counted and skipped.
+TEST(VisionMultiProcess, ImageFolderFramesGiveLosAndBadFilesAreCounted) {
+  std::string why;
+  if (!coopnav::testing::enter_private_network_namespace(&why))
+    std::printf("no private network namespace (%s): isolation by domain id only\n", why.c_str());
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("coopnav_vision_frames_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  constexpr double kShort_s = 20.0;
+  const auto run = [&](int domain, const std::vector<std::string>& vision_extra) {
+    const std::int64_t anchor_ns =
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count() +
+        2'000'000'000;
+    const std::string clock = "sim:scenario:4:" + std::to_string(anchor_ns);
+    auto service = [&](const std::string& name, const std::string& vehicle, std::vector<std::string> extra = {}) {
+      std::vector<std::string> argv{kCoopnav, name, "--vehicle", vehicle, "--domain", std::to_string(domain),
+                                    "--dds", "cyclone", "--scenario", kScenario, "--clock", clock,
+                                    "--duration", std::to_string(kShort_s)};
+      argv.insert(argv.end(), extra.begin(), extra.end());
+      return argv;
+    };
+    ProcessGroup group;
+    auto& sensors = group.start(service("sensors", "chief"), "chief/sensors");
+    auto& gnss = group.start(service("gnss", "chief", {"--cdgnss"}), "chief/gnss");
+    auto& vision = group.start(service("vision", "chief", vision_extra), "chief/vision");
+    auto& estimator = group.start(service("estimator", "chief"), "chief/estimator");
+    auto& deputy = group.start(service("gnss", "deputy1"), "deputy1/gnss");
+    const auto wall_left = std::chrono::seconds(static_cast<int>(kShort_s / kRate) + 30);
+    for (ChildProcess* p : {&sensors, &gnss, &vision, &deputy}) EXPECT_EQ(p->wait_exit(wall_left), 0) << group.report();
+    EXPECT_EQ(estimator.wait_exit(20s), 0) << group.report();
+    return std::make_pair(vision.output(), estimator.output());
+  };
+  // 1. Record the rendered views.
+  const auto [rec_out, rec_est] = run(192, {"--record", dir.string()});
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(rec_out, m, std::regex(R"(recorded (\d+) frames)"))) << rec_out;
+  const int recorded = std::stoi(m[1]);
+  ASSERT_GE(recorded, 8) << rec_out;
+  // 2. A corrupt file and a frame of the wrong size join them.
+  { std::ofstream(dir / "0_corrupt.png") << "not a png"; }
+  { std::ofstream(dir / "zz_small.pgm", std::ios::binary) << "P5\n4 4\n255\n" << std::string(16, '\x20'); }
+  const auto [out, est] = run(193, {"--frames", "images:" + dir.string()});
+  std::filesystem::remove_all(dir);
+  ASSERT_NE(out.find("LOS from frames images:"), std::string::npos) << out;
+  // "deputy1 N LOS ...; camera: F frames, D detected; frames images:DIR: R read, B bad (...), source: end of
+  // stream (1 unreadable files, ...), pixel error RMS E px against frames.csv truth (K)"
+  const std::regex done(
+      R"(deputy1 (\d+) LOS.*camera: (\d+) frames, (\d+) detected; frames images:\S+ (\d+) read, (\d+) bad .*frame is 4x4.*source: end of stream \(1 unreadable files.*pixel error RMS ([0-9.]+) px against frames.csv truth)");
+  ASSERT_TRUE(std::regex_search(out, m, done)) << out;
+  const int published = std::stoi(m[1]), frames = std::stoi(m[2]), detected = std::stoi(m[3]), read = std::stoi(m[4]),
+            bad = std::stoi(m[5]);
+  const double rms_px = std::stod(m[6]);
+  EXPECT_EQ(read, recorded + 1) << out;  // every recorded frame and the small one; the corrupt file is skipped
+  EXPECT_EQ(bad, 1) << out;              // the 4x4 frame
+  EXPECT_GE(frames, recorded - 2) << out;
+  EXPECT_GE(detected, frames - 3) << out;
+  EXPECT_EQ(published, detected) << out;
+  EXPECT_LT(rms_px, 1.0) << out;         // against the truth the recording run rendered
+  ASSERT_TRUE(std::regex_search(est, m, std::regex(R"(estimator: deputy deputy1 fused (\d+))"))) << est;
   EXPECT_GE(std::stoi(m[1]), published / 2) << est;
 }
 

@@ -15,11 +15,13 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <memory>
 #include <string>
 
 #include "coopnav/sim/scenario.hpp"
 #include "coopnav/sim/sensors.hpp"
+#include "coopnav/vision/image.hpp"
 #include "coopnav/vision/tracker.hpp"
 
 namespace coopnav::sim {
@@ -33,6 +35,7 @@ struct CameraObservation {
   vision::TrackState state = vision::TrackState::lost;
   std::string reason;  // why not measured
   std::int64_t frame_index = 0;
+  std::optional<Eigen::Vector2d> truth_pixel_px;  // rendered frames only
 };
 
 struct CameraChainStats {
@@ -54,10 +57,25 @@ class CameraChain {
   // deputy was not measured (the measurement is then not fused).
   bool measure(CooperativeMeasurement& m, const Eigen::Quaterniond& q_nb_est, const Eigen::Matrix3d& P_att_rad2);
 
+  // The same detection in a frame that was not rendered here (camera device, video, image
+  // folder), taken with the head's boresight at head_azel_rad (Az/El in the chief's CRF, as the
+  // head reports it). Uses m's deputy_id, t_s, r_sd_ned_m and cov_r_sd_ned_m2 only; no truth
+  // statistics. A frame of the wrong size or type is not measured (last().reason says why).
+  bool measure_frame(CooperativeMeasurement& m, const Eigen::Quaterniond& q_nb_est, const Eigen::Matrix3d& P_att_rad2,
+                     const vision::Image& frame, std::int64_t t_frame_ns, const Eigen::Vector2d& head_azel_rad);
+
+  // The frame behind the last measure() call and the head's boresight it was taken with (for
+  // recording frames that measure_frame() can replay).
+  const vision::Image& last_image() const;
+  const Eigen::Vector2d& last_head_azel_rad() const;
+  int view_size_px() const;
+
   const CameraChainStats& stats() const { return stats_; }
   const CameraObservation& last() const { return last_; }
 
  private:
+  bool detect(CooperativeMeasurement& m, const Eigen::Quaterniond& q_nb_est, const Eigen::Matrix3d& P_att_rad2,
+              const vision::Image& frame, std::int64_t t_ns, const Eigen::Matrix3d& R_head);
   struct Impl;
   std::unique_ptr<Impl> impl_;
   CameraChainStats stats_;

@@ -19,6 +19,7 @@ struct Frame {
   std::int64_t t_gps_ns = 0;
   std::int64_t index = 0;
   std::vector<RenderedDeputy> truth;  // rendered frames only
+  std::string name;                   // image folders: the file name (no directory)
 };
 
 class FrameSource {
@@ -48,6 +49,9 @@ std::unique_ptr<FrameSource> make_video_source(const std::string& path, std::int
 // is an integer is stamped with it as GPS nanoseconds; otherwise t0 + index * period.
 std::unique_ptr<FrameSource> make_image_folder_source(const std::string& directory, std::int64_t t0_gps_ns,
                                                       std::int64_t period_ns);
+
+// Writes a mono8 image (format from the extension: png, pgm, tif, bmp); false with `error` set.
+bool write_image(const std::string& path, const Image& image, std::string* error = nullptr);
 
 // A camera device (V4L2 index); each frame is stamped by `clock` (GPS ns) right after the grab.
 std::unique_ptr<FrameSource> make_camera_source(int device_index, std::function<std::int64_t()> clock);
