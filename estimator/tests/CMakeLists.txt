@@ -10,3 +10,7 @@ coopnav_test(NAME estimator_realdata_tests LABEL realdata
 coopnav_test(NAME estimator_allocation_tests LABEL unit
   SOURCES allocation_test.cpp
   LIBS coopnav::estimator)
+
+coopnav_test(NAME estimator_realdata_walk_tests LABEL realdata
+  SOURCES realdata_walk_test.cpp
+  LIBS coopnav::estimator coopnav::gnss)
