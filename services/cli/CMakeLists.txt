@@ -56,3 +56,9 @@ add_test(NAME cli_swarm_manifest_without_scenario
   COMMAND coopnav launch ${PROJECT_SOURCE_DIR}/deploy/dds/loopback/cyclonedds.xml)
 set_tests_properties(cli_swarm_manifest_without_scenario PROPERTIES LABELS unit TIMEOUT 30
   PASS_REGULAR_EXPRESSION "launch: .*cyclonedds.xml: ")
+
+# gnss/raw conversions at the bus edge (round trip, bad input counted).
+coopnav_test(NAME cli_unit_tests LABEL unit
+  SOURCES tests/raw_messages_test.cpp raw_messages.cpp
+  LIBS coopnav::gnss coopnav::msgs)
+target_include_directories(cli_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
