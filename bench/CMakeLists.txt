@@ -24,7 +24,7 @@ add_dependencies(bench_bus bus_probe)
 
 coopnav_benchmark(NAME bench_vision
   SOURCES vision_bench.cpp
-  LIBS coopnav::vision)
+  LIBS coopnav::vision coopnav::opencv)
 
 # The live swarm as processes: end-to-end latency and the chief's CPU with 1, 4, 16 deputies.
 coopnav_benchmark(NAME bench_swarm
