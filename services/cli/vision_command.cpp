@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <iterator>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -75,6 +76,22 @@ std::optional<Attitude> attitude_of(const v1::NavState& n) {
   return a;
 }
 
+// The attitude at t_ns: slerp between the nav/states bracketing it, else the nearest one.
+std::optional<Attitude> attitude_at(const std::map<std::int64_t, Attitude>& attitudes, std::int64_t t_ns) {
+  if (attitudes.empty()) return std::nullopt;
+  const auto hi = attitudes.lower_bound(t_ns);
+  if (hi == attitudes.end()) return std::prev(hi)->second;
+  if (hi == attitudes.begin() || hi->first == t_ns) return hi->second;
+  const Attitude& a = std::prev(hi)->second;
+  const Attitude& b = hi->second;
+  const double f = static_cast<double>(t_ns - a.t_gps_ns) / static_cast<double>(b.t_gps_ns - a.t_gps_ns);
+  Attitude r;
+  r.t_gps_ns = t_ns;
+  r.q_nb = a.q_nb.slerp(f, b.q_nb).normalized();
+  r.P_att_rad2 = a.P_att_rad2.cwiseMax(b.P_att_rad2);
+  return r;
+}
+
 int run_vision(const swarm::ServiceOptions& opt, double association_wait_s, const std::string& los_mode) {
   swarm::install_stop_handlers();
   const swarm::SimContext ctx = swarm::load_sim(opt, true);
@@ -88,7 +105,10 @@ int run_vision(const swarm::ServiceOptions& opt, double association_wait_s, cons
   bus::Publisher<v1::VisionLos> los_pub(bus, bus::topic::vision_los);
   std::mutex mutex;
   std::map<std::pair<std::string, std::int64_t>, BaselineSample> baselines;  // (deputy, epoch)
-  std::optional<Attitude> attitude;
+  // nav/state attitudes by their epoch: the search window is predicted from the attitude at the
+  // frame's epoch (interpolated), not from the newest one, which runs association_wait_s (and
+  // any processing lag) ahead of the frame while the chief pitches and rolls.
+  std::map<std::int64_t, Attitude> attitudes;
   std::uint64_t bad_nav_states = 0;
   bus::Subscription<v1::CdgnssBaseline> baseline_sub(
       bus, bus::topic::cdgnss_baseline, [&](const v1::CdgnssBaseline& b, const bus::SampleMeta& meta) {
@@ -108,7 +128,8 @@ int run_vision(const swarm::ServiceOptions& opt, double association_wait_s, cons
       ++bad_nav_states;
       return;
     }
-    if (!attitude || a->t_gps_ns >= attitude->t_gps_ns) attitude = a;
+    attitudes[a->t_gps_ns] = *a;
+    while (attitudes.size() > 2 && attitudes.begin()->first < attitudes.rbegin()->first - 20'000'000'000) attitudes.erase(attitudes.begin());
   });
   std::printf("vision: %s camera on %s domain %d, clock %s, LOS from %s\n", opt.vehicle.c_str(), opt.dds.c_str(),
               opt.domain, ctx.clock.spec().c_str(), camera_mode ? "rendered frames (detector)" : "measurement level");
@@ -119,7 +140,7 @@ int run_vision(const swarm::ServiceOptions& opt, double association_wait_s, cons
   std::size_t i = 0;
   const double t_start = std::max(0.0, ctx.now_s());
   while (i < coop.size() && coop[i].t_s < t_start) ++i;
-  std::map<std::string, std::uint64_t> published, unassociated, missed, no_attitude;
+  std::map<std::string, std::uint64_t> published, unassociated, missed, no_attitude, miss_reasons;
   std::uint64_t frame = 0;
   v1::VisionLos m;
   while (!swarm::stop_requested()) {
@@ -136,7 +157,7 @@ int run_vision(const swarm::ServiceOptions& opt, double association_wait_s, cons
              it != baselines.end() && it->first.first == c.deputy_id && it->first.second <= t_ns + 1'000'000; ++it) {
           baseline = it->second;
         }
-        att = attitude;
+        att = attitude_at(attitudes, t_ns);
         // Forget epochs well behind the ones still to come.
         std::erase_if(baselines, [&](const auto& k) { return k.first.second < t_ns - 10'000'000'000; });
       }
@@ -154,6 +175,7 @@ int run_vision(const swarm::ServiceOptions& opt, double association_wait_s, cons
         c.cov_r_sd_ned_m2 = baseline->cov_m2;
         if (!chain.measure(c, att->q_nb, att->P_att_rad2)) {
           ++missed[c.deputy_id];
+          ++miss_reasons[chain.last().reason];
           continue;
         }
         const sim::CameraObservation& o = chain.last();
@@ -204,6 +226,7 @@ int run_vision(const swarm::ServiceOptions& opt, double association_wait_s, cons
                 static_cast<unsigned long long>(st.measured),
                 st.measured > 0 ? std::sqrt(st.sum_sq_pixel_err_px2 / static_cast<double>(st.measured)) : 0.0);
   }
+  for (const auto& [why, n] : miss_reasons) std::printf("; missed %llu: %s", static_cast<unsigned long long>(n), why.c_str());
   if (bad_nav_states > 0) std::printf("; %llu nav/state without a usable attitude", static_cast<unsigned long long>(bad_nav_states));
   std::printf("\n");
   return 0;
