@@ -80,3 +80,9 @@ coopnav_test(NAME swarm_robustness_tests LABEL multiprocess TIMEOUT 150
 target_compile_definitions(swarm_robustness_tests PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>"
   COOPNAV_ROGUE_EXE="$<TARGET_FILE:coopnav_rogue>" COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(swarm_robustness_tests coopnav coopnav_rogue)
+
+# gnss/raw conversions at the bus edge (round trip, bad input counted).
+coopnav_test(NAME cli_unit_tests LABEL unit
+  SOURCES tests/raw_messages_test.cpp raw_messages.cpp
+  LIBS coopnav::gnss coopnav::msgs)
+target_include_directories(cli_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

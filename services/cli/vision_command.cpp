@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <iterator>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -125,6 +126,22 @@ std::map<std::string, SidecarEntry> read_sidecar(const std::string& dir, std::ui
   return out;
 }
 
+// The attitude at t_ns: slerp between the nav/states bracketing it, else the nearest one.
+std::optional<Attitude> attitude_at(const std::map<std::int64_t, Attitude>& attitudes, std::int64_t t_ns) {
+  if (attitudes.empty()) return std::nullopt;
+  const auto hi = attitudes.lower_bound(t_ns);
+  if (hi == attitudes.end()) return std::prev(hi)->second;
+  if (hi == attitudes.begin() || hi->first == t_ns) return hi->second;
+  const Attitude& a = std::prev(hi)->second;
+  const Attitude& b = hi->second;
+  const double f = static_cast<double>(t_ns - a.t_gps_ns) / static_cast<double>(b.t_gps_ns - a.t_gps_ns);
+  Attitude r;
+  r.t_gps_ns = t_ns;
+  r.q_nb = a.q_nb.slerp(f, b.q_nb).normalized();
+  r.P_att_rad2 = a.P_att_rad2.cwiseMax(b.P_att_rad2);
+  return r;
+}
+
 int run_vision(const swarm::ServiceOptions& opt, double association_wait_s, const std::string& los_mode,
                const FrameOptions& fo) {
   swarm::install_stop_handlers();
@@ -184,7 +201,10 @@ int run_vision(const swarm::ServiceOptions& opt, double association_wait_s, cons
   bus::Publisher<v1::VisionLos> los_pub(bus, bus::topic::vision_los);
   std::mutex mutex;
   std::map<std::pair<std::string, std::int64_t>, BaselineSample> baselines;  // (deputy, epoch)
-  std::optional<Attitude> attitude;
+  // nav/state attitudes by their epoch: the search window is predicted from the attitude at the
+  // frame's epoch (interpolated), not from the newest one, which runs association_wait_s (and
+  // any processing lag) ahead of the frame while the chief pitches and rolls.
+  std::map<std::int64_t, Attitude> attitudes;
   std::uint64_t bad_nav_states = 0;
   bus::Subscription<v1::CdgnssBaseline> baseline_sub(
       bus, bus::topic::cdgnss_baseline, [&](const v1::CdgnssBaseline& b, const bus::SampleMeta& meta) {
@@ -204,7 +224,8 @@ int run_vision(const swarm::ServiceOptions& opt, double association_wait_s, cons
       ++bad_nav_states;
       return;
     }
-    if (!attitude || a->t_gps_ns >= attitude->t_gps_ns) attitude = a;
+    attitudes[a->t_gps_ns] = *a;
+    while (attitudes.size() > 2 && attitudes.begin()->first < attitudes.rbegin()->first - 20'000'000'000) attitudes.erase(attitudes.begin());
   });
   const std::string los_from = !camera_mode ? "measurement level"
                                : source    ? "frames " + fo.frames + " (detector)"
@@ -218,7 +239,7 @@ int run_vision(const swarm::ServiceOptions& opt, double association_wait_s, cons
   std::size_t i = 0;
   const double t_start = std::max(0.0, ctx.now_s());
   while (i < coop.size() && coop[i].t_s < t_start) ++i;
-  std::map<std::string, std::uint64_t> published, unassociated, missed, no_attitude;
+  std::map<std::string, std::uint64_t> published, unassociated, missed, no_attitude, miss_reasons;
   std::uint64_t frame = 0, frames_read = 0, bad_frames = 0, recorded = 0;
   std::string last_bad_frame;
   double sum_sq_truth_err_px2 = 0.0;
@@ -314,7 +335,7 @@ int run_vision(const swarm::ServiceOptions& opt, double association_wait_s, cons
           const std::int64_t dt = std::abs(it->first.second - t_ns);
           if (dt < best_dt) best_dt = dt, baseline = it->second;
         }
-        att = attitude;
+        att = attitude_at(attitudes, t_ns);
         std::erase_if(baselines, [&](const auto& k) { return k.first.second < t_ns - 10'000'000'000; });
       }
       if (!baseline) {
@@ -335,6 +356,7 @@ int run_vision(const swarm::ServiceOptions& opt, double association_wait_s, cons
           break;
         }
         ++missed[deputy];
+        ++miss_reasons[why];
         continue;
       }
       if (truth_px) {
@@ -361,7 +383,7 @@ int run_vision(const swarm::ServiceOptions& opt, double association_wait_s, cons
              it != baselines.end() && it->first.first == c.deputy_id && it->first.second <= t_ns + 1'000'000; ++it) {
           baseline = it->second;
         }
-        att = attitude;
+        att = attitude_at(attitudes, t_ns);
         // Forget epochs well behind the ones still to come.
         std::erase_if(baselines, [&](const auto& k) { return k.first.second < t_ns - 10'000'000'000; });
       }
@@ -379,6 +401,7 @@ int run_vision(const swarm::ServiceOptions& opt, double association_wait_s, cons
         c.cov_r_sd_ned_m2 = baseline->cov_m2;
         if (!chain.measure(c, att->q_nb, att->P_att_rad2)) {
           ++missed[c.deputy_id];
+          ++miss_reasons[chain.last().reason];
           continue;
         }
         fill_camera();
@@ -433,6 +456,7 @@ int run_vision(const swarm::ServiceOptions& opt, double association_wait_s, cons
                 static_cast<unsigned long long>(st.measured),
                 st.measured > 0 ? std::sqrt(st.sum_sq_pixel_err_px2 / static_cast<double>(st.measured)) : 0.0);
   }
+  for (const auto& [why, n] : miss_reasons) std::printf("; missed %llu: %s", static_cast<unsigned long long>(n), why.c_str());
   if (bad_nav_states > 0) std::printf("; %llu nav/state without a usable attitude", static_cast<unsigned long long>(bad_nav_states));
   std::printf("\n");
   return 0;
