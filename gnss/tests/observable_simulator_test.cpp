@@ -3,7 +3,10 @@
 // Spirent navigation files. The fixed baseline against the simulated truth.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <vector>
 
 #include "coopnav/gnss/cdgnss.hpp"
@@ -130,6 +133,139 @@ TEST(ObservableSimulator, FormationBaselineFixesToCentimetres) {
       EXPECT_GT(static_cast<double>(fixed) / static_cast<double>(run.baselines.size()), 0.7);
     }
   }
+}
+
+// Twenty deputies around one chief, all in one engine: each gets its own filter (its own
+// baseline, its own truth), each fixes to centimetres; then half leave, their engines are
+// freed and stop producing, and the other half keep fixing.
+TEST(ObservableSimulator, TwentyDeputiesFixAndHalfLeave) {
+  const auto dir = testing::data_file(testing::shared_data_dir(), "gnss/instinct_spirent_rtk");
+  COOPNAV_REQUIRE_DATA(dir, "Spirent navigation files (../shared/data/gnss/instinct_spirent_rtk)");
+  const GalileoSelection fnav(GalileoMessage::fnav);
+  NavigationData nav = NavigationData::from_rinex(
+      std::vector<std::string>{(*dir / "RINEX_GN_Spirent.23N").string(), (*dir / "RINEX_EN_Spirent.23L").string()});
+  nav.clamp_galileo_accuracy();
+
+  constexpr int kDeputies = 20;
+  constexpr int kEpochs = 5 * 60;         // 60 s at 5 Hz
+  constexpr int kLeaveEpoch = 5 * 20;     // the even-numbered deputies leave after 20 s
+  ObservableSimOptions o;
+  o.seed = 23;
+  ObservableSimulator sim(nav, o);
+  const int chief_rx = sim.add_receiver();
+  std::vector<int> deputy_rx;
+  for (int i = 0; i < kDeputies; ++i) deputy_rx.push_back(sim.add_receiver());
+  const Eigen::Vector3d start(4157177.0658, 671230.4766, 4774767.0311);  // Spirent base, Stuttgart
+  const double lat = 48.780735783 * M_PI / 180.0, lon = 9.171992250 * M_PI / 180.0;
+  const Eigen::Matrix3d C = C_en(lat, lon);
+
+  // Deputy i sits at bearing 18 deg * i, 40..135 m from the chief, 2..11 m above or below it,
+  // and circles its slot (radius 4..13 m, period 40..78 s, own phase).
+  auto offset = [](int i, double s, Eigen::Vector3d* v_ned) {
+    const double bearing = 2 * M_PI * i / kDeputies, range = 40.0 + 5.0 * i;
+    const double down = (i % 2 ? 1.0 : -1.0) * (2.0 + 0.45 * i);
+    const double radius = 4.0 + 0.45 * i, w = 2 * M_PI / (40.0 + 2.0 * i), phase = 0.7 * i;
+    const Eigen::Vector3d slot(range * std::cos(bearing), range * std::sin(bearing), down);
+    const double a = w * s + phase;
+    *v_ned = Eigen::Vector3d(-radius * w * std::sin(a), radius * w * std::cos(a), 0.0);
+    return Eigen::Vector3d(slot + Eigen::Vector3d(radius * std::cos(a), radius * std::sin(a), 0.0));
+  };
+
+  struct PerDeputy {
+    std::vector<Eigen::Vector3d> err_fixed_ned;  // fixed baseline minus truth
+    double first_fix_s = -1.0;
+    int solutions = 0, after_leave = 0, fixed_after_leave = 0;
+  };
+  std::vector<PerDeputy> per(kDeputies + 1);
+  std::vector<Eigen::Vector3d> truth_ned(kDeputies + 1, Eigen::Vector3d::Zero());
+  std::vector<ObservationEpoch> last_epoch(kDeputies + 1);
+  double now_s = 0.0;
+  bool left = false;
+  CdgnssOptions options;
+  options.frequencies = 1;
+  CdgnssEngine engine(nav, options, [&](const CdgnssBaseline& b) {
+    ASSERT_GE(b.deputy, 1u);
+    ASSERT_LE(b.deputy, static_cast<DeputyId>(kDeputies));
+    PerDeputy& d = per[b.deputy];
+    ++d.solutions;
+    if (left) {
+      ++d.after_leave;
+      d.fixed_after_leave += b.status == FixStatus::fixed;
+    }
+    if (b.status != FixStatus::fixed) return;
+    if (d.first_fix_s < 0) d.first_fix_s = now_s;
+    d.err_fixed_ned.push_back(b.r_sd_ned_m - truth_ned[b.deputy]);
+  });
+  for (DeputyId id = 1; id <= kDeputies; ++id) ASSERT_TRUE(engine.add_deputy(id));
+  ASSERT_EQ(engine.deputies().size(), static_cast<std::size_t>(kDeputies));
+
+  const GpsTimeNs t0 = gps_time_from_week_tow(2244, 36030.0);
+  std::uint64_t refused_after_leave = 0;
+  for (int k = 0; k < kEpochs; ++k) {
+    now_s = k * 0.2;
+    const GpsTimeNs t = t0 + static_cast<GpsTimeNs>(k) * 200'000'000;
+    // The chief flies north-east at 5 m/s, climbing 0.5 m/s; the formation follows it.
+    const Eigen::Vector3d chief_v_ned(3.5, 3.5, -0.5);
+    const Eigen::Vector3d chief_ned = chief_v_ned * now_s;
+    if (k == kLeaveEpoch) {
+      for (DeputyId id = 2; id <= kDeputies; id += 2) ASSERT_TRUE(engine.remove_deputy(id));
+      left = true;
+    }
+    engine.push_chief(sim.observe(chief_rx, t, start + C * chief_ned, C * chief_v_ned, 2));
+    for (int i = 0; i < kDeputies; ++i) {
+      const DeputyId id = static_cast<DeputyId>(i + 1);
+      if (left && id % 2 == 0) {
+        // The departed still transmit (their last epoch again, to keep the test short): refused.
+        if (!engine.push_deputy(id, last_epoch[id])) ++refused_after_leave;
+        continue;
+      }
+      Eigen::Vector3d offset_v_ned;
+      truth_ned[id] = offset(i, now_s, &offset_v_ned);  // r_s->d, NED at the chief (< 1e-4 rad off)
+      last_epoch[id] = sim.observe(deputy_rx[static_cast<std::size_t>(i)], t, start + C * (chief_ned + truth_ned[id]),
+                                   C * (chief_v_ned + offset_v_ned), 1);
+      ASSERT_TRUE(engine.push_deputy(id, last_epoch[id]));
+    }
+  }
+
+  // Half left: gone from the engine, refused every epoch since, no baseline after leaving.
+  EXPECT_EQ(refused_after_leave, static_cast<std::uint64_t>(kDeputies / 2 * (kEpochs - kLeaveEpoch)));
+  EXPECT_EQ(engine.deputies().size(), static_cast<std::size_t>(kDeputies / 2));
+  double worst_h = 0.0, worst_v = 0.0, worst_first_fix_s = 0.0;
+  int total_fixed = 0;
+  for (DeputyId id = 1; id <= kDeputies; ++id) {
+    SCOPED_TRACE("deputy " + std::to_string(id));
+    const PerDeputy& d = per[id];
+    const bool stayed = id % 2 == 1;
+    EXPECT_EQ(engine.has_deputy(id), stayed);
+    EXPECT_EQ(engine.health(id) != nullptr, stayed);
+    if (!stayed) {
+      EXPECT_FALSE(engine.remove_deputy(id));
+      EXPECT_EQ(d.after_leave, 0);
+    } else {
+      EXPECT_GT(d.fixed_after_leave, 160);  // of 200 epochs: the rest continue, fixed
+      EXPECT_EQ(engine.health(id)->epochs_solved, static_cast<std::uint64_t>(d.solutions));
+      EXPECT_EQ(engine.health(id)->last_status, FixStatus::fixed);
+    }
+    ASSERT_GT(d.err_fixed_ned.size(), 80u);  // a leaver had 100 epochs
+    double h2 = 0, v2 = 0;
+    for (const auto& e : d.err_fixed_ned) {
+      h2 += e.head<2>().squaredNorm();
+      v2 += e.z() * e.z();
+    }
+    const double n = static_cast<double>(d.err_fixed_ned.size());
+    const double rms_h = std::sqrt(h2 / n), rms_v = std::sqrt(v2 / n);
+    EXPECT_GE(d.first_fix_s, 0.0);
+    EXPECT_LT(d.first_fix_s, 15.0);
+    EXPECT_LT(rms_h, 0.02);
+    EXPECT_LT(rms_v, 0.04);
+    worst_h = std::max(worst_h, rms_h);
+    worst_v = std::max(worst_v, rms_v);
+    worst_first_fix_s = std::max(worst_first_fix_s, d.first_fix_s);
+    total_fixed += static_cast<int>(d.err_fixed_ned.size());
+  }
+  std::printf("20 deputies, 10 leave at 20 s: %d fixed solutions, latest first fix %.1f s, worst RMS horizontal "
+              "%.1f mm, vertical %.1f mm\n",
+              total_fixed, worst_first_fix_s, 1e3 * worst_h, 1e3 * worst_v);
 }
 
 TEST(ObservableSimulator, NominalConstellationNeedsNoFiles) {
