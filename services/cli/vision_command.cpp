@@ -17,6 +17,7 @@
 #include <sstream>
 #include <memory>
 #include <mutex>
+#include <numbers>
 #include <optional>
 
 #include <Eigen/Geometry>
@@ -126,11 +127,23 @@ std::map<std::string, SidecarEntry> read_sidecar(const std::string& dir, std::ui
   return out;
 }
 
-// The attitude at t_ns: slerp between the nav/states bracketing it, else the nearest one.
+// How fast the chief's attitude may change between nav/states (the paper's attitude sinusoids
+// reach 0.18 deg/s): it widens the search window when nav/state is late or the estimator is
+// down, so that the camera keeps measuring from the last attitude.
+constexpr double kAttitudeRateBound_radps = 0.5 * std::numbers::pi / 180.0;
+
+// The attitude at t_ns: slerp between the nav/states bracketing it, else the nearest one,
+// with its covariance grown by the attitude-rate bound over the time it is extrapolated.
 std::optional<Attitude> attitude_at(const std::map<std::int64_t, Attitude>& attitudes, std::int64_t t_ns) {
   if (attitudes.empty()) return std::nullopt;
   const auto hi = attitudes.lower_bound(t_ns);
-  if (hi == attitudes.end()) return std::prev(hi)->second;
+  if (hi == attitudes.end()) {
+    Attitude a = std::prev(hi)->second;
+    const double age_s = static_cast<double>(t_ns - a.t_gps_ns) * 1e-9;
+    const double grown_rad = kAttitudeRateBound_radps * age_s;
+    a.P_att_rad2.diagonal().array() += grown_rad * grown_rad;
+    return a;
+  }
   if (hi == attitudes.begin() || hi->first == t_ns) return hi->second;
   const Attitude& a = std::prev(hi)->second;
   const Attitude& b = hi->second;
