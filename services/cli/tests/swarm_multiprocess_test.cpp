@@ -139,6 +139,7 @@ void run_join_leave(int domain, const std::string& chief_dds, const std::string&
 
 TEST_F(SwarmMultiProcess, JoinLeaveMixedVendors) { run_join_leave(181, "cyclone", "fastdds"); }
 TEST_F(SwarmMultiProcess, JoinLeaveFastdds) { run_join_leave(183, "fastdds", "fastdds"); }
+TEST_F(SwarmMultiProcess, JoinLeaveCyclone) { run_join_leave(186, "cyclone", "cyclone"); }
 
 }  // namespace
 
