@@ -20,6 +20,7 @@
 #include "coopnav/estimator/cooperative_filter.hpp"
 #include "coopnav/estimator/earth.hpp"
 #include "coopnav/testing/data.hpp"
+#include "realdata_imu.hpp"
 
 namespace coopnav::estimator {
 namespace {
@@ -29,9 +30,7 @@ constexpr int kGpsWeek = 2374;
 constexpr double kImuTimeOffset_s = -0.125;  // README: logging latency, added to the IMU stamps
 constexpr double kGeoidUndulation_m = -21.39;  // ellipsoidal = hMSL - 21.39 m
 
-std::int64_t to_ns(double tow_s) {
-  return static_cast<std::int64_t>(kGpsWeek) * 604'800'000'000'000LL + std::llround(tow_s * 1e9);
-}
+std::int64_t to_ns(double tow_s) { return testing_data::gps_ns(kGpsWeek, tow_s); }
 
 struct GnssEpoch {
   double tow_s;
@@ -66,24 +65,7 @@ std::vector<GnssEpoch> read_pos(const std::string& path) {
 }
 
 std::vector<ImuSample> read_imu(const std::string& path, const Eigen::Matrix3d& C_bs) {
-  std::ifstream in(path);
-  std::vector<ImuSample> out;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#' || line[0] == 'g') continue;
-    std::istringstream ss(line);
-    double v[7];
-    char comma;
-    ss >> v[0];
-    for (int i = 1; i < 7; ++i) ss >> comma >> v[i];
-    if (!ss) continue;
-    ImuSample s;
-    s.t_gps_ns = to_ns(v[0] + kImuTimeOffset_s);
-    s.specific_force_b_mps2 = C_bs * Eigen::Vector3d(v[1], v[2], v[3]);
-    s.angular_rate_b_radps = C_bs * Eigen::Vector3d(v[4], v[5], v[6]);
-    out.push_back(s);
-  }
-  return out;
+  return testing_data::read_imu_csv(path, C_bs, kGpsWeek, kImuTimeOffset_s);
 }
 
 TEST(RealDataDrive, LooseCouplingOutageDriftAgainstRtk) {

@@ -29,6 +29,7 @@
 #include "coopnav/gnss/receiver.hpp"
 #include "coopnav/gnss/spp.hpp"
 #include "coopnav/testing/data.hpp"
+#include "realdata_imu.hpp"
 
 namespace coopnav::estimator {
 namespace {
@@ -39,9 +40,7 @@ constexpr int kGpsWeek = 2381;
 constexpr double kStaticStartTow_s = 408641.5;  // README: IMU log starts at 408640.96; still until ~408652
 constexpr double kStaticEndTow_s = 408651.0;
 
-std::int64_t to_ns(double tow_s) {
-  return static_cast<std::int64_t>(kGpsWeek) * 604'800'000'000'000LL + std::llround(tow_s * 1e9);
-}
+std::int64_t to_ns(double tow_s) { return testing_data::gps_ns(kGpsWeek, tow_s); }
 
 struct RtkEpoch {
   double tow_s;
@@ -67,24 +66,7 @@ std::vector<RtkEpoch> read_navpvt(const std::string& path) {
 }
 
 std::vector<ImuSample> read_imu(const std::string& path, const Eigen::Matrix3d& C_bs) {
-  std::ifstream in(path);
-  std::vector<ImuSample> out;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#' || line[0] == 'g') continue;
-    std::istringstream ss(line);
-    double v[7];
-    char comma;
-    ss >> v[0];
-    for (int i = 1; i < 7; ++i) ss >> comma >> v[i];
-    if (!ss) continue;
-    ImuSample s;
-    s.t_gps_ns = to_ns(v[0]);  // README: imu_t_off = 0 s for this set
-    s.specific_force_b_mps2 = C_bs * Eigen::Vector3d(v[1], v[2], v[3]);
-    s.angular_rate_b_radps = C_bs * Eigen::Vector3d(v[4], v[5], v[6]);
-    out.push_back(s);
-  }
-  return out;
+  return testing_data::read_imu_csv(path, C_bs, kGpsWeek, 0.0);  // README: imu_t_off = 0 s for this set
 }
 
 // Carrier frequency of a RINEX-3 band digit per constellation (Hz), 0 when not used here.
