@@ -41,7 +41,7 @@ add_dependencies(swarm_multiprocess_tests coopnav)
 # The vision service: vision/los from detections in rendered frames, fused by the estimator.
 coopnav_test(NAME vision_multiprocess_tests LABEL multiprocess TIMEOUT 120
   SOURCES tests/vision_multiprocess_test.cpp
-  LIBS coopnav::test_support)
+  LIBS coopnav::test_support coopnav::opencv)
 target_compile_definitions(vision_multiprocess_tests PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>"
   COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(vision_multiprocess_tests coopnav)

@@ -96,10 +96,11 @@ struct SidecarEntry {
   std::optional<Eigen::Vector2d> truth_pixel_px;  // optional columns 6-7 (recorded rendered frames)
 };
 
-// frames.csv of an image folder; malformed lines are counted, not used.
-std::map<std::string, SidecarEntry> read_sidecar(const std::string& dir, std::uint64_t& bad_lines) {
+// The frame sidecar (an image folder's frames.csv, keyed by file name; a video's FILE.csv, keyed by
+// frame index from 0); malformed lines are counted, not used. No sidecar: an empty map.
+std::map<std::string, SidecarEntry> read_sidecar(const std::filesystem::path& csv, std::uint64_t& bad_lines) {
   std::map<std::string, SidecarEntry> out;
-  std::ifstream in(std::filesystem::path(dir) / "frames.csv");
+  std::ifstream in(csv);
   std::string line;
   while (std::getline(in, line)) {
     if (line.empty() || line[0] == '#') continue;
@@ -180,9 +181,10 @@ int run_vision(const swarm::ServiceOptions& opt, double association_wait_s, cons
     const std::string kind = fo.frames.substr(0, colon), arg = colon == std::string::npos ? "" : fo.frames.substr(colon + 1);
     if (kind == "images" && !arg.empty()) {
       source = vision::make_image_folder_source(arg, t0_gps_ns, period_ns);
-      sidecar = read_sidecar(arg, bad_sidecar_lines);
+      sidecar = read_sidecar(std::filesystem::path(arg) / "frames.csv", bad_sidecar_lines);
     } else if (kind == "video" && !arg.empty()) {
       source = vision::make_video_source(arg, fo.video_start_gps_ns >= 0 ? fo.video_start_gps_ns : t0_gps_ns, period_ns);
+      sidecar = read_sidecar(arg + ".csv", bad_sidecar_lines);
     } else if (kind == "camera" && !arg.empty() && arg.find_first_not_of("0123456789") == std::string::npos &&
                arg.size() < 4) {
       source = vision::make_camera_source(std::stoi(arg), [&ctx] { return ctx.gps_ns_at(ctx.now_s()); });
@@ -306,7 +308,8 @@ int run_vision(const swarm::ServiceOptions& opt, double association_wait_s, cons
     std::vector<std::string> deputies;
     Eigen::Vector2d head = Eigen::Vector2d::Zero();
     std::optional<Eigen::Vector2d> truth_px;
-    if (const auto it = sidecar.find(pending->name); !pending->name.empty() && it != sidecar.end()) {
+    const std::string sidecar_key = pending->name.empty() ? std::to_string(pending->index) : pending->name;
+    if (const auto it = sidecar.find(sidecar_key); !sidecar.empty() && it != sidecar.end()) {
       t_ns = it->second.t_gps_ns;
       deputies.push_back(it->second.deputy);
       head = it->second.head_azel_rad;
@@ -493,7 +496,8 @@ void add_vision_command(CLI::App& app, Registry& registry) {
                   "where --los camera takes its frames: render (the chief's view rendered from the scenario) | "
                   "images:DIR (image folder in name order; stamps and head pointing from DIR/frames.csv "
                   "'file,t_gps_ns,deputy,head_az_rad,head_el_rad[,true_u_px,true_v_px]', else the file name as GPS ns, else scenario start + "
-                  "index / --fps) | video:FILE (stamps --video-start-gps-ns + container time, or index / --fps) | "
+                  "index / --fps) | video:FILE (stamps --video-start-gps-ns + container time, or index / --fps; an optional "
+                  "FILE.csv in the frames.csv format, keyed by frame index from 0, gives stamps and head pointing) | "
                   "camera:N (V4L2 device N, stamped by --clock at the grab)")
       ->capture_default_str();
   cmd->add_option("--record", fo->record_dir,
