@@ -196,7 +196,7 @@ void BM_PlainLatency_Fastdds(benchmark::State& s) { plain_round_trip(s, Vendor::
 BENCHMARK(BM_PlainLatency_Cyclone)->Arg(256)->Arg(4096)->Iterations(2000)->UseRealTime();
 BENCHMARK(BM_PlainLatency_Fastdds)->Arg(256)->Arg(4096)->Iterations(2000)->UseRealTime();
 
-// Plain and bus ping-pong of one vendor side by side: both echoes run, and each
+// Plain and bus ping-pong side by side (one vendor, or mixed): both echoes run, and each
 // iteration makes one plain and one bus round trip, so that both see the same
 // load on a shared machine. Reports both p50 / p99 and their difference.
 std::pair<double, double> percentiles(std::vector<double>& v) {
@@ -205,15 +205,17 @@ std::pair<double, double> percentiles(std::vector<double>& v) {
   return {v[v.size() / 2], v[std::min(v.size() - 1, v.size() * 99 / 100)]};
 }
 
-void paired_round_trip(benchmark::State& state, Vendor vendor) {
+void paired_round_trip(benchmark::State& state, Vendor vendor, Vendor echo_vendor) {
   const auto bytes = static_cast<std::size_t>(state.range(0));
-  const int plain_domain = 200 + 2 * static_cast<int>(vendor), bus_domain = plain_domain + 1;  // ids <= 232
+  // ids <= 232: 200-203 one vendor, 214-217 mixed.
+  const int plain_domain = (vendor == echo_vendor ? 200 : 214) + 2 * static_cast<int>(vendor);
+  const int bus_domain = plain_domain + 1;
   coopnav::testing::ProcessGroup group;
   // One at a time: start() may move the processes it already holds.
-  const bool plain_ready = group.start({COOPNAV_PLAIN_ECHO, "--dds", std::string(to_string(vendor)), "--domain",
+  const bool plain_ready = group.start({COOPNAV_PLAIN_ECHO, "--dds", std::string(to_string(echo_vendor)), "--domain",
                                         std::to_string(plain_domain)})
                                .wait_for_line("READY", 10s).has_value();
-  const bool bus_ready = group.start({COOPNAV_BUS_PROBE, "echo", "--dds", std::string(to_string(vendor)), "--domain",
+  const bool bus_ready = group.start({COOPNAV_BUS_PROBE, "echo", "--dds", std::string(to_string(echo_vendor)), "--domain",
                                       std::to_string(bus_domain), "--vehicle", "echo", "--topic",
                                       std::string(topic::nav_state), "--from", "ping"})
                              .wait_for_line("READY", 10s).has_value();
@@ -306,10 +308,15 @@ void paired_round_trip(benchmark::State& state, Vendor vendor) {
   state.counters["payload_B"] = static_cast<double>(payload.size());
 }
 
-void BM_PairedLatency_Cyclone(benchmark::State& s) { paired_round_trip(s, Vendor::cyclone); }
-void BM_PairedLatency_Fastdds(benchmark::State& s) { paired_round_trip(s, Vendor::fastdds); }
+void BM_PairedLatency_Cyclone(benchmark::State& s) { paired_round_trip(s, Vendor::cyclone, Vendor::cyclone); }
+void BM_PairedLatency_Fastdds(benchmark::State& s) { paired_round_trip(s, Vendor::fastdds, Vendor::fastdds); }
+// Mixed: this process on one vendor, both echoes (plain and bus) on the other.
+void BM_PairedLatency_CycloneToFastddsEcho(benchmark::State& s) { paired_round_trip(s, Vendor::cyclone, Vendor::fastdds); }
+void BM_PairedLatency_FastddsToCycloneEcho(benchmark::State& s) { paired_round_trip(s, Vendor::fastdds, Vendor::cyclone); }
 BENCHMARK(BM_PairedLatency_Cyclone)->Arg(256)->Arg(4096)->Iterations(5000)->UseRealTime();
 BENCHMARK(BM_PairedLatency_Fastdds)->Arg(256)->Arg(4096)->Iterations(5000)->UseRealTime();
+BENCHMARK(BM_PairedLatency_CycloneToFastddsEcho)->Arg(256)->Arg(4096)->Iterations(5000)->UseRealTime();
+BENCHMARK(BM_PairedLatency_FastddsToCycloneEcho)->Arg(256)->Arg(4096)->Iterations(5000)->UseRealTime();
 
 // Throughput: one publisher and one reader participant in this process.
 template <class Msg>

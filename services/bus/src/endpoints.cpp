@@ -1,6 +1,7 @@
 // PublisherCore and SubscriptionCore: the vendor-neutral halves of Publisher<Msg>
 // and Subscription<Msg> (validation, counters, peers).
 #include <algorithm>
+#include <array>
 #include <condition_variable>
 #include <map>
 #include <mutex>
@@ -68,7 +69,13 @@ PublisherCore::~PublisherCore() {
   }
 }
 
+const LocalWrite*& current_local_write() {
+  thread_local const LocalWrite* current = nullptr;
+  return current;
+}
+
 const TopicSpec& PublisherCore::spec() const { return *impl_->spec; }
+const BusState* PublisherCore::bus() const { return impl_->bus.get(); }
 const std::string& PublisherCore::vehicle() const { return impl_->bus->options.vehicle; }
 std::size_t PublisherCore::matched_readers() const { return impl_->writer->matched_readers(); }
 
@@ -121,6 +128,31 @@ struct SubscriptionCore::Impl final : ReaderListener {
   std::map<HandleId, std::string> instance_vehicle;
   std::map<HandleId, std::set<std::string>> writer_vehicles;
   std::vector<PeerEvent> events;
+
+  // The (instance, writer) pairs seen lately whose bookkeeping is complete: their
+  // samples skip the map updates. Cleared whenever a writer or a deadline changes a peer.
+  struct Known {
+    HandleId instance;
+    HandleId writer;
+    const Peer* peer;
+  };
+  static constexpr std::size_t kKnownSlots = 8;
+  std::array<Known, kKnownSlots> known{};
+  std::size_t known_count = 0, known_next = 0;
+
+  bool is_known(const RawSample& s) const {
+    for (std::size_t i = 0; i < known_count; ++i) {
+      const Known& k = known[i];
+      if (k.instance == s.instance && k.writer == s.writer) return k.peer->joined && k.peer->stale.empty();
+    }
+    return false;
+  }
+  void remember(const RawSample& s, const Peer& p) {
+    known[known_next] = Known{s.instance, s.writer, &p};
+    known_next = (known_next + 1) % kKnownSlots;
+    known_count = std::min(known_count + 1, kKnownSlots);
+  }
+  void forget_known() { known_count = known_next = 0; }
 
   void count(DropReason r, const RawSample& s, std::string_view detail) {
     ++own.of(r);
@@ -187,6 +219,7 @@ struct SubscriptionCore::Impl final : ReaderListener {
     std::vector<PeerEvent> out;
     {
       std::lock_guard lock(mutex);
+      if (is_known(s)) return;
       auto it = peers.find(s.vehicle);
       if (it == peers.end()) it = peers.emplace(std::string(s.vehicle), Peer{}).first;
       Peer& p = it->second;
@@ -199,6 +232,7 @@ struct SubscriptionCore::Impl final : ReaderListener {
         p.joined = true;
         emit(out, PeerChange::joined, LeftReason::none, it->first);
       }
+      remember(s, p);
     }
     publish_events(out);
   }
@@ -207,6 +241,7 @@ struct SubscriptionCore::Impl final : ReaderListener {
     std::vector<PeerEvent> out;
     {
       std::lock_guard lock(mutex);
+      forget_known();
       auto w = writer_vehicles.find(writer);
       if (w == writer_vehicles.end()) return;
       for (const std::string& vehicle : w->second) {
@@ -226,6 +261,7 @@ struct SubscriptionCore::Impl final : ReaderListener {
     std::vector<PeerEvent> out;
     {
       std::lock_guard lock(mutex);
+      forget_known();
       auto v = instance_vehicle.find(instance);
       if (v == instance_vehicle.end()) return;
       Peer& p = peers[v->second];
@@ -253,6 +289,7 @@ SubscriptionCore::SubscriptionCore(const Bus& bus, std::string_view topic, std::
 SubscriptionCore::~SubscriptionCore() { impl_->reader.reset(); }
 
 const TopicSpec& SubscriptionCore::spec() const { return *impl_->spec; }
+const BusState* SubscriptionCore::bus() const { return impl_->bus.get(); }
 TopicCounters SubscriptionCore::counters() const { return impl_->own.snapshot(impl_->spec->name); }
 std::size_t SubscriptionCore::matched_writers() const { return impl_->reader->matched_writers(); }
 

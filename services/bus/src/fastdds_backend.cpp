@@ -156,10 +156,14 @@ class FastParticipant final : public Participant, public std::enable_shared_from
       std::lock_guard lock(factory_mutex());
       std::string& loaded = loaded_xml();
       if (loaded.empty()) {
-        // A failure here may also mean the profile was loaded outside the bus
-        // (probe_participant): creating the participant below decides.
-        xml_rejected_ = factory->load_XML_profiles_string(xml.c_str(), xml.size()) != ReturnCode_t::RETCODE_OK;
-        if (!xml_rejected_) loaded = xml;
+        // A profile loaded outside the bus (probe_participant, a plain vendor
+        // program in the same process) is used as it is: loading it again makes
+        // Fast DDS log an error about a second transport of the same id.
+        fdds::DomainParticipantQos existing;
+        if (factory->get_participant_qos_from_profile(kProfile, existing) != ReturnCode_t::RETCODE_OK) {
+          xml_rejected_ = factory->load_XML_profiles_string(xml.c_str(), xml.size()) != ReturnCode_t::RETCODE_OK;
+          if (!xml_rejected_) loaded = xml;
+        }
       } else if (loaded != xml) {
         throw BusError("a different Fast DDS configuration is already loaded in this process");
       }

@@ -4,6 +4,8 @@
 
 #include <atomic>
 #include <chrono>
+#include <mutex>
+#include <vector>
 #include <string>
 
 #include "bus_test_util.hpp"
@@ -65,6 +67,45 @@ TEST_P(RoundTrip, EveryMessageTypeArrivesIntact) {
   }
   for (const TopicCounters& c : writer_bus.counters()) EXPECT_GE(c.published, 1u) << c.topic;
   for (const TopicCounters& c : reader_bus.counters()) EXPECT_GE(c.peers_joined, 1u) << c.topic;
+}
+
+// A subscription of the publishing Bus itself: the vendors may hand it the sample
+// inside the write, where the bus uses the message being written instead of
+// decoding the bytes; queued and handler deliveries both carry every field.
+TEST_P(RoundTrip, OwnBusSubscriptionGetsItsMessagesIntact) {
+  Bus bus(options("deputy1", domain(118)));
+  std::mutex mutex;
+  std::vector<v1::NavState> handled;
+  Subscription<v1::NavState> queued(bus, topic::nav_state);
+  Subscription<v1::NavState> with_handler(bus, topic::nav_state, [&](const v1::NavState& m, const SampleMeta& meta) {
+    std::lock_guard lock(mutex);
+    EXPECT_EQ(meta.vehicle, "deputy1");
+    handled.push_back(m);
+  });
+  Publisher<v1::NavState> pub(bus, topic::nav_state);
+  ASSERT_TRUE(testing::eventually([&] { return pub.matched_readers() >= 2; }, 10s));
+  auto sample = testing::sample_for_topic(topic::nav_state, 7, bus.now_gps_ns());
+  auto& sent = static_cast<v1::NavState&>(*sample);
+  for (int i = 0; i < 3; ++i) ASSERT_EQ(pub.publish(sent), PublishResult::ok);
+  ASSERT_TRUE(testing::eventually([&] {
+    std::lock_guard lock(mutex);
+    return handled.size() == 3;
+  }, 10s));
+  for (std::uint64_t seq = 1; seq <= 3; ++seq) {
+    ASSERT_TRUE(queued.wait(2s));
+    auto got = queued.take();
+    ASSERT_TRUE(got);
+    EXPECT_EQ(got->seq, seq);
+    v1::NavState expected = sent;
+    expected.mutable_header()->set_seq(seq);
+    EXPECT_EQ(testing::difference(expected, got->message), "");
+    std::lock_guard lock(mutex);
+    EXPECT_EQ(testing::difference(expected, handled[seq - 1]), "");
+  }
+  EXPECT_EQ(queued.counters().accepted, 3u);
+  EXPECT_EQ(with_handler.counters().accepted, 3u);
+  EXPECT_EQ(queued.counters().dropped(), 0u);
+  EXPECT_EQ(queued.peers(), std::vector<std::string>{"deputy1"});
 }
 
 TEST_P(RoundTrip, PublisherRefusesMissingStampAndOversizedMessages) {

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "coopnav/bus/bus.hpp"
+#include "coopnav/bus/local_write.hpp"
 #include "coopnav/bus/topics.hpp"
 #include "coopnav/v1/common.pb.h"
 
@@ -31,6 +32,7 @@ class PublisherCore {
 
   const TopicSpec& spec() const;
   const std::string& vehicle() const;
+  const BusState* bus() const;
   PublishResult write(std::string_view subject, std::uint64_t seq, std::int64_t stamp_ns,
                       const std::uint8_t* payload, std::size_t size);
   PublishResult refuse(PublishResult reason);
@@ -60,6 +62,8 @@ class Publisher {
     if (size > core_.spec().max_payload_bytes) return core_.refuse(PublishResult::oversized);
     if (buffer_.size() < size) buffer_.resize(size);
     msg.SerializeWithCachedSizesToArray(buffer_.data());
+    const detail::LocalWrite local{core_.bus(), &core_.spec(), &msg, buffer_.data(), size};
+    const detail::LocalWriteScope scope(local);
     return core_.write(subject, seq_, header->t_gps_ns(), buffer_.data(), size);
   }
 

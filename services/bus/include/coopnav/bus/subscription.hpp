@@ -9,6 +9,7 @@
 #include <memory>
 #include <mutex>
 #include <condition_variable>
+#include <cstring>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -16,6 +17,7 @@
 
 #include "coopnav/bus/bus.hpp"
 #include "coopnav/bus/counters.hpp"
+#include "coopnav/bus/local_write.hpp"
 #include "coopnav/bus/peer_event.hpp"
 #include "coopnav/bus/topics.hpp"
 #include "coopnav/v1/common.pb.h"
@@ -66,6 +68,7 @@ class SubscriptionCore {
   SubscriptionCore& operator=(const SubscriptionCore&) = delete;
 
   const TopicSpec& spec() const;
+  const BusState* bus() const;
   TopicCounters counters() const;
   std::vector<std::string> peers() const;  // vehicles currently joined
   std::vector<PeerEvent> take_peer_events();
@@ -92,6 +95,7 @@ class Subscription final : private detail::PayloadSink {
                std::size_t queue_depth = 1024)
       : handler_(std::move(handler)),
         queue_depth_(queue_depth),
+        message_type_(Msg::descriptor()->full_name()),
         core_(bus, topic, Msg::descriptor()->full_name(), *this, std::move(on_peer)) {}
 
   std::optional<Received<Msg>> take() {
@@ -116,15 +120,22 @@ class Subscription final : private detail::PayloadSink {
 
  private:
   detail::DecodeResult deliver(const SampleMeta& meta, const std::uint8_t* payload, std::size_t size) override {
-    if (size > static_cast<std::size_t>(INT32_MAX) || !scratch_.ParseFromArray(payload, static_cast<int>(size))) {
-      return detail::DecodeResult::unparsable;
+    const Msg* msg = local_message(payload, size);
+    if (msg == nullptr) {
+      if (size > static_cast<std::size_t>(INT32_MAX) || !scratch_.ParseFromArray(payload, static_cast<int>(size))) {
+        return detail::DecodeResult::unparsable;
+      }
+      msg = &scratch_;
     }
-    const detail::DecodeResult r = detail::check_header(scratch_.header(), meta, Msg::descriptor()->full_name());
+    const detail::DecodeResult r = detail::check_header(msg->header(), meta, message_type_);
     if (r != detail::DecodeResult::accepted) return r;
     if (handler_) {
-      handler_(scratch_, meta);
+      handler_(*msg, meta);
       return r;
     }
+    // A decoded message moves into the queue; this bus's own one is copied.
+    Received<Msg> item{msg == &scratch_ ? std::move(scratch_) : Msg(*msg), std::string(meta.vehicle),
+                       std::string(meta.subject), meta.seq, meta.stamp_ns};
     bool overflow = false;
     {
       std::lock_guard lock(mutex_);
@@ -132,15 +143,24 @@ class Subscription final : private detail::PayloadSink {
         queue_.pop_front();
         overflow = true;
       }
-      queue_.push_back(Received<Msg>{scratch_, std::string(meta.vehicle), std::string(meta.subject), meta.seq,
-                                     meta.stamp_ns});
+      queue_.push_back(std::move(item));
     }
     ready_.notify_all();
     return overflow ? detail::DecodeResult::queue_overflow : r;
   }
 
+  // The message a Publisher of this Bus is writing on this thread, when `payload`
+  // is exactly its bytes: decoding them would give the same message.
+  const Msg* local_message(const std::uint8_t* payload, std::size_t size) const {
+    const detail::LocalWrite* w = detail::current_local_write();
+    if (w == nullptr || w->bus != core_.bus() || w->spec != &core_.spec() || w->size != size) return nullptr;
+    if (size > 0 && std::memcmp(w->bytes, payload, size) != 0) return nullptr;
+    return static_cast<const Msg*>(w->message);  // same topic, hence the same message type
+  }
+
   Handler handler_;
   std::size_t queue_depth_;
+  std::string message_type_;
   Msg scratch_;
   std::mutex mutex_;
   std::condition_variable ready_;
