@@ -238,6 +238,8 @@ Scenario load_scenario(const std::string& path) {
   s.cooperative.camera_sigma_deg = rd.positive(child(coop, "camera_sigma_deg"), "cooperative.camera_sigma_deg", s.cooperative.camera_sigma_deg);
   s.cooperative.r_sc_b_m = rd.vec3(child(coop, "camera_lever_arm_b_m"), "cooperative.camera_lever_arm_b_m", s.cooperative.r_sc_b_m);
   s.cooperative.camera_euler_321_deg = rd.vec3(child(coop, "camera_euler_321_deg"), "cooperative.camera_euler_321_deg", s.cooperative.camera_euler_321_deg);
+  s.cooperative.camera_misalignment_sigma_deg = rd.number(child(coop, "camera_misalignment_sigma_deg"), "cooperative.camera_misalignment_sigma_deg", 0.0);
+  if (s.cooperative.camera_misalignment_sigma_deg < 0.0 || s.cooperative.camera_misalignment_sigma_deg > 5.0) rd.fail("cooperative.camera_misalignment_sigma_deg", "must be in [0, 5] deg");
   s.cooperative.latency_s = rd.number(child(coop, "latency_s"), "cooperative.latency_s", 0.0);
   if (s.cooperative.latency_s < 0.0 || s.cooperative.latency_s > 1.0) rd.fail("cooperative.latency_s", "must be in [0, 1] s");
 

@@ -60,6 +60,12 @@ Eigen::Matrix3d camera_C_bc(const CooperativeSetup& c) {
   return C_cb.transpose();
 }
 
+Eigen::Matrix3d misaligned_C_bc(const Eigen::Matrix3d& C_bc, const Eigen::Vector3d& e_c_rad) {
+  const double angle = e_c_rad.norm();
+  if (angle == 0.0) return C_bc;
+  return Eigen::AngleAxisd(angle, e_c_rad / angle).toRotationMatrix().transpose() * C_bc;
+}
+
 Eigen::Vector2d azel_from_crf(const Eigen::Vector3d& u_c) {
   const Eigen::Vector3d u = u_c.normalized();
   return {std::atan2(u.y(), u.x()), -std::asin(std::clamp(u.z(), -1.0, 1.0))};
@@ -156,7 +162,15 @@ SensorStreams simulate_chief_sensors(const Scenario& s, const gnss::NavigationDa
   }
 
   // --- cooperative measurements (measurement level) -----------------------
-  const Eigen::Matrix3d C_bc = camera_C_bc(s.cooperative);
+  // Boresight calibration error, from its own stream so that the sigma changes no other draw.
+  {
+    Rng cal_rng(seed * 0xD1B54A32D192ED03ULL + 777);
+    std::normal_distribution<double> cal_unit(0.0, 1.0);
+    const double sigma = s.cooperative.camera_misalignment_sigma_deg * kDeg;
+    for (int i = 0; i < 3; ++i) out.true_camera_misalignment_c_rad[i] = sigma * cal_unit(cal_rng);
+  }
+  out.true_C_bc = misaligned_C_bc(camera_C_bc(s.cooperative), out.true_camera_misalignment_c_rad);
+  const Eigen::Matrix3d& C_bc = out.true_C_bc;
   const double cam_sigma = s.cooperative.camera_sigma_deg * kDeg;
   const double coop_dt = 1.0 / s.cooperative.rate_hz;
   // The engine reports the total error variance of each baseline; the filter treats it as white.
@@ -198,7 +212,8 @@ SensorStreams simulate_chief_sensors(const Scenario& s, const gnss::NavigationDa
       m.delivered_t_s = t + s.cooperative.latency_s;
       m.deputy_id = d->id;
       m.true_r_sd_ned_m = C_en * (ecef_of(xd) - r_s);  // baseline in NED at the chief
-      // Camera: the exact LOS from the camera centre to the deputy (eq. 4), plus IFOV noise.
+      // Camera: the exact LOS from the camera centre to the deputy (eq. 4) in the true (misaligned)
+      // camera frame, plus IFOV noise.
       const Eigen::Vector3d u_c = C_bc * (C_n2b * m.true_r_sd_ned_m - s.cooperative.r_sc_b_m);
       const Eigen::Vector2d azel = azel_from_crf(u_c);
       Eigen::Vector2d& cam_corr = camera_correlated[j];

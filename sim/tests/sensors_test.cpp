@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -96,6 +97,39 @@ TEST(Sensors, ChiefAntennaShareMakesBaselineErrorsCommon) {
   };
   EXPECT_LT(max_difference("1.0"), 1e-9);
   EXPECT_GT(max_difference("0.0"), 0.01);
+}
+
+// Boresight calibration error: the drawn angles show up in the LOS of each deputy as the small
+// rotation predicts (deputy ahead on the CRF x axis: az -e3, el -e2; deputy right on the y axis:
+// az -e3, el +e1), every other draw stays the same, and a zero sigma gives the nominal camera.
+TEST(Sensors, CameraMisalignmentRotatesTheLosByTheDrawnAngles) {
+  const auto nav_path = testing::data_file(testing::rtklib_test_data_dir(), "rinex/brdc1820.10n");
+  COOPNAV_REQUIRE_DATA(nav_path, "RTKLIB broadcast navigation file brdc1820.10n");
+  const auto nav = gnss::NavigationData::from_rinex(nav_path->string());
+  const Scenario nominal = short_scenario(", camera_misalignment_sigma_deg: 0");
+  const Scenario misaligned = short_scenario(", camera_misalignment_sigma_deg: 0.05");
+  const SensorStreams a = simulate_chief_sensors(nominal, nav, 5), b = simulate_chief_sensors(misaligned, nav, 5);
+  EXPECT_EQ(a.true_camera_misalignment_c_rad, Eigen::Vector3d::Zero());
+  EXPECT_TRUE(a.true_C_bc.isApprox(camera_C_bc(nominal.cooperative), 1e-15));
+  const Eigen::Vector3d e = b.true_camera_misalignment_c_rad;
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_GT(std::abs(e[i]), 1e-7) << i;
+    EXPECT_LT(std::abs(e[i]), 5 * 0.05 * kDeg) << i;
+  }
+  EXPECT_EQ(b.true_camera_misalignment_c_rad, simulate_chief_sensors(misaligned, nav, 5).true_camera_misalignment_c_rad);
+  EXPECT_NE(b.true_camera_misalignment_c_rad, simulate_chief_sensors(misaligned, nav, 6).true_camera_misalignment_c_rad);
+  ASSERT_EQ(a.cooperative.size(), b.cooperative.size());
+  ASSERT_EQ(a.cooperative.size(), 60u);
+  constexpr double kSecondOrder_rad = 3e-6;  // |e|^2 of a 0.05 deg draw, and more
+  for (std::size_t k = 0; k < a.cooperative.size(); ++k) {
+    const auto& ma = a.cooperative[k];
+    const auto& mb = b.cooperative[k];
+    ASSERT_EQ(ma.deputy_id, mb.deputy_id);
+    EXPECT_EQ(ma.r_sd_ned_m, mb.r_sd_ned_m);  // the CDGNSS draws do not move
+    EXPECT_NEAR(mb.az_rad - ma.az_rad, -e.z(), kSecondOrder_rad);
+    EXPECT_NEAR(mb.el_rad - ma.el_rad, ma.deputy_id == "ahead" ? -e.y() : e.x(), kSecondOrder_rad);
+  }
+  EXPECT_EQ(a.imu.back().specific_force_b_mps2, b.imu.back().specific_force_b_mps2);
 }
 
 }  // namespace

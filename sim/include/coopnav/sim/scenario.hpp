@@ -63,6 +63,10 @@ struct CooperativeSetup {
   double camera_correlation_time_s = 60.0;
   Eigen::Vector3d r_sc_b_m{0.10, 0.0, 0.05};   // camera lever arm in body
   Eigen::Vector3d camera_euler_321_deg{0.0, 0.0, 0.0};  // C_b^c as heading/pitch/roll of the camera
+  // Boresight calibration error: the true camera frame is the nominal C_b^c rotated by small
+  // angles about the camera axes, drawn once per run with this sigma per axis. The filter, like
+  // eq. (6), uses the nominal C_b^c, so the error is constant and unknown to it.
+  double camera_misalignment_sigma_deg = 0.0;
   double latency_s = 0.0;                   // measurements delivered this late
 };
 

@@ -66,10 +66,18 @@ struct SensorStreams {
   std::vector<PseudorangeEpoch> gnss;
   std::vector<CooperativeMeasurement> cooperative;  // sorted by delivered_t_s
   double true_receiver_clock_bias_m0 = 0.0;
+  // Boresight calibration error of this run (small rotation vector about the camera axes) and the
+  // true body -> CRF rotation it gives; the filter uses the nominal camera_C_bc().
+  Eigen::Vector3d true_camera_misalignment_c_rad = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d true_C_bc = Eigen::Matrix3d::Identity();
 };
 
 // Camera orientation C_b^c (body -> paper CRF) from the scenario's camera angles.
 Eigen::Matrix3d camera_C_bc(const CooperativeSetup& c);
+
+// The true C_b^c of a camera whose frame is the nominal C_bc rotated by the small rotation
+// vector e_c (camera axes): C_b^c_true = C(e_c)^T C_bc, about (I - [e_c x]) C_bc.
+Eigen::Matrix3d misaligned_C_bc(const Eigen::Matrix3d& C_bc, const Eigen::Vector3d& e_c_rad);
 
 // Az/El of a unit vector in the paper's CRF, eq. (9) (atan2 for the full circle).
 Eigen::Vector2d azel_from_crf(const Eigen::Vector3d& u_c);
