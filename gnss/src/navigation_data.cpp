@@ -1,5 +1,8 @@
 #include "coopnav/gnss/navigation_data.hpp"
 
+#include <algorithm>
+#include <iterator>
+
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
@@ -113,6 +116,15 @@ std::size_t NavigationData::clamp_galileo_accuracy() {
     }
   }
   return changed;
+}
+
+void NavigationData::copy_ionosphere_utc(const NavigationData& other) {
+  const nav_t& src = other.impl_->nav;
+  nav_t& dst = impl_->nav;
+  std::copy(std::begin(src.ion_gps), std::end(src.ion_gps), dst.ion_gps);
+  std::copy(std::begin(src.ion_gal), std::end(src.ion_gal), dst.ion_gal);
+  std::copy(std::begin(src.ion_cmp), std::end(src.ion_cmp), dst.ion_cmp);
+  std::copy(std::begin(src.utc_gps), std::end(src.utc_gps), dst.utc_gps);
 }
 
 // RTKLIB b34 setseleph(SYS_GAL, sel): 0 I/NAV, 1 F/NAV.

@@ -9,6 +9,7 @@ add_executable(coopnav
   sensors_command.cpp
   gnss_service_command.cpp
   raw_messages.cpp
+  receiver_source.cpp
   vision_command.cpp
   estimator_command.cpp
   monitor_command.cpp
@@ -81,8 +82,23 @@ target_compile_definitions(swarm_robustness_tests PRIVATE COOPNAV_EXE="$<TARGET_
   COOPNAV_ROGUE_EXE="$<TARGET_FILE:coopnav_rogue>" COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(swarm_robustness_tests coopnav coopnav_rogue)
 
+# Real receiver sources: RINEX pair replay with the chief's CDGNSS against the batch engine,
+# UBX over TCP and over a pseudo-terminal, corrupt streams counted.
+add_executable(coopnav_gnss_listener tests/gnss_listener.cpp swarm.cpp)
+set_target_properties(coopnav_gnss_listener PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+target_compile_options(coopnav_gnss_listener PRIVATE ${COOPNAV_WARNINGS})
+target_include_directories(coopnav_gnss_listener PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(coopnav_gnss_listener PRIVATE COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(coopnav_gnss_listener PRIVATE coopnav::gnss coopnav::sim coopnav::bus yaml-cpp CLI11::CLI11)
+coopnav_test(NAME gnss_source_multiprocess_tests LABEL multiprocess TIMEOUT 120
+  SOURCES tests/gnss_source_multiprocess_test.cpp
+  LIBS coopnav::gnss)
+target_compile_definitions(gnss_source_multiprocess_tests PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>"
+  COOPNAV_LISTENER_EXE="$<TARGET_FILE:coopnav_gnss_listener>" COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(gnss_source_multiprocess_tests coopnav coopnav_gnss_listener)
+
 # gnss/raw conversions at the bus edge (round trip, bad input counted).
 coopnav_test(NAME cli_unit_tests LABEL unit
-  SOURCES tests/raw_messages_test.cpp raw_messages.cpp
-  LIBS coopnav::gnss coopnav::msgs)
+  SOURCES tests/raw_messages_test.cpp tests/receiver_source_test.cpp raw_messages.cpp receiver_source.cpp
+  LIBS coopnav::gnss coopnav::msgs coopnav::test_support)
 target_include_directories(cli_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

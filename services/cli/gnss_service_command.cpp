@@ -1,41 +1,59 @@
-// coopnav gnss: one vehicle's GNSS receiver on the bus, simulated from the scenario.
-//   every vehicle: coopnav/gnss/raw, its raw observables (pseudorange, carrier phase, Doppler,
-//     GPS L1 + L2) from gnss::ObservableSimulator through sim::VehicleReceiver at the
-//     cooperative rate: one sky (constellation, atmosphere, shared orbit / clock errors keyed
-//     by time) for every vehicle of the run, receiver noise and ambiguities seeded per
-//     vehicle; coopnav/gnss/ephemeris (latched, the scenario's broadcast orbits);
-//     coopnav/gnss/fix (its position at the cooperative rate, on the scenario's epoch grid).
-//   the chief: coopnav/gnss/raw carries the measurement-level L1 pseudoranges its
-//     estimator's tight coupling fuses (as the batch runner does); its own carrier-phase
-//     epochs feed the CDGNSS engine in-process.
+// coopnav gnss: one vehicle's GNSS receiver on the bus: simulated from the scenario, or a
+// real receiver (--source, see receiver_source.hpp and docs/deploy.md).
+//   every vehicle: coopnav/gnss/raw (its observation epochs), coopnav/gnss/ephemeris (latched,
+//     keyed per satellite and message), coopnav/gnss/fix, coopnav/vehicle/status (key "gnss").
+//   --source sim (default): raw observables (pseudorange, carrier phase, Doppler, GPS L1 + L2)
+//     from gnss::ObservableSimulator through sim::VehicleReceiver at the cooperative rate: one
+//     sky (constellation, atmosphere, shared orbit / clock errors keyed by time) for every
+//     vehicle of the run, receiver noise and ambiguities seeded per vehicle; the scenario's
+//     broadcast orbits; its position at the cooperative rate, on the scenario's epoch grid.
+//     The chief's gnss/raw carries the measurement-level L1 pseudoranges its estimator's tight
+//     coupling fuses (as the batch runner does); its own carrier-phase epochs feed the CDGNSS
+//     engine in-process.
+//   --source ubx:FILE|rtcm3:FILE|rinex:OBS[,NAV]|serial:DEV[@BAUD]|tcp:HOST:PORT: every decoded
+//     epoch -> gnss/raw, every ephemeris -> gnss/ephemeris, an RTKLIB SPP fix per epoch ->
+//     gnss/fix with its covariance. Recorded sources replay at their own epoch pacing on the
+//     run clock (--replay-speed); live links reconnect with backoff. Corrupt bytes are counted
+//     (decoder counters in vehicle/status and the closing summary), never fatal.
 //   --cdgnss (the chief): subscribes to every other vehicle's gnss/raw, discovers deputies from
 //     the data, runs gnss::CdgnssEngine (moving base, one RTKLIB rtk_t per deputy, created on
 //     its first epoch, dropped after --engine-timeout without epochs) and publishes
-//     coopnav/cdgnss/baseline per fixed or float solution. --baseline measurement publishes
-//     the scenario's measurement-level baselines instead, paired with deputies' gnss/fix.
+//     coopnav/cdgnss/baseline per fixed or float solution. With a real receiver the engine's
+//     navigation data is the chief's own (its decoder's or RINEX files') completed by the
+//     deputies' gnss/ephemeris. --baseline measurement (simulation only) publishes the
+//     scenario's measurement-level baselines instead, paired with deputies' gnss/fix.
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <deque>
 #include <exception>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
+#include <string>
 #include <variant>
 #include <vector>
 
 #include "commands.hpp"
 #include "coopnav/bus/publisher.hpp"
+#include "coopnav/bus/status_counters.hpp"
 #include "coopnav/bus/subscription.hpp"
 #include "coopnav/gnss/cdgnss.hpp"
 #include "coopnav/gnss/navigation_data.hpp"
+#include "coopnav/gnss/spp.hpp"
 #include "coopnav/sim/raw_observables.hpp"
 #include "coopnav/sim/trajectory.hpp"
 #include "coopnav/v1/gnss_ephemeris.pb.h"
 #include "coopnav/v1/cdgnss_baseline.pb.h"
 #include "coopnav/v1/gnss_fix.pb.h"
 #include "coopnav/v1/gnss_raw.pb.h"
+#include "coopnav/v1/vehicle_status.pb.h"
 #include "raw_messages.hpp"
+#include "receiver_source.hpp"
 #include "swarm.hpp"
 
 namespace coopnav::cli {
@@ -86,26 +104,22 @@ class DeputyEpochs {
 
 struct GnssOptions {
   swarm::ServiceOptions service;
+  bool clock_given = false;
+  std::string source = "sim";
+  std::string format = "ubx";        // serial and tcp sources
+  double replay_speed = 1.0;         // recorded sources: data seconds per wall second; 0: as fast as possible
+  bool replay_speed_given = false;
+  int week = 0;                      // RTCM 3 logs: GPS week of the recording (0: from --clock or the computer)
+  std::string systems = "GE";        // real receivers: constellations of SPP and CDGNSS
+  int frequencies = 2;               // real receivers: CDGNSS on L1 (1) or L1 + L2 (2)
+  double status_period_s = 1.0;
   bool cdgnss = false;
   std::string baseline = "engine";  // engine | measurement
   double pairing_wait_s = 0.4;
   double engine_timeout_s = 2.0;
+  bool engine_timeout_given = false;
   int max_deputies = 32;
   bool trace = false;
-};
-
-// Deputy raw epochs heard on gnss/raw (converted on the DDS thread, consumed by the loop:
-// the engine is driven by one thread).
-struct RawInbox {
-  struct Item {
-    std::string vehicle;
-    gnss::ObservationEpoch epoch;
-  };
-  std::mutex mutex;
-  std::vector<Item> items;
-  RawRejects rejects;
-  std::uint64_t bad_epochs = 0;
-  std::string last_bad;
 };
 
 std::int64_t ms_key(std::int64_t t_ns) { return (t_ns + 500'000) / 1'000'000; }
@@ -122,6 +136,14 @@ Eigen::Vector3d ecef_to_geodetic(const Eigen::Vector3d& r) {  // lat, lon, h (WG
   return {lat, std::atan2(r.y(), r.x()), h};
 }
 
+// ECEF -> local NED at (lat, lon).
+Eigen::Matrix3d C_ne(double lat_rad, double lon_rad) {
+  const double sp = std::sin(lat_rad), cp = std::cos(lat_rad), sl = std::sin(lon_rad), cl = std::cos(lon_rad);
+  Eigen::Matrix3d C;
+  C << -sp * cl, -sp * sl, cp, -sl, cl, 0.0, -cp * cl, -cp * sl, -sp;
+  return C;
+}
+
 v1::FixStatus to_v1(gnss::FixStatus s) {
   switch (s) {
     case gnss::FixStatus::fixed: return v1::FIX_STATUS_FIXED;
@@ -131,12 +153,226 @@ v1::FixStatus to_v1(gnss::FixStatus s) {
   }
 }
 
-int run_gnss(const GnssOptions& go) {
+unsigned long long ull(std::uint64_t v) { return static_cast<unsigned long long>(v); }
+
+// The chief's CDGNSS engine on every other vehicle's gnss/raw: deputies discovered from the
+// data (one engine slot each, created on the first epoch, dropped after a silence), baselines
+// published on cdgnss/baseline. Optionally the deputies' gnss/ephemeris, for the navigation
+// data of a real receiver. DDS callbacks only queue; step() runs the engine on one thread.
+class ChiefCdgnss {
+ public:
+  ChiefCdgnss(bus::Bus& bus, const GnssOptions& go, const gnss::NavigationData& nav, const gnss::CdgnssOptions& options,
+              const bus::PeerHandler& on_peer, bool take_ephemerides)
+      : go_(go),
+        me_(go.service.vehicle),
+        baseline_pub_(bus, bus::topic::cdgnss_baseline),
+        engine_(nav, options, [this](const gnss::CdgnssBaseline& b) { publish(b); }) {
+    raw_sub_ = std::make_unique<bus::Subscription<v1::GnssRawEpoch>>(
+        bus, bus::topic::gnss_raw,
+        [this](const v1::GnssRawEpoch& m, const bus::SampleMeta& meta) {
+          if (meta.vehicle == me_) return;
+          RawRejects rejects;
+          std::string why;
+          auto e = from_message(m, rejects, &why);
+          std::lock_guard lock(mutex_);
+          rejects_.satellites += rejects.satellites;
+          rejects_.signals += rejects.signals;
+          if (!e) {
+            ++bad_epochs_;
+            last_bad_ = std::string(meta.vehicle) + ": " + why;
+            return;
+          }
+          items_.push_back({std::string(meta.vehicle), std::move(*e)});
+        },
+        on_peer, 256);
+    if (take_ephemerides) {
+      eph_sub_ = std::make_unique<bus::Subscription<v1::GnssEphemeris>>(
+          bus, bus::topic::gnss_ephemeris, [this](const v1::GnssEphemeris& m, const bus::SampleMeta& meta) {
+            if (meta.vehicle == me_) return;
+            std::string why;
+            auto e = from_message(m, &why);
+            std::lock_guard lock(mutex_);
+            if (!e) {
+              if (!m.has_iono_utc()) ++bad_ephemerides_;
+              return;
+            }
+            ephemerides_.push_back(std::move(*e));
+          });
+    }
+  }
+
+  void push_chief(const gnss::ObservationEpoch& e) { engine_.push_chief(e); }
+
+  // Deputies' ephemerides received since the last call.
+  std::vector<gnss::Ephemeris> take_ephemerides() {
+    std::lock_guard lock(mutex_);
+    std::vector<gnss::Ephemeris> out;
+    out.swap(ephemerides_);
+    return out;
+  }
+
+  // Feeds the deputies' epochs heard since the last call; creates and drops engines.
+  // now_s: the run clock in seconds (its origin does not matter).
+  void step(double now_s) {
+    std::vector<Item> items;
+    {
+      std::lock_guard lock(mutex_);
+      items.swap(items_);
+    }
+    for (auto& item : items) {
+      auto it = engines_.find(item.vehicle);
+      if (it == engines_.end()) {
+        if (static_cast<int>(engines_.size()) >= go_.max_deputies) {
+          if (over_capacity_++ == 0)
+            std::printf("cdgnss: %s ignored: %d deputies already (--max-deputies)\n", item.vehicle.c_str(), go_.max_deputies);
+          continue;
+        }
+        it = engines_.emplace(item.vehicle, Engine{}).first;
+        it->second.id = next_id_++;
+        name_of_[it->second.id] = item.vehicle;
+        engine_.add_deputy(it->second.id);
+        ++engines_created_;
+        std::printf("cdgnss: engine created for %s at t=%.1f s\n", item.vehicle.c_str(), now_s - origin_s_);
+        std::fflush(stdout);
+      }
+      it->second.last_heard_s = now_s;
+      engine_.push_deputy(it->second.id, item.epoch);
+    }
+    for (auto it = engines_.begin(); it != engines_.end();) {
+      const double silent_s = now_s - it->second.last_heard_s;
+      if (silent_s > go_.engine_timeout_s) {
+        ++engines_dropped_;
+        std::printf("cdgnss: engine dropped for %s at t=%.1f s (no epoch for %.1f s; %llu baselines)\n", it->first.c_str(),
+                    now_s - origin_s_, silent_s, ull(it->second.baselines));
+        std::fflush(stdout);
+        engine_.remove_deputy(it->second.id);
+        name_of_.erase(it->second.id);
+        it = engines_.erase(it);
+      } else {
+        ++it;
+      }
+    }
+  }
+
+  // Printed times are relative to this origin (the simulated scenario time, or the run's start).
+  void set_time_origin_s(double origin_s) { origin_s_ = origin_s; }
+
+  std::uint64_t baselines() const { return baselines_; }
+  std::uint64_t engines_created() const { return engines_created_; }
+  std::uint64_t engines_dropped() const { return engines_dropped_; }
+  std::size_t deputies() const { return engines_.size(); }
+
+  std::string status_line() {
+    std::lock_guard lock(mutex_);
+    char text[256];
+    std::snprintf(text, sizeof text,
+                  "cdgnss: %zu deputies, %llu baselines, engines created %llu dropped %llu, rejected %llu epochs %llu "
+                  "ephemerides",
+                  engines_.size(), ull(baselines_), ull(engines_created_), ull(engines_dropped_), ull(bad_epochs_),
+                  ull(bad_ephemerides_));
+    return text;
+  }
+
+  void print_summary() {
+    for (const auto& [name, e] : engines_) {
+      const gnss::DeputyHealth* h = engine_.health(e.id);
+      if (h == nullptr) continue;
+      std::printf("cdgnss: %s: %llu epochs, %llu solved (%llu fixed, %llu float), %llu failed, %llu unmatched, %llu rejected "
+                  "signals, %llu resets, %llu baselines published\n",
+                  name.c_str(), ull(h->epochs_received), ull(h->epochs_solved), ull(h->epochs_fixed), ull(h->epochs_float),
+                  ull(h->epochs_failed), ull(h->unmatched_epochs), ull(h->rejected_signals), ull(h->resets), ull(e.baselines));
+    }
+    std::lock_guard lock(mutex_);
+    std::printf("cdgnss: rejected on arrival: %llu epochs%s%s, %llu satellites, %llu signals, %llu ephemerides; %llu deputies "
+                "over capacity\n",
+                ull(bad_epochs_), last_bad_.empty() ? "" : " (last: ", last_bad_.empty() ? "" : (last_bad_ + ")").c_str(),
+                ull(rejects_.satellites), ull(rejects_.signals), ull(bad_ephemerides_), ull(over_capacity_));
+  }
+
+ private:
+  struct Item {
+    std::string vehicle;
+    gnss::ObservationEpoch epoch;
+  };
+  struct Engine {
+    gnss::DeputyId id = 0;
+    std::uint64_t baselines = 0, unusable = 0;
+    double last_heard_s = 0.0;
+  };
+
+  void publish(const gnss::CdgnssBaseline& s) {
+    const auto name = name_of_.find(s.deputy);
+    if (name == name_of_.end()) return;
+    Engine& e = engines_[name->second];
+    if (s.status != gnss::FixStatus::fixed && s.status != gnss::FixStatus::float_ambiguities) {
+      ++e.unusable;  // no carrier-phase solution: the estimator gets nothing for this epoch
+      return;
+    }
+    b_.Clear();
+    b_.mutable_header()->set_t_gps_ns(s.t_gps_ns);
+    b_.mutable_header()->set_source("cdgnss");
+    b_.set_deputy(name->second);
+    set_vec(b_.mutable_r_sd_ned_m(), s.r_sd_ned_m);
+    set_cov(b_.mutable_r_sd_cov_ned_m2(), s.cov_r_sd_ned_m2);
+    set_vec(b_.mutable_r_sd_ecef_m(), s.r_sd_ecef_m);
+    const Eigen::Vector3d llh = ecef_to_geodetic(s.r_chief_ecef_m);
+    b_.mutable_chief_position()->set_lat_rad(llh.x());
+    b_.mutable_chief_position()->set_lon_rad(llh.y());
+    b_.mutable_chief_position()->set_height_m(llh.z());
+    b_.set_status(to_v1(s.status));
+    b_.set_ar_ratio(s.ratio);
+    b_.set_satellites_used(static_cast<std::uint32_t>(s.satellites));
+    b_.set_age_of_differential_s(s.age_s);
+    b_.set_mode("moving-base");
+    if (baseline_pub_.publish(b_, name->second) == bus::PublishResult::ok) {
+      ++e.baselines;
+      ++baselines_;
+      if (go_.trace)
+        std::printf("trace baseline %s %lld %lld\n", name->second.c_str(), static_cast<long long>(ms_key(s.t_gps_ns)),
+                    static_cast<long long>(swarm::unix_now_ns()));
+    }
+  }
+
+  const GnssOptions& go_;
+  std::string me_;
+  bus::Publisher<v1::CdgnssBaseline> baseline_pub_;
+  gnss::CdgnssEngine engine_;
+  std::mutex mutex_;  // guards what the DDS threads queue
+  std::vector<Item> items_;
+  std::vector<gnss::Ephemeris> ephemerides_;
+  RawRejects rejects_;
+  std::uint64_t bad_epochs_ = 0, bad_ephemerides_ = 0;
+  std::string last_bad_;
+  std::map<std::string, Engine> engines_;  // one per deputy discovered from the data
+  std::map<gnss::DeputyId, std::string> name_of_;
+  gnss::DeputyId next_id_ = 1;
+  std::uint64_t baselines_ = 0, engines_created_ = 0, engines_dropped_ = 0, over_capacity_ = 0;
+  double origin_s_ = 0.0;
+  v1::CdgnssBaseline b_;
+  // Last: destroyed first, so that no DDS callback runs into the members above.
+  std::unique_ptr<bus::Subscription<v1::GnssRawEpoch>> raw_sub_;
+  std::unique_ptr<bus::Subscription<v1::GnssEphemeris>> eph_sub_;
+};
+
+bus::PeerHandler print_peer_events(std::mutex& mutex) {
+  return [&mutex](const bus::PeerEvent& e) {
+    std::lock_guard lock(mutex);
+    std::printf("gnss: peer %s %s (%s)\n", e.vehicle.c_str(), std::string(bus::to_string(e.change)).c_str(),
+                std::string(bus::to_string(e.reason)).c_str());
+    std::fflush(stdout);
+  };
+}
+
+int run_gnss_sim(const GnssOptions& go) {
   const swarm::ServiceOptions& opt = go.service;
   const bool cdgnss = go.cdgnss;
   const bool engine_mode = go.baseline == "engine";
   const double pairing_wait_s = go.pairing_wait_s, engine_timeout_s = go.engine_timeout_s;
   swarm::install_stop_handlers();
+  if (opt.scenario.empty()) {
+    std::fprintf(stderr, "gnss: --source sim needs --scenario\n");
+    return 2;
+  }
   const sim::Scenario probe = sim::load_scenario(opt.scenario);
   const sim::VehicleSpec* me_probe = nullptr;
   for (const auto& v : probe.vehicles)
@@ -166,38 +402,15 @@ int run_gnss(const GnssOptions& go) {
   bus::Publisher<v1::GnssEphemeris> eph_pub(bus, bus::topic::gnss_ephemeris);
   std::unique_ptr<bus::Publisher<v1::CdgnssBaseline>> baseline_pub;
   DeputyEpochs heard;
-  RawInbox inbox;
   std::unique_ptr<bus::Subscription<v1::GnssFix>> fix_sub;
-  std::unique_ptr<bus::Subscription<v1::GnssRawEpoch>> raw_sub;
+  std::unique_ptr<ChiefCdgnss> engine;
   std::mutex event_mutex;
-  auto on_peer = [&](const bus::PeerEvent& e) {
-    std::lock_guard lock(event_mutex);
-    std::printf("gnss: peer %s %s (%s)\n", e.vehicle.c_str(), std::string(bus::to_string(e.change)).c_str(),
-                std::string(bus::to_string(e.reason)).c_str());
-    std::fflush(stdout);
-  };
+  const bus::PeerHandler on_peer = print_peer_events(event_mutex);
   if (cdgnss) {
-    baseline_pub = std::make_unique<bus::Publisher<v1::CdgnssBaseline>>(bus, bus::topic::cdgnss_baseline);
     if (engine_mode) {
-      raw_sub = std::make_unique<bus::Subscription<v1::GnssRawEpoch>>(
-          bus, bus::topic::gnss_raw,
-          [&](const v1::GnssRawEpoch& m, const bus::SampleMeta& meta) {
-            if (meta.vehicle == opt.vehicle) return;
-            RawRejects rejects;
-            std::string why;
-            auto e = from_message(m, rejects, &why);
-            std::lock_guard lock(inbox.mutex);
-            inbox.rejects.satellites += rejects.satellites;
-            inbox.rejects.signals += rejects.signals;
-            if (!e) {
-              ++inbox.bad_epochs;
-              inbox.last_bad = std::string(meta.vehicle) + ": " + why;
-              return;
-            }
-            inbox.items.push_back({std::string(meta.vehicle), std::move(*e)});
-          },
-          on_peer, 256);
+      engine = std::make_unique<ChiefCdgnss>(bus, go, *ctx.nav, sim::cdgnss_engine_options(ctx.scenario), on_peer, false);
     } else {
+      baseline_pub = std::make_unique<bus::Publisher<v1::CdgnssBaseline>>(bus, bus::topic::cdgnss_baseline);
       fix_sub = std::make_unique<bus::Subscription<v1::GnssFix>>(
           bus, bus::topic::gnss_fix,
           [&](const v1::GnssFix& f, const bus::SampleMeta& meta) {
@@ -207,7 +420,7 @@ int run_gnss(const GnssOptions& go) {
           on_peer);
     }
   }
-  std::printf("gnss: %s (%s%s) on %s domain %d, clock %s\n", opt.vehicle.c_str(), chief ? "chief" : "deputy",
+  std::printf("gnss: %s (%s%s) on %s domain %d, clock %s, source sim\n", opt.vehicle.c_str(), chief ? "chief" : "deputy",
               cdgnss ? (engine_mode ? ", cdgnss engine" : ", cdgnss measurement level") : "", opt.dds.c_str(), opt.domain,
               ctx.clock.spec().c_str());
   std::fflush(stdout);
@@ -245,71 +458,17 @@ int run_gnss(const GnssOptions& go) {
   while (i_raw < raw.size() && raw[i_raw].t_s < t_start) ++i_raw;
   while (i_coop < coop.size() && coop[i_coop].t_s < t_start) ++i_coop;
 
-  struct Engine {
-    gnss::DeputyId id = 0;
-    std::uint64_t baselines = 0, unusable = 0, unpaired = 0;
+  // --baseline measurement: one pairing state per deputy seen.
+  struct Paired {
+    std::uint64_t baselines = 0, unpaired = 0;
     std::int64_t last_paired_ns = 0;
-    double last_heard_s = 0.0;
   };
-  std::map<std::string, Engine> engines;  // one per deputy discovered from the data
-  std::map<gnss::DeputyId, std::string> name_of;
-  gnss::DeputyId next_id = 1;
-  std::uint64_t fixes = 0, raws = 0, observed = 0, baselines = 0, unknown_deputy = 0, engines_created = 0, engines_dropped = 0,
-                over_capacity = 0;
+  std::map<std::string, Paired> paired;
+  std::uint64_t fixes = 0, raws = 0, observed = 0, baselines = 0, unknown_deputy = 0, engines_created = 0, engines_dropped = 0;
   const double pr_sigma = ctx.scenario.gnss.pseudorange_sigma_m;
   v1::GnssFix fix;
   v1::GnssRawEpoch epoch;
   v1::CdgnssBaseline b;
-
-  auto publish_engine_baseline = [&](const gnss::CdgnssBaseline& s) {
-    const auto name = name_of.find(s.deputy);
-    if (name == name_of.end()) return;
-    Engine& e = engines[name->second];
-    if (s.status != gnss::FixStatus::fixed && s.status != gnss::FixStatus::float_ambiguities) {
-      ++e.unusable;  // no carrier-phase solution: the estimator gets nothing for this epoch
-      return;
-    }
-    const gnss::DeputyHealth* h = nullptr;
-    b.Clear();
-    b.mutable_header()->set_t_gps_ns(s.t_gps_ns);
-    b.mutable_header()->set_source("cdgnss");
-    b.set_deputy(name->second);
-    set_vec(b.mutable_r_sd_ned_m(), s.r_sd_ned_m);
-    set_cov(b.mutable_r_sd_cov_ned_m2(), s.cov_r_sd_ned_m2);
-    set_vec(b.mutable_r_sd_ecef_m(), s.r_sd_ecef_m);
-    const Eigen::Vector3d llh = ecef_to_geodetic(s.r_chief_ecef_m);
-    b.mutable_chief_position()->set_lat_rad(llh.x());
-    b.mutable_chief_position()->set_lon_rad(llh.y());
-    b.mutable_chief_position()->set_height_m(llh.z());
-    b.set_status(to_v1(s.status));
-    b.set_ar_ratio(s.ratio);
-    b.set_satellites_used(static_cast<std::uint32_t>(s.satellites));
-    b.set_age_of_differential_s(s.age_s);
-    (void)h;
-    b.set_mode("moving-base");
-    if (baseline_pub->publish(b, name->second) == bus::PublishResult::ok) {
-      ++e.baselines;
-      ++baselines;
-      e.last_paired_ns = s.t_gps_ns;
-      if (go.trace)
-        std::printf("trace baseline %s %lld %lld\n", name->second.c_str(), static_cast<long long>(ms_key(s.t_gps_ns)),
-                    static_cast<long long>(swarm::unix_now_ns()));
-    }
-  };
-  std::unique_ptr<gnss::CdgnssEngine> engine;
-  if (cdgnss && engine_mode)
-    engine = std::make_unique<gnss::CdgnssEngine>(*ctx.nav, sim::cdgnss_engine_options(ctx.scenario), publish_engine_baseline);
-  auto drop_engine = [&](std::map<std::string, Engine>::iterator it, double now, double silent_s) {
-    ++engines_dropped;
-    std::printf("cdgnss: engine dropped for %s at t=%.1f s (no epoch for %.1f s; %llu baselines)\n", it->first.c_str(), now,
-                silent_s, static_cast<unsigned long long>(it->second.baselines));
-    std::fflush(stdout);
-    if (engine) {
-      engine->remove_deputy(it->second.id);
-      name_of.erase(it->second.id);
-    }
-    return engines.erase(it);
-  };
 
   while (!swarm::stop_requested()) {
     const double now = ctx.now_s();
@@ -373,52 +532,24 @@ int run_gnss(const GnssOptions& go) {
       }
     }
     if (engine) {
-      std::vector<RawInbox::Item> items;
-      {
-        std::lock_guard lock(inbox.mutex);
-        items.swap(inbox.items);
-      }
-      for (auto& item : items) {
-        auto it = engines.find(item.vehicle);
-        if (it == engines.end()) {
-          if (static_cast<int>(engines.size()) >= go.max_deputies) {
-            if (over_capacity++ == 0)
-              std::printf("cdgnss: %s ignored: %d deputies already (--max-deputies)\n", item.vehicle.c_str(), go.max_deputies);
-            continue;
-          }
-          it = engines.emplace(item.vehicle, Engine{}).first;
-          it->second.id = next_id++;
-          name_of[it->second.id] = item.vehicle;
-          engine->add_deputy(it->second.id);
-          ++engines_created;
-          std::printf("cdgnss: engine created for %s at t=%.1f s\n", item.vehicle.c_str(), now);
-          std::fflush(stdout);
-        }
-        it->second.last_heard_s = now;
-        engine->push_deputy(it->second.id, item.epoch);
-      }
-      for (auto it = engines.begin(); it != engines.end();) {
-        const double silent_s = now - it->second.last_heard_s;
-        if (silent_s > engine_timeout_s) it = drop_engine(it, now, silent_s);
-        else ++it;
-      }
+      engine->step(now);
     } else if (baseline_pub) {
       // Pair once the deputy's epoch had time to arrive.
       for (; i_coop < coop.size() && coop[i_coop].t_s <= now - pairing_wait_s; ++i_coop) {
         const auto& c = coop[i_coop];
         const std::int64_t t_ns = ctx.gps_ns_at(c.t_s);
         if (!heard.has(c.deputy_id, t_ns, 1'000'000)) {
-          auto it = engines.find(c.deputy_id);
-          if (it != engines.end()) ++it->second.unpaired;
+          auto it = paired.find(c.deputy_id);
+          if (it != paired.end()) ++it->second.unpaired;
           continue;
         }
-        auto [it, created] = engines.try_emplace(c.deputy_id);
+        auto [it, created] = paired.try_emplace(c.deputy_id);
         if (created) {
           ++engines_created;
           std::printf("cdgnss: engine created for %s at t=%.1f s\n", c.deputy_id.c_str(), c.t_s);
           std::fflush(stdout);
         }
-        Engine& e = it->second;
+        Paired& e = it->second;
         e.last_paired_ns = t_ns;
         b.Clear();
         b.mutable_header()->set_t_gps_ns(t_ns);
@@ -435,10 +566,17 @@ int run_gnss(const GnssOptions& go) {
         }
       }
       // An engine whose deputy went silent is dropped (recreated if it comes back).
-      for (auto it = engines.begin(); it != engines.end();) {
+      for (auto it = paired.begin(); it != paired.end();) {
         const double silent_s = static_cast<double>(ctx.gps_ns_at(now - pairing_wait_s) - it->second.last_paired_ns) * 1e-9;
-        if (silent_s > engine_timeout_s) it = drop_engine(it, now, silent_s);
-        else ++it;
+        if (silent_s > engine_timeout_s) {
+          ++engines_dropped;
+          std::printf("cdgnss: engine dropped for %s at t=%.1f s (no epoch for %.1f s; %llu baselines)\n", it->first.c_str(),
+                      now, silent_s, ull(it->second.baselines));
+          std::fflush(stdout);
+          it = paired.erase(it);
+        } else {
+          ++it;
+        }
       }
       for (const auto& [id, t] : heard.last_epochs()) {
         (void)t;
@@ -451,31 +589,265 @@ int run_gnss(const GnssOptions& go) {
     if (go.trace) std::fflush(stdout);
     swarm::nap_ms(go.trace ? 1 : 5);
   }
+  if (engine) {
+    baselines = engine->baselines();
+    engines_created = engine->engines_created();
+    engines_dropped = engine->engines_dropped();
+  }
   std::printf("gnss: %s done: %llu fixes, %llu raw epochs published, %llu observed, %llu ephemerides, %llu baselines, "
               "engines created %llu dropped %llu\n",
-              opt.vehicle.c_str(), static_cast<unsigned long long>(fixes), static_cast<unsigned long long>(raws),
-              static_cast<unsigned long long>(observed), static_cast<unsigned long long>(ephemerides),
-              static_cast<unsigned long long>(baselines), static_cast<unsigned long long>(engines_created),
-              static_cast<unsigned long long>(engines_dropped));
-  if (engine) {
-    for (const auto& [name, e] : engines) {
-      const gnss::DeputyHealth* h = engine->health(e.id);
-      if (h == nullptr) continue;
-      std::printf("cdgnss: %s: %llu epochs, %llu solved (%llu fixed, %llu float), %llu failed, %llu unmatched, %llu rejected "
-                  "signals, %llu resets, %llu baselines published\n",
-                  name.c_str(), static_cast<unsigned long long>(h->epochs_received),
-                  static_cast<unsigned long long>(h->epochs_solved), static_cast<unsigned long long>(h->epochs_fixed),
-                  static_cast<unsigned long long>(h->epochs_float), static_cast<unsigned long long>(h->epochs_failed),
-                  static_cast<unsigned long long>(h->unmatched_epochs), static_cast<unsigned long long>(h->rejected_signals),
-                  static_cast<unsigned long long>(h->resets), static_cast<unsigned long long>(e.baselines));
+              opt.vehicle.c_str(), ull(fixes), ull(raws), ull(observed), ull(ephemerides), ull(baselines), ull(engines_created),
+              ull(engines_dropped));
+  if (engine) engine->print_summary();
+  return 0;
+}
+
+// Constellations from letters: G GPS, E Galileo, R GLONASS, C BeiDou, J QZSS.
+bool parse_systems(const std::string& letters, bool& gps, bool& galileo, bool& glonass, bool& beidou, bool& qzss) {
+  gps = galileo = glonass = beidou = qzss = false;
+  for (char c : letters) {
+    switch (c) {
+      case 'G': gps = true; break;
+      case 'E': galileo = true; break;
+      case 'R': glonass = true; break;
+      case 'C': beidou = true; break;
+      case 'J': qzss = true; break;
+      default: return false;
     }
-    std::lock_guard lock(inbox.mutex);
-    std::printf("cdgnss: rejected on arrival: %llu epochs%s%s, %llu satellites, %llu signals; %llu deputies over capacity\n",
-                static_cast<unsigned long long>(inbox.bad_epochs), inbox.last_bad.empty() ? "" : " (last: ",
-                inbox.last_bad.empty() ? "" : (inbox.last_bad + ")").c_str(),
-                static_cast<unsigned long long>(inbox.rejects.satellites), static_cast<unsigned long long>(inbox.rejects.signals),
-                static_cast<unsigned long long>(over_capacity));
   }
+  return !letters.empty();
+}
+
+void fill_fix(const gnss::SppFix& s, v1::GnssFix& fix) {
+  fix.Clear();
+  fix.mutable_header()->set_t_gps_ns(s.t_gps_ns);
+  fix.set_status(v1::FIX_STATUS_SINGLE);
+  fix.set_solver("rtklib-pntpos");
+  fix.mutable_position()->set_lat_rad(s.lat_rad);
+  fix.mutable_position()->set_lon_rad(s.lon_rad);
+  fix.mutable_position()->set_height_m(s.height_m);
+  set_vec(fix.mutable_r_ecef_m(), s.r_ecef_m);
+  const Eigen::Matrix3d C = C_ne(s.lat_rad, s.lon_rad);
+  set_cov(fix.mutable_position_cov_ned_m2(), C * s.cov_ecef_m2 * C.transpose());
+  set_vec(fix.mutable_v_ned_mps(), C * s.v_ecef_mps);
+  auto* clock = fix.add_clocks();
+  clock->set_constellation(v1::CONSTELLATION_GPS);
+  clock->set_bias_m(s.receiver_clock_bias_m);
+  fix.set_satellites_used(static_cast<std::uint32_t>(s.satellites_used));
+}
+
+// A real receiver (recorded or live) on the bus.
+int run_gnss_receiver(const GnssOptions& go) {
+  const swarm::ServiceOptions& opt = go.service;
+  swarm::install_stop_handlers();
+  const gnss::ReceiverFormat live_format = go.format == "rtcm3" ? gnss::ReceiverFormat::rtcm3 : gnss::ReceiverFormat::ubx;
+  const SourceSpec spec = parse_source(go.source, live_format);
+  if (go.baseline != "engine") throw std::invalid_argument("--baseline measurement needs --source sim");
+  if (go.replay_speed_given && go.clock_given)
+    throw std::invalid_argument("give --replay-speed or --clock, not both (the clock's RATE is the replay speed)");
+  if (go.replay_speed_given && !spec.replayed())
+    throw std::invalid_argument("--replay-speed applies to recorded sources, not to " + spec.describe());
+  gnss::SppOptions spp;
+  if (!parse_systems(go.systems, spp.gps, spp.galileo, spp.glonass, spp.beidou, spp.qzss))
+    throw std::invalid_argument("--systems: '" + go.systems + "' is not a set of G, E, R, C, J");
+  gnss::CdgnssOptions cdgnss_options;
+  cdgnss_options.mode = gnss::CdgnssMode::moving_base;
+  cdgnss_options.frequencies = go.frequencies;
+  cdgnss_options.gps = spp.gps;
+  cdgnss_options.galileo = spp.galileo;
+  cdgnss_options.glonass = spp.glonass;
+  cdgnss_options.beidou = spp.beidou;
+  cdgnss_options.qzss = spp.qzss;
+
+  // RTCM 3 carries only the time of week: a replayed log needs the week from the clock's START.
+  gnss::GpsTimeNs approx_ns = go.week > 0 ? gnss::gps_time_from_week_tow(go.week, 3.5 * 86400.0) : 0;
+  if (go.clock_given && approx_ns == 0) {
+    try {
+      const swarm::RunClock probe = swarm::RunClock::parse(opt.clock, 1);
+      if (probe.simulated() && probe.start_gps_ns() > 1) approx_ns = probe.start_gps_ns();
+    } catch (const std::invalid_argument&) {
+      // reported below, with the data's first epoch as the default START
+    }
+  }
+  std::mutex print_mutex;
+  ReceiverSource source(spec, go.cdgnss ? 2 : 1, approx_ns, [&](const std::string& text) {
+    std::lock_guard lock(print_mutex);
+    std::printf("gnss: source %s\n", text.c_str());
+    std::fflush(stdout);
+  });
+  const std::optional<gnss::GpsTimeNs> first_ns = source.first_epoch_gps_ns();
+  if (spec.replayed() && !first_ns) throw std::runtime_error(spec.describe() + ": no observation epoch in the file");
+
+  // The run clock: recorded data replays on it (epoch t goes out when the clock reaches t);
+  // live data goes out as it arrives. Without --clock: a replay's clock starts at its first
+  // epoch and runs at --replay-speed; a live receiver's is the system clock.
+  const bool as_fast_as_possible = spec.replayed() && !go.clock_given && go.replay_speed <= 0.0;
+  swarm::RunClock clock;
+  if (go.clock_given) {
+    clock = swarm::RunClock::parse(opt.clock, first_ns ? *first_ns : 0);
+  } else if (spec.replayed() && !as_fast_as_possible) {
+    char rate[32];
+    std::snprintf(rate, sizeof rate, "%.9g", go.replay_speed);
+    clock = swarm::RunClock::parse("sim:" + std::to_string(*first_ns) + ":" + rate, *first_ns);
+  } else {
+    clock = swarm::RunClock::parse("system", 0);
+  }
+  // As fast as possible: the bus's clock is the data's (the last epoch handed over).
+  std::atomic<std::int64_t> data_clock_ns{first_ns ? *first_ns : 0};
+  bus::BusOptions bus_opts = swarm::bus_options(opt, clock, opt.vehicle);
+  if (as_fast_as_possible) {
+    bus_opts.now_gps_ns = [&data_clock_ns] { return data_clock_ns.load(); };
+    bus_opts.max_future_ns = 3600LL * 1'000'000'000;
+  }
+  auto now_ns = [&]() -> std::int64_t { return as_fast_as_possible ? data_clock_ns.load() : clock.now_gps_ns(); };
+
+  bus::Bus bus(bus_opts);
+  bus::Publisher<v1::GnssFix> fix_pub(bus, bus::topic::gnss_fix);
+  bus::Publisher<v1::GnssRawEpoch> raw_pub(bus, bus::topic::gnss_raw);
+  bus::Publisher<v1::GnssEphemeris> eph_pub(bus, bus::topic::gnss_ephemeris);
+  bus::Publisher<v1::VehicleStatus> status_pub(bus, bus::topic::vehicle_status);
+
+  // The navigation data SPP and the CDGNSS engine use: this receiver's ephemerides (all of a
+  // RINEX replay's navigation files at once, as a batch run has them) and, on the chief, the
+  // deputies' gnss/ephemeris for satellites it has not decoded yet.
+  gnss::NavigationData nav;
+  if (spec.kind == SourceSpec::Kind::rinex && source.navigation() != nullptr) {
+    for (const auto& e : source.navigation()->ephemerides()) nav.add(e);
+    nav.copy_ionosphere_utc(*source.navigation());
+  }
+  std::unique_ptr<ChiefCdgnss> chief;
+  const bus::PeerHandler on_peer = print_peer_events(print_mutex);
+  if (go.cdgnss) chief = std::make_unique<ChiefCdgnss>(bus, go, nav, cdgnss_options, on_peer, true);
+  const double origin_s = static_cast<double>(first_ns ? *first_ns : now_ns()) * 1e-9;
+  if (chief) chief->set_time_origin_s(origin_s);
+
+  {
+    std::lock_guard lock(print_mutex);
+    std::printf("gnss: %s (%s%s) on %s domain %d, clock %s, source %s%s\n", opt.vehicle.c_str(), go.cdgnss ? "chief" : "vehicle",
+                go.cdgnss ? ", cdgnss engine" : "", opt.dds.c_str(), opt.domain,
+                as_fast_as_possible ? "data (as fast as possible)" : clock.spec().c_str(), spec.describe().c_str(),
+                first_ns ? (", first epoch " + std::to_string(*first_ns)).c_str() : "");
+    std::fflush(stdout);
+  }
+
+  const std::string source_name = spec.kind == SourceSpec::Kind::rinex ? "rinex" : "receiver";
+  const std::string model = spec.describe();
+  std::uint64_t raws = 0, fixes = 0, spp_failed = 0, ephemerides = 0, ephemerides_merged = 0, eph_unusable = 0;
+  std::uint64_t last_iono_updates = 0;
+  v1::GnssRawEpoch raw_msg;
+  v1::GnssFix fix_msg;
+  v1::GnssEphemeris eph_msg;
+  v1::VehicleStatus status;
+  const std::int64_t started_unix_ns = swarm::unix_now_ns();
+
+  auto on_ephemeris = [&](const gnss::Ephemeris& e) {
+    if (!nav.add(e)) {
+      ++eph_unusable;
+      return;
+    }
+    eph_msg.Clear();
+    eph_msg.mutable_header()->set_t_gps_ns(std::max<std::int64_t>(1, now_ns()));
+    eph_msg.mutable_header()->set_source(source_name);
+    to_message(e, eph_msg);
+    if (eph_pub.publish(eph_msg, ephemeris_key(e)) == bus::PublishResult::ok) ++ephemerides;
+  };
+  auto on_epoch = [&](const gnss::ObservationEpoch& e) {
+    if (as_fast_as_possible) data_clock_ns.store(e.t_gps_ns);
+    if (chief) chief->push_chief(e);
+    raw_msg.Clear();
+    to_message(e, raw_msg);
+    raw_msg.mutable_header()->set_source(source_name);
+    raw_msg.set_receiver_model(model);
+    if (raw_pub.publish(raw_msg) == bus::PublishResult::ok) {
+      ++raws;
+      if (go.trace)
+        std::printf("trace raw %s %lld %lld\n", opt.vehicle.c_str(), static_cast<long long>(ms_key(e.t_gps_ns)),
+                    static_cast<long long>(swarm::unix_now_ns()));
+    }
+    const auto s = gnss::solve_spp(e, nav, spp);
+    if (!s) {
+      ++spp_failed;
+      return;
+    }
+    fill_fix(*s, fix_msg);
+    fix_msg.mutable_header()->set_source(source_name);
+    if (fix_pub.publish(fix_msg) == bus::PublishResult::ok) ++fixes;
+  };
+
+  auto counters_line = [&]() {
+    const SourceCounters c = source.counters();
+    char text[512];
+    std::snprintf(text, sizeof text,
+                  "decoder: %llu bytes, %llu epochs, %llu ephemerides, %llu decode errors, %llu backwards epochs, %llu rejected "
+                  "signals, %llu empty epochs; link: %llu connects, %llu disconnects",
+                  ull(c.decoder.bytes), ull(c.decoder.epochs), ull(c.decoder.ephemerides), ull(c.decoder.decode_errors),
+                  ull(c.decoder.backwards_epochs), ull(c.decoder.rejected_signals), ull(c.decoder.empty_epochs),
+                  ull(c.connects), ull(c.disconnects));
+    return std::string(text);
+  };
+  auto publish_status = [&](v1::ServiceState state) {
+    char text[256];
+    std::snprintf(text, sizeof text, "published: %llu raw epochs, %llu fixes (%llu epochs without SPP), %llu ephemerides",
+                  ull(raws), ull(fixes), ull(spp_failed), ull(ephemerides));
+    status.Clear();
+    status.mutable_header()->set_t_gps_ns(std::max<std::int64_t>(1, now_ns()));
+    status.mutable_header()->set_source("gnss");
+    status.set_service("gnss");
+    status.set_role(go.cdgnss ? v1::VEHICLE_ROLE_CHIEF : v1::VEHICLE_ROLE_DEPUTY);
+    status.set_state(state);
+    status.set_software_version(COOPNAV_VERSION);
+    status.set_dds_vendor(opt.dds);
+    status.set_uptime_ns(swarm::unix_now_ns() - started_unix_ns);
+    bus::fill_status_counters(bus.counters(), status);
+    status.add_messages("source " + spec.describe());
+    status.add_messages(counters_line());
+    status.add_messages(text);
+    if (chief) status.add_messages(chief->status_line());
+    status_pub.publish(status, "gnss");
+    std::lock_guard lock(print_mutex);
+    std::printf("gnss: status %s; %s\n", counters_line().c_str(), text);
+    std::fflush(stdout);
+  };
+
+  const std::int64_t duration_ns = opt.duration_s > 0.0 ? static_cast<std::int64_t>(opt.duration_s * 1e9) : 0;
+  const std::int64_t period_ns = static_cast<std::int64_t>(go.status_period_s * 1e9);
+  std::int64_t next_status_ns = swarm::unix_now_ns();
+  std::optional<std::int64_t> ended_unix_ns;  // the replay ended: linger for in-flight data
+  // After a replay: the chief waits for its deputies' last epochs, everyone for reliable delivery.
+  const std::int64_t linger_ns = go.cdgnss ? 2'000'000'000 : 1'000'000'000;
+  while (!swarm::stop_requested()) {
+    if (!ended_unix_ns) {
+      const std::int64_t due = as_fast_as_possible ? std::numeric_limits<std::int64_t>::max() : now_ns();
+      const bool more = source.poll(due, chief ? 5 : 20, on_epoch, on_ephemeris);
+      if (!more) ended_unix_ns = swarm::unix_now_ns();
+      if (duration_ns > 0 && first_ns && now_ns() - *first_ns > duration_ns) ended_unix_ns = swarm::unix_now_ns();
+      if (duration_ns > 0 && !first_ns && swarm::unix_now_ns() - started_unix_ns > duration_ns) ended_unix_ns = swarm::unix_now_ns();
+      const std::uint64_t iono = source.counters().decoder.ionosphere_updates;
+      if (iono != last_iono_updates && source.navigation() != nullptr) {
+        nav.copy_ionosphere_utc(*source.navigation());
+        last_iono_updates = iono;
+      }
+    } else {
+      if (swarm::unix_now_ns() - *ended_unix_ns > linger_ns) break;
+      swarm::nap_ms(5);
+    }
+    if (chief) {
+      for (const auto& e : chief->take_ephemerides()) ephemerides_merged += nav.add(e) ? 1 : 0;
+      chief->step(static_cast<double>(now_ns()) * 1e-9);
+    }
+    if (swarm::unix_now_ns() >= next_status_ns) {
+      publish_status(source.connected() ? v1::SERVICE_STATE_RUNNING : v1::SERVICE_STATE_DEGRADED);
+      next_status_ns = swarm::unix_now_ns() + period_ns;
+    }
+    if (go.trace) std::fflush(stdout);
+  }
+  publish_status(v1::SERVICE_STATE_STOPPING);
+  std::printf("gnss: %s done: source %s: %llu raw epochs published, %llu fixes (%llu epochs without SPP), %llu ephemerides "
+              "published (%llu unusable), %llu merged from deputies, %llu baselines, engines created %llu dropped %llu; %s\n",
+              opt.vehicle.c_str(), spec.describe().c_str(), ull(raws), ull(fixes), ull(spp_failed), ull(ephemerides),
+              ull(eph_unusable), ull(ephemerides_merged), ull(chief ? chief->baselines() : 0),
+              ull(chief ? chief->engines_created() : 0), ull(chief ? chief->engines_dropped() : 0), counters_line().c_str());
+  if (chief) chief->print_summary();
   return 0;
 }
 
@@ -483,22 +855,42 @@ int run_gnss(const GnssOptions& go) {
 
 void add_gnss_command(CLI::App& app, Registry& registry) {
   auto opt = std::make_shared<GnssOptions>();
-  CLI::App* cmd = app.add_subcommand("gnss", "a vehicle's GNSS receiver (simulated) -> gnss/raw, gnss/ephemeris, gnss/fix; --cdgnss: cdgnss/baseline");
+  CLI::App* cmd = app.add_subcommand(
+      "gnss", "a vehicle's GNSS receiver (simulated, recorded or live) -> gnss/raw, gnss/ephemeris, gnss/fix; --cdgnss: cdgnss/baseline");
   swarm::add_service_options(*cmd, opt->service);
+  cmd->get_option("--scenario")->required(false);
+  cmd->add_option("--source", opt->source,
+                  "sim (the scenario), ubx:FILE, rtcm3:FILE, rinex:OBS[,NAV...], serial:DEVICE[@BAUD] or tcp:HOST:PORT");
+  cmd->add_option("--format", opt->format, "byte format of serial and tcp sources")->check(CLI::IsMember({"ubx", "rtcm3"}));
+  cmd->add_option("--replay-speed", opt->replay_speed,
+                  "recorded sources: data seconds per wall second (default 1, real time); 0: as fast as possible")
+      ->check(CLI::Range(0.0, 1000.0));
+  cmd->add_option("--week", opt->week, "RTCM 3 logs: GPS week of the recording (RTCM 3 carries only the time of week)")
+      ->check(CLI::Range(1, 10000));
+  cmd->add_option("--systems", opt->systems, "real receivers: constellations for SPP and CDGNSS (G E R C J), default GE");
+  cmd->add_option("--frequencies", opt->frequencies, "real receivers: CDGNSS on L1 (1) or L1 + L2 (2)")->check(CLI::Range(1, 2));
+  cmd->add_option("--status-period", opt->status_period_s, "real receivers: seconds between vehicle/status reports")
+      ->check(CLI::Range(0.1, 3600.0));
   cmd->add_flag("--cdgnss", opt->cdgnss, "chief: run the CDGNSS engine on every deputy's gnss/raw and publish cdgnss/baseline per deputy");
   cmd->add_option("--baseline", opt->baseline, "engine (RTKLIB on the raw observables) or measurement (the scenario's measurement-level baselines)")
       ->check(CLI::IsMember({"engine", "measurement"}));
   cmd->add_option("--pairing-wait", opt->pairing_wait_s, "measurement level: simulated seconds to wait for a deputy epoch")
       ->check(CLI::Range(0.0, 5.0));
-  cmd->add_option("--engine-timeout", opt->engine_timeout_s, "drop a deputy's engine after this many silent simulated seconds")
-      ->check(CLI::Range(0.1, 60.0));
+  cmd->add_option("--engine-timeout", opt->engine_timeout_s,
+                  "drop a deputy's engine after this many silent seconds of the run clock (default 2 simulated, 10 with a real receiver)")
+      ->check(CLI::Range(0.1, 3600.0));
   cmd->add_option("--max-deputies", opt->max_deputies, "engines at most (further vehicles are counted and ignored)")
       ->check(CLI::Range(1, 256));
   cmd->add_flag("--trace", opt->trace, "print 'trace raw|baseline ID EPOCH_MS WALL_NS' per epoch (latency benchmark)");
-  cmd->callback([&registry, opt] {
+  cmd->callback([&registry, opt, cmd] {
+    opt->clock_given = cmd->count("--clock") > 0;
+    opt->replay_speed_given = cmd->count("--replay-speed") > 0;
+    opt->engine_timeout_given = cmd->count("--engine-timeout") > 0;
     registry.action = [opt] {
       try {
-        return run_gnss(*opt);
+        if (opt->source == "sim") return run_gnss_sim(*opt);
+        if (!opt->engine_timeout_given) opt->engine_timeout_s = 10.0;
+        return run_gnss_receiver(*opt);
       } catch (const std::exception& e) {
         std::fprintf(stderr, "gnss: %s\n", e.what());
         return 2;

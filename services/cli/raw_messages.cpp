@@ -2,7 +2,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <initializer_list>
 #include <set>
+#include <variant>
 
 namespace coopnav::cli {
 namespace {
@@ -149,6 +151,139 @@ void to_message(const gnss::KeplerEphemeris& k, v1::GnssEphemeris& out) {
   for (double g : k.group_delay_s) o->add_group_delay_s(g);
   o->set_semi_major_axis_rate_mps(k.semi_major_axis_rate_mps);
   o->set_mean_motion_rate_radps2(k.mean_motion_rate_radps2);
+}
+
+void to_message(const gnss::GlonassEphemeris& g, v1::GnssEphemeris& out) {
+  auto* o = out.mutable_glonass();
+  o->mutable_satellite()->set_constellation(to_v1(g.satellite.system));
+  o->mutable_satellite()->set_prn(static_cast<std::uint32_t>(g.satellite.prn));
+  o->set_iode(g.iode);
+  o->set_frequency_channel(g.frequency_channel);
+  o->set_health(g.health);
+  o->set_accuracy_index(g.accuracy_index);
+  o->set_age_days(g.age_days);
+  o->set_toe_gps_ns(g.toe_gps_ns);
+  o->set_frame_time_gps_ns(g.frame_time_gps_ns);
+  auto set3 = [](v1::Vector3* v, const std::array<double, 3>& a) {
+    v->set_x(a[0]);
+    v->set_y(a[1]);
+    v->set_z(a[2]);
+  };
+  set3(o->mutable_r_ecef_m(), g.r_ecef_m);
+  set3(o->mutable_v_ecef_mps(), g.v_ecef_mps);
+  set3(o->mutable_a_ecef_mps2(), g.a_ecef_mps2);
+  o->set_clock_bias_s(g.clock_bias_s);
+  o->set_relative_frequency_bias(g.relative_frequency_bias);
+  o->set_l1_l2_delay_s(g.l1_l2_delay_s);
+}
+
+void to_message(const gnss::Ephemeris& e, v1::GnssEphemeris& out) {
+  std::visit([&out](const auto& x) { to_message(x, out); }, e);
+}
+
+std::string ephemeris_key(const gnss::Ephemeris& e) {
+  if (const auto* k = std::get_if<gnss::KeplerEphemeris>(&e)) {
+    std::string key = satellite_key(k->satellite);
+    // RINEX 3.03 Galileo data sources: bit 1 F/NAV E5a, bit 8 F/NAV; the rest I/NAV.
+    if (k->satellite.system == gnss::Constellation::galileo) key += (k->code & 0x102) ? "/fnav" : "/inav";
+    return key;
+  }
+  return satellite_key(std::get<gnss::GlonassEphemeris>(e).satellite);
+}
+
+std::optional<gnss::Ephemeris> from_message(const v1::GnssEphemeris& m, std::string* why) {
+  auto fail = [&](const char* what) -> std::optional<gnss::Ephemeris> {
+    if (why) *why = what;
+    return std::nullopt;
+  };
+  auto finite = [](std::initializer_list<double> values) {
+    for (double v : values)
+      if (!std::isfinite(v)) return false;
+    return true;
+  };
+  if (!m.has_kepler() && !m.has_glonass()) return fail("not an orbit (ionosphere/UTC or empty)");
+  const v1::SatelliteId& sat = m.has_kepler() ? m.kepler().satellite() : m.glonass().satellite();
+  const auto system = from_v1(sat.constellation());
+  const int prn = static_cast<int>(sat.prn());
+  if (!system || prn <= 0 || prn > 200) return fail("unknown satellite");
+  if (m.has_kepler()) {
+    const auto& o = m.kepler();
+    if (*system == gnss::Constellation::glonass) return fail("Keplerian orbit for a GLONASS satellite");
+    if (!finite({o.semi_major_axis_m(), o.eccentricity(), o.inclination_rad(), o.right_ascension_rad(),
+                 o.argument_of_perigee_rad(), o.mean_anomaly_rad(), o.mean_motion_correction_radps(),
+                 o.right_ascension_rate_radps(), o.inclination_rate_radps(), o.crc_m(), o.crs_m(), o.cuc_rad(), o.cus_rad(),
+                 o.cic_rad(), o.cis_rad(), o.toe_of_week_s(), o.fit_interval_h(), o.clock_bias_s(), o.clock_drift_sps(),
+                 o.clock_drift_rate_sps2(), o.semi_major_axis_rate_mps(), o.mean_motion_rate_radps2()}))
+      return fail("non-finite orbital element");
+    // Navigation satellites orbit between 20 000 and 45 000 km from the Earth's centre.
+    if (o.semi_major_axis_m() < 2.0e7 || o.semi_major_axis_m() > 4.5e7 || o.eccentricity() < 0.0 || o.eccentricity() >= 0.1)
+      return fail("orbit outside the navigation constellations");
+    if (o.toe_gps_ns() <= 0 || o.toc_gps_ns() <= 0 || o.group_delay_s_size() > 6) return fail("no reference time");
+    gnss::KeplerEphemeris k;
+    k.satellite = {*system, prn};
+    k.iode = o.iode();
+    k.iodc = o.iodc();
+    k.accuracy_index = o.accuracy_index();
+    k.health = o.health();
+    k.week = o.week();
+    k.code = o.code();
+    k.flag = o.flag();
+    k.toe_gps_ns = o.toe_gps_ns();
+    k.toc_gps_ns = o.toc_gps_ns();
+    k.transmission_gps_ns = o.transmission_gps_ns();
+    k.semi_major_axis_m = o.semi_major_axis_m();
+    k.eccentricity = o.eccentricity();
+    k.inclination_rad = o.inclination_rad();
+    k.right_ascension_rad = o.right_ascension_rad();
+    k.argument_of_perigee_rad = o.argument_of_perigee_rad();
+    k.mean_anomaly_rad = o.mean_anomaly_rad();
+    k.mean_motion_correction_radps = o.mean_motion_correction_radps();
+    k.right_ascension_rate_radps = o.right_ascension_rate_radps();
+    k.inclination_rate_radps = o.inclination_rate_radps();
+    k.crc_m = o.crc_m();
+    k.crs_m = o.crs_m();
+    k.cuc_rad = o.cuc_rad();
+    k.cus_rad = o.cus_rad();
+    k.cic_rad = o.cic_rad();
+    k.cis_rad = o.cis_rad();
+    k.toe_of_week_s = o.toe_of_week_s();
+    k.fit_interval_h = o.fit_interval_h();
+    k.clock_bias_s = o.clock_bias_s();
+    k.clock_drift_sps = o.clock_drift_sps();
+    k.clock_drift_rate_sps2 = o.clock_drift_rate_sps2();
+    for (int i = 0; i < o.group_delay_s_size(); ++i) {
+      if (!std::isfinite(o.group_delay_s(i))) return fail("non-finite group delay");
+      k.group_delay_s[static_cast<std::size_t>(i)] = o.group_delay_s(i);
+    }
+    k.semi_major_axis_rate_mps = o.semi_major_axis_rate_mps();
+    k.mean_motion_rate_radps2 = o.mean_motion_rate_radps2();
+    return k;
+  }
+  const auto& o = m.glonass();
+  if (*system != gnss::Constellation::glonass) return fail("state-vector orbit for a non-GLONASS satellite");
+  if (o.frequency_channel() < -7 || o.frequency_channel() > 6) return fail("GLONASS frequency channel out of range");
+  auto get3 = [](const v1::Vector3& v) { return std::array<double, 3>{v.x(), v.y(), v.z()}; };
+  gnss::GlonassEphemeris g;
+  g.satellite = {*system, prn};
+  g.iode = o.iode();
+  g.frequency_channel = o.frequency_channel();
+  g.health = o.health();
+  g.accuracy_index = o.accuracy_index();
+  g.age_days = o.age_days();
+  g.toe_gps_ns = o.toe_gps_ns();
+  g.frame_time_gps_ns = o.frame_time_gps_ns();
+  g.r_ecef_m = get3(o.r_ecef_m());
+  g.v_ecef_mps = get3(o.v_ecef_mps());
+  g.a_ecef_mps2 = get3(o.a_ecef_mps2());
+  g.clock_bias_s = o.clock_bias_s();
+  g.relative_frequency_bias = o.relative_frequency_bias();
+  g.l1_l2_delay_s = o.l1_l2_delay_s();
+  const double r = std::hypot(g.r_ecef_m[0], g.r_ecef_m[1], g.r_ecef_m[2]);
+  if (!finite({g.r_ecef_m[0], g.r_ecef_m[1], g.r_ecef_m[2], g.v_ecef_mps[0], g.v_ecef_mps[1], g.v_ecef_mps[2], g.a_ecef_mps2[0],
+               g.a_ecef_mps2[1], g.a_ecef_mps2[2], g.clock_bias_s, g.relative_frequency_bias, g.l1_l2_delay_s}) ||
+      r < 2.0e7 || r > 3.0e7 || g.toe_gps_ns <= 0)
+    return fail("GLONASS state outside the constellation");
+  return g;
 }
 
 }  // namespace coopnav::cli

@@ -26,6 +26,15 @@ struct RawRejects {
 std::optional<gnss::ObservationEpoch> from_message(const v1::GnssRawEpoch& m, RawRejects& rejects, std::string* why);
 
 void to_message(const gnss::KeplerEphemeris& k, v1::GnssEphemeris& out);
+void to_message(const gnss::GlonassEphemeris& g, v1::GnssEphemeris& out);
+void to_message(const gnss::Ephemeris& e, v1::GnssEphemeris& out);
+
+// nullopt (and *why set) for an ephemeris the navigation data cannot use: not an orbit
+// (ionosphere/UTC), unknown constellation, PRN out of range, non-finite or absurd elements.
+std::optional<gnss::Ephemeris> from_message(const v1::GnssEphemeris& m, std::string* why);
+
+// Subject key on gnss/ephemeris: "G05", Galileo per message "E11/inav" or "E11/fnav".
+std::string ephemeris_key(const gnss::Ephemeris& e);
 
 // "G05" style subject key of a satellite.
 std::string satellite_key(const gnss::SatelliteId& id);

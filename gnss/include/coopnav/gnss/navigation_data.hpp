@@ -49,6 +49,10 @@ class NavigationData {
   // Returns how many ephemerides changed.
   std::size_t clamp_galileo_accuracy();
 
+  // Takes the broadcast ionosphere (GPS, Galileo, BeiDou) and GPS UTC parameters of
+  // `other`, e.g. those a receiver decoder collected, leaving the ephemerides alone.
+  void copy_ionosphere_utc(const NavigationData& other);
+
   // Every ephemeris held, in storage order.
   std::vector<Ephemeris> ephemerides() const;
 
