@@ -147,9 +147,11 @@ TEST_F(GnssSources, RinexPairChiefCdgnssMatchesTheBatchEngine) {
   EXPECT_EQ(chief.count_lines("engine created for deputy3040"), 1u) << chief.output();
   // Dropped at most after the replays ended (the chief lingers for late epochs), with every baseline.
   EXPECT_LE(chief.count_lines("engine dropped for deputy3040"), 1u) << chief.output();
-  for (const std::string& l : chief.lines())
-    if (l.find("engine dropped for deputy3040") != std::string::npos)
+  for (const std::string& l : chief.lines()) {
+    if (l.find("engine dropped for deputy3040") != std::string::npos) {
       EXPECT_NE(l.find("; " + std::to_string(expected.size()) + " baselines)"), std::string::npos) << l;
+    }
+  }
   // Both vehicles published raw epochs and SPP fixes with sigmas, and their ephemerides.
   std::size_t raw_chief = 0, raw_deputy = 0, fix_deputy = 0, eph = 0, status = 0;
   for (const std::string& l : listener.lines()) {
