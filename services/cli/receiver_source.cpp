@@ -14,6 +14,8 @@
 namespace coopnav::cli {
 namespace {
 
+constexpr std::int64_t kSilentLinkNs = 10'000'000'000;
+
 std::int64_t steady_now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -178,6 +180,7 @@ long ReceiverSource::read_more(int timeout_ms) {
         stream_.emplace(spec_.kind == SourceSpec::Kind::serial ? gnss::ByteStream::open_serial(spec_.path, spec_.baud)
                                                                : gnss::ByteStream::connect_tcp(spec_.path, spec_.port));
         ++connects_;
+        last_data_ns_ = steady_now_ns();
         log("connected to " + spec_.describe());
       } catch (const std::exception& e) {
         retry_later(e.what(), "retrying");
@@ -192,12 +195,17 @@ long ReceiverSource::read_more(int timeout_ms) {
   const long n = stream_->read_some(buffer, timeout_ms);
   if (n > 0) {
     backoff_s_ = 0.5;
+    last_data_ns_ = steady_now_ns();
     decoder_->feed(std::span<const std::uint8_t>(buffer.data(), static_cast<std::size_t>(n)));
     return n;
   }
   if (n < 0) {
     stream_.reset();
     retry_later("lost " + spec_.describe(), "reconnecting");
+  } else if (steady_now_ns() - last_data_ns_ > kSilentLinkNs) {
+    // A receiver sends every epoch: a link silent this long is half-open or the receiver hung.
+    stream_.reset();
+    retry_later("no data from " + spec_.describe() + " for 10 s", "reconnecting");
   }
   return 0;
 }

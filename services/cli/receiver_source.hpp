@@ -103,6 +103,7 @@ class ReceiverSource {
   // Live links: next attempt (steady clock, ns) and backoff, 0.5 s doubling to 8 s, reset by data.
   std::int64_t next_attempt_ns_ = 0;
   double backoff_s_ = 0.5;
+  std::int64_t last_data_ns_ = 0;  // steady clock: a live link silent for 10 s is reopened
   std::uint64_t connects_ = 0, disconnects_ = 0;
 };
 
