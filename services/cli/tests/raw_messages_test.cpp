@@ -1,10 +1,12 @@
 // gnss/raw at the bus edge: an epoch survives the round trip through the message, and bad
-// satellites, signals and epochs from a sender are dropped and counted, never passed on.
+// satellites, signals and epochs from a sender are dropped and counted, never passed on; the
+// same for broadcast ephemerides on gnss/ephemeris.
 #include <gtest/gtest.h>
 
 #include <limits>
 
 #include "coopnav/gnss/observable_simulator.hpp"
+#include "coopnav/testing/data.hpp"
 #include "raw_messages.hpp"
 
 namespace coopnav::cli {
@@ -73,6 +75,67 @@ TEST(RawMessages, GarbageIsDroppedAndCounted) {
   for (int i = 0; i < 200; ++i) huge.add_satellites();
   EXPECT_FALSE(from_message(huge, rejects, &why));
   EXPECT_EQ(why, "more satellites than a receiver tracks");
+}
+
+// gnss/ephemeris: RTKLIB's GEONET navigation file through the message and back, field for field;
+// GLONASS state vectors too; orbits no constellation flies are refused with the reason.
+TEST(EphemerisMessages, RoundTripLosesNothingAndBadOrbitsAreRefused) {
+  const auto dir = testing::rtklib_test_data_dir();
+  const auto path = testing::data_file(dir, "rinex/07590920.05n");
+  COOPNAV_REQUIRE_DATA(path, "RTKLIB GEONET navigation file (scripts/setup)");
+  const gnss::NavigationData nav = gnss::NavigationData::from_rinex(path->string());
+  const auto all = nav.ephemerides();
+  ASSERT_GT(all.size(), 20u);
+  for (const auto& e : all) {
+    v1::GnssEphemeris m;
+    to_message(e, m);
+    std::string why;
+    const auto back = from_message(m, &why);
+    ASSERT_TRUE(back) << why;
+    const auto& a = std::get<gnss::KeplerEphemeris>(e);
+    const auto& b = std::get<gnss::KeplerEphemeris>(*back);
+    EXPECT_EQ(a.satellite, b.satellite);
+    EXPECT_EQ(a.iode, b.iode);
+    EXPECT_EQ(a.toe_gps_ns, b.toe_gps_ns);
+    EXPECT_EQ(a.transmission_gps_ns, b.transmission_gps_ns);
+    EXPECT_EQ(a.semi_major_axis_m, b.semi_major_axis_m);
+    EXPECT_EQ(a.mean_anomaly_rad, b.mean_anomaly_rad);
+    EXPECT_EQ(a.clock_bias_s, b.clock_bias_s);
+    EXPECT_EQ(a.group_delay_s, b.group_delay_s);
+    EXPECT_EQ(ephemeris_key(e), satellite_key(a.satellite));
+  }
+  gnss::GlonassEphemeris g;
+  g.satellite = {gnss::Constellation::glonass, 7};
+  g.frequency_channel = 5;
+  g.toe_gps_ns = std::get<gnss::KeplerEphemeris>(all.front()).toe_gps_ns;
+  g.r_ecef_m = {1.2e7, -1.9e7, 8.0e6};
+  g.v_ecef_mps = {1500.0, 900.0, -2900.0};
+  g.clock_bias_s = 1e-5;
+  v1::GnssEphemeris gm;
+  to_message(gnss::Ephemeris(g), gm);
+  const auto gb = from_message(gm, nullptr);
+  ASSERT_TRUE(gb);
+  EXPECT_EQ(std::get<gnss::GlonassEphemeris>(*gb).r_ecef_m, g.r_ecef_m);
+  EXPECT_EQ(std::get<gnss::GlonassEphemeris>(*gb).frequency_channel, 5);
+  EXPECT_EQ(ephemeris_key(g), "R07");
+
+  v1::GnssEphemeris bad;
+  to_message(all.front(), bad);
+  std::string why;
+  bad.mutable_kepler()->set_semi_major_axis_m(std::numeric_limits<double>::quiet_NaN());
+  EXPECT_FALSE(from_message(bad, &why));
+  EXPECT_EQ(why, "non-finite orbital element");
+  bad.mutable_kepler()->set_semi_major_axis_m(7.0e6);  // low Earth orbit
+  EXPECT_FALSE(from_message(bad, &why));
+  bad.mutable_kepler()->set_semi_major_axis_m(2.656e7);
+  bad.mutable_kepler()->mutable_satellite()->set_prn(0);
+  EXPECT_FALSE(from_message(bad, &why));
+  EXPECT_EQ(why, "unknown satellite");
+  v1::GnssEphemeris iono;
+  iono.mutable_iono_utc()->add_ionosphere(1e-8);
+  EXPECT_FALSE(from_message(iono, &why));
+  gm.mutable_glonass()->set_frequency_channel(9);
+  EXPECT_FALSE(from_message(gm, &why));
 }
 
 }  // namespace
