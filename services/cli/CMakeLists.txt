@@ -65,6 +65,22 @@ add_test(NAME cli_swarm_manifest_without_scenario
   COMMAND coopnav launch ${PROJECT_SOURCE_DIR}/deploy/dds/loopback/cyclonedds.xml)
 set_tests_properties(cli_swarm_manifest_without_scenario PROPERTIES LABELS unit TIMEOUT 30
   PASS_REGULAR_EXPRESSION "launch: .*cyclonedds.xml: ")
+# Per-vehicle sources and arguments reach the services' command lines (--dry-run starts nothing).
+set(_sources_manifest "${CMAKE_CURRENT_SOURCE_DIR}/tests/manifests/sources.yaml")
+foreach(_case IN ITEMS
+    "chief_gnss|chief/gnss: [^\n]* gnss --vehicle chief [^\n]*--cdgnss --source rinex:absent_chief.obs,absent.nav --replay-speed 0\n"
+    "chief_vision|chief/vision: [^\n]* vision --vehicle chief [^\n]*--frames images:/[^\n]*/tests/manifests/\\.\n"
+    "deputy_gnss|deputy1/gnss: [^\n]* gnss --vehicle deputy1 [^\n]*--dds fastdds [^\n]*--source tcp:127.0.0.1:5000 --format ubx\n")
+  string(REPLACE "|" ";" _pair "${_case}")
+  list(GET _pair 0 _name)
+  list(GET _pair 1 _regex)
+  add_test(NAME cli_launch_sources_${_name} COMMAND coopnav launch ${_sources_manifest} --dry-run)
+  set_tests_properties(cli_launch_sources_${_name} PROPERTIES LABELS unit TIMEOUT 30 PASS_REGULAR_EXPRESSION "${_regex}")
+endforeach()
+add_test(NAME cli_launch_bad_sources
+  COMMAND coopnav launch ${CMAKE_CURRENT_SOURCE_DIR}/tests/manifests/bad_sources.yaml --dry-run)
+set_tests_properties(cli_launch_bad_sources PROPERTIES LABELS unit TIMEOUT 30
+  PASS_REGULAR_EXPRESSION "vehicles/chief/sources: 'estimator' takes no source")
 
 # A misbehaving participant for the bad-input test (garbage, wrong vehicle, shifted stamps).
 add_executable(coopnav_rogue tests/rogue_publisher.cpp swarm.cpp)

@@ -13,12 +13,14 @@
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -38,7 +40,27 @@ struct ServiceSpec {
   std::string vehicle, service, dds;
   bool chief = false;
   double start_s = 0.0, stop_s = -1.0;  // simulated seconds; stop < 0: at the end
+  std::vector<std::string> extra_args;  // from the vehicle's sources: and args:
 };
+
+// A source spec whose argument is a path (ubx:FILE, rinex:OBS,NAV, images:DIR, video:FILE...)
+// with each relative path taken from the manifest's folder when it exists there, as for scenario:.
+std::string resolve_source_paths(const std::string& spec, const std::filesystem::path& manifest_dir) {
+  const auto colon = spec.find(':');
+  if (colon == std::string::npos) return spec;
+  const std::string kind = spec.substr(0, colon);
+  if (kind != "ubx" && kind != "rtcm3" && kind != "rinex" && kind != "images" && kind != "video") return spec;
+  std::string out = spec.substr(0, colon + 1), rest = spec.substr(colon + 1);
+  for (std::size_t start = 0; start <= rest.size();) {
+    const std::size_t end = std::min(rest.find(',', start), rest.size());
+    std::string item = rest.substr(start, end - start);
+    if (!item.empty() && std::filesystem::path(item).is_relative() && std::filesystem::exists(manifest_dir / item))
+      item = (manifest_dir / item).string();
+    out += (start > 0 ? "," : "") + item;
+    start = end + 1;
+  }
+  return out;
+}
 
 struct Manifest {
   std::string name, scenario;
@@ -98,13 +120,41 @@ Manifest load_manifest(const std::string& path) {
     } else {
       services = {"gnss"};
     }
-    for (const auto& s : services) {
+    auto known_service = [&](const std::string& s, const std::string& where) {
       if (s != "sensors" && s != "gnss" && s != "vision" && s != "estimator")
-        fail("vehicles/" + id + "/services: unknown service '" + s + "' (sensors, gnss, vision, estimator)");
+        fail("vehicles/" + id + "/" + where + ": unknown service '" + s + "' (sensors, gnss, vision, estimator)");
+    };
+    // sources: {gnss: SPEC, vision: SPEC} -> gnss --source SPEC, vision --frames SPEC;
+    // args: {SERVICE: [ARG...]} -> appended to that service's command line.
+    std::map<std::string, std::vector<std::string>> extra;
+    if (const YAML::Node src = v["sources"]) {
+      if (!src.IsMap()) fail("vehicles/" + id + "/sources: expected a map, e.g. {gnss: 'ubx:log.ubx'}");
+      for (const auto& kv : src) {
+        const std::string service = kv.first.as<std::string>();
+        if (service != "gnss" && service != "vision")
+          fail("vehicles/" + id + "/sources: '" + service + "' takes no source (gnss: --source, vision: --frames)");
+        const std::string spec = resolve_source_paths(kv.second.as<std::string>(), std::filesystem::path(path).parent_path());
+        extra[service].insert(extra[service].end(), {service == "gnss" ? "--source" : "--frames", spec});
+      }
+    }
+    if (const YAML::Node args = v["args"]) {
+      if (!args.IsMap()) fail("vehicles/" + id + "/args: expected a map of service to argument list");
+      for (const auto& kv : args) {
+        const std::string service = kv.first.as<std::string>();
+        known_service(service, "args");
+        if (!kv.second.IsSequence()) fail("vehicles/" + id + "/args/" + service + ": expected a list of arguments");
+        for (const auto& a : kv.second) extra[service].push_back(a.as<std::string>());
+      }
+    }
+    for (const auto& s : services) {
+      known_service(s, "services");
       ServiceSpec spec{id, s, dds, role == "chief", v["start_s"] ? v["start_s"].as<double>() : 0.0,
-                       v["stop_s"] ? v["stop_s"].as<double>() : -1.0};
+                       v["stop_s"] ? v["stop_s"].as<double>() : -1.0, extra[s]};
       m.services.push_back(spec);
     }
+    for (const auto& [service, unused] : extra)
+      if (std::find(services.begin(), services.end(), service) == services.end())
+        fail("vehicles/" + id + ": sources/args for '" + service + "', which the vehicle does not run");
   }
   return m;
 }
@@ -218,7 +268,7 @@ int send_control(const std::string& manifest_path, const std::string& control, c
 }
 
 int run_launch(const std::string& manifest_path, double rate_override, double duration_override, const std::string& dds_override,
-               bool json_monitor, const std::string& control) {
+               bool json_monitor, const std::string& control, bool dry_run) {
   swarm::install_stop_handlers();
   Manifest m = load_manifest(manifest_path);
   if (rate_override > 0) m.rate = rate_override;
@@ -237,17 +287,19 @@ int run_launch(const std::string& manifest_path, double rate_override, double du
   char dur[32];
   std::snprintf(dur, sizeof dur, "%g", duration);
 
-  std::vector<Child> children;
-  for (const auto& s : m.services) {
+  auto make_child = [&](const ServiceSpec& s, const std::string& dds_name) {
     Child c;
     c.spec = s;
     c.label = s.vehicle + "/" + s.service;
-    const std::string dds = dds_override.empty() ? s.dds : dds_override;
+    const std::string dds = dds_override.empty() ? dds_name : dds_override;
     c.argv = {exe, s.service, "--vehicle", s.vehicle, "--domain", std::to_string(m.domain), "--dds", dds,
               "--scenario", m.scenario, "--clock", clock, "--duration", dur};
     if (s.service == "gnss" && s.chief) c.argv.push_back("--cdgnss");
-    children.push_back(std::move(c));
-  }
+    c.argv.insert(c.argv.end(), s.extra_args.begin(), s.extra_args.end());
+    return c;
+  };
+  std::vector<Child> children;
+  for (const auto& s : m.services) children.push_back(make_child(s, s.dds));
   if (m.monitor) {
     Child c;
     c.label = "ground/monitor";
@@ -261,17 +313,15 @@ int run_launch(const std::string& manifest_path, double rate_override, double du
   std::printf("launch: %s: %zu processes, domain %d, scenario %s, %.0f s at %gx, clock %s\n", m.name.c_str(), children.size(),
               m.domain, sc.name.c_str(), duration, m.rate, clock.c_str());
   std::fflush(stdout);
+  if (dry_run) {
+    for (const Child& c : children) {
+      std::printf("launch: %s:", c.label.c_str());
+      for (const auto& a : c.argv) std::printf(" %s", a.c_str());
+      std::printf("\n");
+    }
+    return 0;
+  }
 
-  auto make_child = [&](const ServiceSpec& s, const std::string& dds_name) {
-    Child c;
-    c.spec = s;
-    c.label = s.vehicle + "/" + s.service;
-    const std::string dds = dds_override.empty() ? dds_name : dds_override;
-    c.argv = {exe, s.service, "--vehicle", s.vehicle, "--domain", std::to_string(m.domain), "--dds", dds,
-              "--scenario", m.scenario, "--clock", clock, "--duration", dur};
-    if (s.service == "gnss" && s.chief) c.argv.push_back("--cdgnss");
-    return c;
-  };
   // Control FIFO: `coopnav launch MANIFEST --add ID [--vehicle-dds V]` / `--remove ID` write one line here.
   const std::string fifo = control_path(m, control);
   unlink(fifo.c_str());
@@ -311,7 +361,7 @@ int run_launch(const std::string& manifest_path, double rate_override, double du
       if (dds != "cyclone" && dds != "fastdds") return reject("vendor '" + dds + "': expected cyclone or fastdds");
       if (stopping || t >= duration) return reject("the run is ending");
       std::printf("launch: %s joins at t=%.1f s (added, %s)\n", id, t, dds.c_str());
-      ServiceSpec spec{id, "gnss", dds, false, t, -1.0};
+      ServiceSpec spec{id, "gnss", dds, false, t, -1.0, {}};
       children.push_back(make_child(spec, dds));
       start_child(children.back());
       return;
@@ -439,7 +489,7 @@ void add_launch_command(CLI::App& app, Registry& registry) {
   struct Options {
     std::string manifest, dds, control, add, remove, add_dds = "cyclone";
     double rate = 0.0, duration_s = 0.0;
-    bool json = false;
+    bool json = false, dry_run = false;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("launch", "start a swarm manifest (deploy/*.yaml): every service a process");
@@ -448,6 +498,7 @@ void add_launch_command(CLI::App& app, Registry& registry) {
   cmd->add_option("--duration", opt->duration_s, "override the simulated duration, s")->check(CLI::Range(0.0, 1e6));
   cmd->add_option("--dds", opt->dds, "run every vehicle on this vendor")->check(CLI::IsMember({"cyclone", "fastdds"}));
   cmd->add_flag("--json", opt->json, "the monitor prints JSON lines instead of the table");
+  cmd->add_flag("--dry-run", opt->dry_run, "print every process's command line and exit without starting any");
   cmd->add_option("--control", opt->control, "control FIFO (default: $XDG_RUNTIME_DIR or /tmp, coopnav-launch-NAME.ctl)");
   auto* add = cmd->add_option("--add", opt->add, "ask the running launcher of MANIFEST to start this deputy (from the scenario)");
   auto* remove = cmd->add_option("--remove", opt->remove, "ask the running launcher of MANIFEST to stop this deputy");
@@ -458,7 +509,7 @@ void add_launch_command(CLI::App& app, Registry& registry) {
       try {
         if (!opt->add.empty()) return send_control(opt->manifest, opt->control, "add " + opt->add + " " + opt->add_dds);
         if (!opt->remove.empty()) return send_control(opt->manifest, opt->control, "remove " + opt->remove);
-        return run_launch(opt->manifest, opt->rate, opt->duration_s, opt->dds, opt->json, opt->control);
+        return run_launch(opt->manifest, opt->rate, opt->duration_s, opt->dds, opt->json, opt->control, opt->dry_run);
       } catch (const std::exception& e) {
         std::fprintf(stderr, "launch: %s\n", e.what());
         return 2;
