@@ -13,6 +13,7 @@
 #include "coopnav/estimator/mechanization.hpp"
 #include "coopnav/estimator/non_holonomic_model.hpp"
 #include "coopnav/estimator/zero_velocity_model.hpp"
+#include "covariance_update.hpp"
 #include "error_dynamics_blocks.hpp"
 
 namespace coopnav::estimator {
@@ -22,10 +23,12 @@ constexpr double kNsToS = 1e-9;
 // Sub-step used to bridge an IMU gap, so that Phi = I + F dt stays a good approximation.
 constexpr std::int64_t kGapSubStepNs = 10'000'000;
 
+// One IMU epoch of the history. The filter's covariance lives here: the latest epoch's P is the
+// current one, propagation writes the next epoch's P directly, updates change it in place.
 struct Epoch {
   std::int64_t seq = -1;
   NavState x;
-  ErrorCovariance P;
+  ErrorCovariance P = ErrorCovariance::Identity();
   ImuSample imu;                  // the sample that produced this epoch
   Eigen::Vector3d w_corrected_b;  // bias-corrected angular rate held over the step
 };
@@ -52,7 +55,7 @@ struct CooperativeFilter::Impl {
   bool initialized = false;
   bool clock_initialized = false;
   NavState x;
-  ErrorCovariance P = ErrorCovariance::Identity();
+  ErrorCovariance* P_cur = nullptr;  // into the ring: the current epoch's covariance
   Eigen::Vector3d w_corrected_b = Eigen::Vector3d::Zero();
   ImuSample last_imu;  // latest accepted raw sample (kept across initialize)
   bool has_last_imu = false;
@@ -76,12 +79,15 @@ struct CooperativeFilter::Impl {
   PseudorangeMeasurement pr_meas;
   std::array<PseudorangeRowInfo, kMaxPseudorangeRows> pr_info{};
   PositionVelocityMeasurement pv_meas;
-  ErrorCovariance phi_p, joseph_m, joseph_p;
+  ReducedUpdate<Eigen::Dynamic, kMaxPseudorangeRows> pr_update;
+  ReducedUpdate<Eigen::Dynamic, 6> pv_update;
+  ErrorCovariance gap_scratch;
   double decay_dt = -1.0, decay_accel = 1.0, decay_gyro = 1.0;  // exp(-dt / tau) of the latest dt
 
   explicit Impl(const FilterConfig& c) : cfg(c) {
     for (int dof = 1; dof <= kMaxPseudorangeRows; ++dof) gate[dof] = chi_square_quantile(cfg.gate_probability, dof);
     ring.resize(static_cast<std::size_t>(std::max(cfg.history_capacity, 2)));
+    P_cur = &ring.front().P;
     log.resize(static_cast<std::size_t>(std::max(cfg.measurement_log_capacity, 1)));
     pr_log.resize(64);
     deputies.reserve(16);
@@ -101,18 +107,16 @@ struct CooperativeFilter::Impl {
 
   Epoch& epoch(std::int64_t seq) { return ring[static_cast<std::size_t>(seq % static_cast<std::int64_t>(ring.size()))]; }
 
-  void store_current_epoch() {
-    Epoch& e = epoch(newest_seq);
-    e.x = x;
-    e.P = P;
-  }
+  ErrorCovariance& P() { return *P_cur; }
 
   // ---- propagation -------------------------------------------------------------------------
-  void propagate_core(const ImuSample& s, std::int64_t dt_ns) {
+  // Propagates x and P_cur over dt_ns into P_out (another epoch's slot), which becomes P_cur.
+  void propagate_core(const ImuSample& s, std::int64_t dt_ns, ErrorCovariance& P_out) {
     const Eigen::Vector3d f = s.specific_force_b_mps2 - x.accel_bias_b_mps2;
     const Eigen::Vector3d w = s.angular_rate_b_radps - x.gyro_bias_b_radps;
     w_corrected_b = w;
     std::int64_t remaining = dt_ns;
+    const ErrorCovariance* P_in = P_cur;
     while (remaining > 0) {
       const std::int64_t step_ns = remaining > cfg.max_imu_gap_ns ? kGapSubStepNs : remaining;
       const double dt = static_cast<double>(step_ns) * kNsToS;
@@ -133,12 +137,17 @@ struct CooperativeFilter::Impl {
         x.gyro_bias_b_radps *= decay_gyro;
       }
       x.clock_bias_m += x.clock_drift_mps * dt;
+      remaining -= step_ns;
       // P = Phi P Phi^T + Q_d with Phi = I + F dt, from F's non-zero blocks (the full product:
       // its dt^2 term is what keeps P positive semi-definite when it is thin, e.g. after a ZUPT).
-      propagate_covariance(F, dt, P, phi_p);
-      add_process_noise(Q, P);
-      remaining -= step_ns;
+      // Sub-steps of an IMU gap alternate between a scratch matrix and the destination.
+      ErrorCovariance& dst = P_in == &P_out ? gap_scratch : P_out;
+      propagate_covariance(F, dt, *P_in, dst);
+      add_process_noise(Q, dst);
+      P_in = &dst;
     }
+    if (P_in != &P_out) P_out = *P_in;
+    P_cur = &P_out;
     x.t_gps_ns = s.t_gps_ns;
   }
 
@@ -152,16 +161,15 @@ struct CooperativeFilter::Impl {
       return reject(Source::imu, Reason::absurd_value);
     const std::int64_t dt_ns = s.t_gps_ns - x.t_gps_ns;
     if (dt_ns > cfg.max_imu_interval_ns) return reject(Source::imu, Reason::imu_gap);
-    propagate_core(s, dt_ns);
+    Epoch& e = epoch(newest_seq + 1);
+    propagate_core(s, dt_ns, e.P);
     last_imu = s;
     has_last_imu = true;
     ++newest_seq;
-    Epoch& e = epoch(newest_seq);
     e.seq = newest_seq;
     e.imu = s;
     e.w_corrected_b = w_corrected_b;
     e.x = x;
-    e.P = P;
     oldest_seq = std::max<std::int64_t>(0, newest_seq - static_cast<std::int64_t>(ring.size()) + 1);
     UpdateOutcome o;
     o.fused = true;
@@ -205,178 +213,59 @@ struct CooperativeFilter::Impl {
     return o;
   }
 
-  // Indices of H's non-zero columns (an attitude block, or position + clock, ...).
-  template <class HType>
-  static int nonzero_columns(const HType& H, std::array<int, kErrorStateDim>& cols) {
-    int k = 0;
-    for (int c = 0; c < kErrorStateDim; ++c)
-      if ((H.col(c).array() != 0.0).any()) cols[static_cast<std::size_t>(k++)] = c;
-    return k;
-  }
-
-  // ---- the one update routine: Joseph form with a chi-square gate -------------------------
+  // ---- the one update routine: Joseph form (optimal gain) with a chi-square gate ----------
+  // covariance_update.hpp: on H's non-zero columns, P - K S K^T as a rank-min(m, k) update.
   template <int R, int MaxR>
-  UpdateOutcome fuse(Source s, const Eigen::Matrix<double, R, 1, Eigen::ColMajor, MaxR, 1>& y,
+  UpdateOutcome fuse(Source s, ReducedUpdate<R, MaxR>& u, const Eigen::Matrix<double, R, 1, Eigen::ColMajor, MaxR, 1>& y,
                      const Eigen::Matrix<double, R, kErrorStateDim, Eigen::RowMajor, MaxR, kErrorStateDim>& H,
                      const Eigen::Matrix<double, R, R, Eigen::ColMajor, MaxR, MaxR>& Rm, bool apply_gate = true) {
-    using GainMatrix = Eigen::Matrix<double, kErrorStateDim, R, Eigen::ColMajor, kErrorStateDim, MaxR>;
-    using InnovationCov = Eigen::Matrix<double, R, R, Eigen::ColMajor, MaxR, MaxR>;
     const int m = static_cast<int>(y.rows());
     if (m == 0) return reject(s, Reason::too_few_rows);
     if (!y.allFinite() || !H.allFinite() || !Rm.allFinite()) return reject(s, Reason::non_finite_input);
-    if constexpr (R == Eigen::Dynamic) {
-      // Uncorrelated rows (pseudoranges, a PV fix with diagonal sigmas): one scalar update per row.
-      bool diagonal = true;
-      for (int c = 0; c < m && diagonal; ++c)
-        for (int r = 0; r < m; ++r)
-          if (r != c && Rm(r, c) != 0.0) {
-            diagonal = false;
-            break;
-          }
-      if (diagonal) return fuse_sequential(s, y, H, Rm, apply_gate);
-    }
-    // Work on H's non-zero columns only, with coefficient-based (lazy) products that avoid GEMM
-    // packing overhead at these sizes.
-    using ColumnBlock =
-        Eigen::Matrix<double, R, Eigen::Dynamic, (MaxR == 1 ? Eigen::RowMajor : Eigen::ColMajor), MaxR, kErrorStateDim>;
-    std::array<int, kErrorStateDim> cols{};
-    const int k = nonzero_columns(H, cols);
-    ColumnBlock Hc(m, k);
-    for (int j = 0; j < k; ++j) Hc.col(j) = H.col(cols[static_cast<std::size_t>(j)]);
-    // A = P H^T, from P's columns at H's non-zero columns.
-    GainMatrix A(kErrorStateDim, m);
-    A.setZero();
-    for (int j = 0; j < k; ++j)
-      for (int r = 0; r < m; ++r) A.col(r).noalias() += Hc(r, j) * P.col(cols[static_cast<std::size_t>(j)]);
-    // S = H P H^T + R = Hc (rows of A at the non-zero columns) + R.
-    InnovationCov S = Rm;
-    for (int j = 0; j < k; ++j) S.noalias() += Hc.col(j) * A.row(cols[static_cast<std::size_t>(j)]);
-    S = 0.5 * (S + S.transpose()).eval();
-    const Eigen::LLT<InnovationCov> llt(S);
-    if (llt.info() != Eigen::Success) return reject(s, Reason::numerical_failure, 0.0, m);
-    GainMatrix K;
-    double nis = 0.0;
-    if constexpr (R != Eigen::Dynamic && R <= 4) {
-      const InnovationCov S_inv = S.inverse();  // closed form for these sizes
-      nis = y.dot(S_inv * y);
-      K.noalias() = A.lazyProduct(S_inv);
-    } else {
-      nis = y.dot(llt.solve(y));
-      // K = P H^T S^-1 from the Cholesky factor: K^T = L^-T L^-1 (P H^T)^T.
-      Eigen::Matrix<double, R, kErrorStateDim, Eigen::ColMajor, MaxR, kErrorStateDim> Kt = A.transpose();
-      llt.matrixL().solveInPlace(Kt);
-      llt.matrixU().solveInPlace(Kt);
-      K = Kt.transpose();
-    }
-    if (!std::isfinite(nis)) return reject(s, Reason::numerical_failure, 0.0, m);
+    ErrorCovariance& Pm = P();
+    if (!u.prepare(Pm, y, H, Rm)) return reject(s, Reason::numerical_failure, 0.0, m);
+    const double nis = u.nis();
     bool bypassed = false;
     if (gate_rejects(s, nis, m, apply_gate, bypassed)) return reject(s, Reason::gate_rejected, nis, m);
-    const ErrorVector dx = K * y;
-    // Joseph form: (I - K H) P (I - K H)^T + K R K^T = P - K A^T - A K^T + K S K^T for any gain K
-    // (A = P H^T, S = H A + R), i.e. the symmetric rank-2m update P + C K^T + K C^T with
-    // C = K S / 2 - A: O(n^2 m), symmetric by construction, first-order insensitive to gain error.
-    GainMatrix C = A;
-    C.noalias() = 0.5 * K.lazyProduct(S) - A;
-    if (!K.allFinite() || !C.allFinite()) return reject(s, Reason::numerical_failure, nis, m);
-    for (int i = 0; i < kErrorStateDim; ++i)
-      if (!(P(i, i) + 2.0 * C.row(i).dot(K.row(i)) > 0.0)) return reject(s, Reason::numerical_failure, nis, m);
-    const NavState x_new = inject_error(x, dx);
+    if (!u.keeps_variances_positive(Pm)) return reject(s, Reason::numerical_failure, nis, m);
+    const NavState x_new = inject_error(x, u.dx());
     if (!is_finite(x_new)) return reject(s, Reason::numerical_failure, nis, m);
-    ErrorCovariance& D = joseph_m;
-    if constexpr (R == Eigen::Dynamic) {
-      D.noalias() = C * K.transpose();
-    } else {
-      D.noalias() = C.lazyProduct(K.transpose());
-    }
-    P += D + D.transpose();
+    u.apply(Pm);
     x = x_new;
     return accept(s, nis, m, bypassed);
   }
 
-  // Rows with uncorrelated noise, fused one at a time: with diagonal R this is exactly the batch
-  // update, and the sum of the scalar innovations' nu^2 / s is exactly the batch NIS
-  // y^T S^-1 y, so the gate is the same. For a scalar row with K = P h / s the Joseph product
-  // (I - K h) P (I - K h)^T + K r K^T equals P - a a^T / s (a = P h^T), applied as a symmetric
-  // rank-1 update. P is restored when the gate or a check fails.
-  template <int R, int MaxR>
-  UpdateOutcome fuse_sequential(Source s, const Eigen::Matrix<double, R, 1, Eigen::ColMajor, MaxR, 1>& y,
-                                const Eigen::Matrix<double, R, kErrorStateDim, Eigen::RowMajor, MaxR, kErrorStateDim>& H,
-                                const Eigen::Matrix<double, R, R, Eigen::ColMajor, MaxR, MaxR>& Rm, bool apply_gate) {
-    const int m = static_cast<int>(y.rows());
-    std::array<int, kErrorStateDim> cols{};
-    const int k = nonzero_columns(H, cols);
-    ErrorCovariance& P_before = joseph_p;
-    P_before = P;
-    ErrorVector dx = ErrorVector::Zero();
-    double nis = 0.0;
-    bool ok = true;
-    for (int r = 0; r < m && ok; ++r) {
-      ErrorVector a = ErrorVector::Zero();
-      double h_dx = 0.0;
-      for (int j = 0; j < k; ++j) {
-        const int c = cols[static_cast<std::size_t>(j)];
-        const double h = H(r, c);
-        if (h == 0.0) continue;
-        a.noalias() += h * P.col(c);
-        h_dx += h * dx(c);
-      }
-      double hph = 0.0;
-      for (int j = 0; j < k; ++j) hph += H(r, cols[static_cast<std::size_t>(j)]) * a(cols[static_cast<std::size_t>(j)]);
-      const double s_r = hph + Rm(r, r);
-      if (!(s_r > 0.0) || !std::isfinite(s_r)) {
-        ok = false;
-        break;
-      }
-      const double nu = y(r) - h_dx;
-      nis += nu * nu / s_r;
-      dx.noalias() += (nu / s_r) * a;
-      // P -= b b^T with b = a / sqrt(s): exactly symmetric (b(i) b(j) = b(j) b(i) in rounding).
-      const ErrorVector b = a / std::sqrt(s_r);
-      for (int c = 0; c < kErrorStateDim; ++c) P.col(c).noalias() -= b(c) * b;
-    }
-    if (!ok || !std::isfinite(nis)) {
-      P = P_before;
-      return reject(s, Reason::numerical_failure, 0.0, m);
-    }
-    bool bypassed = false;
-    if (gate_rejects(s, nis, m, apply_gate, bypassed)) {
-      P = P_before;
-      return reject(s, Reason::gate_rejected, nis, m);
-    }
-    const NavState x_new = inject_error(x, dx);
-    if (!is_finite(x_new) || !dx.allFinite() || !(P.diagonal().array() > 0.0).all()) {
-      P = P_before;
-      return reject(s, Reason::numerical_failure, nis, m);
-    }
-    x = x_new;
-    return accept(s, nis, m, bypassed);
+  template <int R>
+  UpdateOutcome fuse(Source s, const LinearizedMeasurement<R>& lm) {
+    ReducedUpdate<R> u;
+    return fuse(s, u, lm.residual, lm.H, lm.R);
   }
 
   // ---- measurement sources at the current state ---------------------------------------------
   UpdateOutcome apply_magnetometer(double heading, double sigma) {
     const MagnetometerMeasurement m = linearize_magnetometer_heading(x, heading, sigma, cfg);
-    return fuse<1, 1>(Source::magnetometer, m.residual, m.H, m.R);
+    return fuse(Source::magnetometer, m);
   }
 
   UpdateOutcome apply_zero_velocity(double sigma) {
     const ZeroVelocityMeasurement m = linearize_zero_velocity(x, sigma);
-    return fuse<3, 3>(Source::zero_velocity, m.residual, m.H, m.R);
+    return fuse(Source::zero_velocity, m);
   }
 
   UpdateOutcome apply_non_holonomic(double sigma_lateral, double sigma_vertical) {
     const NonHolonomicMeasurement m = linearize_non_holonomic(x, sigma_lateral, sigma_vertical);
-    return fuse<2, 2>(Source::non_holonomic, m.residual, m.H, m.R);
+    return fuse(Source::non_holonomic, m);
   }
 
   UpdateOutcome apply_position_velocity(const PositionVelocityObs& obs) {
     linearize_position_velocity(x, w_corrected_b, obs, cfg, pv_meas);
-    return fuse<Eigen::Dynamic, 6>(Source::position_velocity, pv_meas.residual, pv_meas.H, pv_meas.R);
+    return fuse(Source::position_velocity, pv_update, pv_meas.residual, pv_meas.H, pv_meas.R);
   }
 
   UpdateOutcome apply_cooperative(const CooperativeObs& obs) {
     const CooperativeMeasurement c = linearize_cooperative(x, obs, cfg);
     if (!c.valid) return reject(Source::cooperative, Reason::bad_geometry);
-    UpdateOutcome o = fuse<2, 2>(Source::cooperative, c.m.residual, c.m.H, c.m.R);
+    UpdateOutcome o = fuse(Source::cooperative, c.m);
     if (!replaying) note_deputy(obs.deputy_id, o);
     return o;
   }
@@ -397,8 +286,7 @@ struct CooperativeFilter::Impl {
     }
     int excluded = 0;
     for (;;) {
-      UpdateOutcome o = fuse<Eigen::Dynamic, kMaxPseudorangeRows>(Source::pseudorange, pr_meas.residual, pr_meas.H,
-                                                                  pr_meas.R, true);
+      UpdateOutcome o = fuse(Source::pseudorange, pr_update, pr_meas.residual, pr_meas.H, pr_meas.R);
       o.rows_excluded = excluded;
       if (o.reason != Reason::gate_rejected || excluded >= cfg.max_pseudorange_exclusions || rows <= 5) return o;
       // Exclude the row with the largest normalized residual and try again.
@@ -406,7 +294,7 @@ struct CooperativeFilter::Impl {
       int worst = 0;
       double worst_score = -1.0;
       for (int i = 0; i < rows; ++i) {
-        const double s_ii = pr_meas.H.row(i) * P * pr_meas.H.row(i).transpose() + pr_meas.R(i, i);
+        const double s_ii = pr_meas.H.row(i) * P() * pr_meas.H.row(i).transpose() + pr_meas.R(i, i);
         const double score = pr_meas.residual(i) * pr_meas.residual(i) / s_ii;
         if (score > worst_score) worst_score = score, worst = i;
       }
@@ -493,28 +381,27 @@ struct CooperativeFilter::Impl {
     if (target == newest_seq) {
       UpdateOutcome o = apply();
       if (o.fused) {
-        store_current_epoch();
+        epoch(newest_seq).x = x;  // P was updated in place
         fill_log(push_log(s, t, newest_seq));
       }
       return o;
     }
-    // Delayed: restore the epoch, fuse there, re-propagate and re-apply what came after.
-    const Epoch& e = epoch(target);
+    // Delayed: fuse at the epoch's own state and covariance (in place: a refused update leaves
+    // P untouched), then re-propagate and re-apply what came after.
+    Epoch& e = epoch(target);
     const NavState x_now = x;
-    const ErrorCovariance P_now = P;
     const Eigen::Vector3d w_now = w_corrected_b;
     x = e.x;
-    P = e.P;
+    P_cur = &e.P;
     w_corrected_b = e.w_corrected_b;
     UpdateOutcome o = apply();
     if (!o.fused) {
       x = x_now;
-      P = P_now;
+      P_cur = &epoch(newest_seq).P;
       w_corrected_b = w_now;
       return o;
     }
-    epoch(target).x = x;
-    epoch(target).P = P;
+    e.x = x;
     fill_log(push_log(s, t, target));
     replay_from(target + 1);
     o.delayed = true;
@@ -537,14 +424,13 @@ struct CooperativeFilter::Impl {
     for (std::int64_t seq = first_seq; seq <= newest_seq; ++seq) {
       Epoch& e = epoch(seq);
       const std::int64_t dt_ns = e.imu.t_gps_ns - x.t_gps_ns;
-      propagate_core(e.imu, dt_ns);
+      propagate_core(e.imu, dt_ns, e.P);
       e.w_corrected_b = w_corrected_b;
       for (std::int64_t k = log_next - log_count; k < log_next; ++k) {
         const LoggedMeasurement& m = log[static_cast<std::size_t>(k % static_cast<std::int64_t>(log.size()))];
         if (m.epoch_seq == seq) apply_logged(m);
       }
       e.x = x;
-      e.P = P;
     }
     replaying = false;
   }
@@ -569,17 +455,17 @@ bool CooperativeFilter::initialize(const NavState& x0, const InitialSigmas& s) {
   sigma << s.position_ned_m.x() / (r.meridian_m + x0.height_m),
       s.position_ned_m.y() / ((r.transverse_m + x0.height_m) * std::cos(x0.lat_rad)), s.position_ned_m.z(),
       s.velocity_ned_mps, s.attitude_rad, s.accel_bias_mps2, s.gyro_bias_radps, s.clock_bias_m, s.clock_drift_mps;
-  m.P = sigma.array().square().matrix().asDiagonal();
+  Epoch& e = m.epoch(0);
+  e.P = sigma.array().square().matrix().asDiagonal();
+  m.P_cur = &e.P;
   m.initialized = true;
   m.clock_initialized = false;
   m.w_corrected_b.setZero();
   m.newest_seq = 0;
   m.oldest_seq = 0;
   m.log_next = 0;
-  Epoch& e = m.epoch(0);
   e.seq = 0;
   e.x = m.x;
-  e.P = m.P;
   e.imu = ImuSample{x0.t_gps_ns, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   e.w_corrected_b.setZero();
   return true;
@@ -706,7 +592,7 @@ UpdateOutcome CooperativeFilter::update_non_holonomic(std::int64_t t, double sig
 }
 
 const NavState& CooperativeFilter::state() const { return impl_->x; }
-const ErrorCovariance& CooperativeFilter::covariance() const { return impl_->P; }
+const ErrorCovariance& CooperativeFilter::covariance() const { return *impl_->P_cur; }
 const FilterConfig& CooperativeFilter::config() const { return impl_->cfg; }
 void CooperativeFilter::set_use_cooperative(bool on) { impl_->cfg.use_cooperative = on; }
 const SourceCounters& CooperativeFilter::counters(Source s) const { return impl_->counters[static_cast<int>(s)]; }
