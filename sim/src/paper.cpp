@@ -43,18 +43,22 @@ double inside_3sigma(const CaseResult& c, bool accel, int axis) {
   return n ? static_cast<double>(in) / static_cast<double>(n) : 0.0;
 }
 
-// RMS of the accelerometer bias error of the cooperative filter over [t_from, t_to), all runs.
-Eigen::Vector3d accel_rms_between(const CaseResult& c, double t_from, double t_to) {
+// RMS of the accelerometer (or gyro) bias error of the cooperative (or non-cooperative) filter over
+// [t_from, t_to), all runs.
+Eigen::Vector3d bias_rms_between(const CaseResult& c, double t_from, double t_to, bool accel, bool cooperative) {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   std::size_t n = 0;
   for (const RunResult& run : c.mc.runs) {
-    for (const SeriesRow& r : run.coop_series) {
+    for (const SeriesRow& r : cooperative ? run.coop_series : run.nocoop_series) {
       if (r.t_s < t_from || r.t_s >= t_to) continue;
-      sum += (r.acc_bias_est - r.acc_bias_true).cwiseAbs2();
+      sum += accel ? (r.acc_bias_est - r.acc_bias_true).cwiseAbs2() : (r.gyro_bias_est - r.gyro_bias_true).cwiseAbs2();
       ++n;
     }
   }
   return n ? Eigen::Vector3d((sum / static_cast<double>(n)).cwiseSqrt()) : Eigen::Vector3d::Zero();
+}
+Eigen::Vector3d accel_rms_between(const CaseResult& c, double t_from, double t_to) {
+  return bias_rms_between(c, t_from, t_to, true, true);
 }
 
 double horizontal(const Eigen::Vector3d& v) { return std::hypot(v.x(), v.y()); }
@@ -147,7 +151,8 @@ std::vector<Verdict> judge_conclusions(const std::map<std::string, CaseResult>& 
 
   {  // 1. Two deputies: all biases converge; cooperation beats no cooperation on horizontal accel biases and heading.
     Verdict v;
-    v.claim = "Two deputies make all biases converge; the cooperative filter beats the non-cooperative one on "
+    v.claim = "Two deputies make all biases converge (settled error, last 60 s, a small fraction of the turn-on sigma); the "
+              "cooperative filter beats the non-cooperative one on "
               "horizontal accelerometer biases and heading in every two-deputy case";
     bool ok = true;
     std::ostringstream ev;
@@ -158,14 +163,22 @@ std::vector<Verdict> judge_conclusions(const std::map<std::string, CaseResult>& 
         ok = false;
         continue;
       }
-      // Converged: every bias RMS well below its turn-on sigma (5 mg, 260 deg/h).
-      const bool converged = c->acc_bias_mps2.rms.maxCoeff() < 0.3 * 4.9e-2 && c->gyro_bias_radps.rms.maxCoeff() < 0.1 * 1.26e-3;
+      // Converged: where the estimate settles, not its mean transient. The Monte Carlo RMS error over
+      // the last 60 s of the run (the settled level, as for Figs. 18-19) of every bias well below its
+      // turn-on sigma (5 mg, 260 deg/h). Without cooperation the horizontal b_a stay near 0.5 sigma.
+      const CaseResult& cr = r.at(name);
+      const double end = cr.scenario.duration_s;
+      const Eigen::Vector3d acc_tail = bias_rms_between(cr, end - 60.0, end + 1.0, true, true);
+      const Eigen::Vector3d gyro_tail = bias_rms_between(cr, end - 60.0, end + 1.0, false, true);
+      const Eigen::Vector3d acc_tail_nocoop = bias_rms_between(cr, end - 60.0, end + 1.0, true, false);
+      const bool converged = acc_tail.maxCoeff() < 0.3 * 4.9e-2 && gyro_tail.maxCoeff() < 0.1 * 1.26e-3;
       const bool beats = c->acc_bias_mps2.rms.x() < n->acc_bias_mps2.rms.x() &&
                          c->acc_bias_mps2.rms.y() < n->acc_bias_mps2.rms.y() && c->att_deg.rms.x() < n->att_deg.rms.x();
       ok = ok && converged && beats;
       ev << name << ": acc RMS coop " << vec(c->acc_bias_mps2.rms, 1e-3) << "e-3 vs nocoop "
          << vec(n->acc_bias_mps2.rms, 1e-3) << "e-3, heading " << fmt("%.3f", c->att_deg.rms.x()) << " vs "
-         << fmt("%.3f", n->att_deg.rms.x()) << " deg; ";
+         << fmt("%.3f", n->att_deg.rms.x()) << " deg, acc RMS last 60 s coop " << vec(acc_tail, 1e-3) << "e-3 vs nocoop "
+         << vec(acc_tail_nocoop, 1e-3) << "e-3 (converged below 14.7e-3), gyro last 60 s " << vec(gyro_tail, 1e-5) << "e-5; ";
     }
     v.reproduced = ok;
     v.evidence = ev.str();

@@ -92,5 +92,43 @@ TEST(PaperJudgement, SteadyDeputyIsJudgedOnConvergenceTime) {
   EXPECT_FALSE(find(judge_conclusions(r), claim).reproduced);
 }
 
+// A two-deputy case whose b_a(2) error falls linearly from `start` at t = 0 to `end` at 300 s
+// (cooperative) and stays at 25e-3 without cooperation.
+CaseResult settling(double start, double end) {
+  CaseResult c = with_coop({4e-3, (start + end) / 2.0, 0.4e-3}, {0.03, 0.04, 0.05});
+  c.scenario.duration_s = 300.0;
+  c.scenario.rms_from_s = 60.0;
+  RunResult run;
+  for (double t = 0.1; t <= 300.0; t += 0.1) {
+    SeriesRow row;
+    row.t_s = t;
+    for (Eigen::Vector3d* v : {&row.acc_bias_sigma, &row.acc_bias_true, &row.gyro_bias_est, &row.gyro_bias_true,
+                               &row.gyro_bias_sigma, &row.att_err_deg, &row.att_sigma_deg}) {
+      v->setZero();
+    }
+    row.acc_bias_est = Eigen::Vector3d(4e-3, start + (end - start) * t / 300.0, 0.4e-3);
+    run.coop_series.push_back(row);
+    row.acc_bias_est = Eigen::Vector3d(25e-3, 25e-3, 0.4e-3);
+    run.nocoop_series.push_back(row);
+  }
+  c.mc.runs.push_back(run);
+  return c;
+}
+
+TEST(PaperJudgement, TwoDeputyConvergenceIsJudgedOnTheSettledError) {
+  const std::string claim = "Two deputies make all biases converge";
+  std::map<std::string, CaseResult> r;
+  // Mean from 60 s about 18e-3 (above 0.3 x 49e-3), settled level about 11e-3: converged.
+  for (const std::string& name : table2_case_names()) r[name] = settling(28e-3, 10e-3);
+  const Verdict ok = find(judge_conclusions(r), claim);
+  EXPECT_TRUE(ok.reproduced) << ok.evidence;
+  // An error that stays at 20e-3 has not converged, whatever it beats.
+  r["mu0_dchi20_r40"] = settling(20e-3, 20e-3);
+  EXPECT_FALSE(find(judge_conclusions(r), claim).reproduced);
+  // An error that grows back above the threshold at the end has not converged either.
+  r["mu0_dchi20_r40"] = settling(5e-3, 20e-3);
+  EXPECT_FALSE(find(judge_conclusions(r), claim).reproduced);
+}
+
 }  // namespace
 }  // namespace coopnav::sim

@@ -7,7 +7,8 @@ duration_s: 300
 rms_from_s: 60                                             # the paper's RMS/max start at t = 60 s
 seed: 1
 assumptions:
-  - "Fig. 13 paths: both vehicles 5 m/s east at 20 m altitude (the Fig. 3 path speed of 0.35 m/s is fixed by case 3; Fig. 13 states none, and at 0.35 m/s a 20 m / 40 s zig-zag would not look like one)"
+  - "Fig. 13 paths: both vehicles 5 m/s east at 20 m altitude (the Fig. 3 path speed of 0.35 m/s is fixed by case 3; Fig. 13 states none, and at 0.35 m/s a 40 m / 80 s zig-zag would not look like one)"
+  - "Zig-zag: 40 m amplitude, 80 s period (legs 32 deg off the track, peak lateral acceleration 0.25 m/s^2), the largest that keeps the other vehicle, 100 m ahead, inside a forward camera's FOV (atan(40/100) = 22 deg against the Flea's +-24 deg, 1600 px x 0.030 deg); the paper assumes a wide FOV only for cases 2 and 3"
   - "GNSS: GPS only, broadcast orbits of 2010-07-01 (IGS brdc1820.10n), 1 Hz, 2 m white pseudorange noise, 10 deg mask"
   - "Cooperative measurements at 1 Hz, no latency. CDGNSS baseline error: white (0.01, 0.01, 0.02) m plus a Gauss-Markov part (0.03, 0.03, 0.05) m with tau 10 s (multipath; vertical about 1.7 x horizontal, as VDOP/HDOP); the engine reports the total as its covariance. Each baseline error drawn independently (cdgnss_chief_variance_share 0), as eq. 11 treats them"
   - "Camera LOS error: white sigma = IFOV 0.030 deg plus a Gauss-Markov part 0.030 deg with tau 10 s (centroid bias as the target's aspect changes)"
@@ -31,7 +32,7 @@ vehicles:
     path: {kind: line, speed_mps: 5, course_deg: 90, heading_deg: 90, altitude_m: 20}
   - id: deputy1
     role: deputy
-    path: {kind: zigzag, start_ned_m: [0, 100, -20], speed_mps: 5, course_deg: 90, heading_deg: 90, lateral_amplitude_m: 20, lateral_period_s: 40}
+    path: {kind: zigzag, start_ned_m: [0, 100, -20], speed_mps: 5, course_deg: 90, heading_deg: 90, lateral_amplitude_m: 40, lateral_period_s: 80}
 paper_reference:
   figures: "Fig. 16"
   att_rms_deg: [0.05, 0.08, 0.08]

@@ -1,5 +1,5 @@
 name: zigzag_chief
-description: "Zig-zag chief (20 m amplitude, 40 s period, nose east) with a deputy 100 m ahead on a straight line (Figs. 13-15)"
+description: "Zig-zag chief (40 m amplitude, 80 s period, nose east) with a deputy 100 m ahead on a straight line (Figs. 13-15)"
 # Every assumption the paper leaves open is written here (see docs/results.md).
 origin: {lat_deg: 40.85, lon_deg: 14.25, height_m: 0.0}   # Naples; the paper gives no site
 start: {gps_week: 1590, tow_s: 381600}                     # 2010-07-01 10:00 GPST, epoch of the ephemeris below
@@ -7,7 +7,8 @@ duration_s: 300
 rms_from_s: 60                                             # the paper's RMS/max start at t = 60 s
 seed: 1
 assumptions:
-  - "Fig. 13 paths: both vehicles 5 m/s east at 20 m altitude (the Fig. 3 path speed of 0.35 m/s is fixed by case 3; Fig. 13 states none, and at 0.35 m/s a 20 m / 40 s zig-zag would not look like one)"
+  - "Fig. 13 paths: both vehicles 5 m/s east at 20 m altitude (the Fig. 3 path speed of 0.35 m/s is fixed by case 3; Fig. 13 states none, and at 0.35 m/s a 40 m / 80 s zig-zag would not look like one)"
+  - "Zig-zag: 40 m amplitude, 80 s period (legs 32 deg off the track, peak lateral acceleration 0.25 m/s^2), the largest that keeps the other vehicle, 100 m ahead, inside a forward camera's FOV (atan(40/100) = 22 deg against the Flea's +-24 deg, 1600 px x 0.030 deg); the paper assumes a wide FOV only for cases 2 and 3"
   - "GNSS: GPS only, broadcast orbits of 2010-07-01 (IGS brdc1820.10n), 1 Hz, 2 m white pseudorange noise, 10 deg mask"
   - "Cooperative measurements at 1 Hz, no latency. CDGNSS baseline error: white (0.01, 0.01, 0.02) m plus a Gauss-Markov part (0.03, 0.03, 0.05) m with tau 10 s (multipath; vertical about 1.7 x horizontal, as VDOP/HDOP); the engine reports the total as its covariance. Each baseline error drawn independently (cdgnss_chief_variance_share 0), as eq. 11 treats them"
   - "Camera LOS error: white sigma = IFOV 0.030 deg plus a Gauss-Markov part 0.030 deg with tau 10 s (centroid bias as the target's aspect changes)"
@@ -28,7 +29,7 @@ cooperative: {rate_hz: 1, cdgnss_chief_variance_share: 0.0, cdgnss_sigma_ned_m: 
 vehicles:
   - id: chief
     role: chief
-    path: {kind: zigzag, speed_mps: 5, course_deg: 90, heading_deg: 90, altitude_m: 20, lateral_amplitude_m: 20, lateral_period_s: 40}
+    path: {kind: zigzag, speed_mps: 5, course_deg: 90, heading_deg: 90, altitude_m: 20, lateral_amplitude_m: 40, lateral_period_s: 80}
   - id: deputy1
     role: deputy
     path: {kind: line, start_ned_m: [0, 100, -20], speed_mps: 5, course_deg: 90, heading_deg: 90}
