@@ -76,7 +76,11 @@ TEST(Filter, ZeroVelocityAndMagnetometerFuseAndShrinkCovariance) {
   EXPECT_GT(euler_321_rad(f.state().q_nb)(0), 90.0 * kDeg);
   EXPECT_LT(f.covariance()(8, 8), P0(8, 8));
   // A heading 90 deg off fails the gate; NaN and non-positive sigma are refused.
+  const ErrorCovariance P_before_gate = f.covariance();
+  const NavState x_before_gate = f.state();
   EXPECT_EQ(f.update_magnetometer_heading(kT0, 180.0 * kDeg, 0.5 * kDeg).reason, Reason::gate_rejected);
+  EXPECT_TRUE((f.covariance().array() == P_before_gate.array()).all());  // rejected: P and x untouched
+  EXPECT_TRUE(f.state().q_nb.coeffs() == x_before_gate.q_nb.coeffs());
   EXPECT_EQ(f.update_magnetometer_heading(kT0, kNaN, 0.01).reason, Reason::non_finite_input);
   EXPECT_EQ(f.update_magnetometer_heading(kT0, 1.0, 0.0).reason, Reason::absurd_value);
   EXPECT_EQ(f.update_zero_velocity(kT0 + 1'000'000'000, 0.01).reason, Reason::ahead_of_state);
