@@ -15,22 +15,11 @@
 #include "coopnav/estimator/filter_config.hpp"
 #include "covariance_update.hpp"
 #include "error_dynamics_blocks.hpp"
+#include "random_nav_state.hpp"
 
 namespace coopnav::estimator {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
-
-NavState random_state(std::mt19937& rng) {
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  NavState x;
-  x.lat_rad = 70.0 * kDeg * u(rng);
-  x.lon_rad = std::numbers::pi * u(rng);
-  x.height_m = 500.0 + 400.0 * u(rng);
-  x.v_ned_mps = Eigen::Vector3d(30.0 * u(rng), 30.0 * u(rng), 3.0 * u(rng));
-  x.q_nb = q_nb_from_euler_321(std::numbers::pi * u(rng), 0.4 * u(rng), 0.6 * u(rng));
-  return x;
-}
 
 // A random SPD covariance with the filter's typical spread of scales (geodetic radians next to
 // metres and biases), so relative comparisons are meaningful per element.
@@ -64,7 +53,7 @@ TEST(CovarianceKernels, BlockPropagationMatchesDenseProduct) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   FilterConfig config;
   for (int trial = 0; trial < 20; ++trial) {
-    const NavState x = random_state(rng);
+    const NavState x = testing::random_nav_state(rng);
     const Eigen::Vector3d f_b(3.0 * u(rng), 3.0 * u(rng), -9.8 + u(rng));
     const double dt = 0.002 + 0.05 * std::abs(u(rng));
     const ErrorCovariance P = random_covariance(rng);

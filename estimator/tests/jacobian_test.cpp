@@ -16,6 +16,7 @@
 #include "coopnav/estimator/position_velocity_model.hpp"
 #include "coopnav/estimator/pseudorange_model.hpp"
 #include "coopnav/estimator/zero_velocity_model.hpp"
+#include "random_nav_state.hpp"
 
 namespace coopnav::estimator {
 namespace {
@@ -26,21 +27,6 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& a) {
   Eigen::Matrix3d m;
   m << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
   return m;
-}
-
-NavState random_state(std::mt19937& rng) {
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  NavState x;
-  x.lat_rad = 70.0 * kDeg * u(rng);
-  x.lon_rad = std::numbers::pi * u(rng);
-  x.height_m = 500.0 + 400.0 * u(rng);
-  x.v_ned_mps = Eigen::Vector3d(30.0 * u(rng), 30.0 * u(rng), 3.0 * u(rng));
-  x.q_nb = q_nb_from_euler_321(std::numbers::pi * u(rng), 0.4 * u(rng), 0.6 * u(rng));
-  x.accel_bias_b_mps2 = 0.05 * Eigen::Vector3d(u(rng), u(rng), u(rng));
-  x.gyro_bias_b_radps = 1e-3 * Eigen::Vector3d(u(rng), u(rng), u(rng));
-  x.clock_bias_m = 1e4 * u(rng);
-  x.clock_drift_mps = 10.0 * u(rng);
-  return x;
 }
 
 // Perturbation size and scale (to metres for the angles of position) of each error component.
@@ -107,7 +93,7 @@ TEST(Jacobian, ErrorDynamicsMatchesCentralDifferences) {
   cfg.accel_bias_tau_s = 300.0;
   cfg.gyro_bias_tau_s = 500.0;
   for (int trial = 0; trial < 8; ++trial) {
-    const NavState x = random_state(rng);
+    const NavState x = testing::random_nav_state(rng);
     const Eigen::Vector3d f_meas(2.0 * n(rng), 2.0 * n(rng), -9.8 + n(rng));
     const Eigen::Vector3d w_meas(0.3 * n(rng), 0.3 * n(rng), 0.3 * n(rng));
     const ErrorCovariance F = error_dynamics_jacobian(x, f_meas - x.accel_bias_b_mps2, w_meas - x.gyro_bias_b_radps, cfg);
@@ -157,7 +143,7 @@ TEST(Jacobian, MagnetometerHeading) {
   FilterConfig cfg;
   cfg.magnetic_declination_rad = 0.1;
   for (int trial = 0; trial < 10; ++trial) {
-    const NavState x = random_state(rng);
+    const NavState x = testing::random_nav_state(rng);
     const double z = euler_321_rad(x.q_nb)(0) - 0.1 + 0.01;
     const auto H = linearize_magnetometer_heading(x, z, 0.01, cfg).H;
     const Eigen::MatrixXd Hn =
@@ -168,7 +154,7 @@ TEST(Jacobian, MagnetometerHeading) {
 
 TEST(Jacobian, ZeroVelocity) {
   std::mt19937 rng(12);
-  const NavState x = random_state(rng);
+  const NavState x = testing::random_nav_state(rng);
   const Eigen::MatrixXd Hn =
       numeric_H(x, 3, [&](const NavState& s) { return Eigen::VectorXd(linearize_zero_velocity(s, 0.1).residual); });
   expect_jacobian_near(linearize_zero_velocity(x, 0.1).H, Hn, 1e-8, "zupt");
@@ -177,7 +163,7 @@ TEST(Jacobian, ZeroVelocity) {
 TEST(Jacobian, NonHolonomic) {
   std::mt19937 rng(13);
   for (int k = 0; k < 4; ++k) {
-    const NavState x = random_state(rng);
+    const NavState x = testing::random_nav_state(rng);
     const Eigen::MatrixXd Hn = numeric_H(
         x, 2, [&](const NavState& s) { return Eigen::VectorXd(linearize_non_holonomic(s, 0.1, 0.2).residual); });
     expect_jacobian_near(linearize_non_holonomic(x, 0.1, 0.2).H, Hn, 1e-7, "nhc");
@@ -199,7 +185,7 @@ TEST(Jacobian, PositionVelocityWithLeverArm) {
   cfg.r_antenna_b_m = Eigen::Vector3d(0.4, -0.2, -0.9);
   const Eigen::Vector3d w(0.2, -0.1, 0.5);
   for (int trial = 0; trial < 5; ++trial) {
-    const NavState x = random_state(rng);
+    const NavState x = testing::random_nav_state(rng);
     PositionVelocityObs obs;
     obs.lat_rad = x.lat_rad + 1e-6;
     obs.lon_rad = x.lon_rad - 1e-6;
@@ -225,7 +211,7 @@ TEST(Jacobian, PseudorangeAndDopplerWithLeverArm) {
   cfg.elevation_mask_rad = -1.0;  // keep every satellite so the rows line up
   cfg.apply_troposphere_model = false;  // its height and elevation dependence is left out of H
   for (int trial = 0; trial < 5; ++trial) {
-    const NavState x = random_state(rng);
+    const NavState x = testing::random_nav_state(rng);
     const Eigen::Vector3d r_rx = geodesy::geodetic_to_ecef(x.lat_rad, x.lon_rad, x.height_m);
     std::vector<PseudorangeObs> obs;
     for (int k = 0; k < 8; ++k) {
@@ -275,7 +261,7 @@ TEST(Jacobian, CooperativeIncludingNearSingularGeometry) {
   cfg.C_bc = q_nb_from_euler_321(0.2, -0.1, 0.05).toRotationMatrix().transpose();
   cfg.r_sc_b_m = Eigen::Vector3d(0.3, 0.1, -0.05);
   for (int trial = 0; trial < 6; ++trial) {
-    const NavState x = random_state(rng);
+    const NavState x = testing::random_nav_state(rng);
     const Eigen::Matrix3d C_bn = x.q_nb.toRotationMatrix();
     const Eigen::Matrix3d C_cn_T = (cfg.C_bc * C_bn.transpose()).transpose();  // CRF -> NED
     // Deputy directions in the CRF: generic, near the boresight, and at high elevation (80, 88 deg).
@@ -301,7 +287,7 @@ TEST(Jacobian, CooperativeCovarianceUsesFullCdgnssCovariance) {
   std::mt19937 rng(16);
   FilterConfig cfg;
   cfg.r_sc_b_m = Eigen::Vector3d(0.2, -0.1, 0.0);
-  const NavState x = random_state(rng);
+  const NavState x = testing::random_nav_state(rng);
   const Eigen::Vector3d r_sd = x.q_nb * Eigen::Vector3d(80.0, 30.0, -20.0);
   CooperativeObs o = obs_towards(x, cfg, r_sd);
   Eigen::Matrix3d A;
