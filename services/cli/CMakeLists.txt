@@ -82,13 +82,18 @@ add_test(NAME cli_launch_bad_sources
 set_tests_properties(cli_launch_bad_sources PROPERTIES LABELS unit TIMEOUT 30
   PASS_REGULAR_EXPRESSION "vehicles/chief/sources: 'estimator' takes no source")
 
+# Helper programs of the multi-process tests: bus participants built on the services' swarm code.
+function(coopnav_test_program name source)
+  add_executable(${name} ${source} swarm.cpp)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+  target_compile_options(${name} PRIVATE ${COOPNAV_WARNINGS})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(${name} PRIVATE coopnav::gnss coopnav::sim coopnav::bus yaml-cpp CLI11::CLI11)
+endfunction()
+
 # A misbehaving participant for the bad-input test (garbage, wrong vehicle, shifted stamps).
-add_executable(coopnav_rogue tests/rogue_publisher.cpp swarm.cpp)
-set_target_properties(coopnav_rogue PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
-target_compile_options(coopnav_rogue PRIVATE ${COOPNAV_WARNINGS})
-target_include_directories(coopnav_rogue PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(coopnav_rogue PRIVATE COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(coopnav_rogue PRIVATE coopnav::gnss coopnav::sim coopnav::bus yaml-cpp CLI11::CLI11)
+coopnav_test_program(coopnav_rogue tests/rogue_publisher.cpp)
 
 # Restarts of vision and estimator, the rogue publisher, live against batch accuracy.
 coopnav_test(NAME swarm_robustness_tests LABEL multiprocess TIMEOUT 150
@@ -100,12 +105,7 @@ add_dependencies(swarm_robustness_tests coopnav coopnav_rogue)
 
 # Real receiver sources: RINEX pair replay with the chief's CDGNSS against the batch engine,
 # UBX over TCP and over a pseudo-terminal, corrupt streams counted.
-add_executable(coopnav_gnss_listener tests/gnss_listener.cpp swarm.cpp)
-set_target_properties(coopnav_gnss_listener PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
-target_compile_options(coopnav_gnss_listener PRIVATE ${COOPNAV_WARNINGS})
-target_include_directories(coopnav_gnss_listener PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(coopnav_gnss_listener PRIVATE COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(coopnav_gnss_listener PRIVATE coopnav::gnss coopnav::sim coopnav::bus yaml-cpp CLI11::CLI11)
+coopnav_test_program(coopnav_gnss_listener tests/gnss_listener.cpp)
 coopnav_test(NAME gnss_source_multiprocess_tests LABEL multiprocess TIMEOUT 120
   SOURCES tests/gnss_source_multiprocess_test.cpp
   LIBS coopnav::gnss)
