@@ -318,6 +318,71 @@ BENCHMARK(BM_PairedLatency_Fastdds)->Arg(256)->Arg(4096)->Iterations(5000)->UseR
 BENCHMARK(BM_PairedLatency_CycloneToFastddsEcho)->Arg(256)->Arg(4096)->Iterations(5000)->UseRealTime();
 BENCHMARK(BM_PairedLatency_FastddsToCycloneEcho)->Arg(256)->Arg(4096)->Iterations(5000)->UseRealTime();
 
+// The write path alone, in one process, no network: publish one message and have
+// the writing participant's own reader deliver it (both vendors deliver local
+// samples inside the write, on the writing thread). Plain: envelope write + take.
+// Bus: encode, envelope write, take, the local message, checks, counters, peers
+// and the handler. One plain and one bus write alternate in the same loop, as in
+// BM_PairedLatency_*, and their p50 difference is the bus's CPU per hop without
+// the scheduling noise of a round trip between processes.
+void write_local_paired(benchmark::State& state, Vendor vendor) {
+  const auto bytes = static_cast<std::size_t>(state.range(0));
+  std::uint64_t plain_delivered = 0;
+  const auto on_sample = [](void* context, std::string_view, std::uint64_t, std::int64_t, const std::uint8_t*,
+                            std::size_t) { ++*static_cast<std::uint64_t*>(context); };
+  auto endpoint = coopnav::bench::make_plain_endpoint(vendor, 226 + static_cast<int>(vendor),
+                                                      std::string(loopback_config_xml(vendor)),
+                                                      find_topic(topic::nav_state), on_sample, &plain_delivered);
+  const std::string payload = sized_state(bytes, 1).SerializeAsString();
+  const auto* data = reinterpret_cast<const std::uint8_t*>(payload.data());
+  const std::string me = "ping";
+  std::uint64_t plain_seq = 0;
+
+  BusOptions o;
+  o.vendor = vendor;
+  o.domain = 228 + static_cast<int>(vendor);
+  o.vehicle = me;
+  Bus bus(o);
+  std::uint64_t bus_delivered = 0, bus_written = 0;
+  Publisher<coopnav::v1::NavState> pub(bus, topic::nav_state);
+  Subscription<coopnav::v1::NavState> sub(bus, topic::nav_state,
+                                          [&](const coopnav::v1::NavState&, const SampleMeta&) { ++bus_delivered; });
+  coopnav::v1::NavState msg = sized_state(bytes, bus.now_gps_ns());
+
+  std::vector<double> plain_us, bus_us;
+  const auto max_samples = static_cast<std::size_t>(state.max_iterations);
+  plain_us.reserve(max_samples);
+  bus_us.reserve(max_samples);
+  const auto elapsed_us = [](auto t0) {
+    return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  };
+  for (auto _ : state) {
+    auto t0 = std::chrono::steady_clock::now();
+    ++plain_seq;
+    endpoint->write(me, plain_seq, static_cast<std::int64_t>(plain_seq), data, payload.size());
+    plain_us.push_back(elapsed_us(t0));
+    t0 = std::chrono::steady_clock::now();
+    msg.mutable_header()->set_t_gps_ns(bus.now_gps_ns());
+    bus_written += pub.publish(msg) == PublishResult::ok ? 1 : 0;
+    bus_us.push_back(elapsed_us(t0));
+  }
+  const auto [plain_p50, plain_p99] = percentiles(plain_us);
+  const auto [bus_p50, bus_p99] = percentiles(bus_us);
+  state.counters["plain_p50_us"] = plain_p50;
+  state.counters["bus_p50_us"] = bus_p50;
+  state.counters["added_p50_us"] = bus_p50 - plain_p50;
+  // Both must see every write delivered locally, or the figures time something else.
+  state.counters["plain_delivered_fraction"] = static_cast<double>(plain_delivered) / static_cast<double>(plain_seq);
+  state.counters["bus_delivered_fraction"] =
+      bus_written == 0 ? 0.0 : static_cast<double>(bus_delivered) / static_cast<double>(bus_written);
+  state.counters["payload_B"] = static_cast<double>(msg.ByteSizeLong());
+}
+
+void BM_WriteLocalPaired_Cyclone(benchmark::State& s) { write_local_paired(s, Vendor::cyclone); }
+void BM_WriteLocalPaired_Fastdds(benchmark::State& s) { write_local_paired(s, Vendor::fastdds); }
+BENCHMARK(BM_WriteLocalPaired_Cyclone)->Arg(256)->Arg(4096)->Iterations(50000);
+BENCHMARK(BM_WriteLocalPaired_Fastdds)->Arg(256)->Arg(4096)->Iterations(20000);
+
 // Throughput: one publisher and one reader participant in this process.
 template <class Msg>
 void throughput(benchmark::State& state, Vendor v, std::string_view topic_name, Msg msg) {
