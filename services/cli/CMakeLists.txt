@@ -10,6 +10,7 @@ add_executable(coopnav
   gnss_service_command.cpp
   raw_messages.cpp
   receiver_source.cpp
+  imu_log.cpp
   vision_command.cpp
   estimator_command.cpp
   monitor_command.cpp
@@ -105,16 +106,17 @@ add_dependencies(swarm_robustness_tests coopnav coopnav_rogue)
 
 # Real receiver sources: RINEX pair replay with the chief's CDGNSS against the batch engine,
 # UBX over TCP and over a pseudo-terminal, corrupt streams counted.
-coopnav_test_program(coopnav_gnss_listener tests/gnss_listener.cpp)
-coopnav_test(NAME gnss_source_multiprocess_tests LABEL multiprocess TIMEOUT 120
-  SOURCES tests/gnss_source_multiprocess_test.cpp
+coopnav_test_program(coopnav_source_listener tests/source_listener.cpp)
+coopnav_test(NAME source_multiprocess_tests LABEL multiprocess TIMEOUT 120
+  SOURCES tests/source_multiprocess_test.cpp
   LIBS coopnav::gnss)
-target_compile_definitions(gnss_source_multiprocess_tests PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>"
-  COOPNAV_LISTENER_EXE="$<TARGET_FILE:coopnav_gnss_listener>" COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(gnss_source_multiprocess_tests coopnav coopnav_gnss_listener)
+target_compile_definitions(source_multiprocess_tests PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>"
+  COOPNAV_LISTENER_EXE="$<TARGET_FILE:coopnav_source_listener>" COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(source_multiprocess_tests coopnav coopnav_source_listener)
 
-# gnss/raw conversions at the bus edge (round trip, bad input counted).
+# gnss/raw conversions at the bus edge (round trip, bad input counted), source syntax, IMU logs.
 coopnav_test(NAME cli_unit_tests LABEL unit
-  SOURCES tests/raw_messages_test.cpp tests/receiver_source_test.cpp raw_messages.cpp receiver_source.cpp
-  LIBS coopnav::gnss coopnav::msgs coopnav::test_support)
+  SOURCES tests/raw_messages_test.cpp tests/receiver_source_test.cpp tests/imu_log_test.cpp raw_messages.cpp
+          receiver_source.cpp imu_log.cpp
+  LIBS coopnav::gnss coopnav::estimator coopnav::msgs coopnav::test_support)
 target_include_directories(cli_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -679,27 +679,12 @@ int run_gnss_receiver(const GnssOptions& go) {
   if (spec.replayed() && !first_ns) throw std::runtime_error(spec.describe() + ": no observation epoch in the file");
 
   // The run clock: recorded data replays on it (epoch t goes out when the clock reaches t);
-  // live data goes out as it arrives. Without --clock: a replay's clock starts at its first
-  // epoch and runs at --replay-speed; a live receiver's is the system clock.
-  const bool as_fast_as_possible = spec.replayed() && !go.clock_given && go.replay_speed <= 0.0;
-  swarm::RunClock clock;
-  if (go.clock_given) {
-    clock = swarm::RunClock::parse(opt.clock, first_ns ? *first_ns : 0);
-  } else if (spec.replayed() && !as_fast_as_possible) {
-    char rate[32];
-    std::snprintf(rate, sizeof rate, "%.9g", go.replay_speed);
-    clock = swarm::RunClock::parse("sim:" + std::to_string(*first_ns) + ":" + rate, *first_ns);
-  } else {
-    clock = swarm::RunClock::parse("system", 0);
-  }
-  // As fast as possible: the bus's clock is the data's (the last epoch handed over).
-  std::atomic<std::int64_t> data_clock_ns{first_ns ? *first_ns : 0};
-  bus::BusOptions bus_opts = swarm::bus_options(opt, clock, opt.vehicle);
-  if (as_fast_as_possible) {
-    bus_opts.now_gps_ns = [&data_clock_ns] { return data_clock_ns.load(); };
-    bus_opts.max_future_ns = 3600LL * 1'000'000'000;
-  }
-  auto now_ns = [&]() -> std::int64_t { return as_fast_as_possible ? data_clock_ns.load() : clock.now_gps_ns(); };
+  // live data goes out as it arrives.
+  const swarm::ReplayClock clock(opt.clock, go.clock_given, go.replay_speed,
+                                 spec.replayed() ? first_ns : std::optional<gnss::GpsTimeNs>{});
+  const bool as_fast_as_possible = clock.as_fast_as_possible();
+  const bus::BusOptions bus_opts = clock.bus_options(opt);
+  auto now_ns = [&clock] { return clock.now_gps_ns(); };
 
   bus::Bus bus(bus_opts);
   bus::Publisher<v1::GnssFix> fix_pub(bus, bus::topic::gnss_fix);
@@ -725,7 +710,7 @@ int run_gnss_receiver(const GnssOptions& go) {
     std::lock_guard lock(print_mutex);
     std::printf("gnss: %s (%s%s) on %s domain %d, clock %s, source %s%s\n", opt.vehicle.c_str(), go.cdgnss ? "chief" : "vehicle",
                 go.cdgnss ? ", cdgnss engine" : "", opt.dds.c_str(), opt.domain,
-                as_fast_as_possible ? "data (as fast as possible)" : clock.spec().c_str(), spec.describe().c_str(),
+                clock.describe().c_str(), spec.describe().c_str(),
                 first_ns ? (", first epoch " + std::to_string(*first_ns)).c_str() : "");
     std::fflush(stdout);
   }
@@ -752,7 +737,7 @@ int run_gnss_receiver(const GnssOptions& go) {
     if (eph_pub.publish(eph_msg, ephemeris_key(e)) == bus::PublishResult::ok) ++ephemerides;
   };
   auto on_epoch = [&](const gnss::ObservationEpoch& e) {
-    if (as_fast_as_possible) data_clock_ns.store(e.t_gps_ns);
+    clock.handed_over(e.t_gps_ns);
     if (chief) chief->push_chief(e);
     raw_msg.Clear();
     to_message(e, raw_msg);

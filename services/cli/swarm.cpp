@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdio>
 #include <stdexcept>
 #include <thread>
 
@@ -129,6 +130,32 @@ bus::BusOptions bus_options(const ServiceOptions& opt, const RunClock& clock, co
   b.report_drops_at_close = true;  // every service's log ends with what its bus rejected
   return b;
 }
+
+ReplayClock::ReplayClock(const std::string& clock_spec, bool clock_given, double replay_speed,
+                         std::optional<std::int64_t> first_stamp_ns)
+    : data_ns_(std::make_shared<std::atomic<std::int64_t>>(first_stamp_ns.value_or(0))) {
+  as_fast_ = first_stamp_ns && !clock_given && replay_speed <= 0.0;
+  if (clock_given) {
+    clock_ = RunClock::parse(clock_spec, first_stamp_ns.value_or(0));
+  } else if (first_stamp_ns && !as_fast_) {
+    char rate[32];
+    std::snprintf(rate, sizeof rate, "%.9g", replay_speed);
+    clock_ = RunClock::parse("sim:" + std::to_string(*first_stamp_ns) + ":" + rate, *first_stamp_ns);
+  } else {
+    clock_ = RunClock::parse("system", 0);
+  }
+}
+
+bus::BusOptions ReplayClock::bus_options(const ServiceOptions& opt) const {
+  bus::BusOptions b = swarm::bus_options(opt, clock_, opt.vehicle);
+  if (as_fast_) {
+    b.now_gps_ns = [data = data_ns_] { return data->load(); };
+    b.max_future_ns = 3600LL * 1'000'000'000;
+  }
+  return b;
+}
+
+std::string ReplayClock::describe() const { return as_fast_ ? "data (as fast as possible)" : clock_.spec(); }
 
 void install_stop_handlers() {
   struct sigaction sa {};

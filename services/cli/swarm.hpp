@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "coopnav/bus/bus.hpp"
@@ -75,6 +76,34 @@ struct SimContext {
 SimContext load_sim(const ServiceOptions& opt, bool with_streams);
 
 bus::BusOptions bus_options(const ServiceOptions& opt, const RunClock& clock, const std::string& vehicle);
+
+// The clock a recorded or live source runs on. With --clock given: that clock. Otherwise,
+// for a recording (first_stamp_ns set): a clock that starts at the data's first stamp and
+// runs at replay_speed data seconds per wall second; replay_speed 0 replays as fast as
+// possible, and the run's time is then the stamp last handed over. For a live source
+// (no first stamp): the system clock.
+class ReplayClock {
+ public:
+  // Throws std::invalid_argument for a bad --clock.
+  ReplayClock(const std::string& clock_spec, bool clock_given, double replay_speed,
+              std::optional<std::int64_t> first_stamp_ns);
+  bool as_fast_as_possible() const { return as_fast_; }
+  const RunClock& run_clock() const { return clock_; }
+  std::int64_t now_gps_ns() const { return as_fast_ ? data_ns_->load() : clock_.now_gps_ns(); }
+  // As fast as possible: the run's time moves to this stamp (ignored otherwise).
+  void handed_over(std::int64_t stamp_ns) const {
+    if (as_fast_) data_ns_->store(stamp_ns);
+  }
+  // bus_options() on this clock; as fast as possible, stamps may run ahead of the wall clock.
+  bus::BusOptions bus_options(const ServiceOptions& opt) const;
+  // "data (as fast as possible)" or the clock's spec.
+  std::string describe() const;
+
+ private:
+  RunClock clock_;
+  bool as_fast_ = false;
+  std::shared_ptr<std::atomic<std::int64_t>> data_ns_;
+};
 
 // SIGINT/SIGTERM set this flag; services poll it.
 void install_stop_handlers();

@@ -1,12 +1,14 @@
-// coopnav_gnss_listener: a plain subscriber for the receiver-source tests. Prints one line per
-// sample it receives on the GNSS topics, with the values the tests compare:
+// coopnav_source_listener: a plain subscriber for the source tests (receivers, IMU logs).
+// Prints one line per sample it receives on the GNSS topics and vehicle/status, and (with
+// --print-imu) on imu, with the values the tests compare:
 //   READY
 //   RAW VEHICLE T_GPS_NS SATELLITES
 //   FIX VEHICLE T_GPS_NS LAT_RAD LON_RAD H_M SIGMA_N_M SIGMA_E_M SIGMA_D_M SATELLITES
 //   EPH VEHICLE KEY
 //   BASELINE DEPUTY T_GPS_NS N_M E_M D_M STATUS SATELLITES
 //   STATUS VEHICLE SERVICE STATE | MESSAGE | MESSAGE ...
-//   DONE raw N fix N eph N baseline N status N
+//   IMU VEHICLE T_GPS_NS FX FY FZ WX WY WZ COUNTER   (m/s^2, rad/s, body frame)
+//   DONE raw N fix N eph N baseline N status N imu N
 // until --seconds of wall time pass or SIGINT/SIGTERM.
 #include <CLI/CLI.hpp>
 
@@ -21,6 +23,7 @@
 #include "coopnav/v1/gnss_ephemeris.pb.h"
 #include "coopnav/v1/gnss_fix.pb.h"
 #include "coopnav/v1/gnss_raw.pb.h"
+#include "coopnav/v1/imu.pb.h"
 #include "coopnav/v1/vehicle_status.pb.h"
 #include "swarm.hpp"
 
@@ -36,22 +39,24 @@ double sigma(const v1::Covariance3& c, int i) {  // upper triangle: xx xy xz yy 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app("coopnav_gnss_listener: prints what arrives on the GNSS topics");
+  CLI::App app("coopnav_source_listener: prints what arrives on the GNSS topics");
   cli::swarm::ServiceOptions opt;
   opt.vehicle = "listener";
   opt.clock = "system";
   double seconds = 30.0;
+  bool print_imu = false;
   app.add_option("--domain", opt.domain, "DDS domain id");
   app.add_option("--dds", opt.dds, "cyclone or fastdds");
   app.add_option("--clock", opt.clock, "system or sim:START_GPS_NS[:RATE[:ANCHOR_UNIX_NS]], as the publishers'");
   app.add_option("--seconds", seconds, "wall seconds to listen");
+  app.add_flag("--print-imu", print_imu, "print every imu sample (else they are only counted)");
   CLI11_PARSE(app, argc, argv);
   cli::swarm::install_stop_handlers();
   const cli::swarm::RunClock clock = cli::swarm::RunClock::parse(opt.clock, 1);
   bus::BusOptions b = cli::swarm::bus_options(opt, clock, opt.vehicle);
   bus::Bus bus(b);
   std::mutex mutex;
-  std::uint64_t raws = 0, fixes = 0, ephs = 0, baselines = 0, statuses = 0;
+  std::uint64_t raws = 0, fixes = 0, ephs = 0, baselines = 0, statuses = 0, imus = 0;
   bus::Subscription<v1::GnssRawEpoch> raw(bus, bus::topic::gnss_raw, [&](const v1::GnssRawEpoch& m, const bus::SampleMeta& meta) {
     std::lock_guard lock(mutex);
     ++raws;
@@ -85,6 +90,16 @@ int main(int argc, char** argv) {
     std::printf("STATUS %s %s %d%s\n", std::string(meta.vehicle).c_str(), m.service().c_str(), static_cast<int>(m.state()),
                 text.c_str());
   }, {}, 4096);
+  bus::Subscription<v1::ImuSample> imu(bus, bus::topic::imu, [&](const v1::ImuSample& m, const bus::SampleMeta& meta) {
+    std::lock_guard lock(mutex);
+    ++imus;
+    if (!print_imu) return;
+    const auto& f = m.rates().specific_force_b_mps2();
+    const auto& w = m.rates().angular_rate_b_radps();
+    std::printf("IMU %s %lld %.9g %.9g %.9g %.9g %.9g %.9g %llu\n", std::string(meta.vehicle).c_str(),
+                static_cast<long long>(m.header().t_gps_ns()), f.x(), f.y(), f.z(), w.x(), w.y(), w.z(),
+                static_cast<unsigned long long>(m.sensor_counter()));
+  }, {}, 16384);
   std::printf("READY\n");
   std::fflush(stdout);
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
@@ -94,9 +109,10 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
   }
   std::lock_guard lock(mutex);
-  std::printf("DONE raw %llu fix %llu eph %llu baseline %llu status %llu\n", static_cast<unsigned long long>(raws),
+  std::printf("DONE raw %llu fix %llu eph %llu baseline %llu status %llu imu %llu\n", static_cast<unsigned long long>(raws),
               static_cast<unsigned long long>(fixes), static_cast<unsigned long long>(ephs),
-              static_cast<unsigned long long>(baselines), static_cast<unsigned long long>(statuses));
+              static_cast<unsigned long long>(baselines), static_cast<unsigned long long>(statuses),
+              static_cast<unsigned long long>(imus));
   std::fflush(stdout);
   return 0;
 }

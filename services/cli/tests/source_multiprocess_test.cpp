@@ -1,4 +1,5 @@
-// `coopnav gnss` on real receiver data, every vehicle its own process and DDS participant:
+// Recorded and live sources on the bus, every vehicle its own process and DDS participant.
+// `coopnav gnss` on real receiver data:
 //   - a RINEX pair (RTKLIB's GEONET 0759 / 3040, 3.3 km, L1 + L2, 30 s epochs) replayed by a
 //     chief running --cdgnss and a deputy: the baselines on cdgnss/baseline equal those of
 //     the batch gnss::CdgnssEngine over the same files;
@@ -6,7 +7,11 @@
 //     the service reconnects) and over a pseudo-terminal as a serial device: epochs and SPP
 //     fixes arrive on gnss/raw and gnss/fix, the decoder counts every epoch of the log;
 //   - a corrupt stream (garbage interleaved with the frames): counted, not fatal.
-// Epochs replay on a shared simulated clock many times faster than real time.
+// `coopnav sensors --source imu-csv:` on a recorded IMU log:
+//   - the real walk recording (ICM-45686, ~152 Hz): every sample arrives on imu with its stamp,
+//     rotated into the body frame by the mounting;
+//   - a log with bad lines: each counted by reason, every good sample still published.
+// Data replay on a shared simulated clock many times faster than real time.
 #include <gtest/gtest.h>
 
 #include <arpa/inet.h>
@@ -17,6 +22,7 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -32,6 +38,7 @@
 #include "coopnav/gnss/cdgnss_rinex.hpp"
 #include "coopnav/gnss/receiver.hpp"
 #include "coopnav/gnss/rinex.hpp"
+#include "coopnav/gnss/time.hpp"
 #include "coopnav/testing/data.hpp"
 #include "coopnav/testing/processes.hpp"
 
@@ -444,6 +451,159 @@ TEST_F(GnssSources, CorruptRtcm3StreamIsCountedNotFatal) {
   const auto path = coopnav::testing::data_file(coopnav::testing::rtklib_test_data_dir(), "rcvraw/GMSD7_20121014.rtcm3");
   COOPNAV_REQUIRE_DATA(path, "RTKLIB RTCM 3 log (scripts/setup)");
   expect_corrupt_stream_counted("rtcm3", *path, {"--week", "1709"});
+}
+
+// ---------------------------------------------------------------- recorded IMU logs
+
+struct ImuRow {
+  double f[3], w[3];
+};
+
+// The data rows of a *_gpst.csv IMU log by GPS time (ns), as the file has them (sensor frame).
+std::map<std::int64_t, ImuRow> read_imu_rows(const std::filesystem::path& path, int week) {
+  std::map<std::int64_t, ImuRow> rows;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#' || line[0] == 'g') continue;
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream ss(line);
+    double tow = 0.0;
+    ImuRow r{};
+    if (ss >> tow >> r.f[0] >> r.f[1] >> r.f[2] >> r.w[0] >> r.w[1] >> r.w[2]) rows[gnss::gps_time_from_week_tow(week, tow)] = r;
+  }
+  return rows;
+}
+
+struct HeardImu {
+  std::size_t samples = 0, unknown_stamps = 0, backwards = 0;
+  double max_error = 0.0;  // against the expected body-frame values
+};
+
+// Compares every IMU line of the listener with the row of the same stamp; `to_body` maps a row
+// (sensor frame) to the values expected on the bus.
+template <class ToBody>
+HeardImu heard_imu(const ChildProcess& listener, const std::string& vehicle, const std::map<std::int64_t, ImuRow>& rows,
+                   ToBody to_body) {
+  HeardImu h;
+  long long last = 0;
+  for (const std::string& l : listener.lines()) {
+    const auto f = fields(l);
+    if (f.size() < 10 || f[0] != "IMU" || f[1] != vehicle) continue;
+    ++h.samples;
+    const long long t = std::stoll(f[2]);
+    if (t <= last) ++h.backwards;
+    last = t;
+    const auto it = rows.find(t);
+    if (it == rows.end()) {
+      ++h.unknown_stamps;
+      continue;
+    }
+    const ImuRow expected = to_body(it->second);
+    for (int i = 0; i < 3; ++i) {
+      h.max_error = std::max({h.max_error, std::abs(std::stod(f[3 + i]) - expected.f[i]),
+                              std::abs(std::stod(f[6 + i]) - expected.w[i])});
+    }
+  }
+  return h;
+}
+
+TEST_F(GnssSources, ImuLogWalkRecordingArrivesIntactOnTheBus) {
+  const auto dir = coopnav::testing::shared_data_dir();
+  const auto path = coopnav::testing::data_file(dir, "imu_gnss/ublox_icm_walk/imu_1730_gpst.csv");
+  COOPNAV_REQUIRE_DATA(path, "walk IMU log (../shared/data/imu_gnss/ublox_icm_walk)");
+  const auto rows = read_imu_rows(*path, 2381);
+  ASSERT_GT(rows.size(), 19000u);
+  constexpr int kDomain = 176;
+  constexpr double kRate = 20.0;  // 134 s of data in under 7 s
+  const std::string clock = shared_clock(rows.begin()->first, kRate, 3.0);
+
+  ProcessGroup group;
+  auto& listener = group.start({kListener, "--domain", std::to_string(kDomain), "--clock", clock, "--seconds", "60",
+                                "--print-imu"}, "listener");
+  ASSERT_TRUE(listener.wait_for_line("READY", 10s)) << group.report();
+  // The recording's mounting (README): roll 180 deg, yaw -90 deg.
+  auto& sensors = group.start({kCoopnav, "sensors", "--vehicle", "walker", "--domain", std::to_string(kDomain), "--clock", clock,
+                               "--source", "imu-csv:" + path->string(), "--imu-mounting-rpy-deg", "180,0,-90",
+                               "--status-period", "0.5"},
+                              "walker/sensors");
+  EXPECT_EQ(sensors.wait_exit(30s), 0) << group.report();
+  std::this_thread::sleep_for(500ms);  // the last samples in flight
+  listener.signal(SIGTERM);
+  EXPECT_EQ(listener.wait_exit(10s), 0) << group.report();
+
+  std::string storage;
+  const std::string* summary = summary_line(sensors, &storage);
+  ASSERT_NE(summary, nullptr) << sensors.output();
+  EXPECT_EQ(count_before(*summary, "imu samples published"), static_cast<long long>(rows.size())) << *summary;
+  EXPECT_EQ(count_before(*summary, "rejected"), 0) << *summary;
+  // f_b = C f_s with C = Euler_to_CTM(180, 0, -90 deg): (x, y, z)_b = (-y, -x, -z)_s.
+  const HeardImu h = heard_imu(listener, "walker", rows, [](const ImuRow& r) {
+    return ImuRow{{-r.f[1], -r.f[0], -r.f[2]}, {-r.w[1], -r.w[0], -r.w[2]}};
+  });
+  std::printf("IMU log replay: %zu samples in the log, %zu heard (%zu unknown stamps, %zu backwards), largest value "
+              "error %.3g\n", rows.size(), h.samples, h.unknown_stamps, h.backwards, h.max_error);
+  // imu is a best-effort stream: allow a few losses on a loaded machine, nothing else.
+  EXPECT_GE(h.samples, rows.size() * 99 / 100);
+  EXPECT_LE(h.samples, rows.size());
+  EXPECT_EQ(h.unknown_stamps, 0u);
+  EXPECT_EQ(h.backwards, 0u);
+  EXPECT_LT(h.max_error, 1e-9);
+  EXPECT_GE(listener.count_lines("STATUS walker sensors"), 2u);
+}
+
+TEST_F(GnssSources, ImuLogBadLinesAreCountedAndGoodSamplesPublished) {
+  // 400 good samples at 100 Hz, with every kind of bad line between them.
+  const std::string path = ::testing::TempDir() + "/imu_bad_" + std::to_string(::getpid()) + ".csv";
+  std::map<std::int64_t, ImuRow> rows;
+  {
+    std::ofstream out(path);
+    out << "# GPS week 2300; synthetic\n" << "gpst_tow_s,ax_mps2,ay_mps2,az_mps2,gx_radps,gy_radps,gz_radps\n";
+    for (int i = 0; i < 400; ++i) {
+      const double tow = 100000.0 + 0.01 * i;
+      const ImuRow r{{0.01 * i, -0.2, 9.8}, {1e-4 * i, 0.0, -0.01}};
+      char line[160];
+      std::snprintf(line, sizeof line, "%.2f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n", tow, r.f[0], r.f[1], r.f[2], r.w[0], r.w[1], r.w[2]);
+      out << line;
+      rows[gnss::gps_time_from_week_tow(2300, tow)] = r;
+      if (i % 50 == 10) out << "####garbage" << i << ",x\n";                 // comment: not counted
+      if (i % 50 == 20) out << "100000.5,1,2\n";                             // malformed
+      if (i % 50 == 30) out << std::fixed << tow + 0.005 << ",0,0,nan,0,0,0\n";  // non-finite
+      if (i % 50 == 40) out << "99999.0,0,0,9.8,0,0,0\n";                    // backwards
+    }
+  }
+  constexpr int kDomain = 177;
+  const std::string clock = shared_clock(rows.begin()->first, 2.0, 3.0);
+  ProcessGroup group;
+  auto& listener = group.start({kListener, "--domain", std::to_string(kDomain), "--clock", clock, "--seconds", "60",
+                                "--print-imu"}, "listener");
+  ASSERT_TRUE(listener.wait_for_line("READY", 10s)) << group.report();
+  auto& sensors = group.start({kCoopnav, "sensors", "--vehicle", "bench", "--domain", std::to_string(kDomain), "--clock", clock,
+                               "--source", "imu-csv:" + path},
+                              "bench/sensors");
+  EXPECT_EQ(sensors.wait_exit(30s), 0) << group.report();
+  std::this_thread::sleep_for(500ms);
+  listener.signal(SIGTERM);
+  EXPECT_EQ(listener.wait_exit(10s), 0) << group.report();
+  std::remove(path.c_str());
+
+  std::string storage;
+  const std::string* summary = summary_line(sensors, &storage);
+  ASSERT_NE(summary, nullptr) << sensors.output();
+  std::printf("IMU log with bad lines: %s\n", summary->c_str());
+  EXPECT_EQ(count_before(*summary, "imu samples published"), 400) << *summary;
+  EXPECT_EQ(count_before(*summary, "malformed,"), 8) << *summary;
+  EXPECT_EQ(count_before(*summary, "non-finite,"), 8) << *summary;
+  EXPECT_EQ(count_before(*summary, "backwards"), 8) << *summary;
+  const HeardImu h = heard_imu(listener, "bench", rows, [](const ImuRow& r) { return r; });
+  EXPECT_GE(h.samples, 396u);
+  EXPECT_EQ(h.unknown_stamps, 0u);
+  EXPECT_EQ(h.backwards, 0u);
+  EXPECT_LT(h.max_error, 1e-9);
+  // A missing file is a clear error, not a crash.
+  auto& missing = group.start({kCoopnav, "sensors", "--vehicle", "bench", "--domain", std::to_string(kDomain), "--source",
+                               "imu-csv:/nonexistent/imu.csv"}, "missing");
+  EXPECT_EQ(missing.wait_exit(20s), 2) << group.report();
+  EXPECT_NE(missing.output().find("cannot be read"), std::string::npos) << missing.output();
 }
 
 }  // namespace
