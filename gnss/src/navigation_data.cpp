@@ -1,6 +1,8 @@
 #include "coopnav/gnss/navigation_data.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <optional>
 #include <iterator>
 
 #include <cstdio>
@@ -118,13 +120,73 @@ std::size_t NavigationData::clamp_galileo_accuracy() {
   return changed;
 }
 
+namespace {
+
+// Where RTKLIB keeps a constellation's ionosphere and UTC parameters.
+struct IonosphereUtcArrays {
+  double* ionosphere = nullptr;
+  std::size_t ionosphere_count = 0;
+  double* utc = nullptr;
+};
+
+std::optional<IonosphereUtcArrays> ionosphere_utc_arrays(nav_t& nav, Constellation c) {
+  switch (c) {
+    case Constellation::gps: return IonosphereUtcArrays{nav.ion_gps, 8, nav.utc_gps};
+    case Constellation::galileo: return IonosphereUtcArrays{nav.ion_gal, 4, nav.utc_gal};
+    case Constellation::qzss: return IonosphereUtcArrays{nav.ion_qzs, 8, nav.utc_qzs};
+    case Constellation::beidou: return IonosphereUtcArrays{nav.ion_cmp, 8, nav.utc_cmp};
+    case Constellation::irnss: return IonosphereUtcArrays{nav.ion_irn, 8, nav.utc_irn};
+    case Constellation::glonass:
+    case Constellation::sbas: return std::nullopt;
+  }
+  return std::nullopt;
+}
+
+constexpr Constellation kWithIonosphereUtc[] = {Constellation::gps, Constellation::galileo, Constellation::qzss,
+                                                Constellation::beidou, Constellation::irnss};
+
+bool any_nonzero(const std::array<double, 8>& v) {
+  return std::any_of(v.begin(), v.end(), [](double x) { return x != 0.0; });
+}
+
+}  // namespace
+
+bool IonosphereUtc::has_ionosphere() const { return any_nonzero(ionosphere); }
+bool IonosphereUtc::has_utc() const { return any_nonzero(utc); }
+
+std::size_t ionosphere_parameter_count(Constellation c) {
+  nav_t probe{};
+  const auto a = ionosphere_utc_arrays(probe, c);
+  return a ? a->ionosphere_count : 0;
+}
+
+std::vector<IonosphereUtc> NavigationData::ionosphere_utc() const {
+  std::vector<IonosphereUtc> out;
+  for (const Constellation c : kWithIonosphereUtc) {
+    const auto a = ionosphere_utc_arrays(impl_->nav, c);
+    IonosphereUtc p;
+    p.constellation = c;
+    std::copy(a->ionosphere, a->ionosphere + a->ionosphere_count, p.ionosphere.begin());
+    std::copy(a->utc, a->utc + p.utc.size(), p.utc.begin());
+    if (p.has_ionosphere() || p.has_utc()) out.push_back(p);
+  }
+  return out;
+}
+
+bool NavigationData::set_ionosphere_utc(const IonosphereUtc& p) {
+  const auto a = ionosphere_utc_arrays(impl_->nav, p.constellation);
+  if (!a) return false;
+  const auto finite = [](double x) { return std::isfinite(x); };
+  if (!std::all_of(p.ionosphere.begin(), p.ionosphere.end(), finite) || !std::all_of(p.utc.begin(), p.utc.end(), finite)) {
+    return false;
+  }
+  std::copy(p.ionosphere.begin(), p.ionosphere.begin() + static_cast<long>(a->ionosphere_count), a->ionosphere);
+  std::copy(p.utc.begin(), p.utc.end(), a->utc);
+  return true;
+}
+
 void NavigationData::copy_ionosphere_utc(const NavigationData& other) {
-  const nav_t& src = other.impl_->nav;
-  nav_t& dst = impl_->nav;
-  std::copy(std::begin(src.ion_gps), std::end(src.ion_gps), dst.ion_gps);
-  std::copy(std::begin(src.ion_gal), std::end(src.ion_gal), dst.ion_gal);
-  std::copy(std::begin(src.ion_cmp), std::end(src.ion_cmp), dst.ion_cmp);
-  std::copy(std::begin(src.utc_gps), std::end(src.utc_gps), dst.utc_gps);
+  for (const IonosphereUtc& p : other.ionosphere_utc()) set_ionosphere_utc(p);
 }
 
 // RTKLIB b34 setseleph(SYS_GAL, sel): 0 I/NAV, 1 F/NAV.

@@ -106,6 +106,47 @@ TEST(NavigationData, NoEphemerisGivesNoState) {
   EXPECT_FALSE(nav.satellite_state({Constellation::galileo, 1}, gps_time_from_week_tow(1316, 525600.0)).has_value());
 }
 
+TEST(NavigationData, IonosphereUtcParametersAreReadSetAndRefused) {
+  const auto nav_path = testing::data_file(testing::rtklib_test_data_dir(), "rinex/07590920.05n");
+  COOPNAV_REQUIRE_DATA(nav_path, "RTKLIB GEONET navigation file");
+  const NavigationData nav = NavigationData::from_rinex(nav_path->string());
+  const auto held = nav.ionosphere_utc();
+  ASSERT_EQ(held.size(), 1u);  // the file's header: GPS ION ALPHA / ION BETA
+  const IonosphereUtc& gps = held.front();
+  EXPECT_EQ(gps.constellation, Constellation::gps);
+  EXPECT_DOUBLE_EQ(gps.ionosphere[0], 1.1180e-08);
+  EXPECT_DOUBLE_EQ(gps.ionosphere[7], -1.3110e+05);
+
+  NavigationData other;
+  EXPECT_TRUE(other.ionosphere_utc().empty());
+  ASSERT_TRUE(other.set_ionosphere_utc(gps));
+  ASSERT_EQ(other.ionosphere_utc().size(), 1u);
+  EXPECT_EQ(other.ionosphere_utc().front(), gps);
+
+  // Galileo keeps three coefficients; GLONASS and SBAS broadcast none; NaN is refused.
+  IonosphereUtc gal;
+  gal.constellation = Constellation::galileo;
+  gal.ionosphere = {61.5, 0.2, 0.003, 0, 0, 0, 0, 0};
+  EXPECT_EQ(ionosphere_parameter_count(Constellation::galileo), 4u);
+  EXPECT_EQ(ionosphere_parameter_count(Constellation::glonass), 0u);
+  ASSERT_TRUE(other.set_ionosphere_utc(gal));
+  EXPECT_EQ(other.ionosphere_utc().size(), 2u);
+  IonosphereUtc glo;
+  glo.constellation = Constellation::glonass;
+  glo.utc[0] = 1e-9;
+  EXPECT_FALSE(other.set_ionosphere_utc(glo));
+  IonosphereUtc bad = gps;
+  bad.ionosphere[2] = std::nan("");
+  EXPECT_FALSE(other.set_ionosphere_utc(bad));
+  EXPECT_EQ(other.ionosphere_utc().front(), gps);  // unchanged
+
+  // copy_ionosphere_utc takes what `from` holds and leaves the rest.
+  NavigationData copy;
+  copy.set_ionosphere_utc(gal);
+  copy.copy_ionosphere_utc(nav);
+  EXPECT_EQ(copy.ionosphere_utc().size(), 2u);
+}
+
 TEST(NavigationData, MissingFileIsAClearError) {
   try {
     (void)NavigationData::from_rinex("/nonexistent/brdc.nav");

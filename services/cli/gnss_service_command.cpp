@@ -29,6 +29,7 @@
 #include <cstdio>
 #include <deque>
 #include <exception>
+#include <algorithm>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -190,10 +191,17 @@ class ChiefCdgnss {
           bus, bus::topic::gnss_ephemeris, [this](const v1::GnssEphemeris& m, const bus::SampleMeta& meta) {
             if (meta.vehicle == me_) return;
             std::string why;
+            if (m.has_iono_utc()) {
+              auto p = ionosphere_utc_from_message(m, &why);
+              std::lock_guard lock(mutex_);
+              if (p) ionosphere_utc_.push_back(*p);
+              else ++bad_ephemerides_;
+              return;
+            }
             auto e = from_message(m, &why);
             std::lock_guard lock(mutex_);
             if (!e) {
-              if (!m.has_iono_utc()) ++bad_ephemerides_;
+              ++bad_ephemerides_;
               return;
             }
             ephemerides_.push_back(std::move(*e));
@@ -208,6 +216,14 @@ class ChiefCdgnss {
     std::lock_guard lock(mutex_);
     std::vector<gnss::Ephemeris> out;
     out.swap(ephemerides_);
+    return out;
+  }
+
+  // Deputies' ionosphere/UTC parameters received since the last call.
+  std::vector<gnss::IonosphereUtc> take_ionosphere_utc() {
+    std::lock_guard lock(mutex_);
+    std::vector<gnss::IonosphereUtc> out;
+    out.swap(ionosphere_utc_);
     return out;
   }
 
@@ -340,6 +356,7 @@ class ChiefCdgnss {
   std::mutex mutex_;  // guards what the DDS threads queue
   std::vector<Item> items_;
   std::vector<gnss::Ephemeris> ephemerides_;
+  std::vector<gnss::IonosphereUtc> ionosphere_utc_;
   RawRejects rejects_;
   std::uint64_t bad_epochs_ = 0, bad_ephemerides_ = 0;
   std::string last_bad_;
@@ -444,6 +461,13 @@ int run_gnss_sim(const GnssOptions& go) {
       m.mutable_header()->set_source("sim-gnss");
       to_message(k, m);
       if (eph_pub.publish(m, key) == bus::PublishResult::ok) ++ephemerides;
+    }
+    for (const gnss::IonosphereUtc& p : ctx.nav->ionosphere_utc()) {
+      m.Clear();
+      m.mutable_header()->set_t_gps_ns(std::max(ctx.t0_gps_ns, ctx.clock.now_gps_ns()));
+      m.mutable_header()->set_source("sim-gnss");
+      to_message(p, m);
+      if (eph_pub.publish(m, ionosphere_utc_key(p.constellation)) == bus::PublishResult::ok) ++ephemerides;
     }
   }
 
@@ -736,6 +760,23 @@ int run_gnss_receiver(const GnssOptions& go) {
     to_message(e, eph_msg);
     if (eph_pub.publish(eph_msg, ephemeris_key(e)) == bus::PublishResult::ok) ++ephemerides;
   };
+  // This receiver's own ionosphere/UTC parameters, each constellation's when it changes.
+  std::map<gnss::Constellation, gnss::IonosphereUtc> iono_published;
+  std::uint64_t iono_sets_published = 0, iono_sets_merged = 0;
+  auto publish_ionosphere_utc = [&](const gnss::NavigationData& own) {
+    for (const gnss::IonosphereUtc& p : own.ionosphere_utc()) {
+      const auto it = iono_published.find(p.constellation);
+      if (it != iono_published.end() && it->second == p) continue;
+      eph_msg.Clear();
+      eph_msg.mutable_header()->set_t_gps_ns(std::max<std::int64_t>(1, now_ns()));
+      eph_msg.mutable_header()->set_source(source_name);
+      to_message(p, eph_msg);
+      if (eph_pub.publish(eph_msg, ionosphere_utc_key(p.constellation)) != bus::PublishResult::ok) continue;
+      iono_published[p.constellation] = p;
+      ++iono_sets_published;
+    }
+  };
+  if (spec.kind == SourceSpec::Kind::rinex && source.navigation() != nullptr) publish_ionosphere_utc(*source.navigation());
   auto on_epoch = [&](const gnss::ObservationEpoch& e) {
     clock.handed_over(e.t_gps_ns);
     if (chief) chief->push_chief(e);
@@ -810,6 +851,7 @@ int run_gnss_receiver(const GnssOptions& go) {
       const std::uint64_t iono = source.counters().decoder.ionosphere_updates;
       if (iono != last_iono_updates && source.navigation() != nullptr) {
         nav.copy_ionosphere_utc(*source.navigation());
+        publish_ionosphere_utc(*source.navigation());
         last_iono_updates = iono;
       }
     } else {
@@ -818,6 +860,16 @@ int run_gnss_receiver(const GnssOptions& go) {
     }
     if (chief) {
       for (const auto& e : chief->take_ephemerides()) ephemerides_merged += nav.add(e) ? 1 : 0;
+      // A deputy's ionosphere model fills in one the chief's receiver has not decoded yet
+      // (GPS broadcasts it once every 12.5 min); the receiver's own replaces it when it comes.
+      for (gnss::IonosphereUtc p : chief->take_ionosphere_utc()) {
+        const auto held = nav.ionosphere_utc();
+        const auto mine = std::find_if(held.begin(), held.end(),
+                                       [&](const gnss::IonosphereUtc& h) { return h.constellation == p.constellation; });
+        if (mine != held.end() && mine->has_ionosphere()) continue;
+        if (mine != held.end() && mine->has_utc()) p.utc = mine->utc;  // the chief's own UTC stays
+        if (nav.set_ionosphere_utc(p)) ++iono_sets_merged;
+      }
       chief->step(static_cast<double>(now_ns()) * 1e-9);
     }
     if (swarm::unix_now_ns() >= next_status_ns) {
@@ -828,10 +880,12 @@ int run_gnss_receiver(const GnssOptions& go) {
   }
   publish_status(v1::SERVICE_STATE_STOPPING);
   std::printf("gnss: %s done: source %s: %llu raw epochs published, %llu fixes (%llu epochs without SPP), %llu ephemerides "
-              "published (%llu unusable), %llu merged from deputies, %llu baselines, engines created %llu dropped %llu; %s\n",
+              "published (%llu unusable), %llu merged from deputies, %llu baselines, engines created %llu dropped %llu, "
+              "%llu ionosphere/UTC sets published, %llu taken from deputies; %s\n",
               opt.vehicle.c_str(), spec.describe().c_str(), ull(raws), ull(fixes), ull(spp_failed), ull(ephemerides),
               ull(eph_unusable), ull(ephemerides_merged), ull(chief ? chief->baselines() : 0),
-              ull(chief ? chief->engines_created() : 0), ull(chief ? chief->engines_dropped() : 0), counters_line().c_str());
+              ull(chief ? chief->engines_created() : 0), ull(chief ? chief->engines_dropped() : 0),
+              ull(iono_sets_published), ull(iono_sets_merged), counters_line().c_str());
   if (chief) chief->print_summary();
   return 0;
 }

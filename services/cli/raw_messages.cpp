@@ -191,6 +191,51 @@ std::string ephemeris_key(const gnss::Ephemeris& e) {
   return satellite_key(std::get<gnss::GlonassEphemeris>(e).satellite);
 }
 
+void to_message(const gnss::IonosphereUtc& p, v1::GnssEphemeris& out) {
+  auto* o = out.mutable_iono_utc();
+  o->set_constellation(to_v1(p.constellation));
+  const std::size_t n = gnss::ionosphere_parameter_count(p.constellation);
+  for (std::size_t i = 0; i < n; ++i) o->add_ionosphere(p.ionosphere[i]);
+  for (double v : p.utc) o->add_utc(v);
+}
+
+std::string ionosphere_utc_key(gnss::Constellation c) {
+  switch (c) {
+    case gnss::Constellation::gps: return "iono/GPS";
+    case gnss::Constellation::galileo: return "iono/GAL";
+    case gnss::Constellation::qzss: return "iono/QZS";
+    case gnss::Constellation::beidou: return "iono/BDS";
+    case gnss::Constellation::irnss: return "iono/IRN";
+    case gnss::Constellation::glonass: return "iono/GLO";
+    case gnss::Constellation::sbas: return "iono/SBS";
+  }
+  return "iono/?";
+}
+
+std::optional<gnss::IonosphereUtc> ionosphere_utc_from_message(const v1::GnssEphemeris& m, std::string* why) {
+  auto fail = [&](const char* what) -> std::optional<gnss::IonosphereUtc> {
+    if (why) *why = what;
+    return std::nullopt;
+  };
+  if (!m.has_iono_utc()) return fail("not ionosphere/UTC parameters");
+  const auto& o = m.iono_utc();
+  const auto system = from_v1(o.constellation());
+  if (!system || gnss::ionosphere_parameter_count(*system) == 0) return fail("constellation without ionosphere/UTC parameters");
+  gnss::IonosphereUtc p;
+  p.constellation = *system;
+  if (static_cast<std::size_t>(o.ionosphere_size()) > gnss::ionosphere_parameter_count(*system) ||
+      static_cast<std::size_t>(o.utc_size()) > p.utc.size())
+    return fail("too many ionosphere/UTC values");
+  for (int i = 0; i < o.ionosphere_size(); ++i) p.ionosphere[static_cast<std::size_t>(i)] = o.ionosphere(i);
+  for (int i = 0; i < o.utc_size(); ++i) p.utc[static_cast<std::size_t>(i)] = o.utc(i);
+  for (double v : p.ionosphere)
+    if (!std::isfinite(v)) return fail("non-finite ionosphere parameter");
+  for (double v : p.utc)
+    if (!std::isfinite(v)) return fail("non-finite UTC parameter");
+  if (!p.has_ionosphere() && !p.has_utc()) return fail("no ionosphere/UTC values");
+  return p;
+}
+
 std::optional<gnss::Ephemeris> from_message(const v1::GnssEphemeris& m, std::string* why) {
   auto fail = [&](const char* what) -> std::optional<gnss::Ephemeris> {
     if (why) *why = what;

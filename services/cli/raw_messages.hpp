@@ -7,6 +7,7 @@
 #include <string>
 
 #include "coopnav/gnss/ephemeris.hpp"
+#include "coopnav/gnss/navigation_data.hpp"
 #include "coopnav/gnss/observation.hpp"
 #include "coopnav/v1/gnss_ephemeris.pb.h"
 #include "coopnav/v1/gnss_raw.pb.h"
@@ -35,6 +36,13 @@ std::optional<gnss::Ephemeris> from_message(const v1::GnssEphemeris& m, std::str
 
 // Subject key on gnss/ephemeris: "G05", Galileo per message "E11/inav" or "E11/fnav".
 std::string ephemeris_key(const gnss::Ephemeris& e);
+
+// One constellation's broadcast ionosphere/UTC parameters on gnss/ephemeris, key "iono/GPS".
+void to_message(const gnss::IonosphereUtc& p, v1::GnssEphemeris& out);
+std::string ionosphere_utc_key(gnss::Constellation c);
+// nullopt (and *why set) when `m` holds no usable parameters: not ionosphere/UTC, a
+// constellation without them, too many values, non-finite values.
+std::optional<gnss::IonosphereUtc> ionosphere_utc_from_message(const v1::GnssEphemeris& m, std::string* why);
 
 // "G05" style subject key of a satellite.
 std::string satellite_key(const gnss::SatelliteId& id);

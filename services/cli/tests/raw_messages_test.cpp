@@ -134,8 +134,49 @@ TEST(EphemerisMessages, RoundTripLosesNothingAndBadOrbitsAreRefused) {
   v1::GnssEphemeris iono;
   iono.mutable_iono_utc()->add_ionosphere(1e-8);
   EXPECT_FALSE(from_message(iono, &why));
+  EXPECT_FALSE(ionosphere_utc_from_message(gm, &why));  // an orbit is not ionosphere/UTC
   gm.mutable_glonass()->set_frequency_channel(9);
   EXPECT_FALSE(from_message(gm, &why));
+}
+
+TEST(EphemerisMessages, IonosphereUtcRoundTripAndBadValuesRefused) {
+  const auto path = testing::data_file(testing::rtklib_test_data_dir(), "rinex/07590920.05n");
+  COOPNAV_REQUIRE_DATA(path, "RTKLIB GEONET navigation file (scripts/setup)");
+  const auto held = gnss::NavigationData::from_rinex(path->string()).ionosphere_utc();
+  ASSERT_EQ(held.size(), 1u);
+  v1::GnssEphemeris m;
+  to_message(held.front(), m);
+  EXPECT_EQ(m.iono_utc().ionosphere_size(), 8);
+  EXPECT_EQ(ionosphere_utc_key(held.front().constellation), "iono/GPS");
+  std::string why;
+  const auto back = ionosphere_utc_from_message(m, &why);
+  ASSERT_TRUE(back) << why;
+  EXPECT_EQ(*back, held.front());
+
+  gnss::IonosphereUtc gal;
+  gal.constellation = gnss::Constellation::galileo;
+  gal.ionosphere = {61.5, 0.2, 0.003, 0, 0, 0, 0, 0};
+  v1::GnssEphemeris gm;
+  to_message(gal, gm);
+  EXPECT_EQ(gm.iono_utc().ionosphere_size(), 4);  // Galileo keeps four values
+  EXPECT_EQ(ionosphere_utc_key(gnss::Constellation::galileo), "iono/GAL");
+  ASSERT_TRUE(ionosphere_utc_from_message(gm, &why)) << why;
+
+  v1::GnssEphemeris bad = m;
+  bad.mutable_iono_utc()->set_ionosphere(3, std::numeric_limits<double>::infinity());
+  EXPECT_FALSE(ionosphere_utc_from_message(bad, &why));
+  EXPECT_EQ(why, "non-finite ionosphere parameter");
+  bad = gm;
+  bad.mutable_iono_utc()->add_ionosphere(1.0);  // a fifth Galileo value
+  EXPECT_FALSE(ionosphere_utc_from_message(bad, &why));
+  EXPECT_EQ(why, "too many ionosphere/UTC values");
+  bad = m;
+  bad.mutable_iono_utc()->set_constellation(v1::CONSTELLATION_GLONASS);
+  EXPECT_FALSE(ionosphere_utc_from_message(bad, &why));
+  v1::GnssEphemeris empty;
+  empty.mutable_iono_utc()->set_constellation(v1::CONSTELLATION_GPS);
+  EXPECT_FALSE(ionosphere_utc_from_message(empty, &why));
+  EXPECT_EQ(why, "no ionosphere/UTC values");
 }
 
 }  // namespace

@@ -80,6 +80,16 @@ long long count_before(const std::string& line, const std::string& key) {
   return std::stoll(line.substr(start + 1, p - start - 1));
 }
 
+// The closing line of a source service ("... done: source ...").
+const std::string* summary_line(const ChildProcess& p, std::string* storage) {
+  for (const std::string& l : p.lines())
+    if (l.find(" done: source ") != std::string::npos) {
+      *storage = l;
+      return storage;
+    }
+  return nullptr;
+}
+
 class GnssSources : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -177,6 +187,64 @@ TEST_F(GnssSources, RinexPairChiefCdgnssMatchesTheBatchEngine) {
   EXPECT_GT(fix_deputy, batch.deputy_epochs * 9 / 10);
   EXPECT_GT(eph, 20u);
   EXPECT_GE(status, 2u);
+  // Each vehicle's ionosphere model from its navigation file (latched), none taken: both have one.
+  EXPECT_GE(listener.count_lines("EPH chief iono/GPS"), 1u) << listener.output();
+  EXPECT_GE(listener.count_lines("EPH deputy3040 iono/GPS"), 1u) << listener.output();
+  std::string storage;
+  const std::string* summary = summary_line(chief, &storage);
+  ASSERT_NE(summary, nullptr) << chief.output();
+  EXPECT_EQ(count_before(*summary, "ionosphere/UTC sets published"), 1) << *summary;
+  EXPECT_EQ(count_before(*summary, "taken from deputies"), 0) << *summary;
+}
+
+// A chief whose receiver has not decoded the ionosphere model yet (GPS sends it once every
+// 12.5 min; here: its navigation file without the ION ALPHA, ION BETA, DELTA-UTC and LEAP
+// SECONDS lines) takes a deputy's.
+TEST_F(GnssSources, ChiefWithoutIonosphereModelTakesTheDeputys) {
+  const auto dir = coopnav::testing::rtklib_test_data_dir();
+  const auto base_obs = coopnav::testing::data_file(dir, "rinex/07590920.05o");
+  const auto rover_obs = coopnav::testing::data_file(dir, "rinex/30400920.05o");
+  COOPNAV_REQUIRE_DATA(base_obs, "RTKLIB GEONET RINEX (scripts/setup)");
+  COOPNAV_REQUIRE_DATA(rover_obs, "RTKLIB GEONET RINEX (scripts/setup)");
+  const std::string base_nav = ::testing::TempDir() + "/no_iono_" + std::to_string(::getpid()) + ".05n";
+  {
+    std::ifstream in(*dir / "rinex/07590920.05n");
+    std::ofstream out(base_nav);
+    for (std::string line; std::getline(in, line);)
+      if (line.find("ION ALPHA") == std::string::npos && line.find("ION BETA") == std::string::npos &&
+          line.find("DELTA-UTC") == std::string::npos && line.find("LEAP SECONDS") == std::string::npos)
+        out << line << "\n";
+  }
+  constexpr int kDomain = 178;
+  const std::int64_t start = gnss::read_rinex_observations(base_obs->string(), 2).epochs.front().t_gps_ns;
+  const std::string clock = shared_clock(start, 400.0, 4.0);
+  const std::string domain = std::to_string(kDomain);
+  ProcessGroup group;
+  auto& listener = group.start({kListener, "--domain", domain, "--clock", clock, "--seconds", "60"}, "listener");
+  ASSERT_TRUE(listener.wait_for_line("READY", 10s)) << group.report();
+  // Ten minutes of data (1.5 s at 400x) are enough: the deputy's model is latched at its start.
+  auto& chief = group.start({kCoopnav, "gnss", "--vehicle", "chief", "--cdgnss", "--domain", domain, "--clock", clock,
+                             "--source", "rinex:" + base_obs->string() + "," + base_nav, "--systems", "G",
+                             "--engine-timeout", "300", "--duration", "600"},
+                            "chief/gnss");
+  auto& deputy = group.start({kCoopnav, "gnss", "--vehicle", "deputy3040", "--domain", domain, "--clock", clock, "--source",
+                              "rinex:" + rover_obs->string() + "," + (*dir / "rinex/30400920.05n").string(), "--systems", "G",
+                              "--duration", "600"},
+                             "deputy3040/gnss");
+  EXPECT_EQ(deputy.wait_exit(30s), 0) << group.report();
+  EXPECT_EQ(chief.wait_exit(20s), 0) << group.report();
+  listener.signal(SIGTERM);
+  EXPECT_EQ(listener.wait_exit(10s), 0) << group.report();
+  std::remove(base_nav.c_str());
+  std::string storage;
+  const std::string* summary = summary_line(chief, &storage);
+  ASSERT_NE(summary, nullptr) << chief.output();
+  std::printf("chief without an ionosphere model: %s\n", summary->c_str());
+  EXPECT_EQ(count_before(*summary, "ionosphere/UTC sets published"), 0) << *summary;
+  EXPECT_EQ(count_before(*summary, "taken from deputies"), 1) << *summary;
+  EXPECT_EQ(listener.count_lines("EPH chief iono/GPS"), 0u) << listener.output();
+  EXPECT_GE(listener.count_lines("EPH deputy3040 iono/GPS"), 1u) << listener.output();
+  EXPECT_GT(count_before(*summary, "baselines,"), 0) << *summary;
 }
 
 // A real u-blox ZED-F9P log (Spirent-simulated GPS + Galileo, static, 1 Hz, RXM-RAWX + RXM-SFRBX).
@@ -271,15 +339,6 @@ Heard heard_from(const ChildProcess& listener, const std::string& vehicle) {
     }
   }
   return h;
-}
-
-const std::string* summary_line(const ChildProcess& p, std::string* storage) {
-  for (const std::string& l : p.lines())
-    if (l.find(" done: source ") != std::string::npos) {
-      *storage = l;
-      return storage;
-    }
-  return nullptr;
 }
 
 constexpr double kUbxRate = 60.0;         // data seconds per wall second

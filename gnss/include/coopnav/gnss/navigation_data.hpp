@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <memory>
 #include <optional>
 #include <string>
@@ -22,6 +23,22 @@ struct SatelliteState {
   double clock_drift_sps = 0.0;
   double variance_m2 = 0.0;                               // ephemeris error variance (URA)
 };
+
+// The broadcast ionosphere and UTC parameters of one constellation, as RTKLIB stores them.
+struct IonosphereUtc {
+  Constellation constellation = Constellation::gps;
+  // GPS, QZSS, BeiDou, IRNSS: Klobuchar alpha0..3, beta0..3; Galileo: NeQuick ai0..ai2 (rest 0).
+  std::array<double, 8> ionosphere{};
+  // A0, A1, tot, WNt, dt_LS, WN_LSF, DN, dt_LSF (RTKLIB's order).
+  std::array<double, 8> utc{};
+  bool has_ionosphere() const;
+  bool has_utc() const;
+  friend bool operator==(const IonosphereUtc&, const IonosphereUtc&) = default;
+};
+
+// The constellations with broadcast ionosphere/UTC parameters here (GPS, Galileo, QZSS,
+// BeiDou, IRNSS) and how many ionosphere values each has.
+std::size_t ionosphere_parameter_count(Constellation c);  // 0: none
 
 class NavigationData {
  public:
@@ -52,6 +69,12 @@ class NavigationData {
   // Takes the broadcast ionosphere (GPS, Galileo, BeiDou) and GPS UTC parameters of
   // `other`, e.g. those a receiver decoder collected, leaving the ephemerides alone.
   void copy_ionosphere_utc(const NavigationData& other);
+
+  // The parameters held per constellation, for those that have any (ionosphere or UTC).
+  std::vector<IonosphereUtc> ionosphere_utc() const;
+  // Replaces one constellation's parameters. Returns false (nothing changed) for a
+  // constellation without them or a value that is not finite.
+  bool set_ionosphere_utc(const IonosphereUtc& parameters);
 
   // Every ephemeris held, in storage order.
   std::vector<Ephemeris> ephemerides() const;
