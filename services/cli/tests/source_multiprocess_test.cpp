@@ -29,6 +29,7 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <string>
@@ -81,13 +82,17 @@ long long count_before(const std::string& line, const std::string& key) {
 }
 
 // The closing line of a source service ("... done: source ...").
-const std::string* summary_line(const ChildProcess& p, std::string* storage) {
+std::optional<std::string> summary_line(const ChildProcess& p) {
   for (const std::string& l : p.lines())
-    if (l.find(" done: source ") != std::string::npos) {
-      *storage = l;
-      return storage;
-    }
-  return nullptr;
+    if (l.find(" done: source ") != std::string::npos) return l;
+  return std::nullopt;
+}
+
+// After the sources ended: the last samples in flight arrive, then the listener stops.
+void stop_listener(ProcessGroup& group, ChildProcess& listener) {
+  std::this_thread::sleep_for(500ms);
+  listener.signal(SIGTERM);
+  EXPECT_EQ(listener.wait_exit(10s), 0) << group.report();
 }
 
 class GnssSources : public ::testing::Test {
@@ -125,8 +130,7 @@ TEST_F(GnssSources, RinexPairChiefCdgnssMatchesTheBatchEngine) {
                              "deputy3040/gnss");
   EXPECT_EQ(deputy.wait_exit(40s), 0) << group.report();
   EXPECT_EQ(chief.wait_exit(20s), 0) << group.report();
-  listener.signal(SIGTERM);
-  EXPECT_EQ(listener.wait_exit(10s), 0) << group.report();
+  stop_listener(group, listener);
 
   // The batch engine on the same files with the same options (moving base, GPS L1 + L2).
   gnss::CdgnssOptions options;
@@ -190,9 +194,8 @@ TEST_F(GnssSources, RinexPairChiefCdgnssMatchesTheBatchEngine) {
   // Each vehicle's ionosphere model from its navigation file (latched), none taken: both have one.
   EXPECT_GE(listener.count_lines("EPH chief iono/GPS"), 1u) << listener.output();
   EXPECT_GE(listener.count_lines("EPH deputy3040 iono/GPS"), 1u) << listener.output();
-  std::string storage;
-  const std::string* summary = summary_line(chief, &storage);
-  ASSERT_NE(summary, nullptr) << chief.output();
+  const auto summary = summary_line(chief);
+  ASSERT_TRUE(summary) << chief.output();
   EXPECT_EQ(count_before(*summary, "ionosphere/UTC sets published"), 1) << *summary;
   EXPECT_EQ(count_before(*summary, "taken from deputies"), 0) << *summary;
 }
@@ -233,12 +236,10 @@ TEST_F(GnssSources, ChiefWithoutIonosphereModelTakesTheDeputys) {
                              "deputy3040/gnss");
   EXPECT_EQ(deputy.wait_exit(30s), 0) << group.report();
   EXPECT_EQ(chief.wait_exit(20s), 0) << group.report();
-  listener.signal(SIGTERM);
-  EXPECT_EQ(listener.wait_exit(10s), 0) << group.report();
+  stop_listener(group, listener);
   std::remove(base_nav.c_str());
-  std::string storage;
-  const std::string* summary = summary_line(chief, &storage);
-  ASSERT_NE(summary, nullptr) << chief.output();
+  const auto summary = summary_line(chief);
+  ASSERT_TRUE(summary) << chief.output();
   std::printf("chief without an ionosphere model: %s\n", summary->c_str());
   EXPECT_EQ(count_before(*summary, "ionosphere/UTC sets published"), 0) << *summary;
   EXPECT_EQ(count_before(*summary, "taken from deputies"), 1) << *summary;
@@ -381,12 +382,10 @@ TEST_F(GnssSources, UbxOverTcpReconnectsAndPublishesEpochsAndFixes) {
   ASSERT_TRUE(rover.wait_for_line("gnss: status decoder: " + std::to_string(log->bytes.size()) + " bytes", 15s)) << group.report();
   rover.signal(SIGTERM);
   EXPECT_EQ(rover.wait_exit(10s), 0) << group.report();
-  listener.signal(SIGTERM);
-  EXPECT_EQ(listener.wait_exit(10s), 0) << group.report();
+  stop_listener(group, listener);
 
-  std::string storage;
-  const std::string* summary = summary_line(rover, &storage);
-  ASSERT_NE(summary, nullptr) << rover.output();
+  const auto summary = summary_line(rover);
+  ASSERT_TRUE(summary) << rover.output();
   // Every epoch of the log decoded (the frame cut by the reconnection at most lost), none backwards.
   const long long epochs = count_before(*summary, "epochs, ");
   EXPECT_GE(epochs, static_cast<long long>(log->epochs) - 1) << *summary;
@@ -436,12 +435,10 @@ TEST_F(GnssSources, UbxOverPseudoTerminalAsSerialDevice) {
   rover.signal(SIGTERM);
   EXPECT_EQ(rover.wait_exit(10s), 0) << group.report();
   ::close(master);
-  listener.signal(SIGTERM);
-  EXPECT_EQ(listener.wait_exit(10s), 0) << group.report();
+  stop_listener(group, listener);
 
-  std::string storage;
-  const std::string* summary = summary_line(rover, &storage);
-  ASSERT_NE(summary, nullptr) << rover.output();
+  const auto summary = summary_line(rover);
+  ASSERT_TRUE(summary) << rover.output();
   EXPECT_EQ(count_before(*summary, "epochs, "), static_cast<long long>(log->epochs)) << *summary;
   EXPECT_EQ(count_before(*summary, "decode errors"), 0) << *summary;
   const Heard h = heard_from(listener, "rover1");
@@ -484,19 +481,18 @@ void expect_corrupt_stream_counted(const std::string& format, const std::filesys
   auto& p = group.start(argv, "corrupt/gnss");
   EXPECT_EQ(p.wait_exit(60s), 0) << group.report();
   std::remove(path.c_str());
-  std::string storage;
-  const std::string* summary = summary_line(p, &storage);
-  ASSERT_NE(summary, nullptr) << p.output();
+  const auto summary = summary_line(p);
+  ASSERT_TRUE(summary) << p.output();
   std::printf("%s with %zu garbage bursts: %s\n", format.c_str(), bursts, summary->c_str());
   EXPECT_EQ(count_before(*summary, "bytes,"), static_cast<long long>(corrupt.size())) << *summary;
   EXPECT_GT(count_before(*summary, "decode errors"), 0) << *summary;
   // A burst costs the frame it lands in and at most the next (a fake header's length can
   // swallow its sync): the other epochs of the clean log survive.
   const long long epochs = count_before(*summary, "epochs, ");
-  const long long clean = static_cast<long long>(reference.counters().epochs);
-  EXPECT_GE(epochs, clean - 2 * static_cast<long long>(bursts)) << *summary;
-  EXPECT_GE(epochs, clean / 2) << *summary;
-  EXPECT_LE(epochs, clean) << *summary;
+  const long long clean_epochs = static_cast<long long>(reference.counters().epochs);
+  EXPECT_GE(epochs, clean_epochs - 2 * static_cast<long long>(bursts)) << *summary;
+  EXPECT_GE(epochs, clean_epochs / 2) << *summary;
+  EXPECT_LE(epochs, clean_epochs) << *summary;
   EXPECT_GT(count_before(*summary, "raw epochs published"), 0) << *summary;
 }
 
@@ -586,13 +582,10 @@ TEST_F(GnssSources, ImuLogWalkRecordingArrivesIntactOnTheBus) {
                                "--status-period", "0.5"},
                               "walker/sensors");
   EXPECT_EQ(sensors.wait_exit(30s), 0) << group.report();
-  std::this_thread::sleep_for(500ms);  // the last samples in flight
-  listener.signal(SIGTERM);
-  EXPECT_EQ(listener.wait_exit(10s), 0) << group.report();
+  stop_listener(group, listener);
 
-  std::string storage;
-  const std::string* summary = summary_line(sensors, &storage);
-  ASSERT_NE(summary, nullptr) << sensors.output();
+  const auto summary = summary_line(sensors);
+  ASSERT_TRUE(summary) << sensors.output();
   EXPECT_EQ(count_before(*summary, "imu samples published"), static_cast<long long>(rows.size())) << *summary;
   EXPECT_EQ(count_before(*summary, "rejected"), 0) << *summary;
   // f_b = C f_s with C = Euler_to_CTM(180, 0, -90 deg): (x, y, z)_b = (-y, -x, -z)_s.
@@ -640,14 +633,11 @@ TEST_F(GnssSources, ImuLogBadLinesAreCountedAndGoodSamplesPublished) {
                                "--source", "imu-csv:" + path},
                               "bench/sensors");
   EXPECT_EQ(sensors.wait_exit(30s), 0) << group.report();
-  std::this_thread::sleep_for(500ms);
-  listener.signal(SIGTERM);
-  EXPECT_EQ(listener.wait_exit(10s), 0) << group.report();
+  stop_listener(group, listener);
   std::remove(path.c_str());
 
-  std::string storage;
-  const std::string* summary = summary_line(sensors, &storage);
-  ASSERT_NE(summary, nullptr) << sensors.output();
+  const auto summary = summary_line(sensors);
+  ASSERT_TRUE(summary) << sensors.output();
   std::printf("IMU log with bad lines: %s\n", summary->c_str());
   EXPECT_EQ(count_before(*summary, "imu samples published"), 400) << *summary;
   EXPECT_EQ(count_before(*summary, "malformed,"), 8) << *summary;
