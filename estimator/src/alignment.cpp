@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "coopnav/estimator/earth.hpp"
 #include "coopnav/estimator/imu_grade.hpp"
@@ -108,6 +109,153 @@ HeadingFit heading_from_cooperative(std::span<const CooperativeHeadingObs> obs, 
   fit.deputies_used = n_used;
   fit.ok = true;
   return fit;
+}
+
+}  // namespace coopnav::estimator
+
+namespace coopnav::estimator {
+
+StaticWindow assess_static_window(std::span<const ImuSample> samples, const StaticWindowLimits& limits) {
+  StaticWindow w;
+  auto refuse = [&w](std::string_view why) {
+    w.ok = false;
+    w.reason = why;
+    return w;
+  };
+  Eigen::Vector3d f_sum = Eigen::Vector3d::Zero(), w_sum = Eigen::Vector3d::Zero();
+  for (const ImuSample& s : samples) {
+    if (!s.specific_force_b_mps2.allFinite() || !s.angular_rate_b_radps.allFinite()) {
+      ++w.non_finite;
+      continue;
+    }
+    f_sum += s.specific_force_b_mps2;
+    w_sum += s.angular_rate_b_radps;
+    ++w.samples;
+  }
+  if (w.samples < std::max(1, limits.min_samples)) return refuse("too few finite IMU samples in the window");
+  w.mean_specific_force_b_mps2 = f_sum / w.samples;
+  w.mean_angular_rate_b_radps = w_sum / w.samples;
+  const Eigen::Vector3d u = w.mean_specific_force_b_mps2.normalized();
+  double sq = 0.0, sq_tilt = 0.0;
+  for (const ImuSample& s : samples) {
+    if (!s.specific_force_b_mps2.allFinite() || !s.angular_rate_b_radps.allFinite()) continue;
+    const Eigen::Vector3d d = s.specific_force_b_mps2 - w.mean_specific_force_b_mps2;
+    sq += d.squaredNorm();
+    sq_tilt += (d - d.dot(u) * u).squaredNorm();
+  }
+  w.force_error_mps2 = w.mean_specific_force_b_mps2.norm() - limits.gravity_mps2;
+  w.force_spread_mps2 = std::sqrt(sq / w.samples);
+  w.tilt_spread_mps2 = std::sqrt(sq_tilt / w.samples);
+  if (!(std::abs(w.force_error_mps2) <= limits.max_force_error_mps2))
+    return refuse("mean specific-force norm far from g (accelerating)");
+  if (!(w.force_spread_mps2 <= limits.max_force_spread_mps2))
+    return refuse("specific force spreads beyond the limit (manoeuvring or shaking)");
+  if (!(w.mean_angular_rate_b_radps.norm() <= limits.max_mean_rate_radps))
+    return refuse("mean angular rate above the limit (turning)");
+  if (!level_from_specific_force(w.mean_specific_force_b_mps2)) return refuse("no levelling from the mean specific force");
+  w.ok = true;
+  return w;
+}
+
+double levelling_sigma_rad(const StaticWindow& window, double accel_bias_sigma_mps2, double accel_noise_sigma_mps2,
+                           double gravity_mps2) {
+  const double n = std::max(1, window.samples);
+  const double noise_sq = accel_noise_sigma_mps2 * accel_noise_sigma_mps2;
+  // Across f the white noise has two axes; what the spread holds beyond it is real tilt change.
+  const double tilt_change_sq = std::max(0.0, window.tilt_spread_mps2 * window.tilt_spread_mps2 - 2.0 * noise_sq);
+  const double sum_sq = accel_bias_sigma_mps2 * accel_bias_sigma_mps2 + noise_sq / n + tilt_change_sq;
+  return std::sqrt(sum_sq) / gravity_mps2;
+}
+
+namespace {
+
+bool valid_options(const MagneticHeadingOptions& o) {
+  return std::isfinite(o.declination_rad) && std::isfinite(o.bias_sigma_rad) && o.bias_sigma_rad >= 0.0 &&
+         std::isfinite(o.tilt_sigma_rad) && o.tilt_sigma_rad >= 0.0 && std::isfinite(o.max_spread_rad);
+}
+
+// Circular mean and RMS chord of angles given as (sin, cos) sums over n.
+struct CircularMean {
+  double mean_rad = 0.0, spread_rad = 0.0;
+};
+CircularMean circular_mean(double sum_sin, double sum_cos, int n) {
+  const double r = std::hypot(sum_sin, sum_cos) / n;
+  return {std::atan2(sum_sin, sum_cos), std::sqrt(std::max(0.0, 2.0 * (1.0 - r)))};
+}
+
+}  // namespace
+
+MagneticHeading heading_from_magnetometer(std::span<const Eigen::Vector3d> field_b_nt, double field_sigma_nt,
+                                          const Levelling& level, const MagneticHeadingOptions& options) {
+  MagneticHeading h;
+  auto refuse = [&h](std::string_view why) {
+    h.ok = false;
+    h.reason = why;
+    return h;
+  };
+  if (field_b_nt.empty()) return refuse("no magnetometer samples");
+  if (!valid_options(options) || !std::isfinite(field_sigma_nt) || field_sigma_nt < 0.0 || !std::isfinite(level.pitch_rad) ||
+      !std::isfinite(level.roll_rad))
+    return refuse("non-finite levelling, sigma or options");
+  const Eigen::Matrix3d C_level = q_nb_from_euler_321(0.0, level.pitch_rad, level.roll_rad).toRotationMatrix();
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double sum_sin = 0.0, sum_cos = 0.0;
+  for (const Eigen::Vector3d& m : field_b_nt) {
+    if (!m.allFinite()) return refuse("non-finite magnetometer sample");
+    const Eigen::Vector3d m_l = C_level * m;
+    sum += m_l;
+    const double horizontal = std::hypot(m_l.x(), m_l.y());
+    if (horizontal > 0.0) {
+      sum_sin += -m_l.y() / horizontal;  // per-sample magnetic heading, for the spread
+      sum_cos += m_l.x() / horizontal;
+    }
+  }
+  const int n = static_cast<int>(field_b_nt.size());
+  const Eigen::Vector3d m_l = sum / n;
+  const double horizontal_nt = std::hypot(m_l.x(), m_l.y());
+  if (!(horizontal_nt >= options.min_horizontal_field_nt))
+    return refuse("horizontal field too weak (near a magnetic pole, or no Earth field)");
+  h.spread_rad = circular_mean(sum_sin, sum_cos, n).spread_rad;
+  if (!(h.spread_rad <= options.max_spread_rad)) return refuse("magnetometer headings spread beyond the limit (turning or disturbed)");
+  const double magnetic_heading_rad = std::atan2(-m_l.y(), m_l.x());
+  h.heading_rad = std::remainder(magnetic_heading_rad + options.declination_rad, 2.0 * std::numbers::pi);
+  // Noise across the horizontal field turns the heading by sigma / |m_h| per sample; a tilt error
+  // about the field's horizontal direction turns it by tan(inclination) times the tilt.
+  const double white = field_sigma_nt / (horizontal_nt * std::sqrt(static_cast<double>(n)));
+  const double tilt = std::abs(m_l.z()) / horizontal_nt * options.tilt_sigma_rad;
+  h.sigma_rad = std::sqrt(white * white + tilt * tilt + options.bias_sigma_rad * options.bias_sigma_rad);
+  h.samples = n;
+  h.ok = true;
+  return h;
+}
+
+MagneticHeading heading_from_compass(std::span<const double> magnetic_heading_rad, double sigma_rad,
+                                     const MagneticHeadingOptions& options) {
+  MagneticHeading h;
+  auto refuse = [&h](std::string_view why) {
+    h.ok = false;
+    h.reason = why;
+    return h;
+  };
+  if (magnetic_heading_rad.empty()) return refuse("no compass headings");
+  if (!valid_options(options) || !std::isfinite(sigma_rad) || !(sigma_rad > 0.0)) return refuse("non-finite or non-positive sigma or options");
+  double sum_sin = 0.0, sum_cos = 0.0;
+  for (double a : magnetic_heading_rad) {
+    if (!std::isfinite(a)) return refuse("non-finite compass heading");
+    sum_sin += std::sin(a);
+    sum_cos += std::cos(a);
+  }
+  const int n = static_cast<int>(magnetic_heading_rad.size());
+  const CircularMean c = circular_mean(sum_sin, sum_cos, n);
+  h.spread_rad = c.spread_rad;
+  if (!(h.spread_rad <= options.max_spread_rad)) return refuse("compass headings spread beyond the limit (turning or disturbed)");
+  h.heading_rad = std::remainder(c.mean_rad + options.declination_rad, 2.0 * std::numbers::pi);
+  // The white part from the stated sigma, or from the spread when the samples say it is larger.
+  const double per_sample = std::max(sigma_rad, h.spread_rad);
+  h.sigma_rad = std::sqrt(per_sample * per_sample / n + options.bias_sigma_rad * options.bias_sigma_rad);
+  h.samples = n;
+  h.ok = true;
+  return h;
 }
 
 }  // namespace coopnav::estimator

@@ -1,6 +1,6 @@
 coopnav_test(NAME estimator_unit_tests LABEL unit
   SOURCES earth_test.cpp imu_grade_test.cpp mechanization_test.cpp filter_test.cpp jacobian_test.cpp
-    correlated_errors_test.cpp covariance_kernels_test.cpp heading_fit_test.cpp
+    correlated_errors_test.cpp covariance_kernels_test.cpp heading_fit_test.cpp alignment_test.cpp
   LIBS coopnav::estimator)
 # The covariance kernels are internal headers of the library.
 target_include_directories(estimator_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../src)

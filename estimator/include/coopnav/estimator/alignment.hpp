@@ -1,6 +1,6 @@
 // Initial alignment: levelling from the mean specific force of a static (or unaccelerated)
-// period, heading from the magnetometer (or any other heading source), gyro bias from the
-// residual of the mean angular rate against the Earth rate.
+// period (and whether the period was one), heading from the cooperative fit or the
+// magnetometer, gyro bias from the residual of the mean angular rate against the Earth rate.
 #pragma once
 
 #include <Eigen/Core>
@@ -9,6 +9,7 @@
 #include <span>
 #include <string_view>
 
+#include "coopnav/estimator/imu_grade.hpp"
 #include "coopnav/estimator/imu_sample.hpp"
 
 namespace coopnav::estimator {
@@ -69,5 +70,69 @@ struct HeadingFit {
 HeadingFit heading_from_cooperative(std::span<const CooperativeHeadingObs> obs, const Levelling& level,
                                     const Eigen::Matrix3d& C_bc, const Eigen::Vector3d& r_sc_b_m,
                                     const HeadingFitOptions& options = {});
+
+// Whether a window of IMU samples is quasi-static (or unaccelerated) enough to level from its
+// mean specific force, and how well it levels. Static or in unaccelerated flight f = C_n^b (-g):
+// its norm is g and it does not change. The window is refused when the mean norm is far from g
+// (accelerating), when the samples spread about their mean more than the limit (manoeuvring or
+// shaking), or when the mean angular rate is large (turning: a centripetal acceleration).
+struct StaticWindowLimits {
+  double gravity_mps2 = kStandardGravity_mps2;  // local normal gravity (earth::gravity_ned_mps2)
+  double max_force_error_mps2 = 0.3;            // | |mean f| - g |
+  double max_force_spread_mps2 = 0.3;           // RMS of |f_i - mean f|
+  double max_mean_rate_radps = 0.035;           // |mean angular rate|, about 2 deg/s
+  int min_samples = 10;
+};
+
+struct StaticWindow {
+  bool ok = false;
+  std::string_view reason;  // why it was refused (empty when ok)
+  Eigen::Vector3d mean_specific_force_b_mps2 = Eigen::Vector3d::Zero();
+  Eigen::Vector3d mean_angular_rate_b_radps = Eigen::Vector3d::Zero();
+  double force_error_mps2 = 0.0;        // |mean f| - g
+  double force_spread_mps2 = 0.0;       // RMS of |f_i - mean f|
+  double tilt_spread_mps2 = 0.0;        // RMS of the part of f_i - mean f across mean f (tilt changes)
+  int samples = 0;
+  int non_finite = 0;                   // samples left out
+};
+
+StaticWindow assess_static_window(std::span<const ImuSample> samples, const StaticWindowLimits& limits = {});
+
+// 1-sigma pitch/roll error of levelling from a window that assess_static_window accepted:
+// accelerometer bias over g, the white noise of the mean (accel_noise_sigma_mps2 per sample),
+// and the tilt the vehicle went through in the window (the across-f spread in excess of the
+// noise): the mean is the window's mean attitude, not the attitude at any one instant in it.
+double levelling_sigma_rad(const StaticWindow& window, double accel_bias_sigma_mps2, double accel_noise_sigma_mps2,
+                           double gravity_mps2 = kStandardGravity_mps2);
+
+// Heading from the magnetometer after levelling. The filter's magnetometer model (eq. 3,
+// magnetometer_model.hpp) knows the field only through the declination (true = magnetic +
+// declination): the reference direction is magnetic north, and the field's horizontal part in the
+// heading-free level frame, m_l = C_level m_b, gives the magnetic heading atan2(-m_l,e, m_l,n).
+// The magnetometer's own bias (hard and soft iron) is not in the samples' noise: it enters as a
+// floor bias_sigma_rad; the levelling error adds tan(inclination) times the tilt sigma.
+struct MagneticHeadingOptions {
+  double declination_rad = 0.0;           // FilterConfig::magnetic_declination_rad
+  double bias_sigma_rad = 0.0524;         // magnetometer heading bias, 1 sigma (3 deg)
+  double tilt_sigma_rad = 0.0;            // levelling_sigma_rad of the window
+  double min_horizontal_field_nt = 1000.0;  // Earth's is 20000-40000 nT away from the poles
+  double max_spread_rad = 0.175;          // compass headings spread beyond 10 deg: turning or disturbed
+};
+
+struct MagneticHeading {
+  bool ok = false;
+  std::string_view reason;        // why it was refused (empty when ok)
+  double heading_rad = 0.0;       // true heading, (-pi, pi]
+  double sigma_rad = 0.0;
+  double spread_rad = 0.0;        // RMS chord of the samples about their mean (compass) or 0
+  int samples = 0;
+};
+
+// From field vectors (body axes, nT; field_sigma_nt the white noise per axis and sample).
+MagneticHeading heading_from_magnetometer(std::span<const Eigen::Vector3d> field_b_nt, double field_sigma_nt,
+                                          const Levelling& level, const MagneticHeadingOptions& options = {});
+// From a compass module's magnetic headings (sigma_rad per sample): circular mean plus declination.
+MagneticHeading heading_from_compass(std::span<const double> magnetic_heading_rad, double sigma_rad,
+                                     const MagneticHeadingOptions& options = {});
 
 }  // namespace coopnav::estimator
