@@ -104,6 +104,15 @@ target_compile_definitions(swarm_robustness_tests PRIVATE COOPNAV_EXE="$<TARGET_
   COOPNAV_ROGUE_EXE="$<TARGET_FILE:coopnav_rogue>" COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(swarm_robustness_tests coopnav coopnav_rogue)
 
+# The estimator aligning from its vehicle's own sensors (--align sensors): cooperative heading,
+# magnetometer fallback, no fix.
+coopnav_test(NAME alignment_multiprocess_tests LABEL multiprocess TIMEOUT 150
+  SOURCES tests/alignment_multiprocess_test.cpp
+  LIBS coopnav::test_support)
+target_compile_definitions(alignment_multiprocess_tests PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>"
+  COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(alignment_multiprocess_tests coopnav)
+
 # Real receiver sources: RINEX pair replay with the chief's CDGNSS against the batch engine,
 # UBX over TCP and over a pseudo-terminal, corrupt streams counted.
 coopnav_test_program(coopnav_source_listener tests/source_listener.cpp)

@@ -3,8 +3,14 @@
 // (paired per deputy and epoch into the cooperative measurement, eqs. 8-11), and publishes
 // coopnav/nav/state at --rate. A second filter without cooperation runs beside it for the
 // closing comparison. Satellite orbits come from the scenario's navigation file (the
-// gnss/ephemeris stream is not simulated yet). Initial alignment: the first sim/truth of
-// the vehicle perturbed by one draw of the initial covariance, as the batch runner does.
+// gnss/ephemeris stream is not simulated yet). Initial alignment (--align):
+//   truth (default): the first sim/truth of the vehicle perturbed by one draw of the initial
+//     covariance, as the batch runner does;
+//   sensors: from the vehicle's own data only (a real vehicle has no sim/truth): levelling from
+//     a sliding window of quasi-static imu samples, heading from the cooperative fit of the
+//     window's paired cdgnss/baseline and vision/los (else the magnetometer), position and
+//     velocity from its gnss/fix, the covariance from the alignment itself (docs/swarm.md).
+//     sim/truth, when present, serves only the reports (alignment error, closing summary).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,18 +18,23 @@
 #include <exception>
 #include <map>
 #include <memory>
+#include <optional>
 #include <random>
+#include <set>
+#include <string>
 #include <vector>
 
-#include "coopnav/sim/initial_estimate.hpp"
 #include "commands.hpp"
 #include "coopnav/bus/publisher.hpp"
 #include "coopnav/bus/subscription.hpp"
+#include "coopnav/estimator/alignment.hpp"
 #include "coopnav/estimator/cooperative_filter.hpp"
 #include "coopnav/estimator/earth.hpp"
 #include "coopnav/estimator/geodesy.hpp"
 #include "coopnav/gnss/navigation_data.hpp"
+#include "coopnav/sim/initial_estimate.hpp"
 #include "coopnav/v1/cdgnss_baseline.pb.h"
+#include "coopnav/v1/gnss_fix.pb.h"
 #include "coopnav/v1/gnss_raw.pb.h"
 #include "coopnav/v1/imu.pb.h"
 #include "coopnav/v1/mag.pb.h"
@@ -156,13 +167,23 @@ struct Options {
   double deputy_window_s = 1.0;
   bool compare = true;
   bool trace = false;
+  std::string align = "truth";
+  // --align sensors
+  double align_window_s = 10.0;
+  double align_timeout_s = 300.0;  // of run-clock time without an alignment; 0 waits for ever
+  double align_max_force_error_mps2 = 0.3;
+  double align_max_spread_mps2 = 0.3;
+  double align_max_rate_deg_s = 2.0;
+  double mag_bias_sigma_deg = 3.0;
+  double align_speed_sigma_mps = 1.0;
+  double align_coop_wait_s = 20.0;
 };
 
 // What never reached the filter, as two more sources of nav/state: "bus" (samples the bus
 // dropped, summed over this process's topics, by reason) and "input" (valid samples the
 // service refused: another vehicle's data, IMU samples out of order, unpaired halves).
 struct InputCounts {
-  std::uint64_t wrong_vehicle = 0, stale_imu = 0, unpaired = 0, unusable_sats = 0;
+  std::uint64_t wrong_vehicle = 0, stale_imu = 0, unpaired = 0, unusable_sats = 0, invalid = 0;
 };
 
 void add_reason(v1::SourceStatistics* s, const char* reason, std::uint64_t n) {
@@ -202,6 +223,7 @@ void fill_input_sources(v1::NavState& out, const bus::Bus& bus, const InputCount
   add_reason(i, "stale_imu", in.stale_imu);
   add_reason(i, "unpaired_cooperative", in.unpaired);
   add_reason(i, "unusable_satellite", in.unusable_sats);
+  add_reason(i, "invalid_sample", in.invalid);
 }
 
 void fill_sources(v1::NavState& out, const estimator::CooperativeFilter& f, std::uint64_t& rejected_total) {
@@ -234,6 +256,270 @@ void fill_sources(v1::NavState& out, const estimator::CooperativeFilter& f, std:
   }
 }
 
+// ------------------------------------------------------------------ --align sensors
+
+// nav/state's covariance labels, in the error-state order.
+constexpr const char* kErrorStateLabels[] = {"dlat", "dlon", "dh",    "dvn",   "dve",   "dvd",        "rho_n",      "rho_e", "rho_d",
+                                             "dba_x", "dba_y", "dba_z", "dbg_x", "dbg_y", "dbg_z", "clock_bias", "clock_drift"};
+
+// What the alignment from the vehicle's own sensors decided: the initial state and covariance,
+// or why it still waits (`waiting`, with a short `category` to log only its changes).
+struct SensorAlignment {
+  bool ok = false;
+  bool coarse = false;  // x0 and sigmas hold a magnetometer alignment while it waits for cooperative pairs
+  std::string category, waiting;
+  estimator::NavState x0;
+  estimator::InitialSigmas sigmas;
+  std::vector<std::string> report;  // printed once aligned
+};
+
+// Sigma of one axis of a Covariance3 (upper triangle nn ne nd ee ed dd); nullopt when absent.
+std::optional<Eigen::Vector3d> diagonal_sigmas(const v1::Covariance3& c) {
+  if (c.upper_size() != 6) return std::nullopt;
+  const Eigen::Vector3d d(c.upper(0), c.upper(3), c.upper(5));
+  if (!d.allFinite() || !(d.minCoeff() > 0.0)) return std::nullopt;
+  return d.cwiseSqrt();
+}
+
+SensorAlignment align_from_sensors(const Options& opt, const estimator::FilterConfig& config,
+                                   const std::deque<estimator::ImuSample>& imu, const std::deque<v1::GnssFix>& fixes,
+                                   bool any_fix_seen, const std::deque<v1::MagSample>& mags,
+                                   const std::deque<estimator::CooperativeObs>& pairs, bool wait_for_cooperation) {
+  SensorAlignment a;
+  auto wait = [&a](const char* category, std::string why) {
+    a.ok = false;
+    a.category = category;
+    a.waiting = std::move(why);
+    return a;
+  };
+  char buf[512];
+  if (imu.empty()) return wait("imu", "no imu sample of this vehicle yet");
+  const double span_s = static_cast<double>(imu.back().t_gps_ns - imu.front().t_gps_ns) * 1e-9;
+  const double dt_s = span_s / std::max<std::size_t>(1, imu.size() - 1);
+  if (span_s < opt.align_window_s - 1.5 * dt_s) {
+    std::snprintf(buf, sizeof buf, "collecting imu: %.1f of %.1f s", span_s, opt.align_window_s);
+    return wait("collecting", buf);
+  }
+  // The fix nearest the window's middle sets the alignment epoch: the mean specific force
+  // levels to the window's mean attitude, about the attitude at its middle.
+  const std::int64_t t_mid_ns = (imu.front().t_gps_ns + imu.back().t_gps_ns) / 2;
+  const v1::GnssFix* fix = nullptr;
+  for (const auto& f : fixes) {
+    const std::int64_t t = f.header().t_gps_ns();
+    if (t < imu.front().t_gps_ns || t >= imu.back().t_gps_ns) continue;
+    if (fix == nullptr || std::llabs(t - t_mid_ns) < std::llabs(fix->header().t_gps_ns() - t_mid_ns)) fix = &f;
+  }
+  if (fix == nullptr)
+    return wait("fix", any_fix_seen ? "no usable gnss/fix of this vehicle within the imu window"
+                                    : "no gnss/fix of this vehicle yet (position, velocity)");
+  const double lat = fix->position().lat_rad(), height = fix->position().height_m();
+
+  estimator::StaticWindowLimits limits;
+  limits.gravity_mps2 = estimator::earth::gravity_ned_mps2(lat, height).norm();
+  limits.max_force_error_mps2 = opt.align_max_force_error_mps2;
+  limits.max_force_spread_mps2 = opt.align_max_spread_mps2;
+  limits.max_mean_rate_radps = opt.align_max_rate_deg_s * swarm::kDeg;
+  const std::vector<estimator::ImuSample> window(imu.begin(), imu.end());
+  const estimator::StaticWindow w = estimator::assess_static_window(window, limits);
+  if (!w.ok) {
+    std::snprintf(buf, sizeof buf,
+                  "not quasi-static over the last %.1f s: %.*s (|f| - g %.3f m/s^2, limit %.2f; spread %.3f m/s^2, limit %.2f; "
+                  "mean rate %.2f deg/s, limit %.1f)",
+                  span_s, static_cast<int>(w.reason.size()), w.reason.data(), w.force_error_mps2, limits.max_force_error_mps2,
+                  w.force_spread_mps2, limits.max_force_spread_mps2, w.mean_angular_rate_b_radps.norm() / swarm::kDeg,
+                  opt.align_max_rate_deg_s);
+    return wait("static", buf);
+  }
+  const estimator::Levelling level = *estimator::level_from_specific_force(w.mean_specific_force_b_mps2);
+  const double accel_noise_mps2 = config.imu.velocity_random_walk_mps_per_sqrt_s / std::sqrt(std::max(dt_s, 1e-6));
+  const double tilt_sigma_rad = estimator::levelling_sigma_rad(w, config.imu.accel_bias_repeatability_mps2, accel_noise_mps2,
+                                                               limits.gravity_mps2);
+
+  // Heading: the cooperative fit when the window holds paired epochs, else the magnetometer.
+  double heading_rad = 0.0, heading_sigma_rad = 0.0;
+  std::string heading_source;
+  std::vector<estimator::CooperativeHeadingObs> coop_obs;
+  std::map<std::string, int> pairs_per_deputy;
+  for (const auto& o : pairs) {
+    if (o.t_gps_ns < imu.front().t_gps_ns || o.t_gps_ns > imu.back().t_gps_ns) continue;
+    estimator::CooperativeHeadingObs h;
+    h.az_rad = o.az_rad;
+    h.el_rad = o.el_rad;
+    h.r_sd_ned_m = o.r_sd_ned_m;
+    h.sigma_los_rad = std::sqrt(0.5 * o.cov_azel_rad2.trace());
+    h.sigma_baseline_m = std::sqrt(o.cov_r_sd_ned_m2.trace() / 3.0);
+    coop_obs.push_back(h);
+    ++pairs_per_deputy[o.deputy_id];
+  }
+  std::string coop_refusal = "no paired cdgnss/baseline and vision/los epoch in the window";
+  if (!coop_obs.empty()) {
+    const estimator::HeadingFit fit = estimator::heading_from_cooperative(coop_obs, level, config.C_bc, config.r_sc_b_m);
+    if (fit.ok) {
+      // Consecutive epochs of a deputy share its correlated errors (multipath, centroid bias,
+      // boresight): credit the window with one epoch per deputy, not with all of them.
+      const double epochs_per_deputy = static_cast<double>(coop_obs.size()) / static_cast<double>(pairs_per_deputy.size());
+      heading_rad = fit.heading_rad;
+      heading_sigma_rad = fit.sigma_rad * std::sqrt(epochs_per_deputy);
+      heading_source = "cooperative (";
+      for (const auto& [d, n] : pairs_per_deputy) heading_source += d + " " + std::to_string(n) + " epochs, ";
+      std::snprintf(buf, sizeof buf, "RMS misfit %.4f deg)", fit.rms_misfit_rad / swarm::kDeg);
+      heading_source += buf;
+    } else {
+      coop_refusal = "cooperative fit refused: " + std::string(fit.reason);
+    }
+  }
+  if (heading_source.empty()) {
+    estimator::MagneticHeadingOptions mo;
+    mo.declination_rad = config.magnetic_declination_rad;
+    mo.bias_sigma_rad = opt.mag_bias_sigma_deg * swarm::kDeg;
+    mo.tilt_sigma_rad = tilt_sigma_rad;
+    std::vector<double> compass;
+    double compass_sigma_sum = 0.0;
+    std::vector<Eigen::Vector3d> field;
+    double field_sigma_sum = 0.0;
+    for (const auto& m : mags) {
+      if (m.header().t_gps_ns() < imu.front().t_gps_ns || m.header().t_gps_ns() > imu.back().t_gps_ns) continue;
+      if (m.has_heading()) {
+        compass.push_back(m.magnetic_heading_rad());
+        compass_sigma_sum += m.magnetic_heading_sigma_rad();
+      } else {
+        field.push_back(vec(m.field_b_nt()));
+        const auto sig = diagonal_sigmas(m.field_cov_nt2());
+        field_sigma_sum += sig ? sig->mean() : 0.0;
+      }
+    }
+    estimator::MagneticHeading mh;
+    const char* kind = "";
+    if (compass.size() >= field.size() && !compass.empty()) {
+      mh = estimator::heading_from_compass(compass, compass_sigma_sum / static_cast<double>(compass.size()), mo);
+      kind = "compass headings";
+    } else if (!field.empty()) {
+      mh = estimator::heading_from_magnetometer(field, field_sigma_sum / static_cast<double>(field.size()), level, mo);
+      kind = "field vectors";
+    } else {
+      mh.reason = "no mag sample in the window";
+    }
+    if (!mh.ok)
+      return wait("heading", "no heading: " + coop_refusal + "; magnetometer: " + std::string(mh.reason));
+    heading_rad = mh.heading_rad;
+    heading_sigma_rad = mh.sigma_rad;
+    std::snprintf(buf, sizeof buf, "magnetometer (%d %s, spread %.2f deg, bias sigma %.1f deg; %s)", mh.samples, kind,
+                  mh.spread_rad / swarm::kDeg, opt.mag_bias_sigma_deg, coop_refusal.c_str());
+    heading_source = buf;
+  }
+  const auto attitude = estimator::align_static(window, lat, heading_rad);
+  if (!attitude) return wait("static", "levelling failed on the window");
+
+  // Position and velocity from the fix; the clock as the fix gives it (the filter sets its bias
+  // from the first pseudorange epoch's mean residual in any case).
+  estimator::NavState& x = a.x0;
+  x.t_gps_ns = fix->header().t_gps_ns();
+  x.lat_rad = lat;
+  x.lon_rad = fix->position().lon_rad();
+  x.height_m = height;
+  x.q_nb = attitude->q_nb;
+  estimator::InitialSigmas& sig = a.sigmas;
+  sig = estimator::InitialSigmas::from_grade(config.imu);  // biases from the grade's repeatability
+  const auto pos_sigma = diagonal_sigmas(fix->position_cov_ned_m2());
+  sig.position_ned_m = pos_sigma.value_or(Eigen::Vector3d::Constant(10.0));
+  std::string velocity_source;
+  if (fix->has_v_ned_mps() && vec(fix->v_ned_mps()).allFinite()) {
+    x.v_ned_mps = vec(fix->v_ned_mps());
+    const auto vel_sigma = diagonal_sigmas(fix->velocity_cov_ned_m2ps2());
+    // A velocity without covariance: a Doppler velocity's 0.1 m/s or what the window's fixes spread.
+    Eigen::Vector3d spread = Eigen::Vector3d::Constant(0.1);
+    if (!vel_sigma) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sq = Eigen::Vector3d::Zero();
+      int n = 0;
+      for (const auto& f : fixes)
+        if (f.has_v_ned_mps() && vec(f.v_ned_mps()).allFinite()) sum += vec(f.v_ned_mps()), sq += vec(f.v_ned_mps()).cwiseAbs2(), ++n;
+      if (n > 1) spread = spread.cwiseMax((sq / n - (sum / n).cwiseAbs2()).cwiseMax(0.0).cwiseSqrt());
+    }
+    sig.velocity_ned_mps = vel_sigma.value_or(spread);
+    velocity_source = vel_sigma ? "fix" : "fix (no covariance: 0.1 m/s or the window's spread)";
+  } else {
+    x.v_ned_mps.setZero();
+    sig.velocity_ned_mps.setConstant(opt.align_speed_sigma_mps);
+    velocity_source = "none in the fix: zero with --align-speed-sigma";
+  }
+  double clock_sigma_m = 30.0;
+  for (const auto& c : fix->clocks()) {
+    if (c.constellation() != v1::CONSTELLATION_GPS || !std::isfinite(c.bias_m())) continue;
+    x.clock_bias_m = c.bias_m();
+    if (c.bias_sigma_m() > 0.0 && std::isfinite(c.bias_sigma_m())) clock_sigma_m = c.bias_sigma_m();
+  }
+  x.clock_drift_mps = std::isfinite(fix->clock_drift_mps()) ? fix->clock_drift_mps() : 0.0;
+  sig.clock_bias_m = clock_sigma_m;
+  sig.clock_drift_mps = 10.0;  // a TCXO within 30 ppb; learnt from the second pseudorange epoch
+  sig.attitude_rad = Eigen::Vector3d(tilt_sigma_rad, tilt_sigma_rad, heading_sigma_rad);
+
+  const Eigen::Vector3d e = estimator::euler_321_rad(x.q_nb);
+  std::snprintf(buf, sizeof buf, "estimator: alignment heading %.3f deg sigma %.4f deg from %s", e.x() / swarm::kDeg,
+                heading_sigma_rad / swarm::kDeg, heading_source.c_str());
+  a.report.emplace_back(buf);
+  std::snprintf(buf, sizeof buf,
+                "estimator: alignment level pitch %.3f roll %.3f deg sigma %.3f deg from %d imu samples over %.1f s (|f| - g %.4f "
+                "m/s^2, spread %.4f m/s^2, %d non-finite left out)",
+                e.y() / swarm::kDeg, e.z() / swarm::kDeg, tilt_sigma_rad / swarm::kDeg, w.samples, span_s, w.force_error_mps2,
+                w.force_spread_mps2, w.non_finite);
+  a.report.emplace_back(buf);
+  std::snprintf(buf, sizeof buf,
+                "estimator: alignment fix %s at t_gps %.3f s: position sigma [%.2f %.2f %.2f] m%s, velocity [%.3f %.3f %.3f] m/s "
+                "sigma [%.3f %.3f %.3f] from %s",
+                fix->solver().c_str(), static_cast<double>(x.t_gps_ns % 604'800'000'000'000LL) * 1e-9, sig.position_ned_m.x(),
+                sig.position_ned_m.y(), sig.position_ned_m.z(), pos_sigma ? "" : " (no covariance in the fix: 10 m)",
+                x.v_ned_mps.x(), x.v_ned_mps.y(), x.v_ned_mps.z(), sig.velocity_ned_mps.x(), sig.velocity_ned_mps.y(),
+                sig.velocity_ned_mps.z(), velocity_source.c_str());
+  a.report.emplace_back(buf);
+  if (coop_obs.empty() && wait_for_cooperation) {
+    // Deputies' baselines arrive but no LOS yet: the camera searches where nav/state points it,
+    // so this coarse state is published (mode aligning) and the alignment waits for pairs.
+    a.coarse = true;
+    a.category = "cooperative";
+    a.waiting = "cdgnss/baseline of deputies arrives without a paired vision/los yet; the magnetometer alignment is "
+                "published as nav/state (mode aligning) for the camera's search (--align-coop-wait)";
+    return a;
+  }
+  a.ok = true;
+  return a;
+}
+
+// The coarse alignment as nav/state (mode aligning): attitude and covariance for the camera's search.
+void fill_aligning_nav(v1::NavState& out, const estimator::NavState& x, const estimator::InitialSigmas& sig, std::int64_t t_ns) {
+  out.Clear();
+  out.mutable_header()->set_t_gps_ns(t_ns);
+  out.mutable_header()->set_source("estimator");
+  out.set_mode(v1::NAV_MODE_ALIGNING);
+  out.mutable_position()->set_lat_rad(x.lat_rad);
+  out.mutable_position()->set_lon_rad(x.lon_rad);
+  out.mutable_position()->set_height_m(x.height_m);
+  out.mutable_v_ned_mps()->set_x(x.v_ned_mps.x());
+  out.mutable_v_ned_mps()->set_y(x.v_ned_mps.y());
+  out.mutable_v_ned_mps()->set_z(x.v_ned_mps.z());
+  out.mutable_q_nb()->set_w(x.q_nb.w());
+  out.mutable_q_nb()->set_x(x.q_nb.x());
+  out.mutable_q_nb()->set_y(x.q_nb.y());
+  out.mutable_q_nb()->set_z(x.q_nb.z());
+  const Eigen::Vector3d e = estimator::euler_321_rad(x.q_nb);
+  out.mutable_attitude()->set_heading_rad(e.x());
+  out.mutable_attitude()->set_pitch_rad(e.y());
+  out.mutable_attitude()->set_roll_rad(e.z());
+  auto* cov = out.mutable_error_covariance();
+  cov->set_rows(static_cast<std::uint32_t>(estimator::kErrorStateDim));
+  cov->set_cols(1);
+  const auto r = estimator::earth::radii_of_curvature(x.lat_rad);
+  const double sigmas[] = {sig.position_ned_m.x() / (r.meridian_m + x.height_m),
+                           sig.position_ned_m.y() / ((r.transverse_m + x.height_m) * std::cos(x.lat_rad)),
+                           sig.position_ned_m.z(), sig.velocity_ned_mps.x(), sig.velocity_ned_mps.y(), sig.velocity_ned_mps.z(),
+                           sig.attitude_rad.x(), sig.attitude_rad.y(), sig.attitude_rad.z(), sig.accel_bias_mps2.x(),
+                           sig.accel_bias_mps2.y(), sig.accel_bias_mps2.z(), sig.gyro_bias_radps.x(), sig.gyro_bias_radps.y(),
+                           sig.gyro_bias_radps.z(), sig.clock_bias_m, sig.clock_drift_mps};
+  static_assert(std::size(sigmas) == estimator::kErrorStateDim);
+  for (double v : sigmas) cov->add_values(v * v);
+  for (const char* label : kErrorStateLabels) out.add_error_state_labels(label);
+  out.set_cooperation_enabled(true);
+}
+
 int run_estimator(const Options& opt) {
   swarm::install_stop_handlers();
   const swarm::SimContext ctx = swarm::load_sim(opt.service, false);
@@ -255,8 +541,34 @@ int run_estimator(const Options& opt) {
               ctx.clock.spec().c_str());
   std::fflush(stdout);
 
-  estimator::CooperativeFilter coop(filter_config(s, true)), nocoop(filter_config(s, false));
+  InputCounts in;
+  const bool align_truth = opt.align == "truth";
+  std::unique_ptr<bus::Subscription<v1::GnssFix>> fix_sub;
+  if (!align_truth) fix_sub = std::make_unique<bus::Subscription<v1::GnssFix>>(bus, bus::topic::gnss_fix);
+  const estimator::FilterConfig coop_config = filter_config(s, true);
+  estimator::CooperativeFilter coop(coop_config), nocoop(filter_config(s, false));
   const estimator::InitialSigmas sig = sim::initial_sigmas(s);
+  // --align sensors: the sliding window and what it waits for.
+  std::deque<estimator::ImuSample> imu_window;
+  std::deque<v1::GnssFix> fixes;
+  bool any_fix = false;
+  SensorAlignment alignment;
+  std::string logged_category;
+  std::int64_t align_started_ns = 0, last_wait_log_ns = 0, next_attempt_ns = 0, coarse_since_ns = 0, next_coarse_publish_ns = 0;
+  std::map<std::string, int> invalid_notes;
+  auto note_invalid = [&](const std::string& topic, std::int64_t t_ns, const char* what) {
+    ++in.invalid;
+    int& n = invalid_notes[topic];
+    if (++n > 5) return;
+    std::printf("estimator: aligning: %s sample at t=%.3f s %s, left out (counted as invalid_sample)%s\n", topic.c_str(),
+                static_cast<double>(t_ns - ctx.t0_gps_ns) * 1e-9, what, n == 5 ? "; no more of these are printed" : "");
+    std::fflush(stdout);
+  };
+  std::vector<estimator::ImuSample> samples;
+  if (!align_truth)
+    std::printf("estimator: aligning from sensors: imu window %.1f s, heading from the cooperative fit or the magnetometer, "
+                "position and velocity from gnss/fix (timeout %s)\n",
+                opt.align_window_s, opt.align_timeout_s > 0 ? (std::to_string(static_cast<int>(opt.align_timeout_s)) + " s").c_str() : "none");
   bool initialized = false;
   std::int64_t init_ns = 0;
   std::map<std::int64_t, estimator::NavState> truth;  // by stamp, for the closing summary
@@ -265,7 +577,6 @@ int run_estimator(const Options& opt) {
   std::map<std::pair<std::int64_t, std::string>, CoopPartial> partial;
   std::deque<estimator::CooperativeObs> coop_ready;
   std::vector<v1::ImuSample> imu_batch;
-  InputCounts in;
   std::uint64_t published = 0;
   const std::int64_t publish_dt_ns = static_cast<std::int64_t>(1e9 / opt.rate_hz);
   std::int64_t next_publish_ns = 0;
@@ -284,7 +595,7 @@ int run_estimator(const Options& opt) {
       truth[t->message.header().t_gps_ns()] = truth_state(t->message);
       while (truth.size() > 20000) truth.erase(truth.begin());
     }
-    if (!initialized) {
+    if (!initialized && align_truth) {
       if (truth.empty()) {
         while (imu_sub.take()) ++in.stale_imu;
         swarm::nap_ms(5);
@@ -358,16 +669,136 @@ int run_estimator(const Options& opt) {
     }
     std::sort(imu_batch.begin(), imu_batch.end(),
               [](const auto& a, const auto& b) { return a.header().t_gps_ns() < b.header().t_gps_ns(); });
+    samples.clear();
     for (const auto& m : imu_batch) {
-      const std::int64_t t_ns = m.header().t_gps_ns();
+      estimator::ImuSample sample;
+      sample.t_gps_ns = m.header().t_gps_ns();
+      sample.specific_force_b_mps2 = vec(m.rates().specific_force_b_mps2());
+      sample.angular_rate_b_radps = vec(m.rates().angular_rate_b_radps());
+      samples.push_back(sample);
+    }
+    if (!initialized) {  // --align sensors
+      // The timeout counts from the run's start (a simulated clock runs before it during the lead).
+      if (align_started_ns == 0 && now_ns >= ctx.t0_gps_ns) align_started_ns = now_ns;
+      while (auto f = fix_sub->take()) {
+        if (f->vehicle != me) continue;  // every vehicle's receiver publishes gnss/fix: not for this filter
+        any_fix = true;
+        const auto& p = f->message.position();
+        if (!std::isfinite(p.lat_rad()) || !std::isfinite(p.lon_rad()) || !std::isfinite(p.height_m()) ||
+            std::abs(p.lat_rad()) > swarm::kPi / 2)
+          note_invalid("gnss/fix", f->message.header().t_gps_ns(), "with a non-finite or impossible position");
+        else if (f->message.status() == v1::FIX_STATUS_NONE)
+          note_invalid("gnss/fix", f->message.header().t_gps_ns(), "without a solution (status none)");
+        else
+          fixes.push_back(std::move(f->message));
+      }
+      for (const auto& x : samples) {
+        if (!x.specific_force_b_mps2.allFinite() || !x.angular_rate_b_radps.allFinite()) {
+          note_invalid("imu", x.t_gps_ns, "non-finite");
+          continue;
+        }
+        if (!imu_window.empty() && x.t_gps_ns <= imu_window.back().t_gps_ns) {
+          ++in.stale_imu;
+          continue;
+        }
+        imu_window.push_back(x);
+      }
+      samples.clear();
+      // The window slides: what falls out of it never reaches the filter (stale_imu).
+      const std::int64_t window_ns = static_cast<std::int64_t>(opt.align_window_s * 1e9);
+      while (!imu_window.empty() && imu_window.front().t_gps_ns < imu_window.back().t_gps_ns - window_ns) {
+        imu_window.pop_front();
+        ++in.stale_imu;
+      }
+      if (!imu_window.empty()) {
+        last_imu_ns = imu_window.back().t_gps_ns;
+        const std::int64_t from_ns = imu_window.front().t_gps_ns;
+        while (!fixes.empty() && fixes.front().header().t_gps_ns() < from_ns) fixes.pop_front();
+        while (!raws.empty() && raws.front().header().t_gps_ns() < from_ns) raws.pop_front();
+        std::sort(coop_ready.begin(), coop_ready.end(), [](const auto& a, const auto& b) { return a.t_gps_ns < b.t_gps_ns; });
+        while (!coop_ready.empty() && coop_ready.front().t_gps_ns < from_ns) coop_ready.pop_front();
+        std::deque<v1::MagSample> kept;
+        for (auto& g : mags) {
+          if (g.header().t_gps_ns() < from_ns) continue;
+          const bool finite = g.has_heading() ? std::isfinite(g.magnetic_heading_rad()) && std::isfinite(g.magnetic_heading_sigma_rad())
+                                              : vec(g.field_b_nt()).allFinite();
+          if (!finite) note_invalid("mag", g.header().t_gps_ns(), "non-finite");
+          else kept.push_back(std::move(g));
+        }
+        mags.swap(kept);
+      }
+      if (last_imu_ns >= next_attempt_ns || imu_window.empty()) {
+        next_attempt_ns = last_imu_ns + 500'000'000;  // every 0.5 s of sample time
+        // Deputies are there when their baselines arrive in the window (paired or not).
+        bool deputies_heard = false;
+        for (const auto& [key, half] : partial)
+          if (half.baseline && key.first * 1'000'000 >= imu_window.front().t_gps_ns) deputies_heard = true;
+        const bool within_coop_wait =
+            coarse_since_ns == 0 || static_cast<double>(now_ns - coarse_since_ns) * 1e-9 < opt.align_coop_wait_s;
+        alignment = align_from_sensors(opt, coop_config, imu_window, fixes, any_fix, mags, coop_ready,
+                                       deputies_heard && within_coop_wait);
+        if (alignment.coarse && coarse_since_ns == 0) coarse_since_ns = now_ns;
+      }
+      if (alignment.coarse && !imu_window.empty() && imu_window.back().t_gps_ns >= next_coarse_publish_ns) {
+        next_coarse_publish_ns = (imu_window.back().t_gps_ns / publish_dt_ns + 1) * publish_dt_ns;
+        fill_aligning_nav(out, alignment.x0, alignment.sigmas, imu_window.back().t_gps_ns);
+        if (nav_pub.publish(out) == bus::PublishResult::ok) ++published;
+      }
+      if (!alignment.ok) {
+        if (alignment.category != logged_category || now_ns - last_wait_log_ns > 5'000'000'000) {
+          logged_category = alignment.category;
+          last_wait_log_ns = now_ns;
+          std::printf("estimator: aligning from sensors: waiting: %s\n", alignment.waiting.c_str());
+          std::fflush(stdout);
+        }
+        if (opt.align_timeout_s > 0 && align_started_ns > 0 &&
+            static_cast<double>(now_ns - align_started_ns) * 1e-9 > opt.align_timeout_s) {
+          std::fprintf(stderr, "estimator: alignment from sensors timed out after %.0f s: %s\n", opt.align_timeout_s,
+                       alignment.waiting.c_str());
+          return 3;
+        }
+        swarm::nap_ms(5);
+        continue;
+      }
+      const estimator::NavState& x0 = alignment.x0;
+      coop.initialize(x0, alignment.sigmas);
+      nocoop.initialize(x0, alignment.sigmas);
+      init_ns = x0.t_gps_ns;
+      // The window after the alignment epoch is propagated now; before it, it never reaches the filter.
+      for (const auto& x : imu_window) {
+        if (x.t_gps_ns > init_ns) samples.push_back(x);
+        else ++in.stale_imu;
+      }
+      imu_window.clear();
+      last_imu_ns = init_ns;
+      next_publish_ns = (init_ns / publish_dt_ns + 1) * publish_dt_ns;
+      initialized = true;
+      std::printf("estimator: aligned at t=%.2f s from sensors after %.1f s of waiting\n",
+                  static_cast<double>(init_ns - ctx.t0_gps_ns) * 1e-9, static_cast<double>(now_ns - align_started_ns) * 1e-9);
+      for (const auto& l : alignment.report) std::printf("%s\n", l.c_str());
+      // sim/truth, when there is one, only says how good the alignment was.
+      const auto t = truth.lower_bound(init_ns - 60'000'000);
+      if (t != truth.end() && std::llabs(t->first - init_ns) <= 60'000'000) {
+        const Eigen::Vector3d e_est = estimator::euler_321_rad(x0.q_nb), e_true = estimator::euler_321_rad(t->second.q_nb);
+        Eigen::Vector3d d;
+        for (int i = 0; i < 3; ++i) d[i] = std::remainder(e_est[i] - e_true[i], 2 * swarm::kPi) / swarm::kDeg;
+        const auto dx = estimator::error_between(t->second, x0);
+        const auto r = estimator::earth::radii_of_curvature(x0.lat_rad);
+        const Eigen::Vector3d dp(dx(ei::kPosition) * (r.meridian_m + x0.height_m),
+                                 dx(ei::kPosition + 1) * (r.transverse_m + x0.height_m) * std::cos(x0.lat_rad), dx(ei::kPosition + 2));
+        std::printf("estimator: alignment error against sim/truth (not used to align): heading %.4f deg (%.2f sigma), pitch "
+                    "%.4f deg, roll %.4f deg, position %.2f m, velocity %.3f m/s\n",
+                    d.x(), std::abs(d.x()) / (alignment.sigmas.attitude_rad.z() / swarm::kDeg), d.y(), d.z(), dp.norm(),
+                    (t->second.v_ned_mps - x0.v_ned_mps).norm());
+      }
+      std::fflush(stdout);
+    }
+    for (const auto& sample : samples) {
+      const std::int64_t t_ns = sample.t_gps_ns;
       if (t_ns <= last_imu_ns) {
         ++in.stale_imu;
         continue;
       }
-      estimator::ImuSample sample;
-      sample.t_gps_ns = t_ns;
-      sample.specific_force_b_mps2 = vec(m.rates().specific_force_b_mps2());
-      sample.angular_rate_b_radps = vec(m.rates().angular_rate_b_radps());
       coop.propagate(sample);
       if (opt.compare) nocoop.propagate(sample);
       last_imu_ns = t_ns;
@@ -438,9 +869,7 @@ int run_estimator(const Options& opt) {
         cov->set_rows(static_cast<std::uint32_t>(P.rows()));
         cov->set_cols(1);
         for (int i = 0; i < P.rows(); ++i) cov->add_values(P(i, i));
-        for (const char* label : {"dlat", "dlon", "dh", "dvn", "dve", "dvd", "rho_n", "rho_e", "rho_d", "dba_x", "dba_y", "dba_z",
-                                  "dbg_x", "dbg_y", "dbg_z", "clock_bias", "clock_drift"})
-          out.add_error_state_labels(label);
+        for (const char* label : kErrorStateLabels) out.add_error_state_labels(label);
         std::uint64_t rejected = 0;
         fill_sources(out, coop, rejected);
         fill_input_sources(out, bus, in);
@@ -471,11 +900,15 @@ int run_estimator(const Options& opt) {
     if (opt.trace) std::fflush(stdout);
     swarm::nap_ms(opt.trace ? 1 : 3);
   }
+  if (!initialized && !align_truth) {
+    std::fprintf(stderr, "estimator: not aligned by the end of the run: %s\n", alignment.waiting.c_str());
+    return 3;
+  }
   std::printf("estimator: done: %llu nav/state published; rejected before fusing: %llu wrong vehicle, %llu stale IMU, "
-              "%llu unpaired cooperative halves, %llu unusable satellites\n",
+              "%llu unpaired cooperative halves, %llu unusable satellites, %llu invalid samples\n",
               static_cast<unsigned long long>(published), static_cast<unsigned long long>(in.wrong_vehicle),
               static_cast<unsigned long long>(in.stale_imu), static_cast<unsigned long long>(in.unpaired),
-              static_cast<unsigned long long>(in.unusable_sats));
+              static_cast<unsigned long long>(in.unusable_sats), static_cast<unsigned long long>(in.invalid));
   for (const auto& d : coop.deputies())
     std::printf("estimator: deputy %s fused %llu rejected %llu\n", d.deputy_id.c_str(), static_cast<unsigned long long>(d.fused),
                 static_cast<unsigned long long>(d.rejected));
@@ -495,6 +928,33 @@ void add_estimator_command(CLI::App& app, Registry& registry) {
       ->check(CLI::Range(0.1, 60.0));
   cmd->add_flag("--trace", opt->trace, "print 'trace fused ID EPOCH_MS WALL_NS' per fused cooperative epoch (latency benchmark)");
   cmd->add_flag("!--no-compare", opt->compare, "do not run the non-cooperative filter beside it");
+  cmd->add_option("--align", opt->align,
+                  "initial alignment: truth (the first sim/truth, perturbed as the batch runner does) or sensors (the "
+                  "vehicle's own imu, gnss/fix, mag and cooperative pairs; what a real vehicle needs)")
+      ->check(CLI::IsMember({"truth", "sensors"}));
+  cmd->add_option("--align-window", opt->align_window_s, "sensors: quasi-static imu window, s of sample time")
+      ->check(CLI::Range(0.5, 600.0));
+  cmd->add_option("--align-timeout", opt->align_timeout_s,
+                  "sensors: give up (exit 3) after this many s of run-clock time without an alignment; 0 waits for ever")
+      ->check(CLI::Range(0.0, 86400.0));
+  cmd->add_option("--align-max-accel", opt->align_max_force_error_mps2,
+                  "sensors: refuse a window whose mean specific-force norm is further than this from g, m/s^2")
+      ->check(CLI::Range(0.001, 5.0));
+  cmd->add_option("--align-max-spread", opt->align_max_spread_mps2,
+                  "sensors: refuse a window whose specific force spreads (RMS about its mean) beyond this, m/s^2")
+      ->check(CLI::Range(0.001, 10.0));
+  cmd->add_option("--align-max-rate", opt->align_max_rate_deg_s, "sensors: refuse a window whose mean angular rate exceeds this, deg/s")
+      ->check(CLI::Range(0.01, 90.0));
+  cmd->add_option("--mag-bias-sigma", opt->mag_bias_sigma_deg,
+                  "sensors: 1-sigma heading bias of the magnetometer (hard/soft iron), deg, added to a magnetometer heading")
+      ->check(CLI::Range(0.0, 90.0));
+  cmd->add_option("--align-speed-sigma", opt->align_speed_sigma_mps,
+                  "sensors: velocity sigma when the fix has no velocity (it starts at zero), m/s")
+      ->check(CLI::Range(0.01, 100.0));
+  cmd->add_option("--align-coop-wait", opt->align_coop_wait_s,
+                  "sensors: while deputies' baselines arrive, wait this many s of run-clock time for paired LOS (the "
+                  "cooperative heading) before aligning from the magnetometer")
+      ->check(CLI::Range(0.0, 3600.0));
   cmd->callback([&registry, opt] {
     registry.action = [opt] {
       try {
