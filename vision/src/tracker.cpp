@@ -51,10 +51,16 @@ FrameResult DeputyTracker::process(const Image& frame, std::int64_t t_frame_ns,
   bool need_full_frame = false;
   double full_frame_size = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    windows[i] = predict_search_window(camera_, predictions[i], params_.window_sigma_scale);
+    const Track& t = tracks_[predictions[i].deputy_id];
+    if (t.state == TrackState::lost && params_.lost_attitude_sigma_rad > 0.0) {
+      DeputyPrediction widened = predictions[i];
+      widened.P_att_rad2.diagonal().array() += params_.lost_attitude_sigma_rad * params_.lost_attitude_sigma_rad;
+      windows[i] = predict_search_window(camera_, widened, params_.window_sigma_scale);
+    } else {
+      windows[i] = predict_search_window(camera_, predictions[i], params_.window_sigma_scale);
+    }
     const SearchWindow& w = windows[i];
     if (!w.ok() || !w.in_view) continue;
-    const Track& t = tracks_[predictions[i].deputy_id];
     if (t.state == TrackState::lost && params_.full_frame_when_lost && background == nullptr) {
       need_full_frame = true;
       full_frame_size = std::max(full_frame_size, w.expected_size_px);

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <random>
 
 #include "coopnav/vision/association.hpp"
@@ -126,6 +127,44 @@ TEST(Tracker, DeputyLeavingTheFieldOfViewIsLostAndReacquired) {
   ASSERT_NE(back, states.end()) << "never reacquired";
   EXPECT_TRUE(full_frame[static_cast<std::size_t>(back - states.begin())]);  // acquisition over the whole frame
   EXPECT_EQ(*(back + 1), TrackState::tracking);
+}
+
+TEST(Tracker, ConfidentlyWrongAttitudeIsReacquiredOnceLost) {
+  // The attitude estimate is 2 deg off in heading but claims 0.1 deg (a heading held by a biased
+  // magnetometer): the deputy sits 66 px from the prediction, far outside its gate. Once lost,
+  // the gate widens by TrackerParams::lost_attitude_sigma_rad and the deputy is measured again.
+  const CameraModel cam = window_camera(640, 480);
+  const FrameRenderer renderer(cam, RendererParams{});
+  const Eigen::Vector3d r = deputy_at(cam, {320.0, 240.0}, 10.0);
+  DeputyPrediction p = predict(cam, 3, r);
+  p.q_nb = Eigen::Quaterniond(Eigen::AngleAxisd(2.0 * std::numbers::pi / 180.0, Eigen::Vector3d::UnitZ()));
+  p.P_att_rad2 = Eigen::Matrix3d::Identity() * std::pow(0.1 * std::numbers::pi / 180.0, 2);
+  for (const double lost_sigma_rad : {0.0, TrackerParams{}.lost_attitude_sigma_rad}) {
+    TrackerParams params;
+    params.lost_attitude_sigma_rad = lost_sigma_rad;
+    DeputyTracker tracker(cam, params);
+    int measured = 0;
+    for (int k = 0; k < 8; ++k) {
+      const RenderedFrame f = renderer.render(k, {{3, r, 0.65, 0.3, 0.6}});
+      const FrameResult res = tracker.process(f.image, k, {p});
+      ASSERT_TRUE(res.ok()) << res.error;
+      if (res.observations[0].measured) {
+        ++measured;
+        EXPECT_LT((res.observations[0].pixel_px - Eigen::Vector2d(320.0, 240.0)).norm(), 1.0);
+        EXPECT_EQ(res.observations[0].state, TrackState::reacquired) << "frame " << k;
+      } else {
+        EXPECT_EQ(res.observations[0].reason, "no detection within the gate");
+      }
+    }
+    if (lost_sigma_rad == 0.0) {
+      EXPECT_EQ(measured, 0) << "the prediction's own gate should exclude a 2 deg error";
+    } else {
+      // A new deputy starts lost: the widened gate takes it at once (frame 0); tracking then
+      // uses the prediction's own gate, misses until lost (frames 1-3) and reacquires (frame 4).
+      // In the live swarm the estimator fuses the reacquired LOS and its heading comes right.
+      EXPECT_EQ(measured, 2);
+    }
+  }
 }
 
 TEST(Tracker, BadInputIsAnErrorNotACrash) {

@@ -4,6 +4,8 @@
 //  - with deputies: the heading comes from the cooperative fit of paired baselines and LOS (the
 //    camera searching where the coarse, magnetometer-aligned nav/state points it), and the
 //    closing errors against sim/truth stay close to those of the truth-initialised run;
+//  - with deputies but no wait for paired LOS: a magnetometer heading, 2 deg off, that the
+//    camera's reacquisition of the lost deputies corrects;
 //  - without deputies: the heading comes from the magnetometer, within its stated sigma;
 //  - without any gnss/fix: the estimator says why it waits and gives up at --align-timeout.
 // All times below are simulated seconds since the scenario start.
@@ -113,12 +115,13 @@ struct SwarmRun {
   std::vector<std::string> estimator_lines;
   std::string report;
 };
-SwarmRun run_swarm(int domain, double duration_s, const std::string& align) {
+SwarmRun run_swarm(int domain, double duration_s, const std::string& align, std::vector<std::string> estimator_args = {}) {
   Swarm s(domain, duration_s, 6.0);
   auto& sensors = s.start("sensors", "chief");
   auto& gnss = s.start("gnss", "chief", {"--cdgnss"});
   auto& vision = s.start("vision", "chief");
-  auto& estimator = s.start("estimator", "chief", {"--align", align});
+  estimator_args.insert(estimator_args.begin(), {"--align", align});
+  auto& estimator = s.start("estimator", "chief", estimator_args);
   auto& deputy1 = s.start("gnss", "deputy1");
   auto& deputy2 = s.start("gnss", "deputy2");
   for (ChildProcess* p : {&sensors, &gnss, &vision, &deputy1, &deputy2})
@@ -177,6 +180,31 @@ TEST_F(SensorAlignment, CooperativeHeadingAndFinalErrorsCloseToTheTruthStart) {
     EXPECT_LT(a.gyro[i], 1.5 * r.gyro[i] + 5e-6) << "gyro bias axis " << i;
   }
   EXPECT_LT(a.att[0], 0.2 * run.nocoop->att[0]) << "heading: cooperation did not remove the magnetometer bias";
+}
+
+// A magnetometer start with deputies in view (--align-coop-wait 0: no wait for paired LOS): the
+// heading is off by the compass's 2 deg bias while its covariance shrinks under the
+// magnetometer updates, so the camera's first gates miss the deputies. Lost tracks search
+// with a widened gate (vision::TrackerParams::lost_attitude_sigma_rad): the deputies are
+// reacquired, fused, and the cooperative filter's heading is freed of the bias.
+TEST_F(SensorAlignment, MagnetometerStartWithDeputiesIsCorrectedByTheCamera) {
+  const SwarmRun run = run_swarm(209, 90.0, "sensors", {"--align-coop-wait", "0"});
+  ASSERT_TRUE(run.coop && run.nocoop) << run.report;
+  std::optional<std::string> heading;
+  std::size_t fused[2] = {0, 0};
+  for (const std::string& l : run.estimator_lines) {
+    if (l.find("estimator: alignment heading ") == 0) heading = l;
+    for (int d = 0; d < 2; ++d) {
+      const std::string key = "estimator: deputy deputy" + std::to_string(d + 1) + " fused ";
+      if (l.find(key) == 0) fused[d] = std::stoul(l.substr(key.size()));
+    }
+  }
+  ASSERT_TRUE(heading) << run.report;
+  EXPECT_NE(heading->find("from magnetometer ("), std::string::npos) << *heading;
+  EXPECT_GT(fused[0], 40u) << run.report;  // about 80 cooperative epochs after the alignment
+  EXPECT_GT(fused[1], 40u) << run.report;
+  EXPECT_GT(run.nocoop->att[0], 0.5) << "the compass bias should remain without cooperation";
+  EXPECT_LT(run.coop->att[0], 0.2 * run.nocoop->att[0]) << "heading: the camera never corrected the magnetometer start";
 }
 
 // Chief alone (no deputy, no camera): the heading comes from the magnetometer, within 3 of its

@@ -56,6 +56,10 @@ struct TrackerParams {
   int frames_to_lost = 3;
   bool full_frame_when_lost = true;
   double window_sigma_scale = 3.0;
+  // A lost deputy's gate adds this attitude sigma (per axis) to the prediction's: a track lost
+  // because the attitude estimate is confidently wrong (e.g. a heading held by a biased
+  // magnetometer, before any cooperative update) is reacquired when the camera sees it again.
+  double lost_attitude_sigma_rad = 5.0 * 3.14159265358979323846 / 180.0;
 };
 
 class DeputyTracker {
