@@ -733,8 +733,11 @@ int run_estimator(const Options& opt) {
         bool deputies_heard = false;
         for (const auto& [key, half] : partial)
           if (half.baseline && key.first * 1'000'000 >= imu_window.front().t_gps_ns) deputies_heard = true;
+        // --align-coop-wait 0: no wait, so no coarse nav/state either (the camera then has no
+        // attitude before the alignment, and the heading comes from the magnetometer).
         const bool within_coop_wait =
-            coarse_since_ns == 0 || static_cast<double>(now_ns - coarse_since_ns) * 1e-9 < opt.align_coop_wait_s;
+            opt.align_coop_wait_s > 0.0 &&
+            (coarse_since_ns == 0 || static_cast<double>(now_ns - coarse_since_ns) * 1e-9 < opt.align_coop_wait_s);
         alignment = align_from_sensors(opt, coop_config, imu_window, fixes, any_fix, mags, coop_ready,
                                        deputies_heard && within_coop_wait);
         if (alignment.coarse && coarse_since_ns == 0) coarse_since_ns = now_ns;
