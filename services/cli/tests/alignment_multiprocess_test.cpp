@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "coopnav/testing/processes.hpp"
+#include "live_swarm.hpp"
 
 namespace {
 
@@ -30,13 +31,7 @@ using namespace std::chrono_literals;
 using coopnav::testing::ChildProcess;
 using coopnav::testing::ProcessGroup;
 
-const std::string kCoopnav = COOPNAV_EXE;
-const std::string kScenario = std::string(COOPNAV_SOURCE_DIR) + "/sim/scenarios/paper/mu0_dchi70_r100.yaml";
 constexpr double kRate = 10.0;  // simulated seconds per wall second
-
-std::int64_t unix_now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
 
 // The number after `key ` in a log line; nullopt when absent.
 std::optional<double> number_after(const std::string& line, const std::string& key) {
@@ -75,28 +70,9 @@ std::optional<std::string> line_with(const ChildProcess& p, const std::string& t
   return std::nullopt;
 }
 
-struct Swarm {
-  ProcessGroup group;
-  std::string clock;
-  int domain;
-  double duration_s;
-  std::int64_t anchor_ns;
-
-  Swarm(int domain_id, double duration, double lead_wall_s) : domain(domain_id), duration_s(duration) {
-    anchor_ns = unix_now_ns() + static_cast<std::int64_t>(lead_wall_s * 1e9);
-    clock = "sim:scenario:10:" + std::to_string(anchor_ns);
-  }
-  ChildProcess& start(const std::string& name, const std::string& vehicle, std::vector<std::string> extra = {}) {
-    std::vector<std::string> argv{kCoopnav, name, "--vehicle", vehicle, "--domain", std::to_string(domain), "--dds",
-                                  vehicle == "chief" ? "cyclone" : "fastdds", "--scenario", kScenario, "--clock", clock,
-                                  "--duration", std::to_string(duration_s)};
-    argv.insert(argv.end(), extra.begin(), extra.end());
-    return group.start(argv, vehicle + "/" + name);
-  }
-  std::chrono::milliseconds wall_until_end(double slack_s) const {
-    const double left_s = (static_cast<double>(anchor_ns - unix_now_ns()) * 1e-9) + duration_s / kRate + slack_s;
-    return std::chrono::milliseconds(static_cast<long long>(std::max(1.0, left_s) * 1000));
-  }
+// The demo's swarm at kRate.
+struct Swarm : coopnav::testing::LiveSwarm {
+  Swarm(int domain_id, double duration, double lead_wall_s) : LiveSwarm(domain_id, kRate, duration, lead_wall_s) {}
 };
 
 class SensorAlignment : public ::testing::Test {

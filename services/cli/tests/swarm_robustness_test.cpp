@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "coopnav/testing/processes.hpp"
+#include "live_swarm.hpp"
 
 namespace {
 
@@ -30,13 +31,11 @@ using namespace std::chrono_literals;
 using coopnav::testing::ChildProcess;
 using coopnav::testing::ProcessGroup;
 
-const std::string kCoopnav = COOPNAV_EXE;
+const std::string kCoopnav = coopnav::testing::LiveSwarm::kCoopnav;
 const std::string kRogue = COOPNAV_ROGUE_EXE;
-const std::string kScenario = std::string(COOPNAV_SOURCE_DIR) + "/sim/scenarios/paper/mu0_dchi70_r100.yaml";
+const std::string kScenario = coopnav::testing::LiveSwarm::kScenario;
 
-std::int64_t unix_now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
+using coopnav::testing::unix_now_ns;
 
 // The number after "key": in a JSON line (or after "key " in a log line when `json` is false); nullopt when absent.
 std::optional<double> number_after(const std::string& line, const std::string& key, bool json = true) {
@@ -102,49 +101,7 @@ Traffic traffic_at(const std::vector<Traffic>& v, double t_s) {
   return best;
 }
 
-struct Swarm {
-  ProcessGroup group;
-  std::string clock;
-  int domain;
-  double rate;
-  double duration_s;
-  std::int64_t anchor_ns;
-  std::string chief_dds = "cyclone", deputy_dds = "fastdds";
-
-  Swarm(int domain_id, double rate_x, double duration, double lead_wall_s)
-      : domain(domain_id), rate(rate_x), duration_s(duration) {
-    anchor_ns = unix_now_ns() + static_cast<std::int64_t>(lead_wall_s * 1e9);
-    char r[16];
-    std::snprintf(r, sizeof r, "%g", rate);
-    clock = std::string("sim:scenario:") + r + ":" + std::to_string(anchor_ns);
-  }
-  std::vector<std::string> service(const std::string& name, const std::string& vehicle, std::vector<std::string> extra = {}) const {
-    const std::string& dds = vehicle == "chief" ? chief_dds : deputy_dds;
-    std::vector<std::string> argv{kCoopnav, name, "--vehicle", vehicle, "--domain", std::to_string(domain), "--dds", dds,
-                                  "--scenario", kScenario, "--clock", clock, "--duration", std::to_string(duration_s)};
-    argv.insert(argv.end(), extra.begin(), extra.end());
-    return argv;
-  }
-  ChildProcess& start(const std::string& name, const std::string& vehicle, const std::string& label = {}) {
-    return group.start(service(name, vehicle, name == "gnss" && vehicle == "chief" ? std::vector<std::string>{"--cdgnss"}
-                                                                                    : std::vector<std::string>{}),
-                       label.empty() ? vehicle + "/" + name : label);
-  }
-  ChildProcess& start_monitor() {
-    return group.start({kCoopnav, "monitor", "--json", "--interval", "0.5", "--domain", std::to_string(domain), "--dds", chief_dds,
-                        "--scenario", kScenario, "--clock", clock, "--until", std::to_string(duration_s + 2)},
-                       "monitor");
-  }
-  void wait_until_sim(double t_s) const {
-    const std::int64_t wall_ns = anchor_ns + static_cast<std::int64_t>(t_s / rate * 1e9);
-    const std::int64_t d = wall_ns - unix_now_ns();
-    if (d > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(d));
-  }
-  std::chrono::milliseconds wall_until_end(double slack_s) const {
-    const double left_s = (static_cast<double>(anchor_ns - unix_now_ns()) * 1e-9) + duration_s / rate + slack_s;
-    return std::chrono::milliseconds(static_cast<long long>(std::max(1.0, left_s) * 1000));
-  }
-};
+using Swarm = coopnav::testing::LiveSwarm;
 
 class SwarmRobustness : public ::testing::Test {
  protected:
@@ -163,7 +120,7 @@ TEST_F(SwarmRobustness, VisionAndEstimatorRestartMixedVendors) {
   Swarm s(192, 4.0, 100.0, 4.0);
   auto& monitor = s.start_monitor();
   auto& sensors = s.start("sensors", "chief");
-  auto& gnss = s.start("gnss", "chief");
+  auto& gnss = s.start("gnss", "chief", {"--cdgnss"});
   auto* vision = &s.start("vision", "chief");
   auto* estimator = &s.start("estimator", "chief");
   auto& deputy1 = s.start("gnss", "deputy1");
@@ -177,14 +134,14 @@ TEST_F(SwarmRobustness, VisionAndEstimatorRestartMixedVendors) {
   EXPECT_EQ(vision->wait_exit(5s), 128 + SIGKILL);
   s.wait_until_sim(31.0);
   others_running("while vision was down", {&monitor, &sensors, &gnss, estimator, &deputy1, &deputy2});
-  vision = &s.start("vision", "chief", "chief/vision again");
+  vision = &s.start("vision", "chief", {}, "chief/vision again");
 
   s.wait_until_sim(45.0);
   estimator->signal(SIGKILL);
   EXPECT_EQ(estimator->wait_exit(5s), 128 + SIGKILL);
   s.wait_until_sim(50.0);
   others_running("while the estimator was down", {&monitor, &sensors, &gnss, vision, &deputy1, &deputy2});
-  estimator = &s.start("estimator", "chief", "chief/estimator again");
+  estimator = &s.start("estimator", "chief", {}, "chief/estimator again");
 
   for (ChildProcess* p : {&sensors, &gnss, vision, &deputy1, &deputy2, &monitor})
     EXPECT_EQ(p->wait_exit(s.wall_until_end(25)), 0) << p->name() << "\n" << s.group.report();
@@ -255,7 +212,7 @@ TEST_F(SwarmRobustness, RoguePublisherIsCountedAndRejectedMixedVendors) {
   Swarm s(193, 4.0, 60.0, 4.0);
   auto& monitor = s.start_monitor();
   auto& sensors = s.start("sensors", "chief");
-  auto& gnss = s.start("gnss", "chief");
+  auto& gnss = s.start("gnss", "chief", {"--cdgnss"});
   auto& vision = s.start("vision", "chief");
   auto& estimator = s.start("estimator", "chief");
   auto& deputy1 = s.start("gnss", "deputy1");
@@ -384,7 +341,7 @@ TEST_F(SwarmRobustness, LiveMatchesBatchMixedVendors) {
   ASSERT_EQ(batch.wait_exit(60s), 0) << batch.output();
   Swarm s(194, 10.0, kAccuracyDuration_s, 6.0);
   auto& sensors = s.start("sensors", "chief");
-  auto& gnss = s.start("gnss", "chief");
+  auto& gnss = s.start("gnss", "chief", {"--cdgnss"});
   auto& vision = s.start("vision", "chief");
   auto& estimator = s.start("estimator", "chief");
   auto& deputy1 = s.start("gnss", "deputy1");
