@@ -44,22 +44,12 @@ std::optional<double> number_after(const std::string& line, const std::string& k
   }
 }
 
-std::optional<std::array<double, 3>> triple_after(const std::string& line, const std::string& label) {
-  const auto p = line.find(label + " [");
-  if (p == std::string::npos) return std::nullopt;
-  std::array<double, 3> v{};
-  if (std::sscanf(line.c_str() + p + label.size() + 2, "%lf %lf %lf", &v[0], &v[1], &v[2]) != 3) return std::nullopt;
-  return v;
-}
+using coopnav::testing::Rms;  // att: heading, pitch, roll (deg)
 
-struct Rms {
-  std::array<double, 3> acc{}, gyro{}, att{};  // att: heading, pitch, roll (deg)
-};
 std::optional<Rms> summary_of(const ChildProcess& estimator, const std::string& label) {
   for (const std::string& l : estimator.lines()) {
     if (l.find("estimator: summary " + label + " ") == std::string::npos) continue;
-    const auto a = triple_after(l, "acc bias RMS"), g = triple_after(l, "gyro bias RMS"), t = triple_after(l, "att RMS");
-    if (a && g && t) return Rms{*a, *g, *t};
+    if (const auto r = coopnav::testing::rms_of(l)) return r;
   }
   return std::nullopt;
 }

@@ -5,9 +5,11 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -18,6 +20,27 @@ namespace coopnav::testing {
 
 inline std::int64_t unix_now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+// The RMS errors of an estimator summary line ("... acc bias RMS [a b c] m/s^2  gyro bias RMS
+// [...] rad/s  att RMS [heading pitch roll] deg"), as the estimator and the batch runner print them.
+struct Rms {
+  std::array<double, 3> acc{}, gyro{}, att{};
+};
+
+// Three numbers after `label [` in a line; nullopt when absent.
+inline std::optional<std::array<double, 3>> triple_after(const std::string& line, const std::string& label) {
+  const auto p = line.find(label + " [");
+  if (p == std::string::npos) return std::nullopt;
+  std::array<double, 3> v{};
+  if (std::sscanf(line.c_str() + p + label.size() + 2, "%lf %lf %lf", &v[0], &v[1], &v[2]) != 3) return std::nullopt;
+  return v;
+}
+
+inline std::optional<Rms> rms_of(const std::string& line) {
+  const auto a = triple_after(line, "acc bias RMS"), g = triple_after(line, "gyro bias RMS"), t = triple_after(line, "att RMS");
+  if (!a || !g || !t) return std::nullopt;
+  return Rms{*a, *g, *t};
 }
 
 struct LiveSwarm {

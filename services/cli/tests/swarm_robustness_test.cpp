@@ -299,23 +299,8 @@ TEST_F(SwarmRobustness, RoguePublisherIsCountedAndRejectedMixedVendors) {
 
 // ------------------------------------------------------------------ live vs batch
 
-// Three numbers after `label [` in a summary line ("acc bias RMS [a b c]").
-std::optional<std::array<double, 3>> triple_after(const std::string& line, const std::string& label) {
-  const auto p = line.find(label + " [");
-  if (p == std::string::npos) return std::nullopt;
-  std::array<double, 3> v{};
-  if (std::sscanf(line.c_str() + p + label.size() + 2, "%lf %lf %lf", &v[0], &v[1], &v[2]) != 3) return std::nullopt;
-  return v;
-}
-
-struct Rms {
-  std::array<double, 3> acc{}, gyro{}, att{};
-};
-std::optional<Rms> rms_of(const std::string& line) {
-  const auto a = triple_after(line, "acc bias RMS"), g = triple_after(line, "gyro bias RMS"), t = triple_after(line, "att RMS");
-  if (!a || !g || !t) return std::nullopt;
-  return Rms{*a, *g, *t};
-}
+using coopnav::testing::Rms;
+using coopnav::testing::rms_of;
 
 // The live demo's scenario shortened to kAccuracyDuration_s, live at 10x and in the batch
 // simulator with the same seed. Both see the same noise streams (every process draws them
