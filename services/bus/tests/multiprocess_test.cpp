@@ -42,22 +42,39 @@ std::vector<std::string> probe(const std::string& mode, Vendor v, int domain, co
 }
 
 // Writer process -> reader process on one topic: `count` messages, each compared field by field.
+// A best-effort stream may lose its first samples while discovery completes on the
+// reader's side (Fast DDS matches the writer's side first), so there the writer
+// streams until the reader has `count` consecutive samples; reliable topics must
+// deliver exactly the `count` that were written.
 void expect_transfer(Vendor writer, Vendor reader, int domain, std::string_view topic, int count,
                      const std::string& writer_config = {}, const std::string& reader_config = {}) {
+  const bool best_effort = find_topic(topic).qos == QosClass::sensor_stream;
   ProcessGroup group;
   auto& sub = group.start(probe("sub", reader, domain, "chief", topic,
                                 {"--expect", std::to_string(count), "--timeout-ms", "15000", "--dds-config",
                                  reader_config}), "sub");
   ASSERT_TRUE(sub.wait_for_line("READY", 10s)) << group.report();
   auto& pub = group.start(probe("pub", writer, domain, "deputy1", topic,
-                                {"--count", std::to_string(count), "--period-ms", "20", "--wait-readers", "1",
-                                 "--linger-ms", "500", "--dds-config", writer_config}), "pub");
+                                {"--count", best_effort ? "-1" : std::to_string(count), "--period-ms", "20",
+                                 "--wait-readers", "1", "--linger-ms", best_effort ? "-1" : "500", "--dds-config",
+                                 writer_config}), "pub");
   ASSERT_TRUE(sub.wait_for_line("DONE", 20s)) << group.report();
   EXPECT_EQ(sub.wait_exit(5s), 0) << group.report();
   EXPECT_EQ(sub.count_lines(" ok"), static_cast<std::size_t>(count)) << topic << "\n" << group.report();
   EXPECT_EQ(sub.count_lines("mismatch"), 0u) << group.report();
   EXPECT_TRUE(sub.wait_for_line("PEER joined deputy1", 1s)) << group.report();
-  EXPECT_TRUE(pub.wait_for_line("PUBLISHED " + std::to_string(count), 5s)) << group.report();
+  if (best_effort) {
+    const auto first = sub.wait_for_line("MSG deputy1 ", 1s);
+    ASSERT_TRUE(first) << group.report();
+    const std::uint64_t first_seq = std::stoull(first->substr(std::string("MSG deputy1 ").size()));
+    for (std::uint64_t seq = first_seq; seq < first_seq + static_cast<std::uint64_t>(count); ++seq) {
+      EXPECT_TRUE(sub.wait_for_line("MSG deputy1 " + std::to_string(seq) + " ok", 1s)) << group.report();
+    }
+    pub.signal(SIGTERM);
+    EXPECT_EQ(pub.wait_exit(5s), 0) << group.report();
+  } else {
+    EXPECT_TRUE(pub.wait_for_line("PUBLISHED " + std::to_string(count), 5s)) << group.report();
+  }
 }
 
 class CrossProcess : public MultiProcess, public ::testing::WithParamInterface<Vendor> {};
