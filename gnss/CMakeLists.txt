@@ -11,6 +11,8 @@ coopnav_library(NAME gnss
     src/receiver.cpp
     src/byte_stream.cpp
     src/observable_simulator.cpp
+    src/code_observables.cpp
+    src/plain_file.cpp
     src/rtklib_callbacks.cpp
   PUBLIC_LIBS Eigen3::Eigen
   PRIVATE_LIBS coopnav::rtklib)

@@ -258,4 +258,28 @@ MagneticHeading heading_from_compass(std::span<const double> magnetic_heading_ra
   return h;
 }
 
+CourseHeading heading_from_course(const Eigen::Vector3d& v_ned_mps, const Eigen::Matrix2d& cov_v_ne_m2ps2,
+                                  double min_speed_mps, double misalignment_sigma_rad) {
+  CourseHeading h;
+  auto refuse = [&h](std::string_view why) {
+    h.ok = false;
+    h.reason = why;
+    return h;
+  };
+  if (!v_ned_mps.allFinite() || !cov_v_ne_m2ps2.allFinite() || !std::isfinite(min_speed_mps) ||
+      !std::isfinite(misalignment_sigma_rad) || misalignment_sigma_rad < 0.0 || min_speed_mps <= 0.0)
+    return refuse("non-finite velocity, covariance or options");
+  h.speed_mps = v_ned_mps.head<2>().norm();
+  if (h.speed_mps < min_speed_mps) return refuse("horizontal speed below the minimum for a course");
+  h.heading_rad = std::atan2(v_ned_mps.y(), v_ned_mps.x());
+  // Cross-track unit vector: the velocity error along it turns the course by sigma / speed.
+  const Eigen::Vector2d across(-v_ned_mps.y() / h.speed_mps, v_ned_mps.x() / h.speed_mps);
+  const double cross_var_m2ps2 = std::max(0.0, across.dot(cov_v_ne_m2ps2 * across));
+  const double course_var = cross_var_m2ps2 / (h.speed_mps * h.speed_mps);
+  h.sigma_rad = std::sqrt(course_var + misalignment_sigma_rad * misalignment_sigma_rad);
+  h.ok = true;
+  return h;
+}
+
 }  // namespace coopnav::estimator
+

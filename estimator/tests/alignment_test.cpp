@@ -232,5 +232,36 @@ TEST(MagnetometerHeading, BadInputIsRefusedWithAReason) {
   refused(heading_from_compass(std::vector<double>(3, 0.1), 1.0 * kDeg, o), "options");
 }
 
+TEST(CourseHeading, SigmaMatchesTheMonteCarloAndSlowMotionIsRefused) {
+  std::mt19937 rng(13);
+  std::normal_distribution<double> unit(0.0, 1.0);
+  const double heading_rad = 2.5, speed_mps = 1.2, sigma_v_mps = 0.08, misalignment_rad = 0.1;
+  const Eigen::Vector3d v(speed_mps * std::cos(heading_rad), speed_mps * std::sin(heading_rad), 0.05);
+  const Eigen::Matrix2d cov = Eigen::Matrix2d::Identity() * sigma_v_mps * sigma_v_mps;
+  double sum_sq = 0.0, sum_sigma = 0.0;
+  constexpr int kRuns = 4000;
+  for (int i = 0; i < kRuns; ++i) {
+    // The body points off the course by the misalignment; the measured velocity is noisy.
+    const double body_rad = heading_rad + misalignment_rad * unit(rng);
+    const Eigen::Vector3d v_meas = v + Eigen::Vector3d(sigma_v_mps * unit(rng), sigma_v_mps * unit(rng), 0.0);
+    const CourseHeading h = heading_from_course(v_meas, cov, 0.5, misalignment_rad);
+    ASSERT_TRUE(h.ok) << h.reason;
+    const double e = std::remainder(h.heading_rad - body_rad, 2.0 * std::numbers::pi);
+    sum_sq += e * e;
+    sum_sigma += h.sigma_rad;
+  }
+  const double ratio = std::sqrt(sum_sq / kRuns) / (sum_sigma / kRuns);
+  std::printf("course heading: Monte Carlo RMS error over the stated sigma %.3f\n", ratio);
+  EXPECT_NEAR(ratio, 1.0, 0.06);
+
+  const CourseHeading slow = heading_from_course(Eigen::Vector3d(0.3, 0.1, 0.0), cov, 0.5, misalignment_rad);
+  EXPECT_FALSE(slow.ok);
+  EXPECT_FALSE(slow.reason.empty());
+  EXPECT_NEAR(slow.speed_mps, std::hypot(0.3, 0.1), 1e-12);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(heading_from_course(Eigen::Vector3d(nan, 1.0, 0.0), cov, 0.5, 0.1).ok);
+  EXPECT_FALSE(heading_from_course(v, cov, 0.5, -1.0).ok);
+}
+
 }  // namespace
 }  // namespace coopnav::estimator

@@ -11,6 +11,7 @@
 
 #include "navigation_data_impl.hpp"
 #include "rtklib_convert.hpp"
+#include "plain_file.hpp"
 
 namespace coopnav::gnss {
 
@@ -47,7 +48,8 @@ NavigationData NavigationData::from_rinex(const std::vector<std::string>& paths)
     } else {
       throw std::runtime_error("cannot open RINEX navigation file '" + path + "'");
     }
-    if (readrnx(path.c_str(), 0, "", nullptr, &data.impl_->nav, nullptr) <= 0) {
+    const PlainFile plain(path);
+    if (readrnx(plain.path().c_str(), 0, "", nullptr, &data.impl_->nav, nullptr) <= 0) {
       throw std::runtime_error("'" + path + "' is not a readable RINEX navigation file");
     }
   }

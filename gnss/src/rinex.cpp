@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "rtklib_convert.hpp"
+#include "plain_file.hpp"
 
 namespace coopnav::gnss {
 namespace {
@@ -26,7 +27,8 @@ RinexObservations read_rinex_observations(const std::string& path, std::uint8_t 
   }
   ObsFile file;
   auto sta = std::make_unique<sta_t>();  // sta_t is large and zero-initialised
-  if (readrnx(path.c_str(), receiver, "", &file.obs, nullptr, sta.get()) <= 0 || file.obs.n <= 0) {
+  const PlainFile plain(path);
+  if (readrnx(plain.path().c_str(), receiver, "", &file.obs, nullptr, sta.get()) <= 0 || file.obs.n <= 0) {
     throw std::runtime_error("'" + path + "' holds no RINEX observations");
   }
   sortobs(&file.obs);

@@ -7,6 +7,7 @@
 #include "observation_checks.hpp"
 #include "rtklib_convert.hpp"
 #include "spp_internal.hpp"
+#include "plain_file.hpp"
 
 namespace coopnav::gnss {
 namespace {
@@ -26,7 +27,8 @@ SppRun solve_spp_rinex(const std::string& obs_path, const std::string& nav_path,
   } else {
     throw std::runtime_error("cannot open RINEX observation file '" + obs_path + "'");
   }
-  if (readrnx(obs_path.c_str(), 1, "", &file.obs, nullptr, nullptr) <= 0 || file.obs.n <= 0) {
+  const PlainFile plain(obs_path);
+  if (readrnx(plain.path().c_str(), 1, "", &file.obs, nullptr, nullptr) <= 0 || file.obs.n <= 0) {
     throw std::runtime_error("'" + obs_path + "' holds no RINEX observations");
   }
   sortobs(&file.obs);

@@ -5,11 +5,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <fstream>
 #include <sstream>
 #include <vector>
 
 #include "coopnav/gnss/cdgnss_rinex.hpp"
+#include "coopnav/gnss/rinex.hpp"
 #include "coopnav/testing/data.hpp"
 
 namespace coopnav::gnss {
@@ -120,6 +124,43 @@ void run_against_truth(CdgnssMode mode, const char* label) {
 TEST(SpirentRtk, MovingBaseBaselineAgainstTruth) { run_against_truth(CdgnssMode::moving_base, "moving-base"); }
 
 TEST(SpirentRtk, KinematicBaselineAgainstTruth) { run_against_truth(CdgnssMode::kinematic, "kinematic"); }
+
+// RTKLIB alone uncompresses a .gz beside the original and deletes it after reading, so parallel
+// readers (ctest -j, two services) took the file from each other. Each reader now has its own copy.
+TEST(CompressedRinex, ParallelReadersEachReadTheWholeFile) {
+  const auto dir = testing::data_file(testing::shared_data_dir(), "gnss/instinct_spirent_rtk");
+  COOPNAV_REQUIRE_DATA(dir, "gnss/instinct_spirent_rtk");
+  const std::string path = (*dir / "Base-static_MO_Spirent.obs.gz").string();
+  const std::size_t epochs = read_rinex_observations(path).epochs.size();
+  ASSERT_GE(epochs, 600u);
+  // Four processes read it three times each, at once; each exits with its count of bad reads.
+  std::vector<pid_t> children;
+  for (int i = 0; i < 4; ++i) {
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      int bad = 0;
+      for (int k = 0; k < 3; ++k) {
+        try {
+          bad += read_rinex_observations(path).epochs.size() == epochs ? 0 : 1;
+        } catch (const std::exception&) {
+          ++bad;
+        }
+      }
+      ::_exit(bad);
+    }
+    children.push_back(pid);
+  }
+  int bad_reads = 0;
+  for (pid_t pid : children) {
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status));
+    bad_reads += WEXITSTATUS(status);
+  }
+  EXPECT_EQ(bad_reads, 0);
+  EXPECT_FALSE(std::filesystem::exists(*dir / "Base-static_MO_Spirent.obs"));  // nothing written beside the data
+}
 
 }  // namespace
 }  // namespace coopnav::gnss

@@ -13,6 +13,7 @@ add_executable(coopnav
   imu_log.cpp
   vision_command.cpp
   estimator_command.cpp
+  vehicle_config.cpp
   monitor_command.cpp
   launch_command.cpp)
 target_compile_options(coopnav PRIVATE ${COOPNAV_WARNINGS})
@@ -125,7 +126,16 @@ add_dependencies(source_multiprocess_tests coopnav coopnav_source_listener)
 
 # gnss/raw conversions at the bus edge (round trip, bad input counted), source syntax, IMU logs.
 coopnav_test(NAME cli_unit_tests LABEL unit
-  SOURCES tests/raw_messages_test.cpp tests/receiver_source_test.cpp tests/imu_log_test.cpp raw_messages.cpp
-          receiver_source.cpp imu_log.cpp
-  LIBS coopnav::gnss coopnav::estimator coopnav::msgs coopnav::test_support)
+  SOURCES tests/raw_messages_test.cpp tests/receiver_source_test.cpp tests/imu_log_test.cpp tests/vehicle_config_test.cpp
+          raw_messages.cpp receiver_source.cpp imu_log.cpp vehicle_config.cpp
+  LIBS coopnav::gnss coopnav::estimator coopnav::sim coopnav::msgs coopnav::test_support yaml-cpp)
 target_include_directories(cli_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(cli_unit_tests PRIVATE COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# A real vehicle end to end: the walk recording through gnss, sensors and estimator processes.
+coopnav_test(NAME vehicle_chain_multiprocess_tests LABEL multiprocess TIMEOUT 180
+  SOURCES tests/vehicle_chain_test.cpp
+  LIBS coopnav::gnss)
+target_compile_definitions(vehicle_chain_multiprocess_tests PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>"
+  COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(vehicle_chain_multiprocess_tests coopnav)

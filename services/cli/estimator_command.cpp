@@ -2,20 +2,29 @@
 // Subscribes to its own vehicle's imu, mag and gnss/raw, to cdgnss/baseline and vision/los
 // (paired per deputy and epoch into the cooperative measurement, eqs. 8-11), and publishes
 // coopnav/nav/state at --rate. A second filter without cooperation runs beside it for the
-// closing comparison. Satellite orbits come from the scenario's navigation file (the
-// gnss/ephemeris stream is not simulated yet). Initial alignment (--align):
+// closing comparison. Its configuration is the scenario (simulation: orbits from the scenario's
+// navigation file, the measurement-level pseudoranges of the simulator) or, for a real vehicle,
+// --vehicle-config FILE (vehicle_config.hpp): orbits and the broadcast ionosphere from
+// gnss/ephemeris, pseudoranges through gnss::code_observables (two-band ionosphere-free or
+// Klobuchar, Saastamoinen troposphere), --align sensors, and the run clock of --clock (the
+// system clock by default). Initial alignment (--align):
 //   truth (default): the first sim/truth of the vehicle perturbed by one draw of the initial
 //     covariance, as the batch runner does;
 //   sensors: from the vehicle's own data only (a real vehicle has no sim/truth): levelling from
 //     a sliding window of quasi-static imu samples, heading from the cooperative fit of the
 //     window's paired cdgnss/baseline and vision/los (else the magnetometer), position and
 //     velocity from its gnss/fix, the covariance from the alignment itself (docs/swarm.md).
+//     A vehicle file may take the heading from the course over ground instead: the filter then
+//     starts levelled with its heading unknown (nav/state mode aligning) and takes the course
+//     once the horizontal speed has held above the file's minimum for a second.
 //     sim/truth, when present, serves only the reports (alignment error, closing summary).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <deque>
 #include <exception>
+#include <fstream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -31,9 +40,11 @@
 #include "coopnav/estimator/cooperative_filter.hpp"
 #include "coopnav/estimator/earth.hpp"
 #include "coopnav/estimator/geodesy.hpp"
+#include "coopnav/gnss/code_observables.hpp"
 #include "coopnav/gnss/navigation_data.hpp"
 #include "coopnav/sim/initial_estimate.hpp"
 #include "coopnav/v1/cdgnss_baseline.pb.h"
+#include "coopnav/v1/gnss_ephemeris.pb.h"
 #include "coopnav/v1/gnss_fix.pb.h"
 #include "coopnav/v1/gnss_raw.pb.h"
 #include "coopnav/v1/imu.pb.h"
@@ -41,7 +52,9 @@
 #include "coopnav/v1/nav_state.pb.h"
 #include "coopnav/v1/sim_truth.pb.h"
 #include "coopnav/v1/vision_los.pb.h"
+#include "raw_messages.hpp"
 #include "swarm.hpp"
+#include "vehicle_config.hpp"
 
 namespace coopnav::cli {
 namespace {
@@ -124,6 +137,37 @@ std::vector<estimator::PseudorangeObs> pseudoranges(const v1::GnssRawEpoch& e, c
   return out;
 }
 
+// A real receiver's epoch: the gnss library's code observables (ionosphere removed, satellite
+// states at transmission) as the filter's pseudoranges; r_rx_ecef_m places the Klobuchar model.
+std::vector<estimator::PseudorangeObs> measured_pseudoranges(const v1::GnssRawEpoch& m, const gnss::NavigationData& nav,
+                                                             const Eigen::Vector3d& r_rx_ecef_m,
+                                                             const gnss::CodeObservableOptions& options,
+                                                             gnss::CodeObservableRejects& rejects, std::uint64_t& bad_epochs,
+                                                             std::uint64_t& bad_satellites) {
+  RawRejects raw_rejects;
+  std::string why;
+  const std::optional<gnss::ObservationEpoch> epoch = from_message(m, raw_rejects, &why);
+  bad_satellites += raw_rejects.satellites;
+  if (!epoch) {
+    ++bad_epochs;
+    return {};
+  }
+  std::vector<estimator::PseudorangeObs> out;
+  for (const gnss::CodeObservable& c : gnss::code_observables(*epoch, nav, r_rx_ecef_m, options, rejects)) {
+    estimator::PseudorangeObs o;
+    o.sat_id = static_cast<int>(c.satellite.system) * 100 + c.satellite.prn;
+    o.r_sat_ecef_m = c.r_sat_ecef_m;
+    o.sat_clock_bias_m = c.sat_clock_bias_m;
+    o.pseudorange_m = c.pseudorange_m;  // the ionosphere is already out (iono_delay_m stays 0)
+    o.has_doppler = c.has_doppler;
+    o.range_rate_mps = c.range_rate_mps;
+    o.v_sat_ecef_mps = c.v_sat_ecef_mps;
+    o.sat_clock_drift_mps = c.sat_clock_drift_mps;
+    out.push_back(o);
+  }
+  return out;
+}
+
 struct ErrorAccumulator {
   Eigen::Vector3d sq_acc = Eigen::Vector3d::Zero(), sq_gyro = Eigen::Vector3d::Zero(), sq_att = Eigen::Vector3d::Zero();
   int n = 0;
@@ -163,6 +207,8 @@ struct CoopPartial {
 
 struct Options {
   swarm::ServiceOptions service;
+  std::string vehicle_config;  // a real vehicle's configuration instead of a scenario
+  std::string trajectory;      // CSV of every nav/state published
   double rate_hz = 2.0;
   double deputy_window_s = 1.0;
   bool compare = true;
@@ -184,6 +230,9 @@ struct Options {
 // service refused: another vehicle's data, IMU samples out of order, unpaired halves).
 struct InputCounts {
   std::uint64_t wrong_vehicle = 0, stale_imu = 0, unpaired = 0, unusable_sats = 0, invalid = 0;
+  // A real vehicle's pseudoranges (gnss::code_observables) and the ephemerides they need.
+  gnss::CodeObservableRejects code;
+  std::uint64_t bad_ephemeris = 0, bad_raw_epoch = 0;
 };
 
 void add_reason(v1::SourceStatistics* s, const char* reason, std::uint64_t n) {
@@ -224,6 +273,10 @@ void fill_input_sources(v1::NavState& out, const bus::Bus& bus, const InputCount
   add_reason(i, "unpaired_cooperative", in.unpaired);
   add_reason(i, "unusable_satellite", in.unusable_sats);
   add_reason(i, "invalid_sample", in.invalid);
+  add_reason(i, "no_ephemeris", in.code.no_ephemeris);
+  add_reason(i, "no_usable_signal", in.code.no_usable_signal);
+  add_reason(i, "bad_ephemeris", in.bad_ephemeris);
+  add_reason(i, "bad_raw_epoch", in.bad_raw_epoch);
 }
 
 void fill_sources(v1::NavState& out, const estimator::CooperativeFilter& f, std::uint64_t& rejected_total) {
@@ -267,6 +320,7 @@ constexpr const char* kErrorStateLabels[] = {"dlat", "dlon", "dh",    "dvn",   "
 struct SensorAlignment {
   bool ok = false;
   bool coarse = false;  // x0 and sigmas hold a magnetometer alignment while it waits for cooperative pairs
+  bool course_pending = false;  // levelled, heading unknown: taken from the course once moving
   std::string category, waiting;
   estimator::NavState x0;
   estimator::InitialSigmas sigmas;
@@ -284,7 +338,8 @@ std::optional<Eigen::Vector3d> diagonal_sigmas(const v1::Covariance3& c) {
 SensorAlignment align_from_sensors(const Options& opt, const estimator::FilterConfig& config,
                                    const std::deque<estimator::ImuSample>& imu, const std::deque<v1::GnssFix>& fixes,
                                    bool any_fix_seen, const std::deque<v1::MagSample>& mags,
-                                   const std::deque<estimator::CooperativeObs>& pairs, bool wait_for_cooperation) {
+                                   const std::deque<estimator::CooperativeObs>& pairs, bool wait_for_cooperation,
+                                   HeadingSource heading_choice, bool course_allowed) {
   SensorAlignment a;
   auto wait = [&a](const char* category, std::string why) {
     a.ok = false;
@@ -352,7 +407,11 @@ SensorAlignment align_from_sensors(const Options& opt, const estimator::FilterCo
     ++pairs_per_deputy[o.deputy_id];
   }
   std::string coop_refusal = "no paired cdgnss/baseline and vision/los epoch in the window";
-  if (!coop_obs.empty()) {
+  const bool try_cooperative = heading_choice == HeadingSource::automatic || heading_choice == HeadingSource::cooperative;
+  const bool try_magnetometer = heading_choice == HeadingSource::automatic || heading_choice == HeadingSource::magnetometer;
+  if (heading_choice == HeadingSource::cooperative && coop_obs.empty())
+    return wait("heading", "no heading: " + coop_refusal + " (alignment.heading cooperative)");
+  if (try_cooperative && !coop_obs.empty()) {
     const estimator::HeadingFit fit = estimator::heading_from_cooperative(coop_obs, level, config.C_bc, config.r_sc_b_m);
     if (fit.ok) {
       // Consecutive epochs of a deputy share its correlated errors (multipath, centroid bias,
@@ -368,7 +427,20 @@ SensorAlignment align_from_sensors(const Options& opt, const estimator::FilterCo
       coop_refusal = "cooperative fit refused: " + std::string(fit.reason);
     }
   }
-  if (heading_source.empty()) {
+  bool have_mag_sample = false;
+  for (const auto& m : mags)
+    if (m.header().t_gps_ns() >= imu.front().t_gps_ns && m.header().t_gps_ns() <= imu.back().t_gps_ns) have_mag_sample = true;
+  // A vehicle file's course heading: with heading `course`, or `auto` when neither the camera
+  // nor a magnetometer gives one. The filter starts with the heading unknown.
+  const bool course = course_allowed && (heading_choice == HeadingSource::course ||
+                                         (heading_choice == HeadingSource::automatic && heading_source.empty() && !have_mag_sample));
+  if (heading_source.empty() && course) {
+    heading_rad = 0.0;
+    heading_sigma_rad = swarm::kPi;
+    a.course_pending = true;
+    heading_source = "none yet: the course over ground once moving (" + coop_refusal + "; no mag sample in the window)";
+  }
+  if (heading_source.empty() && try_magnetometer) {
     estimator::MagneticHeadingOptions mo;
     mo.declination_rad = config.magnetic_declination_rad;
     mo.bias_sigma_rad = opt.mag_bias_sigma_deg * swarm::kDeg;
@@ -520,16 +592,133 @@ void fill_aligning_nav(v1::NavState& out, const estimator::NavState& x, const es
   out.set_cooperation_enabled(true);
 }
 
+// What the service runs with: a scenario (simulation) or a vehicle file (a real vehicle).
+struct EstimatorSetup {
+  std::optional<swarm::SimContext> sim;  // scenario runs
+  std::optional<VehicleConfig> vehicle;  // vehicle-file runs
+  swarm::RunClock clock;
+  estimator::FilterConfig coop_config, nocoop_config;
+  estimator::InitialSigmas truth_sigmas;  // --align truth
+  std::int64_t t0_gps_ns = 0;             // printed times count from here; 0: the first imu stamp
+  std::int64_t end_gps_ns = std::numeric_limits<std::int64_t>::max();
+  std::int64_t rms_from_gps_ns = 0;
+  double cooperative_interval_s = 1.0;
+  std::uint64_t seed = 0;
+};
+
+EstimatorSetup make_setup(const Options& opt) {
+  EstimatorSetup e;
+  const std::string& me = opt.service.vehicle;
+  if (opt.vehicle_config.empty()) {
+    e.sim = swarm::load_sim(opt.service, false);
+    const sim::Scenario& s = e.sim->scenario;
+    if (s.chief().id != me) throw std::runtime_error("runs on the chief '" + s.chief().id + "', not on '" + me + "'");
+    e.clock = e.sim->clock;
+    e.coop_config = filter_config(s, true);
+    e.nocoop_config = filter_config(s, false);
+    e.truth_sigmas = sim::initial_sigmas(s);
+    e.t0_gps_ns = e.sim->t0_gps_ns;
+    e.end_gps_ns = e.sim->gps_ns_at(s.duration_s);
+    e.rms_from_gps_ns = e.sim->gps_ns_at(s.rms_from_s);
+    e.cooperative_interval_s = 1.0 / s.cooperative.rate_hz;
+    e.seed = e.sim->seed;
+    return e;
+  }
+  if (!opt.service.scenario.empty()) throw std::runtime_error("--vehicle-config and --scenario exclude each other");
+  if (opt.align != "sensors") throw std::runtime_error("--vehicle-config needs --align sensors (a real vehicle has no sim/truth)");
+  e.vehicle = load_vehicle_config(opt.vehicle_config);
+  if (e.vehicle->vehicle != me)
+    throw std::runtime_error(opt.vehicle_config + " configures '" + e.vehicle->vehicle + "', not '" + me + "'");
+  // The scenario's default clock has no meaning here: a real vehicle runs on the system clock.
+  const std::string clock = opt.service.clock == "sim:scenario" ? "system" : opt.service.clock;
+  if (clock.find("scenario") != std::string::npos) throw std::runtime_error("--clock: 'scenario' needs a scenario");
+  e.clock = swarm::RunClock::parse(clock, 0);
+  e.coop_config = e.vehicle->filter;
+  e.nocoop_config = e.vehicle->filter;
+  e.nocoop_config.use_cooperative = false;
+  e.t0_gps_ns = e.clock.simulated() ? e.clock.start_gps_ns() : 0;
+  if (opt.service.duration_s > 0.0 && e.t0_gps_ns > 0)
+    e.end_gps_ns = e.t0_gps_ns + static_cast<std::int64_t>(opt.service.duration_s * 1e9);
+  return e;
+}
+
+// The broadcast orbits and ionosphere of a real vehicle's run, from gnss/ephemeris (latched, so
+// a late start gets them all): every vehicle's, the satellites being the same for all.
+struct BusNavigation {
+  gnss::NavigationData nav;
+  std::uint64_t ephemerides = 0, ionosphere_sets = 0;
+  void take(const v1::GnssEphemeris& m, std::string_view subject, std::uint64_t& bad) {
+    std::string why;
+    if (subject.rfind("iono/", 0) == 0) {
+      const auto p = ionosphere_utc_from_message(m, &why);
+      if (p && nav.set_ionosphere_utc(*p)) ++ionosphere_sets;
+      else ++bad;
+      return;
+    }
+    const auto e = from_message(m, &why);
+    if (e && nav.add(*e)) ++ephemerides;
+    else ++bad;
+  }
+};
+
+// One trajectory row per published nav/state (--trajectory): what a user plots or scores.
+class TrajectoryLog {
+ public:
+  explicit TrajectoryLog(const std::string& path) {
+    if (path.empty()) return;
+    out_.open(path);
+    if (!out_) throw std::runtime_error("--trajectory: cannot write " + path);
+    out_ << "t_gps_ns,mode,lat_deg,lon_deg,height_m,vn_mps,ve_mps,vd_mps,heading_deg,pitch_deg,roll_deg,"
+            "sigma_n_m,sigma_e_m,sigma_d_m,sigma_heading_deg\n";
+  }
+  void write(const v1::NavState& m) {
+    if (!out_.is_open()) return;
+    const auto& c = m.error_covariance().values();
+    auto sd = [&c](int i) { return i < c.size() ? std::sqrt(std::max(0.0, c[i])) : 0.0; };
+    const double lat = m.position().lat_rad();
+    const auto r = estimator::earth::radii_of_curvature(lat);
+    const double h = m.position().height_m();
+    char line[512];
+    std::snprintf(line, sizeof line, "%lld,%s,%.9f,%.9f,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%.4f\n",
+                  static_cast<long long>(m.header().t_gps_ns()), m.mode() == v1::NAV_MODE_ALIGNING ? "aligning" : "navigating",
+                  lat / swarm::kDeg, m.position().lon_rad() / swarm::kDeg, h, m.v_ned_mps().x(), m.v_ned_mps().y(),
+                  m.v_ned_mps().z(), m.attitude().heading_rad() / swarm::kDeg, m.attitude().pitch_rad() / swarm::kDeg,
+                  m.attitude().roll_rad() / swarm::kDeg, sd(0) * (r.meridian_m + h), sd(1) * (r.transverse_m + h) * std::cos(lat),
+                  sd(2), sd(8) / swarm::kDeg);
+    out_ << line;
+    out_.flush();
+  }
+
+ private:
+  std::ofstream out_;
+};
+
+// The filter's present 1-sigma uncertainty as InitialSigmas (position in metres).
+estimator::InitialSigmas sigmas_of(const estimator::NavState& x, const estimator::ErrorCovariance& P) {
+  auto sd = [&P](int i) { return std::sqrt(std::max(0.0, P(i, i))); };
+  const auto r = estimator::earth::radii_of_curvature(x.lat_rad);
+  estimator::InitialSigmas s;
+  s.position_ned_m = Eigen::Vector3d(sd(ei::kPosition) * (r.meridian_m + x.height_m),
+                                     sd(ei::kPosition + 1) * (r.transverse_m + x.height_m) * std::cos(x.lat_rad),
+                                     sd(ei::kPosition + 2));
+  for (int i = 0; i < 3; ++i) {
+    s.velocity_ned_mps[i] = sd(ei::kVelocity + i);
+    s.attitude_rad[i] = sd(ei::kAttitude + i);
+    s.accel_bias_mps2[i] = sd(ei::kAccelBias + i);
+    s.gyro_bias_radps[i] = sd(ei::kGyroBias + i);
+  }
+  s.clock_bias_m = sd(ei::kClockBias);
+  s.clock_drift_mps = sd(ei::kClockDrift);
+  return s;
+}
+
 int run_estimator(const Options& opt) {
   swarm::install_stop_handlers();
-  const swarm::SimContext ctx = swarm::load_sim(opt.service, false);
+  EstimatorSetup setup = make_setup(opt);
   const std::string& me = opt.service.vehicle;
-  if (ctx.scenario.chief().id != me) {
-    std::fprintf(stderr, "estimator: runs on the chief '%s', not on '%s'\n", ctx.scenario.chief().id.c_str(), me.c_str());
-    return 2;
-  }
-  const sim::Scenario& s = ctx.scenario;
-  bus::Bus bus(swarm::bus_options(opt.service, ctx.clock, me));
+  const swarm::RunClock& clock = setup.clock;
+  std::int64_t t0_ns = setup.t0_gps_ns;
+  bus::Bus bus(swarm::bus_options(opt.service, clock, me));
   bus::Subscription<v1::ImuSample> imu_sub(bus, bus::topic::imu, {}, {}, 16384);
   bus::Subscription<v1::MagSample> mag_sub(bus, bus::topic::mag);
   bus::Subscription<v1::GnssRawEpoch> raw_sub(bus, bus::topic::gnss_raw);
@@ -537,17 +726,27 @@ int run_estimator(const Options& opt) {
   bus::Subscription<v1::VisionLos> los_sub(bus, bus::topic::vision_los);
   bus::Subscription<v1::SimTruth> truth_sub(bus, bus::topic::sim_truth);
   bus::Publisher<v1::NavState> nav_pub(bus, bus::topic::nav_state);
-  std::printf("estimator: %s on %s domain %d, clock %s\n", me.c_str(), opt.service.dds.c_str(), opt.service.domain,
-              ctx.clock.spec().c_str());
+  std::unique_ptr<bus::Subscription<v1::GnssEphemeris>> eph_sub;
+  BusNavigation bus_nav;
+  if (setup.vehicle) eph_sub = std::make_unique<bus::Subscription<v1::GnssEphemeris>>(bus, bus::topic::gnss_ephemeris);
+  TrajectoryLog trajectory(opt.trajectory);
+  std::printf("estimator: %s on %s domain %d, clock %s, %s\n", me.c_str(), opt.service.dds.c_str(), opt.service.domain,
+              clock.spec().c_str(),
+              setup.vehicle ? ("vehicle file " + opt.vehicle_config + ", orbits from gnss/ephemeris").c_str()
+                            : ("scenario " + setup.sim->scenario.source_file).c_str());
   std::fflush(stdout);
 
   InputCounts in;
   const bool align_truth = opt.align == "truth";
   std::unique_ptr<bus::Subscription<v1::GnssFix>> fix_sub;
   if (!align_truth) fix_sub = std::make_unique<bus::Subscription<v1::GnssFix>>(bus, bus::topic::gnss_fix);
-  const estimator::FilterConfig coop_config = filter_config(s, true);
-  estimator::CooperativeFilter coop(coop_config), nocoop(filter_config(s, false));
-  const estimator::InitialSigmas sig = sim::initial_sigmas(s);
+  const estimator::FilterConfig& coop_config = setup.coop_config;
+  estimator::CooperativeFilter coop(coop_config), nocoop(setup.nocoop_config);
+  const estimator::InitialSigmas& sig = setup.truth_sigmas;
+  const HeadingSource heading_choice = setup.vehicle ? setup.vehicle->heading : HeadingSource::automatic;
+  // A vehicle file's course heading: from when the horizontal speed first held above its minimum.
+  bool course_pending = false;
+  std::int64_t moving_since_ns = 0;
   // --align sensors: the sliding window and what it waits for.
   std::deque<estimator::ImuSample> imu_window;
   std::deque<v1::GnssFix> fixes;
@@ -561,14 +760,19 @@ int run_estimator(const Options& opt) {
     int& n = invalid_notes[topic];
     if (++n > 5) return;
     std::printf("estimator: aligning: %s sample at t=%.3f s %s, left out (counted as invalid_sample)%s\n", topic.c_str(),
-                static_cast<double>(t_ns - ctx.t0_gps_ns) * 1e-9, what, n == 5 ? "; no more of these are printed" : "");
+                static_cast<double>(t_ns - t0_ns) * 1e-9, what, n == 5 ? "; no more of these are printed" : "");
     std::fflush(stdout);
   };
   std::vector<estimator::ImuSample> samples;
   if (!align_truth)
-    std::printf("estimator: aligning from sensors: imu window %.1f s, heading from the cooperative fit or the magnetometer, "
-                "position and velocity from gnss/fix (timeout %s)\n",
-                opt.align_window_s, opt.align_timeout_s > 0 ? (std::to_string(static_cast<int>(opt.align_timeout_s)) + " s").c_str() : "none");
+    std::printf("estimator: aligning from sensors: imu window %.1f s, heading %s, position and velocity from gnss/fix "
+                "(timeout %s)\n",
+                opt.align_window_s,
+                heading_choice == HeadingSource::automatic
+                    ? (setup.vehicle ? "from the cooperative fit, the magnetometer or the course over ground"
+                                     : "from the cooperative fit or the magnetometer")
+                    : (std::string("from ") + to_string(heading_choice)).c_str(),
+                opt.align_timeout_s > 0 ? (std::to_string(static_cast<int>(opt.align_timeout_s)) + " s").c_str() : "none");
   bool initialized = false;
   std::int64_t init_ns = 0;
   std::map<std::int64_t, estimator::NavState> truth;  // by stamp, for the closing summary
@@ -580,16 +784,19 @@ int run_estimator(const Options& opt) {
   std::uint64_t published = 0;
   const std::int64_t publish_dt_ns = static_cast<std::int64_t>(1e9 / opt.rate_hz);
   std::int64_t next_publish_ns = 0;
-  const std::int64_t end_ns = ctx.gps_ns_at(s.duration_s);
-  const std::int64_t rms_from_ns = ctx.gps_ns_at(s.rms_from_s);
+  const std::int64_t end_ns = setup.end_gps_ns;
+  const std::int64_t rms_from_ns = setup.rms_from_gps_ns;
   ErrorAccumulator acc_coop, acc_nocoop;
   std::int64_t last_imu_ns = 0;
-  std::int64_t last_progress_ns = ctx.clock.now_gps_ns();
+  std::int64_t last_progress_ns = clock.now_gps_ns();
   v1::NavState out;
 
   while (!swarm::stop_requested()) {
-    const std::int64_t now_ns = ctx.clock.now_gps_ns();
-    if (now_ns > end_ns + 3'000'000'000) break;
+    const std::int64_t now_ns = clock.now_gps_ns();
+    if (end_ns != std::numeric_limits<std::int64_t>::max() && now_ns > end_ns + 3'000'000'000) break;
+    if (eph_sub) {
+      while (auto m = eph_sub->take()) bus_nav.take(m->message, m->subject, in.bad_ephemeris);
+    }
     while (auto t = truth_sub.take()) {
       if (t->vehicle != me) continue;
       truth[t->message.header().t_gps_ns()] = truth_state(t->message);
@@ -601,14 +808,14 @@ int run_estimator(const Options& opt) {
         swarm::nap_ms(5);
         continue;
       }
-      const estimator::NavState x0 = sim::perturbed_initial_estimate(truth.rbegin()->second, sig, ctx.seed);
+      const estimator::NavState x0 = sim::perturbed_initial_estimate(truth.rbegin()->second, sig, setup.seed);
       coop.initialize(x0, sig);
       nocoop.initialize(x0, sig);
       init_ns = x0.t_gps_ns;
       last_imu_ns = init_ns;
       next_publish_ns = (init_ns / publish_dt_ns + 1) * publish_dt_ns;
       initialized = true;
-      std::printf("estimator: aligned at t=%.2f s from sim/truth\n", static_cast<double>(init_ns - ctx.t0_gps_ns) * 1e-9);
+      std::printf("estimator: aligned at t=%.2f s from sim/truth\n", static_cast<double>(init_ns - t0_ns) * 1e-9);
       std::fflush(stdout);
     }
     while (auto r = raw_sub.take()) {
@@ -670,6 +877,7 @@ int run_estimator(const Options& opt) {
     std::sort(imu_batch.begin(), imu_batch.end(),
               [](const auto& a, const auto& b) { return a.header().t_gps_ns() < b.header().t_gps_ns(); });
     samples.clear();
+    if (t0_ns == 0 && !imu_batch.empty()) t0_ns = imu_batch.front().header().t_gps_ns();  // a live vehicle's run starts here
     for (const auto& m : imu_batch) {
       estimator::ImuSample sample;
       sample.t_gps_ns = m.header().t_gps_ns();
@@ -679,7 +887,7 @@ int run_estimator(const Options& opt) {
     }
     if (!initialized) {  // --align sensors
       // The timeout counts from the run's start (a simulated clock runs before it during the lead).
-      if (align_started_ns == 0 && now_ns >= ctx.t0_gps_ns) align_started_ns = now_ns;
+      if (align_started_ns == 0 && now_ns >= t0_ns) align_started_ns = now_ns;
       while (auto f = fix_sub->take()) {
         if (f->vehicle != me) continue;  // every vehicle's receiver publishes gnss/fix: not for this filter
         any_fix = true;
@@ -739,13 +947,14 @@ int run_estimator(const Options& opt) {
             opt.align_coop_wait_s > 0.0 &&
             (coarse_since_ns == 0 || static_cast<double>(now_ns - coarse_since_ns) * 1e-9 < opt.align_coop_wait_s);
         alignment = align_from_sensors(opt, coop_config, imu_window, fixes, any_fix, mags, coop_ready,
-                                       deputies_heard && within_coop_wait);
+                                       deputies_heard && within_coop_wait, heading_choice, setup.vehicle.has_value());
         if (alignment.coarse && coarse_since_ns == 0) coarse_since_ns = now_ns;
       }
       if (alignment.coarse && !imu_window.empty() && imu_window.back().t_gps_ns >= next_coarse_publish_ns) {
         next_coarse_publish_ns = (imu_window.back().t_gps_ns / publish_dt_ns + 1) * publish_dt_ns;
         fill_aligning_nav(out, alignment.x0, alignment.sigmas, imu_window.back().t_gps_ns);
         if (nav_pub.publish(out) == bus::PublishResult::ok) ++published;
+        trajectory.write(out);
       }
       if (!alignment.ok) {
         if (alignment.category != logged_category || now_ns - last_wait_log_ns > 5'000'000'000) {
@@ -766,6 +975,7 @@ int run_estimator(const Options& opt) {
       const estimator::NavState& x0 = alignment.x0;
       coop.initialize(x0, alignment.sigmas);
       nocoop.initialize(x0, alignment.sigmas);
+      course_pending = alignment.course_pending;
       init_ns = x0.t_gps_ns;
       // The window after the alignment epoch is propagated now; before it, it never reaches the filter.
       for (const auto& x : imu_window) {
@@ -777,7 +987,7 @@ int run_estimator(const Options& opt) {
       next_publish_ns = (init_ns / publish_dt_ns + 1) * publish_dt_ns;
       initialized = true;
       std::printf("estimator: aligned at t=%.2f s from sensors after %.1f s of waiting\n",
-                  static_cast<double>(init_ns - ctx.t0_gps_ns) * 1e-9, static_cast<double>(now_ns - align_started_ns) * 1e-9);
+                  static_cast<double>(init_ns - t0_ns) * 1e-9, static_cast<double>(now_ns - align_started_ns) * 1e-9);
       for (const auto& l : alignment.report) std::printf("%s\n", l.c_str());
       // sim/truth, when there is one, only says how good the alignment was.
       const auto t = truth.lower_bound(init_ns - 60'000'000);
@@ -809,13 +1019,43 @@ int run_estimator(const Options& opt) {
       while (!raws.empty() && raws.front().header().t_gps_ns() <= t_ns) {
         const auto& st = coop.state();
         const Eigen::Vector3d r_rx = estimator::geodesy::geodetic_to_ecef(st.lat_rad, st.lon_rad, st.height_m);
-        const auto prs = pseudoranges(raws.front(), *ctx.nav, r_rx, in.unusable_sats);
+        const auto prs =
+            setup.sim ? pseudoranges(raws.front(), *setup.sim->nav, r_rx, in.unusable_sats)
+                      : measured_pseudoranges(raws.front(), bus_nav.nav, r_rx, setup.vehicle->code, in.code,
+                                              in.bad_raw_epoch, in.unusable_sats);
         const std::int64_t te = raws.front().header().t_gps_ns();
         if (te > init_ns) {
           coop.update_pseudoranges(te, prs);
           if (opt.compare) nocoop.update_pseudoranges(te, prs);
         }
         raws.pop_front();
+      }
+      if (course_pending) {
+        // The heading from where the vehicle goes, once its speed has held for a second.
+        const estimator::NavState& st = coop.state();
+        if (st.v_ned_mps.head<2>().norm() < setup.vehicle->course_min_speed_mps) moving_since_ns = 0;
+        else if (moving_since_ns == 0) moving_since_ns = t_ns;
+        if (moving_since_ns > 0 && t_ns - moving_since_ns >= 1'000'000'000) {
+          const estimator::ErrorCovariance& P = coop.covariance();
+          const estimator::CourseHeading ch = estimator::heading_from_course(
+              st.v_ned_mps, P.block<2, 2>(ei::kVelocity, ei::kVelocity), setup.vehicle->course_min_speed_mps,
+              setup.vehicle->course_heading_sigma_rad);
+          if (ch.ok) {
+            estimator::NavState x = st;
+            const Eigen::Vector3d e = estimator::euler_321_rad(st.q_nb);
+            x.q_nb = estimator::q_nb_from_euler_321(ch.heading_rad, e.y(), e.z());
+            estimator::InitialSigmas sg = sigmas_of(st, P);
+            sg.attitude_rad.z() = ch.sigma_rad;
+            coop.initialize(x, sg);
+            nocoop.initialize(x, sg);
+            course_pending = false;
+            std::printf("estimator: heading from the course over ground at t=%.2f s: %.2f deg, sigma %.2f deg (speed %.2f m/s, "
+                        "the filter's heading was %.2f deg)\n",
+                        static_cast<double>(t_ns - t0_ns) * 1e-9, ch.heading_rad / swarm::kDeg, ch.sigma_rad / swarm::kDeg,
+                        ch.speed_mps, e.x() / swarm::kDeg);
+            std::fflush(stdout);
+          }
+        }
       }
       while (!mags.empty() && mags.front().header().t_gps_ns() <= t_ns) {
         const auto& g = mags.front();
@@ -845,7 +1085,7 @@ int run_estimator(const Options& opt) {
         out.Clear();
         out.mutable_header()->set_t_gps_ns(t_ns);
         out.mutable_header()->set_source("estimator");
-        out.set_mode(v1::NAV_MODE_NAVIGATING);
+        out.set_mode(course_pending ? v1::NAV_MODE_ALIGNING : v1::NAV_MODE_NAVIGATING);
         out.mutable_position()->set_lat_rad(x.lat_rad);
         out.mutable_position()->set_lon_rad(x.lon_rad);
         out.mutable_position()->set_height_m(x.height_m);
@@ -878,13 +1118,14 @@ int run_estimator(const Options& opt) {
         fill_input_sources(out, bus, in);
         for (const auto& d : coop.deputies()) {
           if (d.last_fused_t_gps_ns > 0 &&
-              static_cast<double>(t_ns - d.last_fused_t_gps_ns) * 1e-9 <= opt.deputy_window_s + 1.0 / s.cooperative.rate_hz)
+              static_cast<double>(t_ns - d.last_fused_t_gps_ns) * 1e-9 <= opt.deputy_window_s + setup.cooperative_interval_s)
             out.add_deputies_used(d.deputy_id);
         }
         out.set_cooperation_enabled(true);
         out.set_imu_samples(coop.counters(estimator::Source::imu).fused);
         out.set_rejected_measurements(rejected);
         if (nav_pub.publish(out) == bus::PublishResult::ok) ++published;
+        trajectory.write(out);
         // The closing summary: errors against truth at the publication epochs.
         auto it = truth.lower_bound(t_ns - 60'000'000);
         if (it != truth.end() && std::llabs(it->first - t_ns) <= 60'000'000 && t_ns >= rms_from_ns) {
@@ -896,7 +1137,7 @@ int run_estimator(const Options& opt) {
     if (now_ns - last_progress_ns > static_cast<std::int64_t>(10e9)) {
       last_progress_ns = now_ns;
       std::printf("estimator: t=%.1f s, %llu nav/state, deputies in filter %zu\n",
-                  static_cast<double>(last_imu_ns - ctx.t0_gps_ns) * 1e-9, static_cast<unsigned long long>(published),
+                  static_cast<double>(last_imu_ns - t0_ns) * 1e-9, static_cast<unsigned long long>(published),
                   coop.deputies().size());
       std::fflush(stdout);
     }
@@ -912,6 +1153,19 @@ int run_estimator(const Options& opt) {
               static_cast<unsigned long long>(published), static_cast<unsigned long long>(in.wrong_vehicle),
               static_cast<unsigned long long>(in.stale_imu), static_cast<unsigned long long>(in.unpaired),
               static_cast<unsigned long long>(in.unusable_sats), static_cast<unsigned long long>(in.invalid));
+  if (setup.vehicle) {
+    const auto& pr = coop.counters(estimator::Source::pseudorange);
+    std::printf("estimator: gnss: %llu ephemerides and %llu ionosphere sets from gnss/ephemeris (%llu refused); satellites "
+                "without an ephemeris %llu, without a usable signal %llu, of constellations not used %llu; %llu raw epochs "
+                "refused; pseudorange epochs fused %llu, rejected %llu, mean NIS/row %.2f\n",
+                static_cast<unsigned long long>(bus_nav.ephemerides), static_cast<unsigned long long>(bus_nav.ionosphere_sets),
+                static_cast<unsigned long long>(in.bad_ephemeris), static_cast<unsigned long long>(in.code.no_ephemeris),
+                static_cast<unsigned long long>(in.code.no_usable_signal),
+                static_cast<unsigned long long>(in.code.constellation_not_used),
+                static_cast<unsigned long long>(in.bad_raw_epoch), static_cast<unsigned long long>(pr.fused),
+                static_cast<unsigned long long>(pr.rejected_total()), pr.mean_nis_per_row());
+    if (course_pending) std::printf("estimator: the heading never came from the course: the vehicle did not move fast enough\n");
+  }
   for (const auto& d : coop.deputies())
     std::printf("estimator: deputy %s fused %llu rejected %llu\n", d.deputy_id.c_str(), static_cast<unsigned long long>(d.fused),
                 static_cast<unsigned long long>(d.rejected));
@@ -926,6 +1180,12 @@ void add_estimator_command(CLI::App& app, Registry& registry) {
   auto opt = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("estimator", "the chief's cooperative filter: imu, mag, gnss/raw, cdgnss/baseline, vision/los -> nav/state");
   swarm::add_service_options(*cmd, opt->service);
+  cmd->get_option("--scenario")->required(false);  // a vehicle file replaces it
+  cmd->add_option("--vehicle-config", opt->vehicle_config,
+                  "a real vehicle's configuration (deploy/vehicles/*.yaml) instead of a scenario: orbits from gnss/ephemeris, "
+                  "measured pseudoranges, --align sensors, the system clock unless --clock says otherwise")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--trajectory", opt->trajectory, "write every published nav/state as a CSV row to this file");
   cmd->add_option("--rate", opt->rate_hz, "nav/state rate, Hz of simulated time")->check(CLI::Range(0.1, 200.0));
   cmd->add_option("--deputy-window", opt->deputy_window_s, "a deputy counts as used when fused within this many seconds")
       ->check(CLI::Range(0.1, 60.0));
@@ -961,6 +1221,10 @@ void add_estimator_command(CLI::App& app, Registry& registry) {
   cmd->callback([&registry, opt] {
     registry.action = [opt] {
       try {
+        if (opt->service.scenario.empty() && opt->vehicle_config.empty()) {
+          std::fprintf(stderr, "estimator: needs --scenario (simulation) or --vehicle-config (a real vehicle)\n");
+          return 2;
+        }
         return run_estimator(*opt);
       } catch (const std::exception& e) {
         std::fprintf(stderr, "estimator: %s\n", e.what());

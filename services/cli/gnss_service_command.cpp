@@ -112,6 +112,7 @@ struct GnssOptions {
   bool replay_speed_given = false;
   int week = 0;                      // RTCM 3 logs: GPS week of the recording (0: from --clock or the computer)
   std::string systems = "GE";        // real receivers: constellations of SPP and CDGNSS
+  std::string assist_nav;            // real receivers: RINEX navigation files known before the first epoch
   int frequencies = 2;               // real receivers: CDGNSS on L1 (1) or L1 + L2 (2)
   double status_period_s = 1.0;
   bool cdgnss = false;
@@ -724,6 +725,22 @@ int run_gnss_receiver(const GnssOptions& go) {
     for (const auto& e : source.navigation()->ephemerides()) nav.add(e);
     nav.copy_ionosphere_utc(*source.navigation());
   }
+  // --nav: an assisted start. A receiver decodes an ephemeris 18-30 s after it locks on a
+  // satellite; broadcast orbits known beforehand (a daily RINEX file, A-GNSS, the last session)
+  // give SPP and the vehicle's estimator every satellite from the first epoch.
+  std::optional<gnss::NavigationData> assisted;
+  if (!go.assist_nav.empty()) {
+    std::vector<std::string> paths;
+    for (std::size_t b = 0; b <= go.assist_nav.size();) {
+      const std::size_t e = std::min(go.assist_nav.find(',', b), go.assist_nav.size());
+      if (e > b) paths.push_back(go.assist_nav.substr(b, e - b));
+      b = e + 1;
+    }
+    assisted = gnss::NavigationData::from_rinex(paths);
+    if (assisted->ephemeris_count() == 0) throw std::runtime_error("--nav " + go.assist_nav + ": no ephemeris in the file(s)");
+    for (const auto& e : assisted->ephemerides()) nav.add(e);
+    nav.copy_ionosphere_utc(*assisted);
+  }
   std::unique_ptr<ChiefCdgnss> chief;
   const bus::PeerHandler on_peer = print_peer_events(print_mutex);
   if (go.cdgnss) chief = std::make_unique<ChiefCdgnss>(bus, go, nav, cdgnss_options, on_peer, true);
@@ -777,6 +794,33 @@ int run_gnss_receiver(const GnssOptions& go) {
     }
   };
   if (spec.kind == SourceSpec::Kind::rinex && source.navigation() != nullptr) publish_ionosphere_utc(*source.navigation());
+  std::uint64_t assisted_published = 0;
+  if (assisted) {
+    // Latched per satellite and message: of each, the ephemeris nearest the first epoch.
+    const gnss::GpsTimeNs t_ref = first_ns ? *first_ns : now_ns();
+    std::map<std::string, gnss::Ephemeris> nearest;
+    auto reference_ns = [](const gnss::Ephemeris& e) {
+      return std::visit([](const auto& k) -> std::int64_t { return k.toe_gps_ns; }, e);
+    };
+    for (const auto& e : assisted->ephemerides()) {
+      const std::string key = ephemeris_key(e);
+      const auto it = nearest.find(key);
+      if (it == nearest.end() || std::llabs(reference_ns(e) - t_ref) < std::llabs(reference_ns(it->second) - t_ref))
+        nearest.insert_or_assign(key, e);
+    }
+    for (const auto& [key, e] : nearest) {
+      eph_msg.Clear();
+      eph_msg.mutable_header()->set_t_gps_ns(std::max<std::int64_t>(1, now_ns()));
+      eph_msg.mutable_header()->set_source("assisted");
+      to_message(e, eph_msg);
+      if (eph_pub.publish(eph_msg, key) == bus::PublishResult::ok) ++assisted_published;
+    }
+    publish_ionosphere_utc(*assisted);
+    std::lock_guard lock(print_mutex);
+    std::printf("gnss: assisted start: %zu ephemerides from %s, %llu published on gnss/ephemeris\n",
+                assisted->ephemeris_count(), go.assist_nav.c_str(), ull(assisted_published));
+    std::fflush(stdout);
+  }
   auto on_epoch = [&](const gnss::ObservationEpoch& e) {
     clock.handed_over(e.t_gps_ns);
     if (chief) chief->push_chief(e);
@@ -907,6 +951,9 @@ void add_gnss_command(CLI::App& app, Registry& registry) {
   cmd->add_option("--week", opt->week, "RTCM 3 logs: GPS week of the recording (RTCM 3 carries only the time of week)")
       ->check(CLI::Range(1, 10000));
   cmd->add_option("--systems", opt->systems, "real receivers: constellations for SPP and CDGNSS (G E R C J), default GE");
+  cmd->add_option("--nav", opt->assist_nav,
+                  "real receivers: RINEX navigation file(s), comma-separated, known before the first epoch (an assisted "
+                  "start: SPP and gnss/ephemeris have every satellite at once)");
   cmd->add_option("--frequencies", opt->frequencies, "real receivers: CDGNSS on L1 (1) or L1 + L2 (2)")->check(CLI::Range(1, 2));
   cmd->add_option("--status-period", opt->status_period_s, "real receivers: seconds between vehicle/status reports")
       ->check(CLI::Range(0.1, 3600.0));
@@ -927,7 +974,10 @@ void add_gnss_command(CLI::App& app, Registry& registry) {
     opt->engine_timeout_given = cmd->count("--engine-timeout") > 0;
     registry.action = [opt] {
       try {
-        if (opt->source == "sim") return run_gnss_sim(*opt);
+        if (opt->source == "sim") {
+          if (!opt->assist_nav.empty()) throw std::invalid_argument("--nav is for real receivers; a simulation has its scenario's orbits");
+          return run_gnss_sim(*opt);
+        }
         if (!opt->engine_timeout_given) opt->engine_timeout_s = 10.0;
         return run_gnss_receiver(*opt);
       } catch (const std::exception& e) {

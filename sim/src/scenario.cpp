@@ -8,83 +8,15 @@
 #include <stdexcept>
 
 #include "coopnav/sim/formation.hpp"
+#include "coopnav/sim/yaml_reader.hpp"
 
 namespace coopnav::sim {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-// Child of a map node; a missing parent gives an empty node instead of throwing.
-YAML::Node child(const YAML::Node& n, const char* key) {
-  if (n && n.IsMap()) return n[key];
-  return YAML::Node();
-}
 
-class Reader {
- public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
-
-  [[noreturn]] void fail(const std::string& field, const std::string& what) const {
-    throw std::runtime_error(file_ + ": " + field + ": " + what);
-  }
-
-  double number(const YAML::Node& n, const std::string& field, double fallback, bool required = false) const {
-    if (!n || n.IsNull()) {
-      if (required) fail(field, "missing (expected a number)");
-      return fallback;
-    }
-    double v = 0.0;
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(field, "expected a number, got '" + scalar_text(n) + "'");
-    }
-    if (!std::isfinite(v)) fail(field, "must be finite");
-    return v;
-  }
-
-  double positive(const YAML::Node& n, const std::string& field, double fallback) const {
-    const double v = number(n, field, fallback);
-    if (v <= 0.0) fail(field, "must be > 0");
-    return v;
-  }
-
-  bool boolean(const YAML::Node& n, const std::string& field, bool fallback) const {
-    if (!n || n.IsNull()) return fallback;
-    bool v = false;
-    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v)) fail(field, "expected true or false, got '" + scalar_text(n) + "'");
-    return v;
-  }
-
-  std::string text(const YAML::Node& n, const std::string& field, const std::string& fallback,
-                   bool required = false) const {
-    if (!n || n.IsNull()) {
-      if (required) fail(field, "missing (expected text)");
-      return fallback;
-    }
-    if (!n.IsScalar()) fail(field, "expected text");
-    return n.as<std::string>();
-  }
-
-  Eigen::Vector3d vec3(const YAML::Node& n, const std::string& field, const Eigen::Vector3d& fallback) const {
-    if (!n || n.IsNull()) return fallback;
-    if (!n.IsSequence() || n.size() != 3) fail(field, "expected a list of 3 numbers");
-    Eigen::Vector3d v;
-    for (int i = 0; i < 3; ++i) v[i] = number(n[i], field + "[" + std::to_string(i) + "]", 0.0, true);
-    return v;
-  }
-
-  std::optional<Eigen::Vector3d> optional_vec3(const YAML::Node& n, const std::string& field) const {
-    if (!n || n.IsNull()) return std::nullopt;
-    return vec3(n, field, Eigen::Vector3d::Zero());
-  }
-
- private:
-  static std::string scalar_text(const YAML::Node& n) { return n.IsScalar() ? n.Scalar() : "(not a scalar)"; }
-  std::string file_;
-};
-
-std::shared_ptr<const Path> read_path(const Reader& rd, const YAML::Node& n, const std::string& field,
+std::shared_ptr<const Path> read_path(const YamlReader& rd, const YAML::Node& n, const std::string& field,
                                       const std::map<std::string, std::shared_ptr<const Path>>& known,
                                       double t0_heading_of_chief_rad) {
   if (!n || !n.IsMap()) rd.fail(field, "expected a map with 'kind'");
@@ -177,7 +109,7 @@ Scenario load_scenario(const std::string& path) {
   } catch (const YAML::Exception& e) {
     throw std::runtime_error(path + ": not valid YAML (" + e.msg + " at line " + std::to_string(e.mark.line + 1) + ")");
   }
-  const Reader rd(path);
+  const YamlReader rd(path);
   if (!root.IsMap()) rd.fail("(top level)", "expected a map");
   Scenario s;
   s.source_file = path;

@@ -135,4 +135,19 @@ MagneticHeading heading_from_magnetometer(std::span<const Eigen::Vector3d> field
 MagneticHeading heading_from_compass(std::span<const double> magnetic_heading_rad, double sigma_rad,
                                      const MagneticHeadingOptions& options = {});
 
+// Heading from the course over ground, for a vehicle that moves where it points (car, walker,
+// fixed wing; not a multirotor, which flies any way it faces): atan2(v_e, v_n). Its sigma: the
+// velocity's cross-track sigma over the speed, plus misalignment_sigma_rad for the angle between
+// where the body points and where it goes (crabbing, side-slip, a hand-held device's yaw).
+struct CourseHeading {
+  bool ok = false;
+  std::string_view reason;   // why it was refused (empty when ok)
+  double heading_rad = 0.0;  // (-pi, pi]
+  double sigma_rad = 0.0;
+  double speed_mps = 0.0;    // horizontal
+};
+
+CourseHeading heading_from_course(const Eigen::Vector3d& v_ned_mps, const Eigen::Matrix2d& cov_v_ne_m2ps2,
+                                  double min_speed_mps, double misalignment_sigma_rad);
+
 }  // namespace coopnav::estimator

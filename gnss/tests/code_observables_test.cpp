@@ -1,0 +1,172 @@
+// Code observables on simulated epochs (nominal GPS + Galileo constellation, L1 + L2 / E1 +
+// E5b, the broadcast Klobuchar model set on the navigation data): the corrected pseudoranges
+// against the geometry the simulator used, the Doppler range rate against the change of the
+// pseudorange, and each reason a satellite is refused.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "coopnav/gnss/code_observables.hpp"
+#include "coopnav/gnss/observable_simulator.hpp"
+#include "rtklib_abi.hpp"
+
+namespace coopnav::gnss {
+namespace {
+
+const Eigen::Vector3d kReceiver_ecef_m(4157177.0658, 671230.4766, 4774767.0311);  // Stuttgart
+const GpsTimeNs kT0 = gps_time_from_week_tow(2244, 43200.0);                       // 12:00 GPST
+// Observations a minute after the constellation's first ephemerides (a Galileo record is not
+// used before its reference time).
+const GpsTimeNs kEpoch = kT0 + 60 * kNsPerSecond;
+
+NavigationData nav_with_klobuchar() {
+  NavigationData nav = make_nominal_constellation(kT0, 4.0);
+  IonosphereUtc p;
+  p.constellation = Constellation::gps;
+  // A broadcast set of a solar-active day (alpha in s, s/sc, ...; beta in s, s/sc, ...).
+  p.ionosphere = {1.118e-8, 2.235e-8, -5.960e-8, -1.192e-7, 9.011e4, 1.638e5, -1.311e5, -4.588e5};
+  EXPECT_TRUE(nav.set_ionosphere_utc(p));
+  return nav;
+}
+
+ObservableSimOptions quiet_options(bool second_frequency) {
+  ObservableSimOptions o;
+  o.second_frequency = second_frequency;
+  o.code_noise_zenith_m = 0.05;
+  o.multipath_code_m = 0.05;
+  o.orbit_clock_error_m = 0.0;
+  o.atmosphere_residual_m = 0.0;
+  return o;
+}
+
+// Residuals against the simulated geometry (Sagnac, satellite clock, RTKLIB's troposphere),
+// less their median: what remains is the receiver-independent error of the correction.
+std::vector<double> residuals_above(const std::vector<CodeObservable>& obs, double min_elevation_deg) {
+  double pos[3];
+  ecef2pos(kReceiver_ecef_m.data(), pos);
+  std::vector<double> r;
+  for (const CodeObservable& o : obs) {
+    const Eigen::Vector3d d = o.r_sat_ecef_m - kReceiver_ecef_m;
+    const Eigen::Vector3d e = d.normalized();
+    double azel[2];
+    satazel(pos, e.data(), azel);
+    if (azel[1] < min_elevation_deg * D2R) continue;
+    const double sagnac_m = OMGE / CLIGHT * (o.r_sat_ecef_m.x() * kReceiver_ecef_m.y() - o.r_sat_ecef_m.y() * kReceiver_ecef_m.x());
+    gtime_t t{};
+    r.push_back(o.pseudorange_m - d.norm() - sagnac_m + o.sat_clock_bias_m - tropmodel(t, pos, azel, 0.7));
+  }
+  std::vector<double> sorted = r;
+  std::sort(sorted.begin(), sorted.end());
+  const double median = sorted.empty() ? 0.0 : sorted[sorted.size() / 2];
+  for (double& v : r) v -= median;
+  return r;
+}
+
+double max_abs(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double x : v) m = std::max(m, std::abs(x));
+  return m;
+}
+
+TEST(CodeObservables, IonosphereFreeAndBroadcastModelRemoveTheIonosphere) {
+  const NavigationData nav = nav_with_klobuchar();
+  ObservableSimulator dual(nav, quiet_options(true)), single(nav, quiet_options(false));
+  const int rx_dual = dual.add_receiver(7), rx_single = single.add_receiver(7);
+  const ObservationEpoch e2 = dual.observe(rx_dual, kEpoch, kReceiver_ecef_m, Eigen::Vector3d::Zero());
+  const ObservationEpoch e1 = single.observe(rx_single, kEpoch, kReceiver_ecef_m, Eigen::Vector3d::Zero());
+
+  CodeObservableOptions o;
+  o.galileo = true;  // one clock: the simulator gives both constellations the same receiver clock
+  CodeObservableRejects rejects;
+  const auto iono_free = code_observables(e2, nav, kReceiver_ecef_m, o, rejects);
+  const auto modelled = code_observables(e1, nav, kReceiver_ecef_m, o, rejects);
+  const auto uncorrected = code_observables(e1, nav, Eigen::Vector3d::Zero(), o, rejects);  // no position: no model
+  EXPECT_EQ(rejects.total(), 0u);
+  ASSERT_GE(iono_free.size(), 8u);
+  ASSERT_EQ(modelled.size(), iono_free.size());
+  for (const auto& c : iono_free) EXPECT_EQ(c.ionosphere, IonosphereCorrection::ionosphere_free);
+  for (const auto& c : modelled) {
+    EXPECT_EQ(c.ionosphere, IonosphereCorrection::broadcast_model);
+    EXPECT_GT(c.ionosphere_delay_m, 0.5);  // daytime, mid-latitude
+  }
+  for (const auto& c : uncorrected) EXPECT_EQ(c.ionosphere, IonosphereCorrection::none);
+
+  const double spread_iono_free = max_abs(residuals_above(iono_free, 15.0));
+  const double spread_modelled = max_abs(residuals_above(modelled, 15.0));
+  const double spread_uncorrected = max_abs(residuals_above(uncorrected, 15.0));
+  std::printf("largest residual about the common clock: ionosphere-free %.3f m, broadcast model %.3f m, uncorrected %.3f m\n",
+              spread_iono_free, spread_modelled, spread_uncorrected);
+  EXPECT_LT(spread_iono_free, 1.5);  // 0.05 m / sin(el) noise and multipath, ~3x through the combination
+  EXPECT_LT(spread_modelled, 0.5);
+  EXPECT_GT(spread_uncorrected, 2.0 * spread_modelled + 0.5);
+}
+
+TEST(CodeObservables, DopplerRangeRateFollowsThePseudorange) {
+  const NavigationData nav = nav_with_klobuchar();
+  ObservableSimOptions o = quiet_options(false);
+  o.code_noise_zenith_m = 0.01;  // the pseudorange change over 1 s, to a few cm/s
+  o.multipath_code_m = 0.01;
+  ObservableSimulator sim(nav, o);
+  const int rx = sim.add_receiver(3);
+  const Eigen::Vector3d v_ecef_mps(0.0, 10.0, 0.0);  // 10 m/s, roughly east
+  CodeObservableRejects rejects;
+  const auto a = code_observables(sim.observe(rx, kEpoch, kReceiver_ecef_m, v_ecef_mps), nav, kReceiver_ecef_m, {}, rejects);
+  const auto b = code_observables(sim.observe(rx, kEpoch + kNsPerSecond, kReceiver_ecef_m + v_ecef_mps, v_ecef_mps), nav,
+                                  kReceiver_ecef_m + v_ecef_mps, {}, rejects);
+  int compared = 0;
+  for (const auto& x : a)
+    for (const auto& y : b) {
+      if (!(x.satellite == y.satellite)) continue;
+      ASSERT_TRUE(x.has_doppler && y.has_doppler);
+      const double mean_rate = 0.5 * (x.range_rate_mps + y.range_rate_mps);
+      // The change over 1 s against the mean of the end points' Doppler: the range acceleration's
+      // curvature, the noise and the ionosphere's change stay within 0.2 m/s.
+      EXPECT_NEAR(y.pseudorange_m + y.ionosphere_delay_m - x.pseudorange_m - x.ionosphere_delay_m, mean_rate, 0.2)
+          << to_string(x.satellite);
+      ++compared;
+    }
+  EXPECT_GE(compared, 6);
+}
+
+TEST(CodeObservables, RefusedSatellitesAreCountedByReason) {
+  const NavigationData nav = nav_with_klobuchar();
+  ObservableSimulator sim(nav, quiet_options(false));
+  const int rx = sim.add_receiver(5);
+  ObservationEpoch e = sim.observe(rx, kEpoch, kReceiver_ecef_m, Eigen::Vector3d::Zero());
+  std::size_t gps = 0, galileo = 0;
+  for (const auto& s : e.satellites) (s.satellite.system == Constellation::gps ? gps : galileo) += 1;
+  ASSERT_GE(gps, 5u);
+  ASSERT_GE(galileo, 1u);
+  // One GPS satellite too weak, one with a non-finite pseudorange, one without an ephemeris (PRN 31
+  // is not in the nominal constellation of 24), and a copy of an existing one renumbered.
+  std::vector<SatelliteObservation*> gps_sats;
+  for (auto& s : e.satellites)
+    if (s.satellite.system == Constellation::gps) gps_sats.push_back(&s);
+  gps_sats[0]->signals[0].cn0_millidbhz = 20000;
+  gps_sats[1]->signals[0].pseudorange_m = std::nan("");
+  SatelliteObservation unknown = *gps_sats[2];
+  unknown.satellite.prn = 31;
+  e.satellites.push_back(unknown);
+
+  CodeObservableRejects rejects;
+  const auto out = code_observables(e, nav, kReceiver_ecef_m, {}, rejects);  // GPS only
+  EXPECT_EQ(rejects.constellation_not_used, galileo);
+  EXPECT_EQ(rejects.no_usable_signal, 2u);
+  EXPECT_EQ(rejects.no_ephemeris, 1u);
+  EXPECT_EQ(out.size(), gps - 2);
+  for (const auto& c : out) EXPECT_TRUE(std::isfinite(c.pseudorange_m) && c.r_sat_ecef_m.allFinite());
+}
+
+TEST(CodeObservables, SignalFrequencies) {
+  EXPECT_DOUBLE_EQ(signal_frequency_hz(Constellation::gps, CODE_L1C), FREQ1);
+  EXPECT_DOUBLE_EQ(signal_frequency_hz(Constellation::gps, CODE_L2W), FREQ2);
+  EXPECT_DOUBLE_EQ(signal_frequency_hz(Constellation::galileo, CODE_L7Q), FREQ7);
+  EXPECT_EQ(signal_frequency_hz(Constellation::gps, 0), 0.0);
+  EXPECT_EQ(signal_frequency_hz(Constellation::glonass, CODE_L1C), 0.0);
+}
+
+}  // namespace
+}  // namespace coopnav::gnss
