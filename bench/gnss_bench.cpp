@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "coopnav/gnss/cdgnss.hpp"
+#include "coopnav/gnss/code_observables.hpp"
 #include "coopnav/gnss/observable_simulator.hpp"
 #include "coopnav/gnss/receiver.hpp"
 #include "coopnav/gnss/rinex.hpp"
@@ -191,5 +192,31 @@ void BM_SimulateEpoch(benchmark::State& state) {
   select_galileo_message(saved);
 }
 BENCHMARK(BM_SimulateEpoch)->Unit(benchmark::kMicrosecond);
+
+// A real vehicle's pseudoranges for its filter: code observables of one dual-frequency epoch
+// (nominal GPS + Galileo, L1 + L2 / E1 + E5b; Arg 1: single band with the Klobuchar model).
+void BM_CodeObservablesEpoch(benchmark::State& state) {
+  const GpsTimeNs t0 = gps_time_from_week_tow(2244, 43200.0);
+  NavigationData nav = make_nominal_constellation(t0, 2.0);
+  IonosphereUtc klobuchar;
+  klobuchar.ionosphere = {1.118e-8, 2.235e-8, -5.960e-8, -1.192e-7, 9.011e4, 1.638e5, -1.311e5, -4.588e5};
+  nav.set_ionosphere_utc(klobuchar);
+  ObservableSimOptions o;
+  o.second_frequency = state.range(0) == 0;
+  ObservableSimulator sim(nav, o);
+  const Eigen::Vector3d r(4157177.0658, 671230.4766, 4774767.0311);
+  const ObservationEpoch epoch = sim.observe(sim.add_receiver(), t0 + 60 * kNsPerSecond, r, Eigen::Vector3d::Zero());
+  CodeObservableOptions options;
+  options.galileo = true;
+  CodeObservableRejects rejects;
+  std::size_t out = 0;
+  for (auto _ : state) {
+    const auto obs = code_observables(epoch, nav, r, options, rejects);
+    out += obs.size();
+    benchmark::DoNotOptimize(obs.data());
+  }
+  state.counters["satellites"] = static_cast<double>(out) / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_CodeObservablesEpoch)->Arg(0)->Arg(1)->ArgName("single_band")->Unit(benchmark::kMicrosecond);
 
 }  // namespace

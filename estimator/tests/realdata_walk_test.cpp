@@ -26,6 +26,7 @@
 #include "coopnav/estimator/cooperative_filter.hpp"
 #include "coopnav/estimator/earth.hpp"
 #include "coopnav/estimator/geodesy.hpp"
+#include "coopnav/gnss/code_observables.hpp"
 #include "coopnav/gnss/receiver.hpp"
 #include "coopnav/gnss/spp.hpp"
 #include "coopnav/testing/data.hpp"
@@ -69,83 +70,34 @@ std::vector<ImuSample> read_imu(const std::string& path, const Eigen::Matrix3d& 
   return testing_data::read_imu_csv(path, C_bs, kGpsWeek, 0.0);  // README: imu_t_off = 0 s for this set
 }
 
-// Carrier frequency of a RINEX-3 band digit per constellation (Hz), 0 when not used here.
-double band_frequency_hz(gnss::Constellation sys, char band) {
-  if (sys == gnss::Constellation::gps) {
-    if (band == '1') return 1575.42e6;
-    if (band == '2') return 1227.60e6;
-    if (band == '5') return 1176.45e6;
-  } else if (sys == gnss::Constellation::galileo) {
-    if (band == '1') return 1575.42e6;
-    if (band == '5') return 1176.45e6;
-  }
-  return 0.0;
-}
-
-struct IonoFree {
-  double pseudorange_m = 0.0;
-  double range_rate_mps = 0.0;  // from the first band's Doppler
-  bool has_doppler = false;
-};
-
-// Ionosphere-free code combination of the first two bands with a pseudorange above 25 dB-Hz.
-std::optional<IonoFree> iono_free(const gnss::SatelliteObservation& s) {
-  double f[2] = {0, 0}, p[2] = {0, 0};
-  float doppler_hz = 0.0f;
-  int n = 0;
-  for (const gnss::SignalObservation& sig : s.signals) {
-    if (n == 2) break;
-    if (sig.empty() || !(sig.pseudorange_m > 1e7) || sig.cn0_dbhz() < 25.0) continue;
-    const char* name = gnss::signal_code_name(sig.rtklib_code);
-    if (!name || !name[0]) continue;
-    const double fi = band_frequency_hz(s.satellite.system, name[0]);
-    if (fi == 0.0 || (n == 1 && fi == f[0])) continue;
-    if (n == 0) doppler_hz = sig.doppler_hz;
-    f[n] = fi;
-    p[n] = sig.pseudorange_m;
-    ++n;
-  }
-  if (n < 2) return std::nullopt;
-  IonoFree out;
-  const double f1s = f[0] * f[0], f2s = f[1] * f[1];
-  out.pseudorange_m = (f1s * p[0] - f2s * p[1]) / (f1s - f2s);
-  out.has_doppler = doppler_hz != 0.0f && std::isfinite(doppler_hz);
-  out.range_rate_mps = -kC_mps / f[0] * doppler_hz;
-  return out;
-}
-
 struct EpochObs {
   std::int64_t t_gps_ns = 0;
   std::vector<PseudorangeObs> obs;
   std::vector<bool> galileo;
 };
 
-// Satellite positions and clocks at transmission (pseudorange / c before reception, clock corrected).
+// The gnss library's code observables (dual-frequency ionosphere-free, GPS + Galileo, first two
+// bands above 25 dB-Hz) as the filter's pseudoranges, as the estimator service forms them.
 EpochObs build_observations(const gnss::ObservationEpoch& e, const gnss::NavigationData& nav) {
   EpochObs out;
   out.t_gps_ns = e.t_gps_ns;
-  for (const gnss::SatelliteObservation& s : e.satellites) {
-    if (s.satellite.system != gnss::Constellation::gps && s.satellite.system != gnss::Constellation::galileo) continue;
-    const std::optional<IonoFree> c = iono_free(s);
-    if (!c) continue;
-    std::int64_t t_tx = e.t_gps_ns - std::llround(c->pseudorange_m / kC_mps * 1e9);
-    std::optional<gnss::SatelliteState> st = nav.satellite_state(s.satellite, t_tx);
-    if (!st) continue;
-    t_tx -= std::llround(st->clock_bias_s * 1e9);
-    st = nav.satellite_state(s.satellite, t_tx);
-    if (!st) continue;
+  gnss::CodeObservableOptions options;
+  options.galileo = true;  // the inter-system bias is measured and applied below
+  gnss::CodeObservableRejects rejects;
+  for (const gnss::CodeObservable& c : gnss::code_observables(e, nav, Eigen::Vector3d::Zero(), options, rejects)) {
+    if (c.ionosphere != gnss::IonosphereCorrection::ionosphere_free) continue;  // no broadcast model in this log
     PseudorangeObs o;
-    o.sat_id = static_cast<int>(s.satellite.system) * 100 + s.satellite.prn;
-    o.r_sat_ecef_m = st->r_ecef_m;
-    o.sat_clock_bias_m = kC_mps * st->clock_bias_s;
-    o.pseudorange_m = c->pseudorange_m;
-    o.has_doppler = c->has_doppler;
-    o.range_rate_mps = c->range_rate_mps;
-    o.v_sat_ecef_mps = st->v_ecef_mps;
-    o.sat_clock_drift_mps = kC_mps * st->clock_drift_sps;
+    o.sat_id = static_cast<int>(c.satellite.system) * 100 + c.satellite.prn;
+    o.r_sat_ecef_m = c.r_sat_ecef_m;
+    o.sat_clock_bias_m = c.sat_clock_bias_m;
+    o.pseudorange_m = c.pseudorange_m;
+    o.has_doppler = c.has_doppler;
+    o.range_rate_mps = c.range_rate_mps;
+    o.v_sat_ecef_mps = c.v_sat_ecef_mps;
+    o.sat_clock_drift_mps = c.sat_clock_drift_mps;
     o.range_rate_sigma_mps = 0.1;
     out.obs.push_back(o);
-    out.galileo.push_back(s.satellite.system == gnss::Constellation::galileo);
+    out.galileo.push_back(c.satellite.system == gnss::Constellation::galileo);
   }
   return out;
 }
