@@ -784,7 +784,7 @@ int run_estimator(const Options& opt) {
   std::uint64_t published = 0;
   const std::int64_t publish_dt_ns = static_cast<std::int64_t>(1e9 / opt.rate_hz);
   std::int64_t next_publish_ns = 0;
-  const std::int64_t end_ns = setup.end_gps_ns;
+  std::int64_t end_ns = setup.end_gps_ns;
   const std::int64_t rms_from_ns = setup.rms_from_gps_ns;
   ErrorAccumulator acc_coop, acc_nocoop;
   std::int64_t last_imu_ns = 0;
@@ -877,7 +877,10 @@ int run_estimator(const Options& opt) {
     std::sort(imu_batch.begin(), imu_batch.end(),
               [](const auto& a, const auto& b) { return a.header().t_gps_ns() < b.header().t_gps_ns(); });
     samples.clear();
-    if (t0_ns == 0 && !imu_batch.empty()) t0_ns = imu_batch.front().header().t_gps_ns();  // a live vehicle's run starts here
+    if (t0_ns == 0 && !imu_batch.empty()) {  // a live vehicle's run starts here
+      t0_ns = imu_batch.front().header().t_gps_ns();
+      if (opt.service.duration_s > 0.0) end_ns = t0_ns + static_cast<std::int64_t>(opt.service.duration_s * 1e9);
+    }
     for (const auto& m : imu_batch) {
       estimator::ImuSample sample;
       sample.t_gps_ns = m.header().t_gps_ns();

@@ -24,14 +24,7 @@ const char* to_string(HeadingSource h) {
 }
 
 VehicleConfig load_vehicle_config(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw std::runtime_error(path + ": cannot read the file");
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error(path + ": not valid YAML (" + e.msg + " at line " + std::to_string(e.mark.line + 1) + ")");
-  }
+  const YAML::Node root = sim::load_yaml_file(path);
   const sim::YamlReader rd(path);
   using sim::child;
   rd.only_keys(root, "", {"vehicle", "description", "imu", "gnss", "magnetometer", "camera", "alignment"});
@@ -105,6 +98,7 @@ VehicleConfig load_vehicle_config(const std::string& path) {
   const YAML::Node mag = root["magnetometer"];
   rd.only_keys(mag, "magnetometer", {"declination_deg", "use"});
   f.magnetic_declination_rad = rd.number(child(mag, "declination_deg"), "magnetometer.declination_deg", 0.0) * kDeg;
+
   f.use_magnetometer = rd.boolean(child(mag, "use"), "magnetometer.use", true);
 
   const YAML::Node cam = root["camera"];

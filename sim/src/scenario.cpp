@@ -101,14 +101,7 @@ std::vector<const VehicleSpec*> Scenario::deputies() const {
 }
 
 Scenario load_scenario(const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw std::runtime_error(path + ": cannot read the file");
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error(path + ": not valid YAML (" + e.msg + " at line " + std::to_string(e.mark.line + 1) + ")");
-  }
+  const YAML::Node root = load_yaml_file(path);
   const YamlReader rd(path);
   if (!root.IsMap()) rd.fail("(top level)", "expected a map");
   Scenario s;

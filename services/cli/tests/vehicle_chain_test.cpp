@@ -221,6 +221,14 @@ TEST_F(RealVehicle, MalformedVehicleFileIsRefusedWithTheField) {
                             "estimator-truth");
   EXPECT_EQ(truth.wait_exit(10s), 2) << group.report();
   EXPECT_NE(truth.output().find("needs --align sensors"), std::string::npos) << truth.output();
+  // An assisted start from a navigation file that is not there: refused with the reason.
+  const auto ubx = coopnav::testing::data_file(coopnav::testing::shared_data_dir(), "imu_gnss/ublox_icm_walk/gnss_1730.ubx");
+  if (!ubx) GTEST_SKIP() << "the rest needs the walk recording (../shared/data/imu_gnss/ublox_icm_walk)";
+  auto& receiver = group.start({kCoopnav, "gnss", "--vehicle", "walker", "--domain", "179", "--source",
+                                "ubx:" + ubx->string(), "--nav", "/nonexistent/brdc.nav"},
+                               "gnss");
+  EXPECT_EQ(receiver.wait_exit(10s), 2) << group.report();
+  EXPECT_NE(receiver.output().find("/nonexistent/brdc.nav"), std::string::npos) << receiver.output();
 }
 
 }  // namespace

@@ -13,6 +13,18 @@
 
 namespace coopnav::sim {
 
+// The document of a YAML file. Throws std::runtime_error "FILE: cannot read the file" or
+// "FILE: not valid YAML (what at line N)".
+inline YAML::Node load_yaml_file(const std::string& path) {
+  try {
+    return YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw std::runtime_error(path + ": cannot read the file");
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(path + ": not valid YAML (" + e.msg + " at line " + std::to_string(e.mark.line + 1) + ")");
+  }
+}
+
 // Child of a map node; a missing parent gives an empty node instead of throwing.
 inline YAML::Node child(const YAML::Node& n, const char* key) {
   if (n && n.IsMap()) return n[key];
