@@ -543,13 +543,15 @@ SensorAlignment align_from_sensors(const Options& opt, const estimator::FilterCo
                 x.v_ned_mps.x(), x.v_ned_mps.y(), x.v_ned_mps.z(), sig.velocity_ned_mps.x(), sig.velocity_ned_mps.y(),
                 sig.velocity_ned_mps.z(), velocity_source.c_str());
   a.report.emplace_back(buf);
-  if (coop_obs.empty() && wait_for_cooperation) {
-    // Deputies' baselines arrive but no LOS yet: the camera searches where nav/state points it,
-    // so this coarse state is published (mode aligning) and the alignment waits for pairs.
+  if (wait_for_cooperation) {
+    // A deputy's baselines arrive but no LOS is paired with them yet: the camera searches where
+    // nav/state points it, so this coarse state is published (mode aligning) and the alignment
+    // waits for every deputy heard to have a pair.
     a.coarse = true;
-    a.category = "cooperative";
-    a.waiting = "cdgnss/baseline of deputies arrives without a paired vision/los yet; the magnetometer alignment is "
-                "published as nav/state (mode aligning) for the camera's search (--align-coop-wait)";
+    a.category = coop_obs.empty() ? "cooperative" : "cooperative-partial";
+    a.waiting = std::string("cdgnss/baseline of ") + (coop_obs.empty() ? "deputies" : "a deputy") +
+                " arrives without a paired vision/los yet; the " + (coop_obs.empty() ? "magnetometer" : "cooperative") +
+                " alignment so far is published as nav/state (mode aligning) for the camera's search (--align-coop-wait)";
     return a;
   }
   a.ok = true;
@@ -941,16 +943,24 @@ int run_estimator(const Options& opt) {
       if (last_imu_ns >= next_attempt_ns || imu_window.empty()) {
         next_attempt_ns = last_imu_ns + 500'000'000;  // every 0.5 s of sample time
         // Deputies are there when their baselines arrive in the window (paired or not).
-        bool deputies_heard = false;
+        // The alignment waits (within --align-coop-wait) until every deputy heard has a paired
+        // epoch in the window: each one adds geometry to the cooperative heading fit.
+        std::set<std::string> heard, paired;
         for (const auto& [key, half] : partial)
-          if (half.baseline && key.first * 1'000'000 >= imu_window.front().t_gps_ns) deputies_heard = true;
+          if (half.baseline && key.first * 1'000'000 >= imu_window.front().t_gps_ns) heard.insert(key.second);
+        for (const auto& o : coop_ready) {
+          if (o.t_gps_ns < imu_window.front().t_gps_ns) continue;
+          paired.insert(o.deputy_id);
+          heard.insert(o.deputy_id);
+        }
+        const bool pairs_missing = !heard.empty() && paired.size() < heard.size();
         // --align-coop-wait 0: no wait, so no coarse nav/state either (the camera then has no
         // attitude before the alignment, and the heading comes from the magnetometer).
         const bool within_coop_wait =
             opt.align_coop_wait_s > 0.0 &&
             (coarse_since_ns == 0 || static_cast<double>(now_ns - coarse_since_ns) * 1e-9 < opt.align_coop_wait_s);
         alignment = align_from_sensors(opt, coop_config, imu_window, fixes, any_fix, mags, coop_ready,
-                                       deputies_heard && within_coop_wait, heading_choice, setup.vehicle.has_value());
+                                       pairs_missing && within_coop_wait, heading_choice, setup.vehicle.has_value());
         if (alignment.coarse && coarse_since_ns == 0) coarse_since_ns = now_ns;
       }
       if (alignment.coarse && !imu_window.empty() && imu_window.back().t_gps_ns >= next_coarse_publish_ns) {

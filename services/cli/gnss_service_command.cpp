@@ -7,6 +7,7 @@
 //     sky (constellation, atmosphere, shared orbit / clock errors keyed by time) for every
 //     vehicle of the run, receiver noise and ambiguities seeded per vehicle; the scenario's
 //     broadcast orbits; its position at the cooperative rate, on the scenario's epoch grid.
+//     gnss/fix is RTKLIB's SPP on those observables, as a real receiver's service makes it.
 //     The chief's gnss/raw carries the measurement-level L1 pseudoranges its estimator's tight
 //     coupling fuses (as the batch runner does); its own carrier-phase epochs feed the CDGNSS
 //     engine in-process.
@@ -381,6 +382,8 @@ bus::PeerHandler print_peer_events(std::mutex& mutex) {
   };
 }
 
+void fill_fix(const gnss::SppFix& s, v1::GnssFix& fix);
+
 int run_gnss_sim(const GnssOptions& go) {
   const swarm::ServiceOptions& opt = go.service;
   const bool cdgnss = go.cdgnss;
@@ -407,9 +410,6 @@ int run_gnss_sim(const GnssOptions& go) {
   // The chief's measurement-level streams: its estimator's pseudoranges (and the baselines of
   // --baseline measurement). A deputy needs none.
   const swarm::SimContext ctx = swarm::load_sim(opt, chief);
-  const sim::VehicleSpec* me = nullptr;
-  for (const auto& v : ctx.scenario.vehicles)
-    if (v.id == opt.vehicle) me = &v;
   std::set<std::string> scenario_deputies;
   for (const auto* d : ctx.scenario.deputies()) scenario_deputies.insert(d->id);
   sim::VehicleReceiver receiver(ctx.scenario, *ctx.nav, ctx.seed, opt.vehicle);
@@ -475,8 +475,7 @@ int run_gnss_sim(const GnssOptions& go) {
   const double fix_dt = 1.0 / ctx.scenario.cooperative.rate_hz;
   const double t_start = std::max(0.0, ctx.now_s());
   // The scenario's cooperative epoch grid (k / rate): the epochs a CDGNSS engine pairs.
-  long k_fix = static_cast<long>(std::floor(t_start * ctx.scenario.cooperative.rate_hz)) + 1;
-  long k_obs = k_fix;
+  long k_obs = static_cast<long>(std::floor(t_start * ctx.scenario.cooperative.rate_hz)) + 1;
   const auto& raw = ctx.streams.gnss;
   const auto& coop = ctx.streams.cooperative;
   std::size_t i_raw = 0, i_coop = 0;
@@ -489,7 +488,8 @@ int run_gnss_sim(const GnssOptions& go) {
     std::int64_t last_paired_ns = 0;
   };
   std::map<std::string, Paired> paired;
-  std::uint64_t fixes = 0, raws = 0, observed = 0, baselines = 0, unknown_deputy = 0, engines_created = 0, engines_dropped = 0;
+  std::uint64_t fixes = 0, spp_failed = 0, raws = 0, observed = 0, baselines = 0, unknown_deputy = 0, engines_created = 0,
+                engines_dropped = 0;
   const double pr_sigma = ctx.scenario.gnss.pseudorange_sigma_m;
   v1::GnssFix fix;
   v1::GnssRawEpoch epoch;
@@ -498,28 +498,22 @@ int run_gnss_sim(const GnssOptions& go) {
   while (!swarm::stop_requested()) {
     const double now = ctx.now_s();
     if (now > ctx.scenario.duration_s + pairing_wait_s + 0.5) break;
-    for (;; ++k_fix) {
-      const double t_fix = static_cast<double>(k_fix) * fix_dt;
-      if (t_fix > now || t_fix > ctx.scenario.duration_s + 1e-9) break;
-      const sim::TruthState x = sim::truth_at(*me->path, ctx.scenario.origin, t_fix);
-      fix.Clear();
-      fix.mutable_header()->set_t_gps_ns(ctx.gps_ns_at(t_fix));
-      fix.mutable_header()->set_source("sim-gnss");
-      fix.set_status(v1::FIX_STATUS_SINGLE);
-      fix.set_solver("scenario truth");
-      fix.mutable_position()->set_lat_rad(x.lat_rad);
-      fix.mutable_position()->set_lon_rad(x.lon_rad);
-      fix.mutable_position()->set_height_m(x.height_m);
-      set_vec(fix.mutable_v_ned_mps(), x.v_ned_mps);
-      set_cov(fix.mutable_position_cov_ned_m2(), Eigen::Matrix3d::Identity() * pr_sigma * pr_sigma);
-      if (fix_pub.publish(fix) == bus::PublishResult::ok) ++fixes;
-    }
     // Raw observables on the cooperative grid: a deputy publishes them, the chief's feed its engine.
     for (;; ++k_obs) {
       const double t_obs = static_cast<double>(k_obs) * fix_dt;
       if (t_obs > now || t_obs > ctx.scenario.duration_s + 1e-9) break;
       const gnss::ObservationEpoch e = receiver.observe(t_obs);
       ++observed;
+      // gnss/fix as a real receiver service makes it: RTKLIB's SPP on this epoch's observables
+      // (metres of error and a covariance that says so), not the scenario's truth.
+      if (const auto spp_fix = gnss::solve_spp(e, *ctx.nav)) {
+        fill_fix(*spp_fix, fix);
+        fix.mutable_header()->set_source("sim-gnss");
+        fix.set_solver("rtklib-pntpos (simulated observables)");
+        if (fix_pub.publish(fix) == bus::PublishResult::ok) ++fixes;
+      } else {
+        ++spp_failed;
+      }
       if (chief) {
         if (engine) engine->push_chief(e);
         continue;
@@ -619,10 +613,10 @@ int run_gnss_sim(const GnssOptions& go) {
     engines_created = engine->engines_created();
     engines_dropped = engine->engines_dropped();
   }
-  std::printf("gnss: %s done: %llu fixes, %llu raw epochs published, %llu observed, %llu ephemerides, %llu baselines, "
-              "engines created %llu dropped %llu\n",
-              opt.vehicle.c_str(), ull(fixes), ull(raws), ull(observed), ull(ephemerides), ull(baselines), ull(engines_created),
-              ull(engines_dropped));
+  std::printf("gnss: %s done: %llu fixes (%llu epochs without SPP), %llu raw epochs published, %llu observed, %llu "
+              "ephemerides, %llu baselines, engines created %llu dropped %llu\n",
+              opt.vehicle.c_str(), ull(fixes), ull(spp_failed), ull(raws), ull(observed), ull(ephemerides), ull(baselines),
+              ull(engines_created), ull(engines_dropped));
   if (engine) engine->print_summary();
   return 0;
 }
