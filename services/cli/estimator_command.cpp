@@ -783,7 +783,7 @@ int run_estimator(const Options& opt) {
   std::map<std::pair<std::int64_t, std::string>, CoopPartial> partial;
   std::deque<estimator::CooperativeObs> coop_ready;
   std::vector<v1::ImuSample> imu_batch;
-  std::uint64_t published = 0;
+  std::uint64_t published = 0, realignments = 0;
   const std::int64_t publish_dt_ns = static_cast<std::int64_t>(1e9 / opt.rate_hz);
   std::int64_t next_publish_ns = 0;
   std::int64_t end_ns = setup.end_gps_ns;
@@ -1025,7 +1025,29 @@ int run_estimator(const Options& opt) {
         ++in.stale_imu;
         continue;
       }
-      coop.propagate(sample);
+      const estimator::UpdateOutcome propagated = coop.propagate(sample);
+      if (!propagated.fused && propagated.reason == estimator::Reason::imu_gap) {
+        // A gap the filter cannot bridge (FilterConfig::max_imu_interval_ns): the process stalled
+        // or the IMU stream stopped, and the samples in between are gone (too old on the bus).
+        // Propagating over it would be a guess; the filter aligns again as at the start.
+        ++realignments;
+        std::printf("estimator: IMU gap of %.1f s at t=%.2f s, beyond the filter's %.1f s: aligning again (%s)\n",
+                    static_cast<double>(t_ns - coop.state().t_gps_ns) * 1e-9, static_cast<double>(t_ns - t0_ns) * 1e-9,
+                    static_cast<double>(coop_config.max_imu_interval_ns) * 1e-9, align_truth ? "from sim/truth" : "from sensors");
+        std::fflush(stdout);
+        initialized = false;
+        course_pending = false;
+        moving_since_ns = 0;
+        alignment = SensorAlignment{};
+        logged_category.clear();
+        coarse_since_ns = next_attempt_ns = 0;
+        align_started_ns = now_ns;
+        imu_window.clear();
+        for (const auto& rest : samples)
+          if (rest.t_gps_ns >= t_ns) imu_window.push_back(rest);  // the next alignment window starts here
+        if (align_truth) imu_window.clear();
+        break;
+      }
       if (opt.compare) nocoop.propagate(sample);
       last_imu_ns = t_ns;
 
@@ -1161,9 +1183,10 @@ int run_estimator(const Options& opt) {
     std::fprintf(stderr, "estimator: not aligned by the end of the run: %s\n", alignment.waiting.c_str());
     return 3;
   }
-  std::printf("estimator: done: %llu nav/state published; rejected before fusing: %llu wrong vehicle, %llu stale IMU, "
-              "%llu unpaired cooperative halves, %llu unusable satellites, %llu invalid samples\n",
-              static_cast<unsigned long long>(published), static_cast<unsigned long long>(in.wrong_vehicle),
+  std::printf("estimator: done: %llu nav/state published, %llu alignments after an IMU gap; rejected before fusing: %llu "
+              "wrong vehicle, %llu stale IMU, %llu unpaired cooperative halves, %llu unusable satellites, %llu invalid samples\n",
+              static_cast<unsigned long long>(published), static_cast<unsigned long long>(realignments),
+              static_cast<unsigned long long>(in.wrong_vehicle),
               static_cast<unsigned long long>(in.stale_imu), static_cast<unsigned long long>(in.unpaired),
               static_cast<unsigned long long>(in.unusable_sats), static_cast<unsigned long long>(in.invalid));
   if (setup.vehicle) {

@@ -5,6 +5,7 @@
 //  - a rogue participant on both vendors floods every topic with garbage, mismatched and
 //    time-shifted samples and another vehicle's data: every service counts and rejects them,
 //    nothing crashes, and the chief fuses its deputies as without it;
+//  - the estimator stopped longer than the filter's IMU limit: it aligns again and navigates on;
 //  - the live run's closing errors are close to the batch simulator's on the same scenario.
 // All times below are simulated seconds since the scenario start.
 #include <gtest/gtest.h>
@@ -195,6 +196,51 @@ TEST_F(SwarmRobustness, VisionAndEstimatorRestartMixedVendors) {
     EXPECT_LT(std::abs(n.heading_err_deg), 0.3) << n.line;
   }
   EXPECT_EQ(estimator->count_lines("estimator: summary coop"), 1u) << estimator->output();
+}
+
+// ------------------------------------------------------------------ stalled estimator
+
+// The estimator's process stopped (SIGSTOP) for 2 s of wall time at 10x: 20 s of IMU samples
+// pass, those older than the bus's 10 s age limit are dropped, and the gap exceeds the filter's
+// 5 s limit. Before, the filter refused every later sample and its state froze; now it aligns
+// again, from sim/truth here as at its start, and navigates on.
+TEST_F(SwarmRobustness, EstimatorStalledBeyondTheImuLimitAlignsAgain) {
+  Swarm s(174, 10.0, 90.0, 3.0);
+  auto& sensors = s.start("sensors", "chief");
+  auto& gnss = s.start("gnss", "chief");
+  auto& estimator = s.start("estimator", "chief");
+  s.wait_until_sim(25.0);
+  ASSERT_TRUE(estimator.wait_for_line("estimator: aligned at t=", 1ms)) << s.group.report();
+  estimator.signal(SIGSTOP);
+  std::this_thread::sleep_for(2s);
+  estimator.signal(SIGCONT);
+  for (ChildProcess* p : {&sensors, &gnss}) EXPECT_EQ(p->wait_exit(s.wall_until_end(20)), 0) << p->name() << "\n" << s.group.report();
+  EXPECT_EQ(estimator.wait_exit(20s), 0) << s.group.report();
+
+  const auto gap = estimator.wait_for_line("estimator: IMU gap of ", 1ms);
+  ASSERT_TRUE(gap) << estimator.output();
+  std::printf("%s\n", gap->c_str());
+  EXPECT_GT(std::stod(gap->substr(gap->find("gap of ") + 7)), 5.0) << *gap;
+  std::vector<double> aligned_at;
+  for (const std::string& l : estimator.lines())
+    if (l.rfind("estimator: aligned at t=", 0) == 0) aligned_at.push_back(std::stod(l.substr(l.find("t=") + 2)));
+  ASSERT_EQ(aligned_at.size(), 2u) << estimator.output();
+  EXPECT_GT(aligned_at[1], 25.0);
+  EXPECT_LT(aligned_at[1], 60.0);
+  // It navigates on to the end: nav/state at 2 Hz up to 90 s, and a closing summary with errors.
+  const auto done = estimator.wait_for_line("estimator: done: ", 1ms);
+  ASSERT_TRUE(done) << estimator.output();
+  EXPECT_GT(std::stod(done->substr(done->find("done: ") + 6)), 2.0 * (90.0 - aligned_at[1]) - 10.0) << *done;
+  EXPECT_NE(done->find(" 1 alignments after an IMU gap"), std::string::npos) << *done;
+  const auto summary = estimator.wait_for_line("estimator: summary coop", 1ms);
+  ASSERT_TRUE(summary) << estimator.output();
+  const auto rms = coopnav::testing::rms_of(*summary);
+  ASSERT_TRUE(rms) << *summary;
+  std::printf("%s\n", summary->c_str());
+  // Pitch and roll held by the re-aligned filter (it restarts from one draw of the initial
+  // covariance, 1.1 deg per tilt axis, and has GNSS alone to converge on in 30 s).
+  EXPECT_LT(rms->att[1], 1.5) << *summary;
+  EXPECT_LT(rms->att[2], 1.5) << *summary;
 }
 
 // ------------------------------------------------------------------ rogue
