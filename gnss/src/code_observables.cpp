@@ -27,9 +27,21 @@ struct Band {
 };
 
 bool usable(const SignalObservation& s, double min_cn0_dbhz) {
-  // 1e7 m: below any satellite's range, so 0 and junk are both refused.
+  // 1e7 m: below any satellite's range, so 0 and junk are both refused. A C/N0 of 0 is "not
+  // reported" (RINEX files without S observations): the mask cannot apply to it.
   return !s.empty() && std::isfinite(s.pseudorange_m) && s.pseudorange_m > 1e7 && s.pseudorange_m < 1e8 &&
-         s.cn0_dbhz() >= min_cn0_dbhz;
+         (s.cn0_millidbhz == 0 || s.cn0_dbhz() >= min_cn0_dbhz);
+}
+
+// The broadcast record RTKLIB uses for a satellite at t (the nearest reference time), for what
+// SatelliteState does not carry: health and group delay. nullptr when there is none.
+const eph_t* broadcast_record(const nav_t& nav, int sat, gtime_t t) {
+  const eph_t* best = nullptr;
+  for (int i = 0; i < nav.n; ++i) {
+    if (nav.eph[i].sat != sat) continue;
+    if (best == nullptr || std::abs(timediff(nav.eph[i].toe, t)) < std::abs(timediff(best->toe, t))) best = &nav.eph[i];
+  }
+  return best;
 }
 
 bool has_klobuchar(const nav_t& nav) {
@@ -100,6 +112,20 @@ std::vector<CodeObservable> code_observables(const ObservationEpoch& epoch, cons
     if (!st || !st->r_ecef_m.allFinite()) {
       ++rejects.no_ephemeris;
       continue;
+    }
+    const eph_t* record = broadcast_record(rn, rtk::to_rtklib_sat(s.satellite), t_rx);
+    if (record != nullptr && record->svh != 0) {  // the satellite flags itself unhealthy
+      ++rejects.unhealthy;
+      continue;
+    }
+    // One GPS / QZSS band: the broadcast clock refers to the L1/L2 ionosphere-free combination,
+    // so L1 carries the group delay TGD and L2 gamma * TGD (IS-GPS-200 20.3.3.3.3.2). L5 (ISC,
+    // CNAV only) and other constellations' single bands are left as they are.
+    if (o.ionosphere != IonosphereCorrection::ionosphere_free && record != nullptr &&
+        (s.satellite.system == Constellation::gps || s.satellite.system == Constellation::qzss)) {
+      const double tgd_m = CLIGHT * record->tgd[0];
+      if (o.frequency_hz == FREQ1) o.pseudorange_m -= tgd_m;
+      else if (o.frequency_hz == FREQ2) o.pseudorange_m -= (FREQ1 / FREQ2) * (FREQ1 / FREQ2) * tgd_m;
     }
     o.r_sat_ecef_m = st->r_ecef_m;
     o.v_sat_ecef_mps = st->v_ecef_mps;

@@ -24,9 +24,17 @@ std::string shell_word(const std::string& s) {
 }  // namespace
 
 PlainFile::PlainFile(const std::string& path) : plain_(path) {
-  if (!ends_with(path, ".gz") && !ends_with(path, ".Z")) return;
-  std::string pattern = (std::filesystem::temp_directory_path() / "coopnav-rinex-XXXXXX").string();
-  const int fd = ::mkstemp(pattern.data());
+  std::string inner;  // the name without the compression suffix
+  for (const char* z : {".gz", ".GZ", ".Z", ".z"})
+    if (inner.empty() && ends_with(path, z)) inner = path.substr(0, path.size() - std::string(z).size());
+  if (inner.empty()) return;
+  // The copy keeps the inner extension: RTKLIB runs crx2rnx on a Hatanaka file by its name
+  // (.crx, .yyd), as IGS daily files are.
+  const std::string name = std::filesystem::path(inner).filename().string();
+  const auto dot = name.rfind('.');
+  const std::string extension = dot == std::string::npos ? "" : name.substr(dot);
+  std::string pattern = (std::filesystem::temp_directory_path() / "coopnav-rinex-XXXXXX").string() + extension;
+  const int fd = ::mkstemps(pattern.data(), static_cast<int>(extension.size()));
   if (fd < 0) throw std::runtime_error("cannot create a temporary file to uncompress '" + path + "'");
   ::close(fd);
   plain_ = pattern;

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <variant>
 #include <vector>
 
 #include "coopnav/gnss/code_observables.hpp"
@@ -158,6 +159,50 @@ TEST(CodeObservables, RefusedSatellitesAreCountedByReason) {
   EXPECT_EQ(rejects.no_ephemeris, 1u);
   EXPECT_EQ(out.size(), gps - 2);
   for (const auto& c : out) EXPECT_TRUE(std::isfinite(c.pseudorange_m) && c.r_sat_ecef_m.allFinite());
+}
+
+// The broadcast record's group delay and health: the same epoch against navigation data in which
+// one GPS satellite carries a TGD of 10 ns and another is flagged unhealthy.
+TEST(CodeObservables, GroupDelayOnOneBandAndUnhealthySatellites) {
+  const NavigationData nav = nav_with_klobuchar();
+  ObservableSimulator single(nav, quiet_options(false)), dual(nav, quiet_options(true));
+  const ObservationEpoch e1 = single.observe(single.add_receiver(9), kEpoch, kReceiver_ecef_m, Eigen::Vector3d::Zero());
+  const ObservationEpoch e2 = dual.observe(dual.add_receiver(9), kEpoch, kReceiver_ecef_m, Eigen::Vector3d::Zero());
+  CodeObservableRejects rejects;
+  const auto plain = code_observables(e1, nav, kReceiver_ecef_m, {}, rejects);
+  ASSERT_GE(plain.size(), 3u);
+  const SatelliteId delayed = plain[0].satellite, sick = plain[1].satellite;
+
+  NavigationData changed = nav_with_klobuchar();
+  for (Ephemeris e : nav.ephemerides()) {
+    auto* k = std::get_if<KeplerEphemeris>(&e);
+    if (k == nullptr) continue;
+    if (k->satellite == delayed) k->group_delay_s[0] = 10e-9;
+    if (k->satellite == sick) k->health = 1;
+    changed.add(e);
+  }
+  CodeObservableRejects r1, r2;
+  const auto with_tgd = code_observables(e1, changed, kReceiver_ecef_m, {}, r1);
+  EXPECT_EQ(r1.unhealthy, 1u);
+  EXPECT_EQ(with_tgd.size(), plain.size() - 1);
+  bool seen = false;
+  for (const auto& c : with_tgd) {
+    EXPECT_FALSE(c.satellite == sick);
+    if (!(c.satellite == delayed)) continue;
+    seen = true;
+    EXPECT_NEAR(plain[0].pseudorange_m - c.pseudorange_m, CLIGHT * 10e-9, 1e-6);  // L1: TGD
+  }
+  EXPECT_TRUE(seen);
+  // The ionosphere-free combination is what the broadcast clock refers to: no TGD there.
+  const auto iono_free_plain = code_observables(e2, nav, kReceiver_ecef_m, {}, rejects);
+  const auto iono_free_tgd = code_observables(e2, changed, kReceiver_ecef_m, {}, r2);
+  for (const auto& a : iono_free_plain) {
+    for (const auto& b : iono_free_tgd) {
+      if (a.satellite == b.satellite && a.satellite == delayed) {
+        EXPECT_DOUBLE_EQ(a.pseudorange_m, b.pseudorange_m);
+      }
+    }
+  }
 }
 
 TEST(CodeObservables, SignalFrequencies) {

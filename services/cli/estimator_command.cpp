@@ -275,6 +275,7 @@ void fill_input_sources(v1::NavState& out, const bus::Bus& bus, const InputCount
   add_reason(i, "invalid_sample", in.invalid);
   add_reason(i, "no_ephemeris", in.code.no_ephemeris);
   add_reason(i, "no_usable_signal", in.code.no_usable_signal);
+  add_reason(i, "unhealthy_satellite", in.code.unhealthy);
   add_reason(i, "bad_ephemeris", in.bad_ephemeris);
   add_reason(i, "bad_raw_epoch", in.bad_raw_epoch);
 }
@@ -408,7 +409,9 @@ SensorAlignment align_from_sensors(const Options& opt, const estimator::FilterCo
   }
   std::string coop_refusal = "no paired cdgnss/baseline and vision/los epoch in the window";
   const bool try_cooperative = heading_choice == HeadingSource::automatic || heading_choice == HeadingSource::cooperative;
-  const bool try_magnetometer = heading_choice == HeadingSource::automatic || heading_choice == HeadingSource::magnetometer;
+  // A magnetometer the vehicle file switches off (magnetometer.use: false) gives no heading either.
+  const bool try_magnetometer = config.use_magnetometer &&
+                                (heading_choice == HeadingSource::automatic || heading_choice == HeadingSource::magnetometer);
   if (heading_choice == HeadingSource::cooperative && coop_obs.empty())
     return wait("heading", "no heading: " + coop_refusal + " (alignment.heading cooperative)");
   if (try_cooperative && !coop_obs.empty()) {
@@ -479,6 +482,8 @@ SensorAlignment align_from_sensors(const Options& opt, const estimator::FilterCo
                   mh.spread_rad / swarm::kDeg, opt.mag_bias_sigma_deg, coop_refusal.c_str());
     heading_source = buf;
   }
+  if (heading_source.empty())  // e.g. alignment.heading cooperative and the fit refused
+    return wait("heading", "no heading: " + coop_refusal + (try_magnetometer ? "" : "; the magnetometer is not used"));
   const auto attitude = estimator::align_static(window, lat, heading_rad);
   if (!attitude) return wait("static", "levelling failed on the window");
 
@@ -946,10 +951,11 @@ int run_estimator(const Options& opt) {
         // The alignment waits (within --align-coop-wait) until every deputy heard has a paired
         // epoch in the window: each one adds geometry to the cooperative heading fit.
         std::set<std::string> heard, paired;
+        const std::int64_t window_from_ns = imu_window.empty() ? 0 : imu_window.front().t_gps_ns;
         for (const auto& [key, half] : partial)
-          if (half.baseline && key.first * 1'000'000 >= imu_window.front().t_gps_ns) heard.insert(key.second);
+          if (half.baseline && key.first * 1'000'000 >= window_from_ns) heard.insert(key.second);
         for (const auto& o : coop_ready) {
-          if (o.t_gps_ns < imu_window.front().t_gps_ns) continue;
+          if (o.t_gps_ns < window_from_ns) continue;
           paired.insert(o.deputy_id);
           heard.insert(o.deputy_id);
         }
@@ -1083,6 +1089,7 @@ int run_estimator(const Options& opt) {
             sg.attitude_rad.z() = ch.sigma_rad;
             coop.initialize(x, sg);
             nocoop.initialize(x, sg);
+            init_ns = x.t_gps_ns;  // measurements stamped before it are outside the new filter's history
             course_pending = false;
             std::printf("estimator: heading from the course over ground at t=%.2f s: %.2f deg, sigma %.2f deg (speed %.2f m/s, "
                         "the filter's heading was %.2f deg)\n",
@@ -1192,11 +1199,12 @@ int run_estimator(const Options& opt) {
   if (setup.vehicle) {
     const auto& pr = coop.counters(estimator::Source::pseudorange);
     std::printf("estimator: gnss: %llu ephemerides and %llu ionosphere sets from gnss/ephemeris (%llu refused); satellites "
-                "without an ephemeris %llu, without a usable signal %llu, of constellations not used %llu; %llu raw epochs "
+                "without an ephemeris %llu, without a usable signal %llu, unhealthy %llu, of constellations not used %llu; %llu raw epochs "
                 "refused; pseudorange epochs fused %llu, rejected %llu, mean NIS/row %.2f\n",
                 static_cast<unsigned long long>(bus_nav.ephemerides), static_cast<unsigned long long>(bus_nav.ionosphere_sets),
                 static_cast<unsigned long long>(in.bad_ephemeris), static_cast<unsigned long long>(in.code.no_ephemeris),
                 static_cast<unsigned long long>(in.code.no_usable_signal),
+                static_cast<unsigned long long>(in.code.unhealthy),
                 static_cast<unsigned long long>(in.code.constellation_not_used),
                 static_cast<unsigned long long>(in.bad_raw_epoch), static_cast<unsigned long long>(pr.fused),
                 static_cast<unsigned long long>(pr.rejected_total()), pr.mean_nis_per_row());

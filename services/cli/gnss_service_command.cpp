@@ -705,6 +705,20 @@ int run_gnss_receiver(const GnssOptions& go) {
   const bus::BusOptions bus_opts = clock.bus_options(opt);
   auto now_ns = [&clock] { return clock.now_gps_ns(); };
 
+  // --nav: an assisted start. A receiver decodes an ephemeris 18-30 s after it locks on a
+  // satellite; broadcast orbits known beforehand (a daily RINEX file, A-GNSS, the last session)
+  // give SPP and the vehicle's estimator every satellite from the first epoch.
+  std::optional<gnss::NavigationData> assisted;  // read before joining the bus: a bad file exits first
+  if (!go.assist_nav.empty()) {
+    std::vector<std::string> paths;
+    for (std::size_t b = 0; b <= go.assist_nav.size();) {
+      const std::size_t e = std::min(go.assist_nav.find(',', b), go.assist_nav.size());
+      if (e > b) paths.push_back(go.assist_nav.substr(b, e - b));
+      b = e + 1;
+    }
+    assisted = gnss::NavigationData::from_rinex(paths);
+    if (assisted->ephemeris_count() == 0) throw std::runtime_error("--nav " + go.assist_nav + ": no ephemeris in the file(s)");
+  }
   bus::Bus bus(bus_opts);
   bus::Publisher<v1::GnssFix> fix_pub(bus, bus::topic::gnss_fix);
   bus::Publisher<v1::GnssRawEpoch> raw_pub(bus, bus::topic::gnss_raw);
@@ -719,19 +733,7 @@ int run_gnss_receiver(const GnssOptions& go) {
     for (const auto& e : source.navigation()->ephemerides()) nav.add(e);
     nav.copy_ionosphere_utc(*source.navigation());
   }
-  // --nav: an assisted start. A receiver decodes an ephemeris 18-30 s after it locks on a
-  // satellite; broadcast orbits known beforehand (a daily RINEX file, A-GNSS, the last session)
-  // give SPP and the vehicle's estimator every satellite from the first epoch.
-  std::optional<gnss::NavigationData> assisted;
-  if (!go.assist_nav.empty()) {
-    std::vector<std::string> paths;
-    for (std::size_t b = 0; b <= go.assist_nav.size();) {
-      const std::size_t e = std::min(go.assist_nav.find(',', b), go.assist_nav.size());
-      if (e > b) paths.push_back(go.assist_nav.substr(b, e - b));
-      b = e + 1;
-    }
-    assisted = gnss::NavigationData::from_rinex(paths);
-    if (assisted->ephemeris_count() == 0) throw std::runtime_error("--nav " + go.assist_nav + ": no ephemeris in the file(s)");
+  if (assisted) {
     for (const auto& e : assisted->ephemerides()) nav.add(e);
     nav.copy_ionosphere_utc(*assisted);
   }
@@ -799,8 +801,14 @@ int run_gnss_receiver(const GnssOptions& go) {
     for (const auto& e : assisted->ephemerides()) {
       const std::string key = ephemeris_key(e);
       const auto it = nearest.find(key);
-      if (it == nearest.end() || std::llabs(reference_ns(e) - t_ref) < std::llabs(reference_ns(it->second) - t_ref))
-        nearest.insert_or_assign(key, e);
+      // The latest record whose reference time has come (RTKLIB refuses a Galileo record before
+      // its toe, and the topic keeps one per key), else the nearest.
+      auto better = [&](const gnss::Ephemeris& a, const gnss::Ephemeris& b) {
+        const bool a_due = reference_ns(a) <= t_ref, b_due = reference_ns(b) <= t_ref;
+        if (a_due != b_due) return a_due;
+        return std::llabs(reference_ns(a) - t_ref) < std::llabs(reference_ns(b) - t_ref);
+      };
+      if (it == nearest.end() || better(e, it->second)) nearest.insert_or_assign(key, e);
     }
     for (const auto& [key, e] : nearest) {
       eph_msg.Clear();

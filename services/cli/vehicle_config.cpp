@@ -117,6 +117,8 @@ VehicleConfig load_vehicle_config(const std::string& path) {
   else if (heading == "magnetometer") v.heading = HeadingSource::magnetometer;
   else if (heading == "course") v.heading = HeadingSource::course;
   else rd.fail("alignment.heading", "expected auto, cooperative, magnetometer or course, got '" + heading + "'");
+  if (v.heading == HeadingSource::magnetometer && !f.use_magnetometer)
+    rd.fail("alignment.heading", "magnetometer, but magnetometer.use is false");
   v.course_min_speed_mps = rd.positive(child(al, "course_min_speed_mps"), "alignment.course_min_speed_mps", 0.8);
   v.course_heading_sigma_rad =
       rd.positive(child(al, "course_heading_sigma_deg"), "alignment.course_heading_sigma_deg", 15.0) * kDeg;

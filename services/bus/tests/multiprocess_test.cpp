@@ -42,10 +42,10 @@ std::vector<std::string> probe(const std::string& mode, Vendor v, int domain, co
 }
 
 // Writer process -> reader process on one topic: `count` messages, each compared field by field.
-// A best-effort stream may lose its first samples while discovery completes on the
-// reader's side (Fast DDS matches the writer's side first), so there the writer
-// streams until the reader has `count` consecutive samples; reliable topics must
-// deliver exactly the `count` that were written.
+// A best-effort stream may lose samples (its first ones while discovery completes on the
+// reader's side: Fast DDS matches the writer's side first), so there the writer streams
+// until the reader has `count` samples, which must arrive intact and in order; reliable
+// topics must deliver exactly the `count` that were written.
 void expect_transfer(Vendor writer, Vendor reader, int domain, std::string_view topic, int count,
                      const std::string& writer_config = {}, const std::string& reader_config = {}) {
   const bool best_effort = find_topic(topic).qos == QosClass::sensor_stream;
@@ -64,11 +64,12 @@ void expect_transfer(Vendor writer, Vendor reader, int domain, std::string_view 
   EXPECT_EQ(sub.count_lines("mismatch"), 0u) << group.report();
   EXPECT_TRUE(sub.wait_for_line("PEER joined deputy1", 1s)) << group.report();
   if (best_effort) {
-    const auto first = sub.wait_for_line("MSG deputy1 ", 1s);
-    ASSERT_TRUE(first) << group.report();
-    const std::uint64_t first_seq = std::stoull(first->substr(std::string("MSG deputy1 ").size()));
-    for (std::uint64_t seq = first_seq; seq < first_seq + static_cast<std::uint64_t>(count); ++seq) {
-      EXPECT_TRUE(sub.wait_for_line("MSG deputy1 " + std::to_string(seq) + " ok", 1s)) << group.report();
+    std::uint64_t previous = 0;
+    for (const std::string& line : sub.lines()) {
+      if (line.rfind("MSG deputy1 ", 0) != 0) continue;
+      const std::uint64_t seq = std::stoull(line.substr(std::string("MSG deputy1 ").size()));
+      EXPECT_GT(seq, previous) << "out of order\n" << group.report();
+      previous = seq;
     }
     pub.signal(SIGTERM);
     EXPECT_EQ(pub.wait_exit(5s), 0) << group.report();

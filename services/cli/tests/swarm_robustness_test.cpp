@@ -201,8 +201,8 @@ TEST_F(SwarmRobustness, VisionAndEstimatorRestartMixedVendors) {
 // ------------------------------------------------------------------ stalled estimator
 
 // The estimator's process stopped (SIGSTOP) for 2 s of wall time at 10x: 20 s of IMU samples
-// pass, those older than the bus's 10 s age limit are dropped, and the gap exceeds the filter's
-// 5 s limit. Before, the filter refused every later sample and its state froze; now it aligns
+// pass and are lost (best effort, a DDS history of 64 samples, the bus's 10 s age limit), and
+// the gap exceeds the filter's 5 s limit. Before, the filter refused every later sample and its state froze; now it aligns
 // again, from sim/truth here as at its start, and navigates on.
 TEST_F(SwarmRobustness, EstimatorStalledBeyondTheImuLimitAlignsAgain) {
   Swarm s(174, 10.0, 90.0, 3.0);

@@ -76,6 +76,8 @@ TEST(VehicleConfig, MalformedFilesAreRefusedWithTheField) {
   EXPECT_NE(refusal(kMinimal + "gnss:\n  constellations: [glonass]\n").find("gnss.constellations[0]"), std::string::npos);
   EXPECT_NE(refusal(kMinimal + "alignment:\n  heading: stars\n").find("alignment.heading"), std::string::npos);
   EXPECT_NE(refusal(kMinimal + "gnss:\n  elevation_mask_deg: 95\n").find("gnss.elevation_mask_deg"), std::string::npos);
+  EXPECT_NE(refusal(kMinimal + "magnetometer:\n  use: false\nalignment:\n  heading: magnetometer\n").find("magnetometer.use is false"),
+            std::string::npos);
   EXPECT_NE(refusal(kMinimal + "camera:\n  lever_arm_b_m: [1, 2]\n").find("camera.lever_arm_b_m"), std::string::npos);
   EXPECT_NE(refusal("vehicle: v1\n").find("imu: missing"), std::string::npos);
   EXPECT_NE(refusal("imu: {}\n").find("vehicle: missing"), std::string::npos);

@@ -1,8 +1,9 @@
 // Code observables for tight coupling: per satellite of a receiver epoch, one pseudorange
 // with what a single receiver can remove from it (the ionosphere, by the dual-frequency
-// combination or the broadcast Klobuchar model), and the satellite's position, velocity
-// and clock at transmission from the broadcast ephemeris. The troposphere and the Sagnac
-// rotation are left to the filter, which has the receiver position they need.
+// combination or the broadcast Klobuchar model; on one GPS/QZSS band also the group delay
+// TGD), and the satellite's position, velocity and clock at transmission from the broadcast
+// ephemeris; satellites flagged unhealthy are refused. The troposphere and the Sagnac rotation
+// are left to the filter, which has the receiver position they need.
 #pragma once
 
 #include <Eigen/Core>
@@ -48,7 +49,8 @@ struct CodeObservableRejects {
   std::uint64_t constellation_not_used = 0;
   std::uint64_t no_usable_signal = 0;  // no pseudorange, an unknown band, below min_cn0_dbhz, non-finite
   std::uint64_t no_ephemeris = 0;      // none that covers the transmission time
-  std::uint64_t total() const { return constellation_not_used + no_usable_signal + no_ephemeris; }
+  std::uint64_t unhealthy = 0;         // the broadcast health flag is set
+  std::uint64_t total() const { return constellation_not_used + no_usable_signal + no_ephemeris + unhealthy; }
 };
 
 // r_rx_ecef_m: the receiver's approximate position (the filter's), for the Klobuchar model's
