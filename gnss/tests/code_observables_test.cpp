@@ -2,11 +2,14 @@
 // E5b, the broadcast Klobuchar model set on the navigation data): the corrected pseudoranges
 // against the geometry the simulator used, the Doppler range rate against the change of the
 // pseudorange, and each reason a satellite is refused.
+#include <dlfcn.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <variant>
 #include <vector>
 
@@ -211,6 +214,37 @@ TEST(CodeObservables, SignalFrequencies) {
   EXPECT_DOUBLE_EQ(signal_frequency_hz(Constellation::galileo, CODE_L7Q), FREQ7);
   EXPECT_EQ(signal_frequency_hz(Constellation::gps, 0), 0.0);
   EXPECT_EQ(signal_frequency_hz(Constellation::glonass, CODE_L1C), 0.0);
+}
+
+}  // namespace
+}  // namespace coopnav::gnss
+
+namespace coopnav::gnss {
+namespace {
+
+// time_str (rtklib_callbacks.cpp) replaces RTKLIB's with one that formats each (time, digits)
+// once: it must give RTKLIB's own text whatever the order of the calls.
+TEST(RtklibTimeText, SameTextAsTime2strInAnyOrder) {
+  const gtime_t a = epoch2time(std::array<double, 6>{2025, 8, 28, 17, 30, 39.75}.data());
+  gtime_t b = a;
+  b.sec = 0.9999999;  // rounds up into the next second at 3 digits
+  const gtime_t c = timeadd(a, 86400.0 * 400 + 0.123456789);
+  char expected[64];
+  for (int round = 0; round < 2; ++round) {
+    for (const gtime_t& t : {a, b, c, a, a, c}) {
+      for (int n : {0, 3, 9, 3}) {
+        time2str(t, expected, n);
+        EXPECT_STREQ(time_str(t, n), expected);
+      }
+    }
+  }
+  // The definition in use is coopnav's (the one RTKLIB's own calls reach too, before the library's).
+  Dl_info where{};
+  ASSERT_NE(dladdr(reinterpret_cast<void*>(&time_str), &where), 0);
+  EXPECT_NE(std::string(where.dli_fname).find("coopnav_gnss"), std::string::npos) << where.dli_fname;
+  EXPECT_STREQ(time_str(b, 3), "2025/08/28 17:30:40.000");
+  EXPECT_STREQ(time_str(a, 0), "2025/08/28 17:30:40");
+  EXPECT_STREQ(time_str(a, 2), "2025/08/28 17:30:39.75");
 }
 
 }  // namespace
