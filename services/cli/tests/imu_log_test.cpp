@@ -12,14 +12,8 @@
 namespace coopnav::cli {
 namespace {
 
-std::filesystem::path write_file(const std::string& name, const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / name;
-  std::ofstream(path) << text;
-  return path;
-}
-
 TEST(ImuLog, ReadsStampsValuesAndWeekFromTheComment) {
-  const auto path = write_file("coopnav_imu_log_good.csv",
+  const auto path = coopnav::testing::write_temp_file("coopnav_imu_log_good.csv",
                                "# GPS week 2381; IMU sensor frame\n"
                                "gpst_tow_s,ax_mps2,ay_mps2,az_mps2,gx_radps,gy_radps,gz_radps,imu_counter_ms\n"
                                "408640.9610,-0.1667,-0.0686,9.9145,0.00066,-0.00279,0.00279,3326345\n"
@@ -37,7 +31,7 @@ TEST(ImuLog, ReadsStampsValuesAndWeekFromTheComment) {
 }
 
 TEST(ImuLog, RotatesIntoTheBodyFrameAndShiftsTheStamps) {
-  const auto path = write_file("coopnav_imu_log_rot.csv", "100.0,1,2,3,0.1,0.2,0.3\n");
+  const auto path = coopnav::testing::write_temp_file("coopnav_imu_log_rot.csv", "100.0,1,2,3,0.1,0.2,0.3\n");
   ImuLogOptions o;
   o.gps_week = 2000;
   o.time_offset_s = -0.25;
@@ -55,7 +49,7 @@ TEST(ImuLog, RotatesIntoTheBodyFrameAndShiftsTheStamps) {
 }
 
 TEST(ImuLog, EveryBadLineIsCountedByReasonAndNothingGoodIsLost) {
-  const auto path = write_file("coopnav_imu_log_bad.csv",
+  const auto path = coopnav::testing::write_temp_file("coopnav_imu_log_bad.csv",
                                "tow,ax,ay,az,gx,gy,gz\n"
                                "10.00,0,0,9.8,0,0,0\n"
                                "garbage line\n"
@@ -84,7 +78,7 @@ TEST(ImuLog, EveryBadLineIsCountedByReasonAndNothingGoodIsLost) {
 
 TEST(ImuLog, MissingFileOrWeekIsAClearError) {
   EXPECT_THROW(read_imu_log("/nonexistent/imu.csv", {}), std::runtime_error);
-  const auto path = write_file("coopnav_imu_log_noweek.csv", "10.00,0,0,9.8,0,0,0\n");
+  const auto path = coopnav::testing::write_temp_file("coopnav_imu_log_noweek.csv", "10.00,0,0,9.8,0,0,0\n");
   try {
     read_imu_log(path.string(), {});
     FAIL() << "a log without a week was accepted";

@@ -8,16 +8,11 @@
 #include <stdexcept>
 #include <string>
 
+#include "coopnav/testing/data.hpp"
 #include "vehicle_config.hpp"
 
 namespace coopnav::cli {
 namespace {
-
-std::filesystem::path write_file(const std::string& name, const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / name;
-  std::ofstream(path) << text;
-  return path;
-}
 
 const std::string kMinimal =
     "vehicle: v1\n"
@@ -29,7 +24,7 @@ const std::string kMinimal =
 
 // The message of the refusal of `text` (empty when it was accepted).
 std::string refusal(const std::string& text) {
-  const auto path = write_file("coopnav_vehicle_bad.yaml", text);
+  const auto path = coopnav::testing::write_temp_file("coopnav_vehicle_bad.yaml", text);
   try {
     (void)load_vehicle_config(path.string());
   } catch (const std::runtime_error& e) {
@@ -59,7 +54,7 @@ TEST(VehicleConfig, TheShippedWalkVehicleReadsIntoTheFilter) {
 }
 
 TEST(VehicleConfig, DefaultsWhereTheFileIsSilent) {
-  const auto path = write_file("coopnav_vehicle_minimal.yaml", kMinimal);
+  const auto path = coopnav::testing::write_temp_file("coopnav_vehicle_minimal.yaml", kMinimal);
   const VehicleConfig v = load_vehicle_config(path.string());
   EXPECT_EQ(v.heading, HeadingSource::automatic);
   // No turn-on figure: the initial bias sigma is the in-run one.

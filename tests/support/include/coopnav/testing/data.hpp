@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <optional>
 #include <string>
 
@@ -21,6 +22,14 @@ std::optional<std::filesystem::path> rtklib_test_data_dir();
 // A file below a data dir, or nullopt when the dir or the file is missing.
 std::optional<std::filesystem::path> data_file(const std::optional<std::filesystem::path>& dir,
                                                const std::string& relative);
+
+// Writes `text` to `name` in the temporary directory and returns its path (inputs that a test
+// makes up: malformed logs, configuration files).
+inline std::filesystem::path write_temp_file(const std::string& name, const std::string& text) {
+  const auto path = std::filesystem::temp_directory_path() / name;
+  std::ofstream(path) << text;
+  return path;
+}
 
 }  // namespace coopnav::testing
 
