@@ -33,8 +33,8 @@ bool usable(const SignalObservation& s, double min_cn0_dbhz) {
          (s.cn0_millidbhz == 0 || s.cn0_dbhz() >= min_cn0_dbhz);
 }
 
-// The broadcast record RTKLIB uses for a satellite at t (the nearest reference time), for what
-// SatelliteState does not carry: health and group delay. nullptr when there is none.
+// A satellite's broadcast record nearest in reference time to t, for its group delay (GPS and
+// QZSS only, where RTKLIB's selection is the nearest toe too). nullptr when there is none.
 const eph_t* broadcast_record(const nav_t& nav, int sat, gtime_t t) {
   const eph_t* best = nullptr;
   for (int i = 0; i < nav.n; ++i) {
@@ -113,11 +113,14 @@ std::vector<CodeObservable> code_observables(const ObservationEpoch& epoch, cons
       ++rejects.no_ephemeris;
       continue;
     }
-    const eph_t* record = broadcast_record(rn, rtk::to_rtklib_sat(s.satellite), t_rx);
-    if (record != nullptr && record->svh != 0) {  // the satellite flags itself unhealthy
+    // The health of the record the state came from; QZSS's L6 bit does not concern the code
+    // (as RTKLIB's satexclude masks it).
+    const int health = s.satellite.system == Constellation::qzss ? (st->health & 0xFE) : st->health;
+    if (health != 0) {
       ++rejects.unhealthy;
       continue;
     }
+    const eph_t* record = broadcast_record(rn, rtk::to_rtklib_sat(s.satellite), t_rx);
     // One GPS / QZSS band: the broadcast clock refers to the L1/L2 ionosphere-free combination,
     // so L1 carries the group delay TGD and L2 gamma * TGD (IS-GPS-200 20.3.3.3.3.2). L5 (ISC,
     // CNAV only) and other constellations' single bands are left as they are.

@@ -229,6 +229,7 @@ std::optional<SatelliteState> NavigationData::satellite_state(SatelliteId id,
   s.clock_bias_s = dts[0];
   s.clock_drift_sps = dts[1];
   s.variance_m2 = var;
+  s.health = svh;
   return s;
 }
 

@@ -8,6 +8,8 @@
 // time several times; this definition, which the dynamic linker binds ahead of the library's
 // own, formats each (time, digits) once per thread with RTKLIB's own time2str and returns the
 // same text, in a per-thread buffer like RTKLIB's static one.
+#include <limits>
+
 #include "rtklib_abi.hpp"
 
 extern "C" {
@@ -17,7 +19,7 @@ void settime(gtime_t /*time*/) {}
 
 char* time_str(gtime_t t, int n) {
   thread_local gtime_t last{};
-  thread_local int last_n = -1;
+  thread_local int last_n = std::numeric_limits<int>::min();  // no call yet
   thread_local char text[64];
   if (n != last_n || t.time != last.time || t.sec != last.sec) {
     time2str(t, text, n);

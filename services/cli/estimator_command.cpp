@@ -436,7 +436,8 @@ SensorAlignment align_from_sensors(const Options& opt, const estimator::FilterCo
   // A vehicle file's course heading: with heading `course`, or `auto` when neither the camera
   // nor a magnetometer gives one. The filter starts with the heading unknown.
   const bool course = course_allowed && (heading_choice == HeadingSource::course ||
-                                         (heading_choice == HeadingSource::automatic && heading_source.empty() && !have_mag_sample));
+                                         (heading_choice == HeadingSource::automatic && heading_source.empty() &&
+                                          !(try_magnetometer && have_mag_sample)));
   if (heading_source.empty() && course) {
     heading_rad = 0.0;
     heading_sigma_rad = swarm::kPi;

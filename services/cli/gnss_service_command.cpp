@@ -801,11 +801,12 @@ int run_gnss_receiver(const GnssOptions& go) {
     for (const auto& e : assisted->ephemerides()) {
       const std::string key = ephemeris_key(e);
       const auto it = nearest.find(key);
-      // The latest record whose reference time has come (RTKLIB refuses a Galileo record before
-      // its toe, and the topic keeps one per key), else the nearest.
+      // The nearest record, as RTKLIB selects; for Galileo the nearest whose reference time has
+      // come (RTKLIB refuses a Galileo record before its toe, and the topic keeps one per key).
+      const bool galileo = key.rfind('E', 0) == 0;
       auto better = [&](const gnss::Ephemeris& a, const gnss::Ephemeris& b) {
         const bool a_due = reference_ns(a) <= t_ref, b_due = reference_ns(b) <= t_ref;
-        if (a_due != b_due) return a_due;
+        if (galileo && a_due != b_due) return a_due;
         return std::llabs(reference_ns(a) - t_ref) < std::llabs(reference_ns(b) - t_ref);
       };
       if (it == nearest.end() || better(e, it->second)) nearest.insert_or_assign(key, e);

@@ -22,6 +22,7 @@ struct SatelliteState {
   double clock_bias_s = 0.0;                              // satellite clock offset, relativity included
   double clock_drift_sps = 0.0;
   double variance_m2 = 0.0;                               // ephemeris error variance (URA)
+  int health = 0;                                         // the record's broadcast health (svh); 0: healthy
 };
 
 // The broadcast ionosphere and UTC parameters of one constellation, as RTKLIB stores them.
