@@ -18,6 +18,7 @@ coopnav_library(NAME bus
     src/endpoints.cpp
     src/cyclone_backend.cpp
     src/fastdds_backend.cpp
+    src/inproc_backend.cpp
     src/status_counters.cpp
   PUBLIC_LIBS coopnav::msgs Threads::Threads
   PRIVATE_LIBS coopnav_envelope_cyclone coopnav_envelope_fastdds CycloneDDS::ddsc fastrtps fastcdr)

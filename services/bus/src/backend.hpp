@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -71,5 +72,7 @@ class Participant {
 // Both throw BusError with the vendor's reason.
 std::shared_ptr<Participant> make_cyclone_participant(int domain, const std::string& config_xml);
 std::shared_ptr<Participant> make_fastdds_participant(int domain, const std::string& config_xml);
+// Never throws; `now_gps_ns` is the owning bus's clock (deadlines are judged on it).
+std::shared_ptr<Participant> make_inproc_participant(int domain, std::function<std::int64_t()> now_gps_ns);
 
 }  // namespace coopnav::bus::detail

@@ -107,8 +107,14 @@ BusState::BusState(BusOptions o) : options(std::move(o)) {
   if (options.vehicle.empty()) throw BusError("BusOptions::vehicle is empty: every sample is keyed by its vehicle");
   if (options.domain < 0 || options.domain > 232) throw BusError("DDS domain id must be 0..232");
   const std::string xml = load_config_xml(options.vendor, options.config_path);
-  participant = options.vendor == Vendor::cyclone ? make_cyclone_participant(options.domain, xml)
-                                                  : make_fastdds_participant(options.domain, xml);
+  switch (options.vendor) {
+    case Vendor::cyclone: participant = make_cyclone_participant(options.domain, xml); break;
+    case Vendor::fastdds: participant = make_fastdds_participant(options.domain, xml); break;
+    case Vendor::inproc:
+      // No liveliness to assert and no thread: a stepped swarm stays deterministic.
+      participant = make_inproc_participant(options.domain, options.now_gps_ns);
+      return;
+  }
   asserter = std::thread([this] {
     const auto period = std::chrono::nanoseconds(kLivelinessLeaseNs / 4);
     std::unique_lock lock(writers_mutex);
@@ -124,7 +130,7 @@ BusState::~BusState() {
     stopping = true;
   }
   stop_cv.notify_all();
-  asserter.join();
+  if (asserter.joinable()) asserter.join();
 }
 
 void BusState::add_writer(EnvelopeWriter* w) {

@@ -11,7 +11,7 @@ target_compile_options(bus_probe PRIVATE ${COOPNAV_WARNINGS})
 target_link_libraries(bus_probe PRIVATE coopnav_bus_test_support)
 
 coopnav_test(NAME bus_unit_tests LABEL unit
-  SOURCES vendor_test.cpp topics_test.cpp
+  SOURCES vendor_test.cpp topics_test.cpp inproc_test.cpp
   LIBS coopnav::bus coopnav_bus_test_support)
 coopnav_test(NAME bus_integration_tests LABEL integration
   SOURCES participant_test.cpp roundtrip_test.cpp robustness_test.cpp

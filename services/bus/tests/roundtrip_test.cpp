@@ -10,6 +10,7 @@
 
 #include "bus_test_util.hpp"
 #include "coopnav/bus/bus.hpp"
+#include "coopnav/bus/inproc.hpp"
 #include "coopnav/bus/publisher.hpp"
 #include "coopnav/bus/subscription.hpp"
 #include "support/sample_messages.hpp"
@@ -147,7 +148,16 @@ TEST_P(RoundTrip, CleanShutdownIsReportedAtOnceAndStoppedDataTimesOut) {
     EXPECT_EQ(events[0].vehicle, "deputy1");
     EXPECT_EQ(events[0].topic, topic::nav_state);
     // Writer alive (liveliness asserted by the bus) but silent: data_timeout after the deadline.
-    ASSERT_TRUE(sub.wait_peer_event(find_topic(topic::nav_state).deadline_ns * 2 / 1'000'000 * 1ms));
+    // The in-process backend has no thread of its own: deadlines are checked when asked.
+    const auto deadline_wait = find_topic(topic::nav_state).deadline_ns * 2 / 1'000'000 * 1ms;
+    if (GetParam() == Vendor::inproc) {
+      ASSERT_TRUE(testing::eventually([&] {
+        inproc::check_deadlines(domain(116));
+        return sub.wait_peer_event(1ms);
+      }, deadline_wait));
+    } else {
+      ASSERT_TRUE(sub.wait_peer_event(deadline_wait));
+    }
     events = sub.take_peer_events();
     ASSERT_EQ(events.size(), 1u);
     EXPECT_EQ(events[0].change, PeerChange::left);
@@ -172,7 +182,7 @@ TEST_P(RoundTrip, CleanShutdownIsReportedAtOnceAndStoppedDataTimesOut) {
   EXPECT_TRUE(sub.peers().empty());
 }
 
-INSTANTIATE_TEST_SUITE_P(Vendors, RoundTrip, ::testing::Values(Vendor::cyclone, Vendor::fastdds),
+INSTANTIATE_TEST_SUITE_P(Vendors, RoundTrip, ::testing::Values(Vendor::cyclone, Vendor::fastdds, Vendor::inproc),
                          [](const auto& info) { return std::string(to_string(info.param)); });
 
 }  // namespace

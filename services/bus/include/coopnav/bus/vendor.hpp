@@ -6,13 +6,14 @@
 
 namespace coopnav::bus {
 
-enum class Vendor { cyclone, fastdds };
+// inproc: no DDS; the buses of one process on one domain id (coopnav/bus/inproc.hpp).
+enum class Vendor { cyclone, fastdds, inproc };
 
-// "cyclone" or "fastdds"; throws std::invalid_argument naming the accepted values.
+// "cyclone", "fastdds" or "inproc"; throws std::invalid_argument naming the accepted values.
 Vendor parse_vendor(std::string_view name);
 std::string_view to_string(Vendor v);
 
-// The built-in loopback-only configuration (deploy/dds/loopback/), as XML text.
+// The built-in loopback-only configuration (deploy/dds/loopback/), as XML text; empty for inproc.
 std::string_view loopback_config_xml(Vendor v);
 
 // Reads a DDS configuration file; an empty path gives the loopback default.
