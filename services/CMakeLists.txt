@@ -1,2 +1,5 @@
 add_subdirectory(bus)
+add_subdirectory(common)
+add_subdirectory(estimator)
+add_subdirectory(evaluate)
 add_subdirectory(cli)

@@ -13,6 +13,8 @@ vehicles:
     role: chief
     dds: cyclone
     services: [sensors, gnss, vision, estimator]   # gnss runs --cdgnss on the chief: RTKLIB on the deputies' gnss/raw
+    # The evaluator beside the estimator: truth scoring and the non-cooperative filter (simulation only).
+    args: {estimator: ["--evaluate"]}
   - id: deputy1
     role: deputy
     dds: fastdds

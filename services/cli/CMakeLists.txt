@@ -8,18 +8,20 @@ add_executable(coopnav
   swarm.cpp
   sensors_command.cpp
   gnss_service_command.cpp
-  raw_messages.cpp
   receiver_source.cpp
   imu_log.cpp
   vision_command.cpp
   estimator_command.cpp
+  estimator_setup.cpp
+  evaluate_command.cpp
   vehicle_config.cpp
   monitor_command.cpp
   launch_command.cpp)
 target_compile_options(coopnav PRIVATE ${COOPNAV_WARNINGS})
 target_compile_definitions(coopnav PRIVATE COOPNAV_VERSION="${PROJECT_VERSION}")
 target_compile_definitions(coopnav PRIVATE COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(coopnav PRIVATE coopnav::gnss coopnav::sim coopnav::estimator coopnav::bus yaml-cpp CLI11::CLI11)
+target_link_libraries(coopnav PRIVATE coopnav::gnss coopnav::sim coopnav::estimator coopnav::bus coopnav::service_common
+  coopnav::estimator_service coopnav::evaluate_service yaml-cpp CLI11::CLI11)
 
 # The offline CDGNSS tool on RTKLIB's GEONET pair (when scripts/setup fetched it).
 set(_geonet "${COOPNAV_RTKLIB_CACHE}/test/data/rinex")
@@ -127,8 +129,9 @@ add_dependencies(source_multiprocess_tests coopnav coopnav_source_listener)
 # gnss/raw conversions at the bus edge (round trip, bad input counted), source syntax, IMU logs.
 coopnav_test(NAME cli_unit_tests LABEL unit
   SOURCES tests/raw_messages_test.cpp tests/receiver_source_test.cpp tests/imu_log_test.cpp tests/vehicle_config_test.cpp
-          raw_messages.cpp receiver_source.cpp imu_log.cpp vehicle_config.cpp
-  LIBS coopnav::gnss coopnav::estimator coopnav::sim coopnav::msgs coopnav::test_support yaml-cpp)
+          receiver_source.cpp imu_log.cpp vehicle_config.cpp
+  LIBS coopnav::gnss coopnav::estimator coopnav::sim coopnav::msgs coopnav::service_common coopnav::estimator_service
+       coopnav::test_support yaml-cpp)
 target_include_directories(cli_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(cli_unit_tests PRIVATE COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -21,6 +21,7 @@ void add_sensors_command(CLI::App& app, Registry& registry);
 void add_gnss_command(CLI::App& app, Registry& registry);
 void add_vision_command(CLI::App& app, Registry& registry);
 void add_estimator_command(CLI::App& app, Registry& registry);
+void add_evaluate_command(CLI::App& app, Registry& registry);
 void add_monitor_command(CLI::App& app, Registry& registry);
 void add_launch_command(CLI::App& app, Registry& registry);
 

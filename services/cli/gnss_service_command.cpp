@@ -54,12 +54,14 @@
 #include "coopnav/v1/gnss_fix.pb.h"
 #include "coopnav/v1/gnss_raw.pb.h"
 #include "coopnav/v1/vehicle_status.pb.h"
-#include "raw_messages.hpp"
+#include "coopnav/services/raw_messages.hpp"
 #include "receiver_source.hpp"
 #include "swarm.hpp"
 
 namespace coopnav::cli {
 namespace {
+
+using namespace coopnav::services;  // raw_messages.hpp: conversions at the bus edge
 
 void set_vec(v1::Vector3* out, const Eigen::Vector3d& v) {
   out->set_x(v.x());

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   coopnav::cli::add_gnss_command(app, registry);
   coopnav::cli::add_vision_command(app, registry);
   coopnav::cli::add_estimator_command(app, registry);
+  coopnav::cli::add_evaluate_command(app, registry);
   coopnav::cli::add_monitor_command(app, registry);
   coopnav::cli::add_launch_command(app, registry);
   try {

@@ -13,16 +13,6 @@ constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 }  // namespace
 
-const char* to_string(HeadingSource h) {
-  switch (h) {
-    case HeadingSource::automatic: return "auto";
-    case HeadingSource::cooperative: return "cooperative";
-    case HeadingSource::magnetometer: return "magnetometer";
-    case HeadingSource::course: return "course";
-  }
-  return "?";
-}
-
 VehicleConfig load_vehicle_config(const std::string& path) {
   const YAML::Node root = sim::load_yaml_file(path);
   const sim::YamlReader rd(path);

@@ -8,11 +8,11 @@
 
 #include "coopnav/estimator/filter_config.hpp"
 #include "coopnav/gnss/code_observables.hpp"
+#include "coopnav/services/estimator/core.hpp"
 
 namespace coopnav::cli {
 
-// Where the alignment takes its heading from, in this order for `automatic`.
-enum class HeadingSource { automatic, cooperative, magnetometer, course };
+using estimator_service::HeadingSource;
 
 struct VehicleConfig {
   std::string vehicle;                  // the id it has on the bus
@@ -30,7 +30,5 @@ struct VehicleConfig {
 
 // Throws std::runtime_error "FILE: FIELD: what was expected" (unknown fields included).
 VehicleConfig load_vehicle_config(const std::string& path);
-
-const char* to_string(HeadingSource h);
 
 }  // namespace coopnav::cli

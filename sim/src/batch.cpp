@@ -26,21 +26,6 @@ namespace ei = estimator::error_index;
 
 std::int64_t to_ns(double t_s) { return static_cast<std::int64_t>(std::llround(t_s * 1e9)); }
 
-estimator::FilterConfig filter_config(const Scenario& s, bool cooperative) {
-  estimator::FilterConfig c;
-  c.imu = estimator::to_si(s.imu.grade);
-  c.accel_bias_tau_s = s.imu.bias_correlation_time_s;
-  c.gyro_bias_tau_s = s.imu.bias_correlation_time_s;
-  c.C_bc = camera_C_bc(s.cooperative);
-  c.r_sc_b_m = s.cooperative.r_sc_b_m;
-  c.elevation_mask_rad = s.gnss.elevation_mask_deg * kDeg;
-  c.use_cooperative = cooperative;
-  c.inflate_correlated_cooperative_errors = s.filter.inflate_correlated_cooperative_errors;
-  c.cooperative_interval_s = 1.0 / s.cooperative.rate_hz;
-  c.apply_troposphere_model = false;  // the measurement-level simulator has no atmosphere
-  return c;
-}
-
 // Heading/pitch/roll errors and their sigmas from rho: rho rotated into the heading frame
 // is (roll, pitch, heading) error to first order for near-level flight.
 struct AttitudeErrors {
@@ -106,6 +91,21 @@ void copy_counters(const estimator::CooperativeFilter& f, FilterErrors& e) {
 }
 
 }  // namespace
+
+estimator::FilterConfig filter_config(const Scenario& s, bool cooperative) {
+  estimator::FilterConfig c;
+  c.imu = estimator::to_si(s.imu.grade);
+  c.accel_bias_tau_s = s.imu.bias_correlation_time_s;
+  c.gyro_bias_tau_s = s.imu.bias_correlation_time_s;
+  c.C_bc = camera_C_bc(s.cooperative);
+  c.r_sc_b_m = s.cooperative.r_sc_b_m;
+  c.elevation_mask_rad = s.gnss.elevation_mask_deg * kDeg;
+  c.use_cooperative = cooperative;
+  c.inflate_correlated_cooperative_errors = s.filter.inflate_correlated_cooperative_errors;
+  c.cooperative_interval_s = 1.0 / s.cooperative.rate_hz;
+  c.apply_troposphere_model = false;  // the measurement-level simulator has no atmosphere
+  return c;
+}
 
 RunResult run_once(const Scenario& scenario, const gnss::NavigationData& nav, std::uint64_t seed, const RunOptions& opt) {
   Scenario s = scenario;

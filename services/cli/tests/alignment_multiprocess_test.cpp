@@ -48,7 +48,7 @@ using coopnav::testing::Rms;  // att: heading, pitch, roll (deg)
 
 std::optional<Rms> summary_of(const ChildProcess& estimator, const std::string& label) {
   for (const std::string& l : estimator.lines()) {
-    if (l.find("estimator: summary " + label + " ") == std::string::npos) continue;
+    if (l.find("evaluate: summary " + label + " ") == std::string::npos) continue;
     if (const auto r = coopnav::testing::rms_of(l)) return r;
   }
   return std::nullopt;
@@ -117,7 +117,7 @@ TEST_F(SensorAlignment, CooperativeHeadingAndFinalErrorsCloseToTheTruthStart) {
   for (const std::string& l : run.estimator_lines) {
     if (l.find("estimator: aligned at t=") == 0) aligned = l;
     if (l.find("estimator: alignment heading ") == 0) heading = l;
-    if (l.find("estimator: alignment error against sim/truth") == 0) error = l;
+    if (l.find("evaluate: alignment error against sim/truth") == 0) error = l;
   }
   ASSERT_TRUE(aligned && heading && error) << run.report;
   EXPECT_NE(aligned->find("from sensors"), std::string::npos) << *aligned;
@@ -185,7 +185,7 @@ TEST_F(SensorAlignment, MagnetometerHeadingWithoutDeputies) {
   ASSERT_EQ(estimator.wait_exit(20s), 0) << s.group.report();
   const auto heading = line_with(estimator, "estimator: alignment heading ");
   const auto level = line_with(estimator, "estimator: alignment level ");
-  const auto error = line_with(estimator, "estimator: alignment error against sim/truth");
+  const auto error = line_with(estimator, "evaluate: alignment error against sim/truth");
   ASSERT_TRUE(heading && level && error) << estimator.output();
   std::printf("%s\n%s\n%s\n", heading->c_str(), level->c_str(), error->c_str());
   EXPECT_NE(heading->find("from magnetometer (") , std::string::npos) << *heading;

@@ -67,6 +67,8 @@ struct LiveSwarm {
     const std::string& dds = vehicle == "chief" ? chief_dds : deputy_dds;
     std::vector<std::string> argv{kCoopnav, name, "--vehicle", vehicle, "--domain", std::to_string(domain), "--dds", dds,
                                   "--scenario", kScenario, "--clock", clock, "--duration", std::to_string(duration_s)};
+    // The estimator flies the cooperative filter only; the evaluator beside it scores it.
+    if (name == "estimator") argv.push_back("--evaluate");
     argv.insert(argv.end(), extra.begin(), extra.end());
     return argv;
   }

@@ -7,9 +7,9 @@
 
 #include "coopnav/gnss/observable_simulator.hpp"
 #include "coopnav/testing/data.hpp"
-#include "raw_messages.hpp"
+#include "coopnav/services/raw_messages.hpp"
 
-namespace coopnav::cli {
+namespace coopnav::services {
 namespace {
 
 gnss::ObservationEpoch simulated_epoch() {
@@ -180,4 +180,4 @@ TEST(EphemerisMessages, IonosphereUtcRoundTripAndBadValuesRefused) {
 }
 
 }  // namespace
-}  // namespace coopnav::cli
+}  // namespace coopnav::services

@@ -54,6 +54,8 @@ struct Swarm {
                                    std::vector<std::string> extra = {}) const {
     std::vector<std::string> argv{kCoopnav, name, "--vehicle", vehicle, "--domain", std::to_string(domain), "--dds", dds,
                                   "--scenario", kScenario, "--clock", clock, "--duration", std::to_string(kDuration_s)};
+    // The estimator flies the cooperative filter only; the evaluator beside it scores it.
+    if (name == "estimator") argv.push_back("--evaluate");
     argv.insert(argv.end(), extra.begin(), extra.end());
     return argv;
   }
@@ -134,7 +136,7 @@ void run_join_leave(int domain, const std::string& chief_dds, const std::string&
   }
   EXPECT_GE(d2_left, 1u) << monitor.output();
   EXPECT_GE(d2_joined, 2u) << monitor.output();
-  EXPECT_EQ(estimator.count_lines("estimator: summary coop"), 1u) << estimator.output();
+  EXPECT_EQ(estimator.count_lines("evaluate: summary coop"), 1u) << estimator.output();
 }
 
 TEST_F(SwarmMultiProcess, JoinLeaveMixedVendors) { run_join_leave(181, "cyclone", "fastdds"); }

@@ -195,7 +195,7 @@ TEST_F(SwarmRobustness, VisionAndEstimatorRestartMixedVendors) {
     EXPECT_LT(n.acc_sigma, 0.5 * after.front().acc_sigma) << n.line;
     EXPECT_LT(std::abs(n.heading_err_deg), 0.3) << n.line;
   }
-  EXPECT_EQ(estimator->count_lines("estimator: summary coop"), 1u) << estimator->output();
+  EXPECT_EQ(estimator->count_lines("evaluate: summary coop"), 1u) << estimator->output();
 }
 
 // ------------------------------------------------------------------ stalled estimator
@@ -232,7 +232,7 @@ TEST_F(SwarmRobustness, EstimatorStalledBeyondTheImuLimitAlignsAgain) {
   ASSERT_TRUE(done) << estimator.output();
   EXPECT_GT(std::stod(done->substr(done->find("done: ") + 6)), 2.0 * (90.0 - aligned_at[1]) - 10.0) << *done;
   EXPECT_NE(done->find(" 1 alignments after an IMU gap"), std::string::npos) << *done;
-  const auto summary = estimator.wait_for_line("estimator: summary coop", 1ms);
+  const auto summary = estimator.wait_for_line("evaluate: summary coop", 1ms);
   ASSERT_TRUE(summary) << estimator.output();
   const auto rms = coopnav::testing::rms_of(*summary);
   ASSERT_TRUE(rms) << *summary;
@@ -385,8 +385,8 @@ TEST_F(SwarmRobustness, LiveMatchesBatchMixedVendors) {
     const auto l = p.wait_for_line(prefix, 1ms);
     return l ? rms_of(*l) : std::nullopt;
   };
-  const auto live = summary(estimator, "estimator: summary coop");
-  const auto live_nocoop = summary(estimator, "estimator: summary nocoop");
+  const auto live = summary(estimator, "evaluate: summary coop");
+  const auto live_nocoop = summary(estimator, "evaluate: summary nocoop");
   const auto ref = summary(batch, "  coop ");
   const auto ref_nocoop = summary(batch, "  nocoop ");
   ASSERT_TRUE(live && live_nocoop) << estimator.output();
@@ -395,7 +395,7 @@ TEST_F(SwarmRobustness, LiveMatchesBatchMixedVendors) {
               live->gyro[0], live->gyro[1], live->gyro[2], live->att[0], live->att[1], live->att[2]);
   std::printf("batch coop acc %.2e %.2e %.2e gyro %.2e %.2e %.2e att %.3f %.3f %.3f\n", ref->acc[0], ref->acc[1], ref->acc[2],
               ref->gyro[0], ref->gyro[1], ref->gyro[2], ref->att[0], ref->att[1], ref->att[2]);
-  for (const char* what : {"estimator: aligned at", "estimator: deputy", "estimator: summary"}) {
+  for (const char* what : {"estimator: aligned at", "estimator: deputy", "evaluate: summary"}) {
     for (const std::string& l : estimator.lines())
       if (l.find(what) != std::string::npos) std::printf("%s\n", l.c_str());
   }

@@ -217,7 +217,7 @@ TEST_F(RealVehicle, MalformedVehicleFileIsRefusedWithTheField) {
   EXPECT_EQ(estimator.wait_exit(10s), 2) << group.report();
   EXPECT_NE(estimator.output().find("imu.velocity_random_walk: unknown field"), std::string::npos) << estimator.output();
   auto& truth = group.start({kCoopnav, "estimator", "--vehicle", "walker", "--domain", "179", "--vehicle-config",
-                             kSource + "/deploy/vehicles/ublox-icm-walk.yaml"},
+                             kSource + "/deploy/vehicles/ublox-icm-walk.yaml", "--align", "truth"},
                             "estimator-truth");
   EXPECT_EQ(truth.wait_exit(10s), 2) << group.report();
   EXPECT_NE(truth.output().find("needs --align sensors"), std::string::npos) << truth.output();

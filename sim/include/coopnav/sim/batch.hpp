@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "coopnav/estimator/filter_config.hpp"
 #include "coopnav/sim/scenario.hpp"
 
 namespace coopnav::gnss {
@@ -25,6 +26,10 @@ namespace coopnav::sim {
 // full: cdgnss, and the camera LOS from rendered frames through the detector and tracker
 //   (search windows from the baseline and the filter's attitude).
 enum class Fidelity { measurement, cdgnss, full };
+
+// The one place a scenario becomes the chief's filter configuration: the batch runner and the
+// live estimator (coopnav estimator --scenario) both take it.
+estimator::FilterConfig filter_config(const Scenario& s, bool cooperative);
 const char* to_string(Fidelity f);
 
 struct ErrorStats {

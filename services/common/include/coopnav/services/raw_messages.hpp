@@ -12,7 +12,7 @@
 #include "coopnav/v1/gnss_ephemeris.pb.h"
 #include "coopnav/v1/gnss_raw.pb.h"
 
-namespace coopnav::cli {
+namespace coopnav::services {
 
 void to_message(const gnss::ObservationEpoch& e, v1::GnssRawEpoch& out);
 
@@ -47,4 +47,4 @@ std::optional<gnss::IonosphereUtc> ionosphere_utc_from_message(const v1::GnssEph
 // "G05" style subject key of a satellite.
 std::string satellite_key(const gnss::SatelliteId& id);
 
-}  // namespace coopnav::cli
+}  // namespace coopnav::services

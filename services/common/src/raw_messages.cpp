@@ -1,4 +1,4 @@
-#include "raw_messages.hpp"
+#include "coopnav/services/raw_messages.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -6,7 +6,7 @@
 #include <set>
 #include <variant>
 
-namespace coopnav::cli {
+namespace coopnav::services {
 namespace {
 
 v1::Constellation to_v1(gnss::Constellation c) {
@@ -331,4 +331,4 @@ std::optional<gnss::Ephemeris> from_message(const v1::GnssEphemeris& m, std::str
   return g;
 }
 
-}  // namespace coopnav::cli
+}  // namespace coopnav::services
