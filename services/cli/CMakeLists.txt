@@ -94,7 +94,7 @@ function(coopnav_test_program name source)
   target_compile_options(${name} PRIVATE ${COOPNAV_WARNINGS})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  target_link_libraries(${name} PRIVATE coopnav::gnss coopnav::sim coopnav::bus yaml-cpp CLI11::CLI11)
+  target_link_libraries(${name} PRIVATE coopnav::gnss coopnav::sim coopnav::bus coopnav::service_common yaml-cpp CLI11::CLI11)
 endfunction()
 
 # A misbehaving participant for the bad-input test (garbage, wrong vehicle, shifted stamps).
@@ -143,3 +143,9 @@ coopnav_test(NAME vehicle_chain_multiprocess_tests LABEL multiprocess TIMEOUT 18
 target_compile_definitions(vehicle_chain_multiprocess_tests PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>"
   COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(vehicle_chain_multiprocess_tests coopnav)
+
+# --log-format json: every log line of a service is a JSON object (here the refusal of a start
+# without a scenario or vehicle file).
+add_test(NAME cli_log_format_json COMMAND coopnav estimator --vehicle chief --log-format json)
+set_tests_properties(cli_log_format_json PROPERTIES LABELS unit TIMEOUT 30
+  PASS_REGULAR_EXPRESSION "^\\{\"unix_ns\":[0-9]+,\"service\":\"estimator\",\"level\":\"error\",\"msg\":\"needs --scenario \\(simulation\\) or --vehicle-config \\(a real vehicle\\)\"\\}\n$")

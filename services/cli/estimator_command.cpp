@@ -8,6 +8,7 @@
 #include "commands.hpp"
 #include "coopnav/services/estimator/node.hpp"
 #include "coopnav/services/evaluate/evaluator.hpp"
+#include "coopnav/services/log.hpp"
 #include "estimator_setup.hpp"
 
 namespace coopnav::cli {
@@ -15,11 +16,13 @@ namespace {
 
 using estimator_service::EstimatorCore;
 using estimator_service::EstimatorNode;
+using services::log_error;
+using services::log_info;
+using services::printf_string;
 using ull = unsigned long long;
 
-void print_lines(const char* prefix, const std::vector<std::string>& lines) {
-  for (const std::string& l : lines) std::printf("%s: %s\n", prefix, l.c_str());
-  if (!lines.empty()) std::fflush(stdout);
+void print_lines(const char* service, const std::vector<std::string>& lines) {
+  for (const std::string& l : lines) log_info(service, l);
 }
 
 int run_estimator(const EstimatorOptions& opt) {
@@ -38,10 +41,9 @@ int run_estimator(const EstimatorOptions& opt) {
     evaluator = std::make_unique<evaluation::Evaluator>(*eval_bus, *setup.evaluation);
   }
   TrajectoryLog trajectory(opt.trajectory);
-  std::printf("estimator: %s on %s domain %d, clock %s, %s, alignment %s\n", me.c_str(), opt.service.dds.c_str(),
-              opt.service.domain, clock.spec().c_str(), setup.description.c_str(),
-              setup.core.initial_state ? "from the scenario's truth (perturbed)" : "from sensors");
-  std::fflush(stdout);
+  log_info("estimator", printf_string("%s on %s domain %d, clock %s, %s, alignment %s", me.c_str(), opt.service.dds.c_str(),
+                                       opt.service.domain, clock.spec().c_str(), setup.description.c_str(),
+                                       setup.core.initial_state ? "from the scenario's truth (perturbed)" : "from sensors"));
 
   std::int64_t t0_ns = setup.t0_gps_ns, end_ns = setup.end_gps_ns, last_progress_ns = clock.now_gps_ns();
   while (!swarm::stop_requested()) {
@@ -61,48 +63,47 @@ int run_estimator(const EstimatorOptions& opt) {
       print_lines("evaluate", evaluator->take_events());
     }
     if (core.alignment_timed_out()) {
-      std::fprintf(stderr, "estimator: alignment from sensors timed out after %.0f s: %s\n", opt.alignment.timeout_s,
-                   core.waiting_for().c_str());
+      log_error("estimator", printf_string("alignment from sensors timed out after %.0f s: %s", opt.alignment.timeout_s,
+                                           core.waiting_for().c_str()));
       return 3;
     }
     if (now_ns - last_progress_ns > 10'000'000'000) {
       last_progress_ns = now_ns;
-      std::printf("estimator: t=%.1f s, %s, %llu nav/state, deputies in filter %zu\n",
-                  static_cast<double>(core.filter().state().t_gps_ns - t0_ns) * 1e-9,
-                  std::string(to_string(core.phase())).c_str(), static_cast<ull>(node.published()),
-                  core.filter().deputies().size());
-      std::fflush(stdout);
+      log_info("estimator", printf_string("t=%.1f s, %s, %llu nav/state, deputies in filter %zu",
+                                          static_cast<double>(core.filter().state().t_gps_ns - t0_ns) * 1e-9,
+                                          std::string(to_string(core.phase())).c_str(), static_cast<ull>(node.published()),
+                                          core.filter().deputies().size()));
     }
     swarm::nap_ms(opt.trace ? 1 : 3);
   }
   if (!core.aligned() && !setup.core.initial_state) {
-    std::fprintf(stderr, "estimator: not aligned by the end of the run: %s\n", core.waiting_for().c_str());
+    log_error("estimator", "not aligned by the end of the run: " + core.waiting_for());
     return 3;
   }
   const auto& r = core.rejections();
-  std::printf("estimator: done: %llu nav/state published, %llu alignments after an IMU gap; rejected before fusing: %llu "
+  log_info("estimator", printf_string("done: %llu nav/state published, %llu alignments after an IMU gap; rejected before fusing: %llu "
               "wrong vehicle, %llu stale IMU, %llu unpaired cooperative halves, %llu unusable satellites, %llu invalid "
-              "samples\n",
+              "samples",
               static_cast<ull>(node.published()), static_cast<ull>(core.realignments()),
               static_cast<ull>(r.of("estimator.wrong_vehicle")), static_cast<ull>(r.of("estimator.stale_imu")),
               static_cast<ull>(r.of("estimator.unpaired_cooperative")), static_cast<ull>(r.of("estimator.unusable_satellite")),
-              static_cast<ull>(r.of("estimator.invalid_sample")));
+              static_cast<ull>(r.of("estimator.invalid_sample"))));
   if (setup.vehicle_file) {
     const auto& pr = core.filter().counters(estimator::Source::pseudorange);
-    std::printf("estimator: gnss: %llu ephemerides and %llu ionosphere sets from gnss/ephemeris (%llu refused); "
+    log_info("estimator", printf_string("gnss: %llu ephemerides and %llu ionosphere sets from gnss/ephemeris (%llu refused); "
                 "satellites without an ephemeris %llu, without a usable signal %llu, unhealthy %llu; %llu raw epochs "
-                "refused; pseudorange epochs fused %llu, rejected %llu, mean NIS/row %.2f\n",
+                "refused; pseudorange epochs fused %llu, rejected %llu, mean NIS/row %.2f",
                 static_cast<ull>(core.ephemerides()), static_cast<ull>(core.ionosphere_sets()),
                 static_cast<ull>(r.of("estimator.bad_ephemeris")), static_cast<ull>(r.of("estimator.no_ephemeris")),
                 static_cast<ull>(r.of("estimator.no_usable_signal")), static_cast<ull>(r.of("estimator.unhealthy_satellite")),
                 static_cast<ull>(r.of("estimator.bad_raw_epoch")), static_cast<ull>(pr.fused),
-                static_cast<ull>(pr.rejected_total()), pr.mean_nis_per_row());
+                static_cast<ull>(pr.rejected_total()), pr.mean_nis_per_row()));
     if (core.phase() == estimator_service::Phase::aligning)
-      std::printf("estimator: the heading never came from the course: the vehicle did not move fast enough\n");
+      log_info("estimator", "the heading never came from the course: the vehicle did not move fast enough");
   }
   for (const auto& d : core.filter().deputies())
-    std::printf("estimator: deputy %s fused %llu rejected %llu\n", d.deputy_id.c_str(), static_cast<ull>(d.fused),
-                static_cast<ull>(d.rejected));
+    log_info("estimator", printf_string("deputy %s fused %llu rejected %llu", d.deputy_id.c_str(), static_cast<ull>(d.fused),
+                                        static_cast<ull>(d.rejected)));
   if (evaluator) print_lines("evaluate", evaluator->summary_lines());
   return 0;
 }
@@ -119,7 +120,7 @@ void add_estimator_command(CLI::App& app, Registry& registry) {
       try {
         return run_estimator(*opt);
       } catch (const std::exception& e) {
-        std::fprintf(stderr, "estimator: %s\n", e.what());
+        log_error("estimator", e.what());
         return 2;
       }
     };

@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "coopnav/services/evaluate/evaluator.hpp"
+#include "coopnav/services/log.hpp"
 #include "estimator_setup.hpp"
 
 namespace coopnav::cli {
@@ -18,17 +19,16 @@ int run_evaluate(EstimatorOptions opt) {
   const EstimatorSetup setup = make_estimator_setup(opt);
   bus::Bus bus(swarm::bus_options(opt.service, setup.clock, opt.service.vehicle + "-evaluate"));
   evaluation::Evaluator evaluator(bus, *setup.evaluation);
-  std::printf("evaluate: %s on %s domain %d, clock %s, %s%s\n", opt.service.vehicle.c_str(), opt.service.dds.c_str(),
-              opt.service.domain, setup.clock.spec().c_str(), setup.description.c_str(),
-              opt.compare ? ", with the non-cooperative filter" : "");
-  std::fflush(stdout);
+  services::log_info("evaluate", services::printf_string("%s on %s domain %d, clock %s, %s%s", opt.service.vehicle.c_str(),
+                                                         opt.service.dds.c_str(), opt.service.domain,
+                                                         setup.clock.spec().c_str(), setup.description.c_str(),
+                                                         opt.compare ? ", with the non-cooperative filter" : ""));
   while (!swarm::stop_requested() && setup.clock.now_gps_ns() <= setup.end_gps_ns + 3'000'000'000) {
     evaluator.poll(setup.clock.now_gps_ns());
-    for (const std::string& l : evaluator.take_events()) std::printf("evaluate: %s\n", l.c_str());
-    std::fflush(stdout);
+    for (const std::string& l : evaluator.take_events()) services::log_info("evaluate", l);
     swarm::nap_ms(3);
   }
-  for (const std::string& l : evaluator.summary_lines()) std::printf("evaluate: %s\n", l.c_str());
+  for (const std::string& l : evaluator.summary_lines()) services::log_info("evaluate", l);
   return 0;
 }
 
@@ -44,7 +44,7 @@ void add_evaluate_command(CLI::App& app, Registry& registry) {
       try {
         return run_evaluate(*opt);
       } catch (const std::exception& e) {
-        std::fprintf(stderr, "evaluate: %s\n", e.what());
+        services::log_error("evaluate", e.what());
         return 2;
       }
     };

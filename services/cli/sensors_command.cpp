@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "commands.hpp"
+#include "coopnav/services/log.hpp"
 #include "coopnav/services/sensors/node.hpp"
 #include "sensor_streams.hpp"
 
@@ -66,9 +67,8 @@ int run_sensors(const SensorsOptions& o) {
   sensors_service::SensorsCore core(std::move(streams), config);
   bus::Bus bus(clock->bus_options(opt));
   sensors_service::SensorsNode node(bus, core, node_options);
-  std::printf("sensors: %s on %s domain %d, clock %s, %s\n", opt.vehicle.c_str(), opt.dds.c_str(), opt.domain,
-              clock->describe().c_str(), what.c_str());
-  std::fflush(stdout);
+  services::log_info("sensors", services::printf_string("%s on %s domain %d, clock %s, %s", opt.vehicle.c_str(), opt.dds.c_str(),
+                                                        opt.domain, clock->describe().c_str(), what.c_str()));
   while (!swarm::stop_requested() && core.phase() != sensors_service::Phase::done) {
     // As fast as possible, the run's time is the stamp last handed over.
     const std::int64_t now = clock->as_fast_as_possible() ? config.end_gps_ns : clock->now_gps_ns();
@@ -78,13 +78,15 @@ int run_sensors(const SensorsOptions& o) {
   }
   node.publish_status(clock->now_gps_ns(), true);
   if (logged)
-    std::printf("sensors: %s done: source %s: %llu imu samples published (%llu refused by the bus, %llu before the run's "
-                "time skipped); %s\n",
-                opt.vehicle.c_str(), o.source.c_str(), ull(node.published()), ull(node.refused_by_bus()),
-                ull(core.skipped()), node_options.status_messages.back().c_str());
+    services::log_info("sensors", services::printf_string("%s done: source %s: %llu imu samples published (%llu refused by the "
+                                                          "bus, %llu before the run's time skipped); %s",
+                                                          opt.vehicle.c_str(), o.source.c_str(), ull(node.published()),
+                                                          ull(node.refused_by_bus()), ull(core.skipped()),
+                                                          node_options.status_messages.back().c_str()));
   else
-    std::printf("sensors: %s done: %llu imu, %llu mag, %llu truth samples published\n", opt.vehicle.c_str(),
-                ull(core.handed_out_imu()), ull(core.handed_out_mag()), ull(core.handed_out_truth()));
+    services::log_info("sensors", services::printf_string("%s done: %llu imu, %llu mag, %llu truth samples published",
+                                                          opt.vehicle.c_str(), ull(core.handed_out_imu()),
+                                                          ull(core.handed_out_mag()), ull(core.handed_out_truth())));
   return 0;
 }
 
@@ -118,7 +120,7 @@ void add_sensors_command(CLI::App& app, Registry& registry) {
       try {
         return run_sensors(*o);
       } catch (const std::exception& e) {
-        std::fprintf(stderr, "sensors: %s\n", e.what());
+        services::log_error("sensors", e.what());
         return 2;
       }
     };

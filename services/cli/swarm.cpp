@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "coopnav/gnss/navigation_data.hpp"
+#include "coopnav/services/log.hpp"
 #include "coopnav/gnss/time.hpp"
 
 namespace coopnav::cli::swarm {
@@ -96,6 +97,9 @@ void add_service_options(CLI::App& cmd, ServiceOptions& opt, bool vehicle_requir
   cmd.add_option("--seed", opt.seed, "noise seed shared by every process of a run (default: the scenario's)");
   cmd.add_option("--duration", opt.duration_s, "simulated seconds to run (default: the scenario's duration)")
       ->check(CLI::Range(0.0, 1e6));
+  cmd.add_option("--log-format", opt.log_format, "text (one 'service: message' line per event) or json (JSON lines)")
+      ->check(CLI::IsMember({"text", "json"}))
+      ->each([](const std::string& v) { services::set_log_format(services::parse_log_format(v)); });
 }
 
 double SimContext::now_s() const { return static_cast<double>(clock.now_gps_ns() - t0_gps_ns) * 1e-9; }

@@ -54,9 +54,11 @@ struct ServiceOptions {
   std::string clock = "sim:scenario";
   std::uint64_t seed = 0;       // 0: the scenario's seed
   double duration_s = 0.0;      // 0: the scenario's duration
+  std::string log_format = "text";  // text | json (services/log.hpp), set when parsed
 };
 
-// Adds --vehicle --domain --dds --dds-config --scenario (alias --config) --clock --seed --duration.
+// Adds --vehicle --domain --dds --dds-config --scenario (alias --config) --clock --seed --duration
+// --log-format.
 void add_service_options(CLI::App& cmd, ServiceOptions& opt, bool vehicle_required = true);
 
 // Everything a simulated source needs: the scenario, its streams for the run's seed, the clock.
