@@ -12,6 +12,7 @@ add_executable(coopnav
   receiver_source.cpp
   imu_log.cpp
   vision_command.cpp
+  vision_setup.cpp
   estimator_command.cpp
   vehicle_config.cpp
   monitor_command.cpp
@@ -19,7 +20,8 @@ add_executable(coopnav
 target_compile_options(coopnav PRIVATE ${COOPNAV_WARNINGS})
 target_compile_definitions(coopnav PRIVATE COOPNAV_VERSION="${PROJECT_VERSION}")
 target_compile_definitions(coopnav PRIVATE COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(coopnav PRIVATE coopnav::gnss coopnav::sim coopnav::estimator coopnav::bus yaml-cpp CLI11::CLI11)
+target_link_libraries(coopnav PRIVATE coopnav::gnss coopnav::sim coopnav::estimator coopnav::bus coopnav::vision_service yaml-cpp
+  CLI11::CLI11)
 
 # The offline CDGNSS tool on RTKLIB's GEONET pair (when scripts/setup fetched it).
 set(_geonet "${COOPNAV_RTKLIB_CACHE}/test/data/rinex")

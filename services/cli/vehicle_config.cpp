@@ -1,5 +1,6 @@
 #include "vehicle_config.hpp"
 
+#include <filesystem>
 #include <stdexcept>
 
 #include "coopnav/sim/scenario.hpp"
@@ -102,7 +103,17 @@ VehicleConfig load_vehicle_config(const std::string& path) {
   f.use_magnetometer = rd.boolean(child(mag, "use"), "magnetometer.use", true);
 
   const YAML::Node cam = root["camera"];
-  rd.only_keys(cam, "camera", {"lever_arm_b_m", "euler_321_deg"});
+  rd.only_keys(cam, "camera", {"lever_arm_b_m", "euler_321_deg", "calibration", "id"});
+  const auto given = [&](const char* key) {
+    const YAML::Node n = child(cam, key);
+    return n && !n.IsNull();
+  };
+  v.camera_mounting_given = given("lever_arm_b_m") || given("euler_321_deg");
+  v.camera_id = rd.text(child(cam, "id"), "camera.id", "cam0");
+  if (const std::string cal = rd.text(child(cam, "calibration"), "camera.calibration", ""); !cal.empty()) {
+    const std::filesystem::path p(cal);
+    v.camera_calibration = p.is_absolute() ? cal : (std::filesystem::path(path).parent_path() / p).string();
+  }
   sim::CooperativeSetup mount;  // the same mounting convention as a scenario's
   mount.r_sc_b_m = rd.vec3(child(cam, "lever_arm_b_m"), "camera.lever_arm_b_m", Eigen::Vector3d::Zero());
   mount.camera_euler_321_deg = rd.vec3(child(cam, "euler_321_deg"), "camera.euler_321_deg", Eigen::Vector3d::Zero());

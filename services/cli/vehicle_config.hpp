@@ -26,6 +26,12 @@ struct VehicleConfig {
   // difference between where the body points and where it goes.
   double course_min_speed_mps = 0.8;
   double course_heading_sigma_rad = 0.26;
+  // The chief's camera (`coopnav vision --vehicle-config`): its calibration file (camera.calibration,
+  // relative to the vehicle file; OpenCV YAML, ROS camera_info or Kalibr camchain), its id, and
+  // whether camera.lever_arm_b_m / euler_321_deg were given (else the calibration's extrinsics apply).
+  std::string camera_calibration;
+  std::string camera_id = "cam0";
+  bool camera_mounting_given = false;
 };
 
 // Throws std::runtime_error "FILE: FIELD: what was expected" (unknown fields included).

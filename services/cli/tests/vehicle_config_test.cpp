@@ -53,6 +53,23 @@ TEST(VehicleConfig, TheShippedWalkVehicleReadsIntoTheFilter) {
   EXPECT_GE(v.filter.history_capacity, static_cast<int>(3.5 * 152));
 }
 
+TEST(VehicleConfig, TheShippedChiefNamesItsCameraCalibrationAndMounting) {
+  // GIVEN the chief's vehicle file, whose camera.calibration is relative to it
+  const std::string dir = std::string(COOPNAV_SOURCE_DIR) + "/deploy/vehicles";
+  // WHEN it is read
+  const VehicleConfig v = load_vehicle_config(dir + "/chief-camera.yaml");
+  // THEN the calibration path is resolved beside it, and the mounting counts as given
+  EXPECT_EQ(std::filesystem::canonical(v.camera_calibration),
+            std::filesystem::canonical(std::string(COOPNAV_SOURCE_DIR) + "/deploy/cameras/chief-cam0.yaml"));
+  EXPECT_EQ(v.camera_id, "cam0");
+  EXPECT_TRUE(v.camera_mounting_given);
+  EXPECT_DOUBLE_EQ(v.filter.r_sc_b_m.x(), 0.12);
+  // AND a vehicle without a camera block has neither
+  const VehicleConfig walker = load_vehicle_config(dir + "/ublox-icm-walk.yaml");
+  EXPECT_TRUE(walker.camera_calibration.empty());
+  EXPECT_FALSE(walker.camera_mounting_given);
+}
+
 TEST(VehicleConfig, DefaultsWhereTheFileIsSilent) {
   const auto path = coopnav::testing::write_temp_file("coopnav_vehicle_minimal.yaml", kMinimal);
   const VehicleConfig v = load_vehicle_config(path.string());
