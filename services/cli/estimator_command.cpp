@@ -58,6 +58,7 @@ int run_estimator(const EstimatorOptions& opt) {
     for (const auto& [deputy, t_ns] : core.take_fused_cooperative())
       std::printf("trace fused %s %lld %lld\n", deputy.c_str(), static_cast<long long>((t_ns + 500'000) / 1'000'000),
                   static_cast<long long>(swarm::unix_now_ns()));
+    if (opt.trace) std::fflush(stdout);
     if (evaluator) {
       evaluator->poll(now_ns);
       print_lines("evaluate", evaluator->take_events());
@@ -104,7 +105,11 @@ int run_estimator(const EstimatorOptions& opt) {
   for (const auto& d : core.filter().deputies())
     log_info("estimator", printf_string("deputy %s fused %llu rejected %llu", d.deputy_id.c_str(), static_cast<ull>(d.fused),
                                         static_cast<ull>(d.rejected)));
-  if (evaluator) print_lines("evaluate", evaluator->summary_lines());
+  if (evaluator) {
+    evaluator->finish(clock.now_gps_ns());
+    print_lines("evaluate", evaluator->take_events());
+    print_lines("evaluate", evaluator->summary_lines());
+  }
   return 0;
 }
 

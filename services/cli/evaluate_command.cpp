@@ -28,6 +28,8 @@ int run_evaluate(EstimatorOptions opt) {
     for (const std::string& l : evaluator.take_events()) services::log_info("evaluate", l);
     swarm::nap_ms(3);
   }
+  evaluator.finish(setup.clock.now_gps_ns());
+  for (const std::string& l : evaluator.take_events()) services::log_info("evaluate", l);
   for (const std::string& l : evaluator.summary_lines()) services::log_info("evaluate", l);
   return 0;
 }

@@ -8,6 +8,7 @@
 #include <map>
 #include <numbers>
 #include <set>
+#include <stdexcept>
 
 #include "coopnav/estimator/alignment.hpp"
 #include "coopnav/estimator/earth.hpp"
@@ -160,7 +161,10 @@ struct EstimatorCore::Impl {
   explicit Impl(CoreConfig c)
       : config(std::move(c)),
         filter(config.filter),
-        publish_dt_ns(static_cast<std::int64_t>(1e9 / std::max(config.rate_hz, 1e-3))) {}
+        publish_dt_ns(static_cast<std::int64_t>(1e9 / config.rate_hz)) {
+    if (!(config.rate_hz >= 1e-3 && config.rate_hz <= 1e4))
+      throw std::invalid_argument("estimator: rate_hz must be within [0.001, 10000] Hz");
+  }
 
   void set_phase(Phase p, std::int64_t t_ns) {
     if (p == phase) return;
@@ -272,12 +276,14 @@ struct EstimatorCore::Impl {
   void propagate_and_update(const std::vector<estimator::ImuSample>& samples, std::int64_t now_ns,
                             std::vector<NavOutput>& out);
   NavOutput nav_output(std::int64_t t_ns) const;
+  std::vector<NavOutput> step_once(std::int64_t now_gps_ns);
 };
 
 std::optional<std::vector<estimator::ImuSample>> EstimatorCore::Impl::align(std::int64_t now_ns,
                                                                             std::vector<NavOutput>& out) {
-  // The timeout counts from the run's start (a simulated clock runs before it during the lead).
-  if (align_started_ns == 0 && first_imu_ns > 0 && now_ns >= first_imu_ns) align_started_ns = now_ns;
+  // The timeout counts from the run's start (a simulated clock runs before it during the lead),
+  // with or without an IMU sample: a vehicle whose IMU never speaks times out too.
+  if (align_started_ns == 0 && now_ns >= config.t0_gps_ns) align_started_ns = now_ns;
   for (const auto& x : imu_batch) {
     if (!x.specific_force_b_mps2.allFinite() || !x.angular_rate_b_radps.allFinite()) {
       note_invalid("imu", x.t_gps_ns, "non-finite");
@@ -295,9 +301,10 @@ std::optional<std::vector<estimator::ImuSample>> EstimatorCore::Impl::align(std:
     imu_window.pop_front();
     rejected.add("estimator.stale_imu");
   }
-  if (!imu_window.empty()) {
-    last_imu_ns = imu_window.back().t_gps_ns;
-    const std::int64_t from_ns = imu_window.front().t_gps_ns;
+  {
+    // Without an IMU sample the window is the run clock's last window_s: nothing older is kept.
+    if (!imu_window.empty()) last_imu_ns = imu_window.back().t_gps_ns;
+    const std::int64_t from_ns = imu_window.empty() ? now_ns - window_ns : imu_window.front().t_gps_ns;
     while (!fixes.empty() && fixes.front().t_gps_ns < from_ns) fixes.pop_front();
     while (!epochs.empty() && epochs.front().t_gps_ns < from_ns) epochs.pop_front();
     while (!simulated.empty() && simulated.front().t_gps_ns < from_ns) simulated.pop_front();
@@ -313,8 +320,11 @@ std::optional<std::vector<estimator::ImuSample>> EstimatorCore::Impl::align(std:
     }
     mags.swap(kept);
   }
-  if (imu_window.empty()) set_phase(Phase::waiting_for_imu, now_ns);
-  else if (!alignment.coarse) set_phase(Phase::levelling, now_ns);
+  // After a stall the phase stays `stalled` (vehicle/status: degraded) until the filter runs again.
+  if (phase != Phase::stalled) {
+    if (imu_window.empty()) set_phase(Phase::waiting_for_imu, now_ns);
+    else if (!alignment.coarse) set_phase(Phase::levelling, now_ns);
+  }
   if (last_imu_ns >= next_attempt_ns || imu_window.empty()) {
     next_attempt_ns = last_imu_ns + 500'000'000;  // every 0.5 s of sample time
     // Deputies are there when their baselines arrive in the window (paired or not). The
@@ -339,7 +349,7 @@ std::optional<std::vector<estimator::ImuSample>> EstimatorCore::Impl::align(std:
         config, detail::AlignmentInputs{imu_window, fixes, any_fix, mags, coop_ready, pairs_missing && within_coop_wait});
     if (alignment.coarse && coarse_since_ns == 0) coarse_since_ns = now_ns;
   }
-  if (alignment.coarse) set_phase(Phase::aligning, now_ns);
+  if (alignment.coarse && phase != Phase::stalled) set_phase(Phase::aligning, now_ns);
   if (alignment.coarse && !imu_window.empty() && imu_window.back().t_gps_ns >= next_coarse_publish_ns) {
     next_coarse_publish_ns = (imu_window.back().t_gps_ns / publish_dt_ns + 1) * publish_dt_ns;
     NavOutput o;
@@ -507,13 +517,15 @@ void EstimatorCore::add_mag(std::string_view vehicle, const MagInput& m) {
 void EstimatorCore::add_fix(std::string_view vehicle, const FixInput& f) {
   // Every vehicle's receiver publishes gnss/fix: another's is not for this filter, and only the
   // alignment uses fixes.
-  if (vehicle != impl_->config.vehicle || impl_->initialized) return;
+  if (vehicle != impl_->config.vehicle) return;
   impl_->any_fix = true;
   if (!std::isfinite(f.lat_rad) || !std::isfinite(f.lon_rad) || !std::isfinite(f.height_m) ||
       std::abs(f.lat_rad) > std::numbers::pi / 2)
     return impl_->note_invalid("gnss/fix", f.t_gps_ns, "with a non-finite or impossible position");
   if (!f.has_solution) return impl_->note_invalid("gnss/fix", f.t_gps_ns, "without a solution (status none)");
+  // Kept while navigating too, a few only: a stall realigns on the fixes of its new window.
   impl_->fixes.push_back(f);
+  while (impl_->fixes.size() > 64) impl_->fixes.pop_front();
 }
 
 void EstimatorCore::add_gnss_epoch(std::string_view vehicle, const gnss::ObservationEpoch& e) {
@@ -562,11 +574,13 @@ bool EstimatorCore::add_ionosphere(const gnss::IonosphereUtc& p) {
 
 void EstimatorCore::refuse(std::string_view reason, std::uint64_t n) { impl_->rejected.add(reason, n); }
 
-std::vector<NavOutput> EstimatorCore::step(std::int64_t now_gps_ns) {
-  Impl& s = *impl_;
+std::vector<NavOutput> EstimatorCore::Impl::step_once(std::int64_t now_gps_ns) {
+  Impl& s = *this;
   std::vector<NavOutput> out;
   // Halves that found no partner within the filter's history are counted and dropped.
-  while (!s.partial.empty() && s.partial.begin()->first.first * 1'000'000 < s.last_imu_ns - s.config.pairing_horizon_ns) {
+  // (on the run clock until the first IMU sample, so that a vehicle without IMU keeps no backlog)
+  const std::int64_t pairing_ref_ns = s.last_imu_ns > 0 ? s.last_imu_ns : now_gps_ns;
+  while (!s.partial.empty() && s.partial.begin()->first.first * 1'000'000 < pairing_ref_ns - s.config.pairing_horizon_ns) {
     s.rejected.add("estimator.unpaired_cooperative");
     s.partial.erase(s.partial.begin());
   }
@@ -586,6 +600,14 @@ std::vector<NavOutput> EstimatorCore::step(std::int64_t now_gps_ns) {
         s.imu_batch.clear();
         return out;
       }
+      // A state the filter cannot propagate to the first sample (older than its IMU limit) would
+      // stall at once: refused, and the samples with it.
+      if (s.imu_batch.front().t_gps_ns - given->first.t_gps_ns > s.config.filter.max_imu_interval_ns) {
+        s.rejected.add("estimator.initial_state_too_old");
+        s.rejected.add("estimator.stale_imu", s.imu_batch.size());
+        s.imu_batch.clear();
+        return out;
+      }
       s.initialize(given->first, given->second);
       s.events.push_back(printf_string("aligned at t=%.2f s from the given initial state", s.since_start_s(s.init_ns)));
       s.set_phase(Phase::navigating, now_gps_ns);
@@ -600,11 +622,19 @@ std::vector<NavOutput> EstimatorCore::step(std::int64_t now_gps_ns) {
     samples.swap(s.imu_batch);
   }
   s.propagate_and_update(samples, now_gps_ns, out);
-  // A stall left the rest of the batch for the next alignment: run it now.
-  if (!s.initialized && !s.imu_batch.empty()) {
-    auto more = step(now_gps_ns);
+  return out;
+}
+
+std::vector<NavOutput> EstimatorCore::step(std::int64_t now_gps_ns) {
+  std::vector<NavOutput> out;
+  // A stall leaves the rest of the batch for the next alignment, which runs at once; each round
+  // must leave fewer samples, so that the loop ends whatever the initial-state callback returns.
+  std::size_t before = 0;
+  do {
+    before = impl_->imu_batch.size();
+    auto more = impl_->step_once(now_gps_ns);
     out.insert(out.end(), std::make_move_iterator(more.begin()), std::make_move_iterator(more.end()));
-  }
+  } while (!impl_->initialized && !impl_->imu_batch.empty() && impl_->imu_batch.size() < before);
   return out;
 }
 

@@ -129,17 +129,17 @@ TEST(EstimatorCore, ImuGapStallsAndAlignsAgain) {
   core.add_imu("chief", chief.imu(t));
   t += kImuDt_ns;
   core.step(t);
-  // THEN it stalls and levels again from the new samples
+  // THEN it stalls, and stays stalled (vehicle/status: degraded) while it levels again
   auto events = core.take_events();
   EXPECT_TRUE(has_event(events, "IMU gap of 6.0 s")) << events.front();
   EXPECT_TRUE(has_event(events, "phase navigating -> stalled"));
-  EXPECT_TRUE(has_event(events, "phase stalled -> levelling"));
+  EXPECT_EQ(core.phase(), Phase::stalled);
   EXPECT_EQ(core.realignments(), 1u);
   EXPECT_FALSE(core.aligned());
   // WHEN a full window with a fix follows THEN it navigates again
   run(core, chief, t, 3.0);
   EXPECT_EQ(core.phase(), Phase::navigating);
-  EXPECT_TRUE(has_event(core.take_events(), "phase levelling -> navigating"));
+  EXPECT_TRUE(has_event(core.take_events(), "phase stalled -> navigating"));
 }
 
 TEST(EstimatorCore, OutOfOrderDuplicatedAndForeignImuSamplesAreCountedNotUsed) {
@@ -266,6 +266,42 @@ TEST(EstimatorCore, FloodingDeputyIsBoundedByThePairingHorizon) {
   // (the 20000 LOS fall on 2001 epoch milliseconds; a newer LOS of an epoch replaces the older)
   EXPECT_EQ(core.rejections().of("estimator.unpaired_cooperative"), 2001u);
   EXPECT_EQ(core.filter().counters(estimator::Source::cooperative).fused, 0u);
+}
+
+TEST(EstimatorCore, WithoutImuTheAlignmentTimesOutAndKeepsNoBacklog) {
+  // GIVEN a chief whose IMU never speaks, with a 3 s time-out
+  const testing::StaticChief chief;
+  CoreConfig c = testing::sensor_config();
+  c.align.timeout_s = 3.0;
+  EstimatorCore core(c);
+  // WHEN fixes, compass headings and a deputy's halves keep coming for 5 s of run clock
+  for (std::int64_t t = kStart_ns; t < kStart_ns + 5'000'000'000; t += 100'000'000) {
+    core.add_fix("chief", chief.fix(t));
+    core.add_mag("chief", chief.compass(t));
+    core.add_baseline("chief", chief.baseline(2, t));
+    core.step(t);
+  }
+  // THEN it times out waiting for the IMU, and the halves older than the pairing horizon are gone
+  EXPECT_TRUE(core.alignment_timed_out());
+  EXPECT_EQ(core.phase(), Phase::waiting_for_imu);
+  EXPECT_GE(core.rejections().of("estimator.unpaired_cooperative"), 15u);
+}
+
+TEST(EstimatorCore, InitialStateOlderThanTheSamplesStillEndsTheStep) {
+  // GIVEN an initial-state callback that always returns a state 8 s old (beyond the IMU limit)
+  const testing::StaticChief chief;
+  CoreConfig c = testing::sensor_config();
+  c.initial_state = [&](std::int64_t t_ns) {
+    return std::optional{std::pair{chief.truth(t_ns - 8'000'000'000), estimator::InitialSigmas{}}};
+  };
+  EstimatorCore core(c);
+  // WHEN samples arrive THEN each state is refused with its samples, nothing piles up, and no
+  // step loops: the filter never starts from a state it could not propagate
+  std::int64_t t = kStart_ns;
+  run(core, chief, t, 1.0, false, false);
+  EXPECT_EQ(core.rejections().of("estimator.initial_state_too_old"), 11u);  // one per step
+  EXPECT_EQ(core.rejections().of("estimator.stale_imu"), 100u);
+  EXPECT_EQ(core.phase(), Phase::waiting_for_imu);
 }
 
 TEST(EstimatorCore, CooperativeInputsForAnotherChiefAreRefused) {

@@ -22,6 +22,7 @@ namespace {
 namespace ei = estimator::error_index;
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr std::int64_t kMatch_ns = 60'000'000;  // a nav/state is scored on the truth within this
+constexpr std::size_t kMaxPending = 20'000;      // estimates waiting for their truth (sim/truth stopped)
 
 Eigen::Vector3d vec(const v1::Vector3& v) { return {v.x(), v.y(), v.z()}; }
 
@@ -107,6 +108,7 @@ struct Evaluator::Impl {
   std::deque<std::pair<estimator::NavState, bool>> coop_pending, nocoop_pending;  // (estimate, navigating)
   Accumulator coop, nocoop;
   bool chief_navigating = false;
+  std::uint64_t unscored = 0;
   std::vector<std::string> events;
 
   Impl(bus::Bus& bus, EvaluatorConfig c)
@@ -126,13 +128,19 @@ struct Evaluator::Impl {
     return &it->second;
   }
 
-  // Scores what has its truth; drops what never will (the truth has moved past it).
-  void score(std::deque<std::pair<estimator::NavState, bool>>& pending, Accumulator& acc, bool report_alignment) {
+  // Scores what has its truth; drops what never will (the truth has moved past it, or `final`).
+  void score(std::deque<std::pair<estimator::NavState, bool>>& pending, Accumulator& acc, bool report_alignment,
+             bool final = false) {
     const std::int64_t latest = truth.empty() ? 0 : truth.rbegin()->first;
+    while (pending.size() > kMaxPending) {
+      pending.pop_front();
+      ++unscored;
+    }
     while (!pending.empty()) {
       const auto& [x, navigating] = pending.front();
       const estimator::NavState* t = truth_near(x.t_gps_ns);
-      if (t == nullptr && latest <= x.t_gps_ns + kMatch_ns) break;  // its truth may still come
+      if (t == nullptr && !final && latest <= x.t_gps_ns + kMatch_ns) break;  // its truth may still come
+      if (t == nullptr) ++unscored;
       if (t != nullptr) {
         if (navigating && x.t_gps_ns >= config.rms_from_gps_ns) acc.add(x, *t);
         if (report_alignment && navigating && !chief_navigating) report(x, *t);
@@ -179,6 +187,14 @@ void Evaluator::poll(std::int64_t now_gps_ns) {
   s.score(s.coop_pending, s.coop, true);
   s.score(s.nocoop_pending, s.nocoop, false);
 }
+
+void Evaluator::finish(std::int64_t now_gps_ns) {
+  poll(now_gps_ns);
+  impl_->score(impl_->coop_pending, impl_->coop, true, true);
+  impl_->score(impl_->nocoop_pending, impl_->nocoop, false, true);
+}
+
+std::uint64_t Evaluator::unscored() const { return impl_->unscored; }
 
 std::vector<std::string> Evaluator::take_events() { return std::exchange(impl_->events, {}); }
 ErrorSummary Evaluator::coop() const { return impl_->coop.summary(); }

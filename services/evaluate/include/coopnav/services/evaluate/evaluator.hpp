@@ -40,6 +40,10 @@ class Evaluator {
   Evaluator& operator=(const Evaluator&) = delete;
 
   void poll(std::int64_t now_gps_ns);
+  // At the end of the run: takes what the bus still holds and scores every pending estimate whose
+  // truth is there; the rest is counted as unscored.
+  void finish(std::int64_t now_gps_ns);
+  std::uint64_t unscored() const;  // estimates never scored (no truth within 60 ms, or over the cap)
   // "alignment error against sim/truth ..." once per alignment of the chief's filter.
   std::vector<std::string> take_events();
   ErrorSummary coop() const;
