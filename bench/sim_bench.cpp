@@ -7,6 +7,7 @@
 
 #include "coopnav/gnss/navigation_data.hpp"
 #include "coopnav/sim/batch.hpp"
+#include "coopnav/sim/data_dir.hpp"
 #include "coopnav/sim/scenario.hpp"
 #include "coopnav/sim/sensors.hpp"
 #include "coopnav/testing/data.hpp"
@@ -19,7 +20,7 @@ struct Fixture {
   Fixture() {
     const auto src = coopnav::testing::source_dir();
     scenario = coopnav::sim::load_scenario((src / "sim/scenarios/paper/mu0_dchi70_r100.yaml").string());
-    const auto nav_path = coopnav::sim::resolve_nav_file(scenario.gnss.nav_file, src.string());
+    const auto nav_path = coopnav::sim::resolve_nav_file(scenario.gnss.nav_file);
     if (std::filesystem::exists(nav_path)) nav = coopnav::gnss::NavigationData::from_rinex(nav_path);
   }
 };

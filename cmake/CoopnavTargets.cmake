@@ -24,6 +24,13 @@ function(coopnav_library)
     PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_compile_options(${target} PRIVATE ${COOPNAV_WARNINGS})
   target_link_libraries(${target} PUBLIC ${ARG_PUBLIC_LIBS} PRIVATE ${ARG_PRIVATE_LIBS})
+  coopnav_install_library(${target})
+endfunction()
+
+# Installs a shared library beside the others, finding its siblings through $ORIGIN.
+function(coopnav_install_library target)
+  set_target_properties(${target} PROPERTIES INSTALL_RPATH "$ORIGIN")
+  install(TARGETS ${target} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 endfunction()
 
 # coopnav_test(NAME <name> SOURCES ... LIBS ... LABEL unit|integration|multiprocess|realdata

@@ -20,6 +20,7 @@ add_library(coopnav_msgs SHARED ${generated})
 add_library(coopnav::msgs ALIAS coopnav_msgs)
 target_include_directories(coopnav_msgs SYSTEM PUBLIC ${gen_dir})
 target_link_libraries(coopnav_msgs PUBLIC protobuf::libprotobuf)
+coopnav_install_library(coopnav_msgs)
 
 # The DDS envelope, generated for each vendor into its own folder (both tools emit
 # coopnav.h). Debian's CycloneDDS package has no idlc target: call the tool directly.

@@ -18,7 +18,6 @@ add_executable(coopnav
   launch_command.cpp)
 target_compile_options(coopnav PRIVATE ${COOPNAV_WARNINGS})
 target_compile_definitions(coopnav PRIVATE COOPNAV_VERSION="${PROJECT_VERSION}")
-target_compile_definitions(coopnav PRIVATE COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(coopnav PRIVATE coopnav::gnss coopnav::sim coopnav::estimator coopnav::bus yaml-cpp CLI11::CLI11)
 
 # The offline CDGNSS tool on RTKLIB's GEONET pair (when scripts/setup fetched it).
@@ -90,7 +89,6 @@ function(coopnav_test_program name source)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
   target_compile_options(${name} PRIVATE ${COOPNAV_WARNINGS})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_definitions(${name} PRIVATE COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(${name} PRIVATE coopnav::gnss coopnav::sim coopnav::bus yaml-cpp CLI11::CLI11)
 endfunction()
 

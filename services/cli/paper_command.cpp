@@ -11,6 +11,7 @@
 
 #include "commands.hpp"
 #include "coopnav/gnss/navigation_data.hpp"
+#include "coopnav/sim/data_dir.hpp"
 #include "coopnav/sim/paper.hpp"
 #include "coopnav/sim/report.hpp"
 #include "coopnav/sim/sensors.hpp"
@@ -19,7 +20,7 @@ namespace coopnav::cli {
 
 void add_paper_command(CLI::App& app, Registry& registry) {
   struct Options {
-    std::string out = "out/paper", scenarios = std::string(COOPNAV_SOURCE_DIR) + "/sim/scenarios";
+    std::string out = "out/paper", scenarios = (sim::data_dir() / "sim" / "scenarios").string();
     int runs = 10, threads = 0;
     double duration_s = 0.0;
     std::vector<std::string> only;
@@ -46,7 +47,7 @@ void add_paper_command(CLI::App& app, Registry& registry) {
           if (!opt->only.empty() && std::find(opt->only.begin(), opt->only.end(), name) == opt->only.end()) continue;
           sim::CaseResult c;
           c.scenario = sim::load_scenario(opt->scenarios + "/paper/" + name + ".yaml");
-          const std::string nav_file = sim::resolve_nav_file(c.scenario.gnss.nav_file, COOPNAV_SOURCE_DIR);
+          const std::string nav_file = sim::resolve_nav_file(c.scenario.gnss.nav_file);
           if (!navs.count(nav_file)) navs[nav_file] = std::make_unique<gnss::NavigationData>(gnss::NavigationData::from_rinex(nav_file));
           c.mc = sim::run_monte_carlo(c.scenario, *navs[nav_file], opt->runs, run_opt, opt->threads);
           sim::write_batch_outputs(c.scenario, c.mc, run_opt, opt->out + "/" + name);

@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "coopnav/gnss/navigation_data.hpp"
 #include "coopnav/sim/batch.hpp"
+#include "coopnav/sim/data_dir.hpp"
 #include "coopnav/sim/report.hpp"
 #include "coopnav/sim/scenario.hpp"
 #include "coopnav/sim/sensors.hpp"
@@ -28,7 +29,7 @@ void print_errors(const char* label, const sim::Aggregate& a) {
 int run_sim_case(const std::string& scenario_path, int runs, const std::string& fidelity, const std::string& out_dir,
                  double duration_s, int threads, bool quiet) {
   const sim::Scenario s = sim::load_scenario(scenario_path);
-  const auto nav = gnss::NavigationData::from_rinex(sim::resolve_nav_file(s.gnss.nav_file, COOPNAV_SOURCE_DIR));
+  const auto nav = gnss::NavigationData::from_rinex(sim::resolve_nav_file(s.gnss.nav_file));
   sim::RunOptions opt;
   opt.fidelity = fidelity == "cdgnss" ? sim::Fidelity::cdgnss
                  : fidelity == "full" ? sim::Fidelity::full

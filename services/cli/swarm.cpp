@@ -9,6 +9,7 @@
 
 #include "coopnav/gnss/navigation_data.hpp"
 #include "coopnav/gnss/time.hpp"
+#include "coopnav/sim/data_dir.hpp"
 
 namespace coopnav::cli::swarm {
 namespace {
@@ -113,7 +114,7 @@ SimContext load_sim(const ServiceOptions& opt, bool with_streams) {
   c.t0_gps_ns = gnss::gps_time_from_week_tow(c.scenario.gps_week, c.scenario.start_tow_s);
   c.clock = RunClock::parse(opt.clock, c.t0_gps_ns);
   c.nav = std::make_shared<const gnss::NavigationData>(
-      gnss::NavigationData::from_rinex(sim::resolve_nav_file(c.scenario.gnss.nav_file, COOPNAV_SOURCE_DIR)));
+      gnss::NavigationData::from_rinex(sim::resolve_nav_file(c.scenario.gnss.nav_file)));
   if (with_streams) c.streams = sim::simulate_chief_sensors(c.scenario, *c.nav, c.seed);
   return c;
 }

@@ -71,14 +71,6 @@ Eigen::Vector2d azel_from_crf(const Eigen::Vector3d& u_c) {
   return {std::atan2(u.y(), u.x()), -std::asin(std::clamp(u.z(), -1.0, 1.0))};
 }
 
-std::string resolve_nav_file(const std::string& name, const std::string& source_dir) {
-  const std::string prefix = "rtklib:";
-  if (name.rfind(prefix, 0) == 0) {
-    return source_dir + "/.cache/rtklib/test/data/rinex/" + name.substr(prefix.size());
-  }
-  return name;
-}
-
 SensorStreams simulate_chief_sensors(const Scenario& s, const gnss::NavigationData& nav, std::uint64_t seed) {
   Rng rng(seed * 0x9E3779B97F4A7C15ULL + 12345);
   std::normal_distribution<double> unit(0.0, 1.0);

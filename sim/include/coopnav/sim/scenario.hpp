@@ -38,7 +38,7 @@ struct MagnetometerSetup {
 };
 
 struct GnssSetup {
-  std::string nav_file;           // RINEX nav; "rtklib:NAME" is RTKLIB's test data folder
+  std::string nav_file;           // RINEX nav; "rtklib:NAME": RTKLIB's test data (data_dir.hpp)
   double rate_hz = 1.0;
   double pseudorange_sigma_m = 2.0;
   double elevation_mask_deg = 10.0;

@@ -86,7 +86,4 @@ Eigen::Vector2d azel_from_crf(const Eigen::Vector3d& u_c);
 // satellite orbits; the same seed always gives the same streams.
 SensorStreams simulate_chief_sensors(const Scenario& s, const gnss::NavigationData& nav, std::uint64_t seed);
 
-// The navigation file a scenario names, resolved ("rtklib:NAME" -> RTKLIB's test data).
-std::string resolve_nav_file(const std::string& name, const std::string& source_dir);
-
 }  // namespace coopnav::sim
