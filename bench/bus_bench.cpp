@@ -8,8 +8,8 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <cstdio>
 #include <condition_variable>
+#include <cstdio>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -73,9 +73,9 @@ void round_trip(benchmark::State& state, Vendor mine, Vendor echo_vendor) {
   const auto bytes = static_cast<std::size_t>(state.range(0));
   const int domain = 210 + 2 * static_cast<int>(mine) + static_cast<int>(echo_vendor);
   coopnav::testing::ProcessGroup group;
-  auto& echo = group.start({COOPNAV_BUS_PROBE, "echo", "--dds", std::string(to_string(echo_vendor)), "--domain",
-                            std::to_string(domain), "--vehicle", "echo", "--topic", std::string(topic::nav_state),
-                            "--from", "ping"});
+  auto& echo = group.start({COOPNAV_BUS_PROBE, "echo", "--dds", std::string(to_string(echo_vendor)),
+                            "--domain", std::to_string(domain), "--vehicle", "echo", "--topic",
+                            std::string(topic::nav_state), "--from", "ping"});
   if (!echo.wait_for_line("READY", 10s)) {
     state.SkipWithError("echo process did not start");
     return;
@@ -107,7 +107,8 @@ void round_trip(benchmark::State& state, Vendor mine, Vendor echo_vendor) {
     return cv.wait_for(lock, 1s, [&] { return returned == stamp; });
   };
   const auto wait_until = std::chrono::steady_clock::now() + 10s;
-  while ((pub.matched_readers() < 2 || sub.matched_writers() < 2) && std::chrono::steady_clock::now() < wait_until) {
+  while ((pub.matched_readers() < 2 || sub.matched_writers() < 2) &&
+         std::chrono::steady_clock::now() < wait_until) {
     std::this_thread::sleep_for(5ms);
   }
   coopnav::v1::NavState msg = sized_state(bytes, bus.now_gps_ns());
@@ -156,15 +157,16 @@ void plain_round_trip(benchmark::State& state, Vendor vendor) {
   const auto bytes = static_cast<std::size_t>(state.range(0));
   const int domain = 230 + static_cast<int>(vendor);
   coopnav::testing::ProcessGroup group;
-  auto& echo = group.start({COOPNAV_PLAIN_ECHO, "--dds", std::string(to_string(vendor)), "--domain",
-                            std::to_string(domain)});
+  auto& echo = group.start(
+      {COOPNAV_PLAIN_ECHO, "--dds", std::string(to_string(vendor)), "--domain", std::to_string(domain)});
   if (!echo.wait_for_line("READY", 10s)) {
     state.SkipWithError("echo process did not start");
     return;
   }
   PlainPing ping;
-  auto endpoint = coopnav::bench::make_plain_endpoint(vendor, domain, std::string(loopback_config_xml(vendor)),
-                                                      find_topic(topic::nav_state), &PlainPing::on_sample, &ping);
+  auto endpoint =
+      coopnav::bench::make_plain_endpoint(vendor, domain, std::string(loopback_config_xml(vendor)),
+                                          find_topic(topic::nav_state), &PlainPing::on_sample, &ping);
   const std::string payload = sized_state(bytes, 1).SerializeAsString();
   const auto* data = reinterpret_cast<const std::uint8_t*>(payload.data());
   const std::string me = "ping";
@@ -212,13 +214,17 @@ void paired_round_trip(benchmark::State& state, Vendor vendor, Vendor echo_vendo
   const int bus_domain = plain_domain + 1;
   coopnav::testing::ProcessGroup group;
   // One at a time: start() may move the processes it already holds.
-  const bool plain_ready = group.start({COOPNAV_PLAIN_ECHO, "--dds", std::string(to_string(echo_vendor)), "--domain",
-                                        std::to_string(plain_domain)})
-                               .wait_for_line("READY", 10s).has_value();
-  const bool bus_ready = group.start({COOPNAV_BUS_PROBE, "echo", "--dds", std::string(to_string(echo_vendor)), "--domain",
-                                      std::to_string(bus_domain), "--vehicle", "echo", "--topic",
-                                      std::string(topic::nav_state), "--from", "ping"})
-                             .wait_for_line("READY", 10s).has_value();
+  const bool plain_ready = group
+                               .start({COOPNAV_PLAIN_ECHO, "--dds", std::string(to_string(echo_vendor)),
+                                       "--domain", std::to_string(plain_domain)})
+                               .wait_for_line("READY", 10s)
+                               .has_value();
+  const bool bus_ready = group
+                             .start({COOPNAV_BUS_PROBE, "echo", "--dds", std::string(to_string(echo_vendor)),
+                                     "--domain", std::to_string(bus_domain), "--vehicle", "echo", "--topic",
+                                     std::string(topic::nav_state), "--from", "ping"})
+                             .wait_for_line("READY", 10s)
+                             .has_value();
   if (!plain_ready || !bus_ready) {
     std::fprintf(stderr, "%s\n", group.report().c_str());
     state.SkipWithError("echo processes did not start");
@@ -226,8 +232,9 @@ void paired_round_trip(benchmark::State& state, Vendor vendor, Vendor echo_vendo
   }
   // Plain side.
   PlainPing ping;
-  auto endpoint = coopnav::bench::make_plain_endpoint(vendor, plain_domain, std::string(loopback_config_xml(vendor)),
-                                                      find_topic(topic::nav_state), &PlainPing::on_sample, &ping);
+  auto endpoint =
+      coopnav::bench::make_plain_endpoint(vendor, plain_domain, std::string(loopback_config_xml(vendor)),
+                                          find_topic(topic::nav_state), &PlainPing::on_sample, &ping);
   const std::string payload = sized_state(bytes, 1).SerializeAsString();
   const auto* data = reinterpret_cast<const std::uint8_t*>(payload.data());
   const std::string me = "ping";
@@ -286,7 +293,8 @@ void paired_round_trip(benchmark::State& state, Vendor vendor, Vendor echo_vendo
     const auto t0 = std::chrono::steady_clock::now();
     lost += send_and_wait() ? 0 : 1;
     const auto t1 = std::chrono::steady_clock::now();
-    if (out.size() < out.capacity()) out.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count() / 2.0);
+    if (out.size() < out.capacity())
+      out.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count() / 2.0);
   };
   bool bus_first = false;
   for (auto _ : state) {
@@ -311,8 +319,12 @@ void paired_round_trip(benchmark::State& state, Vendor vendor, Vendor echo_vendo
 void BM_PairedLatency_Cyclone(benchmark::State& s) { paired_round_trip(s, Vendor::cyclone, Vendor::cyclone); }
 void BM_PairedLatency_Fastdds(benchmark::State& s) { paired_round_trip(s, Vendor::fastdds, Vendor::fastdds); }
 // Mixed: this process on one vendor, both echoes (plain and bus) on the other.
-void BM_PairedLatency_CycloneToFastddsEcho(benchmark::State& s) { paired_round_trip(s, Vendor::cyclone, Vendor::fastdds); }
-void BM_PairedLatency_FastddsToCycloneEcho(benchmark::State& s) { paired_round_trip(s, Vendor::fastdds, Vendor::cyclone); }
+void BM_PairedLatency_CycloneToFastddsEcho(benchmark::State& s) {
+  paired_round_trip(s, Vendor::cyclone, Vendor::fastdds);
+}
+void BM_PairedLatency_FastddsToCycloneEcho(benchmark::State& s) {
+  paired_round_trip(s, Vendor::fastdds, Vendor::cyclone);
+}
 BENCHMARK(BM_PairedLatency_Cyclone)->Arg(256)->Arg(4096)->Iterations(5000)->UseRealTime();
 BENCHMARK(BM_PairedLatency_Fastdds)->Arg(256)->Arg(4096)->Iterations(5000)->UseRealTime();
 BENCHMARK(BM_PairedLatency_CycloneToFastddsEcho)->Arg(256)->Arg(4096)->Iterations(5000)->UseRealTime();
@@ -330,9 +342,9 @@ void write_local_paired(benchmark::State& state, Vendor vendor) {
   std::uint64_t plain_delivered = 0;
   const auto on_sample = [](void* context, std::string_view, std::uint64_t, std::int64_t, const std::uint8_t*,
                             std::size_t) { ++*static_cast<std::uint64_t*>(context); };
-  auto endpoint = coopnav::bench::make_plain_endpoint(vendor, 226 + static_cast<int>(vendor),
-                                                      std::string(loopback_config_xml(vendor)),
-                                                      find_topic(topic::nav_state), on_sample, &plain_delivered);
+  auto endpoint = coopnav::bench::make_plain_endpoint(
+      vendor, 226 + static_cast<int>(vendor), std::string(loopback_config_xml(vendor)),
+      find_topic(topic::nav_state), on_sample, &plain_delivered);
   const std::string payload = sized_state(bytes, 1).SerializeAsString();
   const auto* data = reinterpret_cast<const std::uint8_t*>(payload.data());
   const std::string me = "ping";
@@ -345,8 +357,8 @@ void write_local_paired(benchmark::State& state, Vendor vendor) {
   Bus bus(o);
   std::uint64_t bus_delivered = 0, bus_written = 0;
   Publisher<coopnav::v1::NavState> pub(bus, topic::nav_state);
-  Subscription<coopnav::v1::NavState> sub(bus, topic::nav_state,
-                                          [&](const coopnav::v1::NavState&, const SampleMeta&) { ++bus_delivered; });
+  Subscription<coopnav::v1::NavState> sub(
+      bus, topic::nav_state, [&](const coopnav::v1::NavState&, const SampleMeta&) { ++bus_delivered; });
   coopnav::v1::NavState msg = sized_state(bytes, bus.now_gps_ns());
 
   std::vector<double> plain_us, bus_us;
@@ -372,7 +384,8 @@ void write_local_paired(benchmark::State& state, Vendor vendor) {
   state.counters["bus_p50_us"] = bus_p50;
   state.counters["added_p50_us"] = bus_p50 - plain_p50;
   // Both must see every write delivered locally, or the figures time something else.
-  state.counters["plain_delivered_fraction"] = static_cast<double>(plain_delivered) / static_cast<double>(plain_seq);
+  state.counters["plain_delivered_fraction"] =
+      static_cast<double>(plain_delivered) / static_cast<double>(plain_seq);
   state.counters["bus_delivered_fraction"] =
       bus_written == 0 ? 0.0 : static_cast<double>(bus_delivered) / static_cast<double>(bus_written);
   state.counters["payload_B"] = static_cast<double>(msg.ByteSizeLong());
@@ -397,18 +410,21 @@ void throughput(benchmark::State& state, Vendor v, std::string_view topic_name, 
   Subscription<Msg> sub(reader_bus, topic_name, [&](const Msg&, const SampleMeta&) { ++received; });
   Publisher<Msg> pub(writer_bus, topic_name);
   const auto wait_until = std::chrono::steady_clock::now() + 10s;
-  while (pub.matched_readers() < 1 && std::chrono::steady_clock::now() < wait_until) std::this_thread::sleep_for(5ms);
+  while (pub.matched_readers() < 1 && std::chrono::steady_clock::now() < wait_until)
+    std::this_thread::sleep_for(5ms);
   std::uint64_t failed = 0;
   for (auto _ : state) {
     msg.mutable_header()->set_t_gps_ns(writer_bus.now_gps_ns());
     failed += pub.publish(msg) == PublishResult::ok ? 0 : 1;
   }
   const auto drain_until = std::chrono::steady_clock::now() + 5s;
-  while (received.load() < static_cast<std::uint64_t>(state.iterations()) && std::chrono::steady_clock::now() < drain_until) {
+  while (received.load() < static_cast<std::uint64_t>(state.iterations()) &&
+         std::chrono::steady_clock::now() < drain_until) {
     std::this_thread::sleep_for(1ms);
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(received.load()));
-  state.counters["received_fraction"] = static_cast<double>(received.load()) / static_cast<double>(state.iterations());
+  state.counters["received_fraction"] =
+      static_cast<double>(received.load()) / static_cast<double>(state.iterations());
   state.counters["payload_B"] = static_cast<double>(msg.ByteSizeLong());
   state.counters["publish_failed"] = static_cast<double>(failed);
 }
@@ -425,17 +441,25 @@ coopnav::v1::NavState full_state() {
   cov->set_rows(17);
   cov->set_cols(17);
   for (int i = 0; i < 17 * 17; ++i) cov->add_values(1e-4 * (i + 1));
-  for (const char* l : {"dlat", "dlon", "dh", "dvn", "dve", "dvd", "rho_n", "rho_e", "rho_d", "dba_x", "dba_y", "dba_z",
-                        "dbg_x", "dbg_y", "dbg_z", "dclk", "dclk_dot"}) {
+  for (const char* l : {"dlat", "dlon", "dh", "dvn", "dve", "dvd", "rho_n", "rho_e", "rho_d", "dba_x",
+                        "dba_y", "dba_z", "dbg_x", "dbg_y", "dbg_z", "dclk", "dclk_dot"}) {
     s.add_error_state_labels(l);
   }
   return s;
 }
 
-void BM_Throughput_GnssRaw_Cyclone(benchmark::State& s) { throughput(s, Vendor::cyclone, topic::gnss_raw, raw_epoch()); }
-void BM_Throughput_GnssRaw_Fastdds(benchmark::State& s) { throughput(s, Vendor::fastdds, topic::gnss_raw, raw_epoch()); }
-void BM_Throughput_NavState_Cyclone(benchmark::State& s) { throughput(s, Vendor::cyclone, topic::nav_state, full_state()); }
-void BM_Throughput_NavState_Fastdds(benchmark::State& s) { throughput(s, Vendor::fastdds, topic::nav_state, full_state()); }
+void BM_Throughput_GnssRaw_Cyclone(benchmark::State& s) {
+  throughput(s, Vendor::cyclone, topic::gnss_raw, raw_epoch());
+}
+void BM_Throughput_GnssRaw_Fastdds(benchmark::State& s) {
+  throughput(s, Vendor::fastdds, topic::gnss_raw, raw_epoch());
+}
+void BM_Throughput_NavState_Cyclone(benchmark::State& s) {
+  throughput(s, Vendor::cyclone, topic::nav_state, full_state());
+}
+void BM_Throughput_NavState_Fastdds(benchmark::State& s) {
+  throughput(s, Vendor::fastdds, topic::nav_state, full_state());
+}
 BENCHMARK(BM_Throughput_GnssRaw_Cyclone)->Iterations(5000)->UseRealTime();
 BENCHMARK(BM_Throughput_GnssRaw_Fastdds)->Iterations(5000)->UseRealTime();
 BENCHMARK(BM_Throughput_NavState_Cyclone)->Iterations(5000)->UseRealTime();

@@ -26,7 +26,8 @@ void BM_ImuStep(benchmark::State& state) {
   CooperativeFilter f(sim.config);
   f.initialize(sim.initial_estimate, sim.sigmas);
   std::int64_t offset = 0;
-  const std::int64_t span = samples.back().t_gps_ns - samples.front().t_gps_ns + test::SimulatedFlight::kImuStepNs;
+  const std::int64_t span =
+      samples.back().t_gps_ns - samples.front().t_gps_ns + test::SimulatedFlight::kImuStepNs;
   std::size_t i = 0;
   for (auto _ : state) {
     ImuSample s = samples[i];

@@ -21,7 +21,8 @@ void BM_NormalGravity(benchmark::State& state) {
 BENCHMARK(BM_NormalGravity);
 
 void BM_BroadcastSatelliteState(benchmark::State& state) {
-  const auto path = coopnav::testing::data_file(coopnav::testing::rtklib_test_data_dir(), "rinex/07590920.05n");
+  const auto path =
+      coopnav::testing::data_file(coopnav::testing::rtklib_test_data_dir(), "rinex/07590920.05n");
   if (!path) {
     state.SkipWithError("RTKLIB test data absent: run scripts/setup");
     return;

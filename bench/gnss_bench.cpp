@@ -63,7 +63,8 @@ void BM_CdgnssEpoch(benchmark::State& state) {
   options.mode = state.range(1) ? CdgnssMode::moving_base : CdgnssMode::kinematic;
   options.base_ecef_m = g->chief.approx_position_ecef_m;
   auto make = [&] {
-    auto e = std::make_unique<CdgnssEngine>(g->nav, options, [&solutions](const CdgnssBaseline&) { ++solutions; });
+    auto e =
+        std::make_unique<CdgnssEngine>(g->nav, options, [&solutions](const CdgnssBaseline&) { ++solutions; });
     for (DeputyId id = 0; id < deputies; ++id) e->add_deputy(id);
     return e;
   };
@@ -81,12 +82,19 @@ void BM_CdgnssEpoch(benchmark::State& state) {
     ++i;
   }
   state.counters["deputies"] = static_cast<double>(deputies);
-  state.counters["per_deputy_us"] = benchmark::Counter(
-      static_cast<double>(state.iterations()) * deputies, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["per_deputy_us"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * deputies,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["solutions"] = static_cast<double>(solutions);
 }
-BENCHMARK(BM_CdgnssEpoch)->ArgsProduct({{1}, {0, 1}})->ArgNames({"deputies", "moving_base"})->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_CdgnssEpoch)->ArgsProduct({{4, 16, 64}, {1}})->ArgNames({"deputies", "moving_base"})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CdgnssEpoch)
+    ->ArgsProduct({{1}, {0, 1}})
+    ->ArgNames({"deputies", "moving_base"})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CdgnssEpoch)
+    ->ArgsProduct({{4, 16, 64}, {1}})
+    ->ArgNames({"deputies", "moving_base"})
+    ->Unit(benchmark::kMicrosecond);
 
 // The same records through RTKLIB alone: rtkpos on pre-merged rover + base arrays.
 void BM_BareRtkpos(benchmark::State& state) {
@@ -162,15 +170,16 @@ BENCHMARK(BM_UbxDecode)->Unit(benchmark::kMillisecond);
 
 // One receiver's simulated epoch (GPS + Galileo L1/E1, ~15 satellites in view).
 void BM_SimulateEpoch(benchmark::State& state) {
-  const auto dir = coopnav::testing::data_file(coopnav::testing::shared_data_dir(), "gnss/instinct_spirent_rtk");
+  const auto dir =
+      coopnav::testing::data_file(coopnav::testing::shared_data_dir(), "gnss/instinct_spirent_rtk");
   if (!dir) {
     state.SkipWithError("../shared/data/gnss/instinct_spirent_rtk absent");
     return;
   }
   const GalileoMessage saved = selected_galileo_message();
   select_galileo_message(GalileoMessage::fnav);
-  NavigationData nav = NavigationData::from_rinex(
-      std::vector<std::string>{(*dir / "RINEX_GN_Spirent.23N").string(), (*dir / "RINEX_EN_Spirent.23L").string()});
+  NavigationData nav = NavigationData::from_rinex(std::vector<std::string>{
+      (*dir / "RINEX_GN_Spirent.23N").string(), (*dir / "RINEX_EN_Spirent.23L").string()});
   nav.clamp_galileo_accuracy();
   ObservableSimulator sim(nav, ObservableSimOptions{});
   int rx = sim.add_receiver();
@@ -205,7 +214,8 @@ void BM_CodeObservablesEpoch(benchmark::State& state) {
   o.second_frequency = state.range(0) == 0;
   ObservableSimulator sim(nav, o);
   const Eigen::Vector3d r(4157177.0658, 671230.4766, 4774767.0311);
-  const ObservationEpoch epoch = sim.observe(sim.add_receiver(), t0 + 60 * kNsPerSecond, r, Eigen::Vector3d::Zero());
+  const ObservationEpoch epoch =
+      sim.observe(sim.add_receiver(), t0 + 60 * kNsPerSecond, r, Eigen::Vector3d::Zero());
   CodeObservableOptions options;
   options.galileo = true;
   CodeObservableRejects rejects;

@@ -35,7 +35,8 @@ void on_sample(void* context, std::string_view vehicle, std::uint64_t seq, std::
   auto* q = static_cast<Queue*>(context);
   {
     std::lock_guard lock(q->mutex);
-    q->samples.push_back(Sample{std::string(vehicle), seq, stamp_ns, std::vector<std::uint8_t>(payload, payload + size)});
+    q->samples.push_back(
+        Sample{std::string(vehicle), seq, stamp_ns, std::vector<std::uint8_t>(payload, payload + size)});
   }
   q->ready.notify_all();
 }
@@ -48,8 +49,10 @@ int main(int argc, char** argv) {
   int domain = 0;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
-    if (k == "--dds") dds = argv[i + 1];
-    else if (k == "--domain") domain = std::stoi(argv[i + 1]);
+    if (k == "--dds")
+      dds = argv[i + 1];
+    else if (k == "--domain")
+      domain = std::stoi(argv[i + 1]);
     else {
       std::fprintf(stderr, "usage: bench_plain_echo --dds cyclone|fastdds --domain D\n");
       return 2;
@@ -70,11 +73,14 @@ int main(int argc, char** argv) {
     while (g_stop == 0) {
       {
         std::unique_lock lock(queue.mutex);
-        if (!queue.ready.wait_for(lock, std::chrono::milliseconds(20), [&] { return !queue.samples.empty(); })) continue;
+        if (!queue.ready.wait_for(lock, std::chrono::milliseconds(20),
+                                  [&] { return !queue.samples.empty(); }))
+          continue;
         batch.swap(queue.samples);
       }
       for (const Sample& s : batch) {
-        if (s.vehicle == "ping") (void)endpoint->write(me, ++seq, s.stamp_ns, s.payload.data(), s.payload.size());
+        if (s.vehicle == "ping")
+          (void)endpoint->write(me, ++seq, s.stamp_ns, s.payload.data(), s.payload.size());
       }
       batch.clear();
     }

@@ -16,11 +16,10 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-
 #include <stdexcept>
 
-#include "coopnav.h"               // Cyclone: coopnav_Envelope
-#include "coopnavPubSubTypes.h"    // Fast DDS: coopnav::Envelope
+#include "coopnav.h"             // Cyclone: coopnav_Envelope
+#include "coopnavPubSubTypes.h"  // Fast DDS: coopnav::Envelope
 
 namespace coopnav::bench {
 namespace {
@@ -32,18 +31,22 @@ using bus::TopicSpec;
 
 class CyclonePlain final : public PlainEndpoint {
  public:
-  CyclonePlain(int domain, const std::string& xml, const TopicSpec& spec, PlainSampleHandler handler, void* context)
+  CyclonePlain(int domain, const std::string& xml, const TopicSpec& spec, PlainSampleHandler handler,
+               void* context)
       : handler_(handler), context_(context) {
     domain_ = dds_create_domain(static_cast<dds_domainid_t>(domain), xml.c_str());
     if (domain_ < 0) throw std::runtime_error(std::string("dds_create_domain: ") + dds_strretcode(domain_));
     participant_ = dds_create_participant(static_cast<dds_domainid_t>(domain), nullptr, nullptr);
     if (participant_ < 0) throw std::runtime_error("dds_create_participant failed");
     const std::string name(spec.name);
-    const dds_entity_t topic = dds_create_topic(participant_, &coopnav_Envelope_desc, name.c_str(), nullptr, nullptr);
+    const dds_entity_t topic =
+        dds_create_topic(participant_, &coopnav_Envelope_desc, name.c_str(), nullptr, nullptr);
     dds_qos_t* q = dds_create_qos();
     const bool reliable = spec.qos != QosClass::sensor_stream;
-    dds_qset_reliability(q, reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT, DDS_MSECS(100));
-    dds_qset_durability(q, spec.qos == QosClass::latched ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
+    dds_qset_reliability(q, reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT,
+                         DDS_MSECS(100));
+    dds_qset_durability(
+        q, spec.qos == QosClass::latched ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
     dds_qset_history(q, DDS_HISTORY_KEEP_LAST, spec.history_depth);
     dds_qset_liveliness(q, DDS_LIVELINESS_MANUAL_BY_TOPIC, bus::kLivelinessLeaseNs);
     if (spec.deadline_ns > 0) dds_qset_deadline(q, spec.deadline_ns);
@@ -63,8 +66,8 @@ class CyclonePlain final : public PlainEndpoint {
   }
   ~CyclonePlain() override { dds_delete(domain_); }
 
-  bool write(const std::string& vehicle, std::uint64_t seq, std::int64_t stamp_ns, const std::uint8_t* payload,
-             std::size_t size) override {
+  bool write(const std::string& vehicle, std::uint64_t seq, std::int64_t stamp_ns,
+             const std::uint8_t* payload, std::size_t size) override {
     coopnav_Envelope e{};
     e.vehicle = const_cast<char*>(vehicle.c_str());
     e.subject = const_cast<char*>("");
@@ -124,7 +127,8 @@ void apply_bus_qos(Qos& q, const TopicSpec& spec) {
   constexpr std::int32_t kMaxInstances = 4096;  // as the bus
   const bool reliable = spec.qos != QosClass::sensor_stream;
   q.reliability().kind = reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
-  q.durability().kind = spec.qos == QosClass::latched ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  q.durability().kind =
+      spec.qos == QosClass::latched ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
   q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
   q.history().depth = spec.history_depth;
   q.resource_limits().max_instances = kMaxInstances;
@@ -138,18 +142,22 @@ void apply_bus_qos(Qos& q, const TopicSpec& spec) {
 
 class FastPlain final : public PlainEndpoint, private fdds::DataReaderListener {
  public:
-  FastPlain(int domain, const std::string& xml, const TopicSpec& spec, PlainSampleHandler handler, void* context)
+  FastPlain(int domain, const std::string& xml, const TopicSpec& spec, PlainSampleHandler handler,
+            void* context)
       : handler_(handler), context_(context), type_(new coopnav::EnvelopePubSubType()) {
     auto* factory = fdds::DomainParticipantFactory::get_instance();
     // Loaded once per process (the bus may have loaded the same text already).
     fdds::DomainParticipantQos loaded;
-    if (factory->get_participant_qos_from_profile("coopnav_participant", loaded) != ReturnCode_t::RETCODE_OK) {
+    if (factory->get_participant_qos_from_profile("coopnav_participant", loaded) !=
+        ReturnCode_t::RETCODE_OK) {
       (void)factory->load_XML_profiles_string(xml.c_str(), xml.size());
     }
-    participant_ = factory->create_participant_with_profile(static_cast<fdds::DomainId_t>(domain), "coopnav_participant");
+    participant_ = factory->create_participant_with_profile(static_cast<fdds::DomainId_t>(domain),
+                                                            "coopnav_participant");
     if (participant_ == nullptr) throw std::runtime_error("Fast DDS create_participant_with_profile failed");
     type_.register_type(participant_);
-    fdds::Topic* topic = participant_->create_topic(std::string(spec.name), type_.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    fdds::Topic* topic =
+        participant_->create_topic(std::string(spec.name), type_.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
     fdds::Publisher* pub = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     fdds::Subscriber* sub = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
     fdds::DataReaderQos rq = fdds::DATAREADER_QOS_DEFAULT;
@@ -168,8 +176,8 @@ class FastPlain final : public PlainEndpoint, private fdds::DataReaderListener {
   }
   ~FastPlain() override { cleanup(); }
 
-  bool write(const std::string& vehicle, std::uint64_t seq, std::int64_t stamp_ns, const std::uint8_t* payload,
-             std::size_t size) override {
+  bool write(const std::string& vehicle, std::uint64_t seq, std::int64_t stamp_ns,
+             const std::uint8_t* payload, std::size_t size) override {
     // The same reuse of one envelope as the bus's FastWriter (whose mutex is left out here).
     envelope_out_.vehicle(vehicle);
     envelope_out_.subject(std::string());
@@ -180,11 +188,15 @@ class FastPlain final : public PlainEndpoint, private fdds::DataReaderListener {
   }
   std::size_t matched_readers() const override {
     fdds::PublicationMatchedStatus st;
-    return writer_->get_publication_matched_status(st) == ReturnCode_t::RETCODE_OK ? static_cast<std::size_t>(st.current_count) : 0;
+    return writer_->get_publication_matched_status(st) == ReturnCode_t::RETCODE_OK
+               ? static_cast<std::size_t>(st.current_count)
+               : 0;
   }
   std::size_t matched_writers() const override {
     fdds::SubscriptionMatchedStatus st;
-    return reader_->get_subscription_matched_status(st) == ReturnCode_t::RETCODE_OK ? static_cast<std::size_t>(st.current_count) : 0;
+    return reader_->get_subscription_matched_status(st) == ReturnCode_t::RETCODE_OK
+               ? static_cast<std::size_t>(st.current_count)
+               : 0;
   }
 
  private:
@@ -218,7 +230,8 @@ class FastPlain final : public PlainEndpoint, private fdds::DataReaderListener {
 std::unique_ptr<PlainEndpoint> make_plain_endpoint(bus::Vendor vendor, int domain, const std::string& xml,
                                                    const bus::TopicSpec& spec, PlainSampleHandler handler,
                                                    void* context) {
-  if (vendor == bus::Vendor::cyclone) return std::make_unique<CyclonePlain>(domain, xml, spec, handler, context);
+  if (vendor == bus::Vendor::cyclone)
+    return std::make_unique<CyclonePlain>(domain, xml, spec, handler, context);
   return std::make_unique<FastPlain>(domain, xml, spec, handler, context);
 }
 

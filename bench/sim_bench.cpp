@@ -37,7 +37,8 @@ void BM_SensorStreams300s(benchmark::State& state) {
     return;
   }
   std::uint64_t seed = 1;
-  for (auto _ : state) benchmark::DoNotOptimize(coopnav::sim::simulate_chief_sensors(f.scenario, *f.nav, seed++));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(coopnav::sim::simulate_chief_sensors(f.scenario, *f.nav, seed++));
 }
 BENCHMARK(BM_SensorStreams300s)->Unit(benchmark::kMillisecond);
 

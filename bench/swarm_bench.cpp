@@ -31,7 +31,9 @@ const std::string kCoopnav = COOPNAV_EXE;
 const std::string kSource = COOPNAV_SOURCE_DIR;
 
 std::int64_t unix_now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
 }
 
 double cpu_s(pid_t pid) {  // utime + stime of a running process
@@ -72,9 +74,11 @@ struct Run {
     std::snprintf(buf, sizeof buf, "sim:scenario:%g:%lld", rate, static_cast<long long>(anchor_ns));
     clock = buf;
   }
-  ChildProcess& start(const std::string& service, const std::string& vehicle, std::vector<std::string> extra = {}) {
-    std::vector<std::string> argv{kCoopnav, service, "--vehicle", vehicle, "--domain", std::to_string(domain), "--scenario", scenario,
-                                  "--clock", clock, "--duration", std::to_string(duration_s)};
+  ChildProcess& start(const std::string& service, const std::string& vehicle,
+                      std::vector<std::string> extra = {}) {
+    std::vector<std::string> argv{
+        kCoopnav,     service,  "--vehicle", vehicle, "--domain",   std::to_string(domain),
+        "--scenario", scenario, "--clock",   clock,   "--duration", std::to_string(duration_s)};
     argv.insert(argv.end(), extra.begin(), extra.end());
     return group.start(argv, vehicle + "/" + service);
   }
@@ -85,13 +89,15 @@ struct Run {
 };
 
 // "trace KIND ID EPOCH_MS WALL_NS" lines -> (ID, EPOCH_MS) -> WALL_NS
-std::map<std::pair<std::string, long long>, long long> traces(const ChildProcess& p, const std::string& kind) {
+std::map<std::pair<std::string, long long>, long long> traces(const ChildProcess& p,
+                                                              const std::string& kind) {
   std::map<std::pair<std::string, long long>, long long> out;
   for (const std::string& l : p.lines()) {
     if (l.rfind("trace " + kind + " ", 0) != 0) continue;
     char id[64];
     long long epoch = 0, wall = 0;
-    if (std::sscanf(l.c_str() + 7 + kind.size(), "%63s %lld %lld", id, &epoch, &wall) == 3) out.emplace(std::make_pair(id, epoch), wall);
+    if (std::sscanf(l.c_str() + 7 + kind.size(), "%63s %lld %lld", id, &epoch, &wall) == 3)
+      out.emplace(std::make_pair(id, epoch), wall);
   }
   return out;
 }
@@ -134,9 +140,11 @@ void ChiefCpu(benchmark::State& state) {
   constexpr double kRate = 4.0, kDuration_s = 50.0, kFrom_s = 10.0;
   double chief_cpu_per_s = 0.0, deputy_cpu_per_s = 0.0;
   for (auto _ : state) {
-    Run run(kSource + "/sim/scenarios/swarm/sixteen_deputies.yaml", 187, kRate, kDuration_s, 3.0 + 0.3 * deputies);
-    std::vector<ChildProcess*> chief{&run.start("sensors", "chief"), &run.start("gnss", "chief", {"--cdgnss"}),
-                                     &run.start("vision", "chief"), &run.start("estimator", "chief")};
+    Run run(kSource + "/sim/scenarios/swarm/sixteen_deputies.yaml", 187, kRate, kDuration_s,
+            3.0 + 0.3 * deputies);
+    std::vector<ChildProcess*> chief{&run.start("sensors", "chief"),
+                                     &run.start("gnss", "chief", {"--cdgnss"}), &run.start("vision", "chief"),
+                                     &run.start("estimator", "chief")};
     std::vector<ChildProcess*> others;
     for (int j = 1; j <= deputies; ++j) others.push_back(&run.start("gnss", "deputy" + std::to_string(j)));
     run.wait_until_sim(kFrom_s);

@@ -85,7 +85,8 @@ void BM_RenderSkyFrame1600x1200(benchmark::State& state) {
   const auto cam = flea();
   const cv_::FrameRenderer renderer(cam, cv_::RendererParams{});
   cv_::RenderedFrame frame;
-  const std::vector<cv_::RenderDeputy> deputies{deputy_at(cam, 800.0, 600.0, 14.0), deputy_at(cam, 300.0, 900.0, 8.0)};
+  const std::vector<cv_::RenderDeputy> deputies{deputy_at(cam, 800.0, 600.0, 14.0),
+                                                deputy_at(cam, 300.0, 900.0, 8.0)};
   std::int64_t k = 0;
   for (auto _ : state) {
     renderer.render_into(frame, k++, deputies);

@@ -55,10 +55,12 @@ HeadingFit heading_from_cooperative(std::span<const CooperativeHeadingObs> obs, 
     return fit;
   };
   if (obs.empty()) return refuse("no cooperative measurements");
-  if (!std::isfinite(level.pitch_rad) || !std::isfinite(level.roll_rad) || !C_bc.allFinite() || !r_sc_b_m.allFinite())
+  if (!std::isfinite(level.pitch_rad) || !std::isfinite(level.roll_rad) || !C_bc.allFinite() ||
+      !r_sc_b_m.allFinite())
     return refuse("non-finite levelling or camera mounting");
   // C_level = R_y(pitch) R_x(roll): body to the heading-free level frame (C_b^n at heading 0).
-  const Eigen::Matrix3d C_level = q_nb_from_euler_321(0.0, level.pitch_rad, level.roll_rad).toRotationMatrix();
+  const Eigen::Matrix3d C_level =
+      q_nb_from_euler_321(0.0, level.pitch_rad, level.roll_rad).toRotationMatrix();
   double sum_w = 0.0, sum_sin = 0.0, sum_cos = 0.0;
   int n_used = 0;
   bool any_vertical = false;
@@ -70,8 +72,8 @@ HeadingFit heading_from_cooperative(std::span<const CooperativeHeadingObs> obs, 
     const double range_sd_m = o.r_sd_ned_m.norm();
     if (range_sd_m < options.min_baseline_m) return refuse("baseline shorter than min_baseline_m");
     // Eq. (9) inverted: u^c = [cos El cos Az, cos El sin Az, -sin El].
-    const Eigen::Vector3d u_c(std::cos(o.el_rad) * std::cos(o.az_rad), std::cos(o.el_rad) * std::sin(o.az_rad),
-                              -std::sin(o.el_rad));
+    const Eigen::Vector3d u_c(std::cos(o.el_rad) * std::cos(o.az_rad),
+                              std::cos(o.el_rad) * std::sin(o.az_rad), -std::sin(o.el_rad));
     const Eigen::Vector3d u_b = C_bc.transpose() * u_c;
     const double a = r_sc_b_m.dot(u_b);
     const double disc = a * a - r_sc_b_m.squaredNorm() + range_sd_m * range_sd_m;
@@ -88,9 +90,9 @@ HeadingFit heading_from_cooperative(std::span<const CooperativeHeadingObs> obs, 
     const double norms = v_h.norm() * n_h.norm();
     const double s_psi = (v_h.x() * n_h.y() - v_h.y() * n_h.x()) / norms;  // R_z(psi) v_h = n_h
     const double c_psi = v_h.dot(n_h) / norms;
-    const double sigma2 =
-        (o.sigma_los_rad * o.sigma_los_rad + o.sigma_baseline_m * o.sigma_baseline_m / (range_sd_m * range_sd_m)) /
-        (c * c);
+    const double sigma2 = (o.sigma_los_rad * o.sigma_los_rad +
+                           o.sigma_baseline_m * o.sigma_baseline_m / (range_sd_m * range_sd_m)) /
+                          (c * c);
     const double w = 1.0 / sigma2;
     sum_w += w;
     sum_sin += w * s_psi;
@@ -152,17 +154,19 @@ StaticWindow assess_static_window(std::span<const ImuSample> samples, const Stat
     return refuse("specific force spreads beyond the limit (manoeuvring or shaking)");
   if (!(w.mean_angular_rate_b_radps.norm() <= limits.max_mean_rate_radps))
     return refuse("mean angular rate above the limit (turning)");
-  if (!level_from_specific_force(w.mean_specific_force_b_mps2)) return refuse("no levelling from the mean specific force");
+  if (!level_from_specific_force(w.mean_specific_force_b_mps2))
+    return refuse("no levelling from the mean specific force");
   w.ok = true;
   return w;
 }
 
-double levelling_sigma_rad(const StaticWindow& window, double accel_bias_sigma_mps2, double accel_noise_sigma_mps2,
-                           double gravity_mps2) {
+double levelling_sigma_rad(const StaticWindow& window, double accel_bias_sigma_mps2,
+                           double accel_noise_sigma_mps2, double gravity_mps2) {
   const double n = std::max(1, window.samples);
   const double noise_sq = accel_noise_sigma_mps2 * accel_noise_sigma_mps2;
   // Across f the white noise has two axes; what the spread holds beyond it is real tilt change.
-  const double tilt_change_sq = std::max(0.0, window.tilt_spread_mps2 * window.tilt_spread_mps2 - 2.0 * noise_sq);
+  const double tilt_change_sq =
+      std::max(0.0, window.tilt_spread_mps2 * window.tilt_spread_mps2 - 2.0 * noise_sq);
   const double sum_sq = accel_bias_sigma_mps2 * accel_bias_sigma_mps2 + noise_sq / n + tilt_change_sq;
   return std::sqrt(sum_sq) / gravity_mps2;
 }
@@ -194,10 +198,11 @@ MagneticHeading heading_from_magnetometer(std::span<const Eigen::Vector3d> field
     return h;
   };
   if (field_b_nt.empty()) return refuse("no magnetometer samples");
-  if (!valid_options(options) || !std::isfinite(field_sigma_nt) || field_sigma_nt < 0.0 || !std::isfinite(level.pitch_rad) ||
-      !std::isfinite(level.roll_rad))
+  if (!valid_options(options) || !std::isfinite(field_sigma_nt) || field_sigma_nt < 0.0 ||
+      !std::isfinite(level.pitch_rad) || !std::isfinite(level.roll_rad))
     return refuse("non-finite levelling, sigma or options");
-  const Eigen::Matrix3d C_level = q_nb_from_euler_321(0.0, level.pitch_rad, level.roll_rad).toRotationMatrix();
+  const Eigen::Matrix3d C_level =
+      q_nb_from_euler_321(0.0, level.pitch_rad, level.roll_rad).toRotationMatrix();
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   double sum_sin = 0.0, sum_cos = 0.0;
   for (const Eigen::Vector3d& m : field_b_nt) {
@@ -216,7 +221,8 @@ MagneticHeading heading_from_magnetometer(std::span<const Eigen::Vector3d> field
   if (!(horizontal_nt >= options.min_horizontal_field_nt))
     return refuse("horizontal field too weak (near a magnetic pole, or no Earth field)");
   h.spread_rad = circular_mean(sum_sin, sum_cos, n).spread_rad;
-  if (!(h.spread_rad <= options.max_spread_rad)) return refuse("magnetometer headings spread beyond the limit (turning or disturbed)");
+  if (!(h.spread_rad <= options.max_spread_rad))
+    return refuse("magnetometer headings spread beyond the limit (turning or disturbed)");
   const double magnetic_heading_rad = std::atan2(-m_l.y(), m_l.x());
   h.heading_rad = std::remainder(magnetic_heading_rad + options.declination_rad, 2.0 * std::numbers::pi);
   // Noise across the horizontal field turns the heading by sigma / |m_h| per sample; a tilt error
@@ -238,7 +244,8 @@ MagneticHeading heading_from_compass(std::span<const double> magnetic_heading_ra
     return h;
   };
   if (magnetic_heading_rad.empty()) return refuse("no compass headings");
-  if (!valid_options(options) || !std::isfinite(sigma_rad) || !(sigma_rad > 0.0)) return refuse("non-finite or non-positive sigma or options");
+  if (!valid_options(options) || !std::isfinite(sigma_rad) || !(sigma_rad > 0.0))
+    return refuse("non-finite or non-positive sigma or options");
   double sum_sin = 0.0, sum_cos = 0.0;
   for (double a : magnetic_heading_rad) {
     if (!std::isfinite(a)) return refuse("non-finite compass heading");
@@ -248,7 +255,8 @@ MagneticHeading heading_from_compass(std::span<const double> magnetic_heading_ra
   const int n = static_cast<int>(magnetic_heading_rad.size());
   const CircularMean c = circular_mean(sum_sin, sum_cos, n);
   h.spread_rad = c.spread_rad;
-  if (!(h.spread_rad <= options.max_spread_rad)) return refuse("compass headings spread beyond the limit (turning or disturbed)");
+  if (!(h.spread_rad <= options.max_spread_rad))
+    return refuse("compass headings spread beyond the limit (turning or disturbed)");
   h.heading_rad = std::remainder(c.mean_rad + options.declination_rad, 2.0 * std::numbers::pi);
   // The white part from the stated sigma, or from the spread when the samples say it is larger.
   const double per_sample = std::max(sigma_rad, h.spread_rad);
@@ -282,4 +290,3 @@ CourseHeading heading_from_course(const Eigen::Vector3d& v_ned_mps, const Eigen:
 }
 
 }  // namespace coopnav::estimator
-

@@ -43,7 +43,8 @@ double chi_square_cdf(double x, int dof) {
 }
 
 double chi_square_quantile(double probability, int dof) {
-  if (dof <= 0 || !(probability > 0.0) || !(probability < 1.0)) return std::numeric_limits<double>::quiet_NaN();
+  if (dof <= 0 || !(probability > 0.0) || !(probability < 1.0))
+    return std::numeric_limits<double>::quiet_NaN();
   double lo = 0.0, hi = dof + 10.0 * std::sqrt(2.0 * dof) + 50.0;
   while (chi_square_cdf(hi, dof) < probability) hi *= 2.0;
   for (int i = 0; i < 200 && hi - lo > 1e-12 * hi; ++i) {

@@ -85,7 +85,8 @@ struct CooperativeFilter::Impl {
   double decay_dt = -1.0, decay_accel = 1.0, decay_gyro = 1.0;  // exp(-dt / tau) of the latest dt
 
   explicit Impl(const FilterConfig& c) : cfg(c) {
-    for (int dof = 1; dof <= kMaxPseudorangeRows; ++dof) gate[dof] = chi_square_quantile(cfg.gate_probability, dof);
+    for (int dof = 1; dof <= kMaxPseudorangeRows; ++dof)
+      gate[dof] = chi_square_quantile(cfg.gate_probability, dof);
     ring.resize(static_cast<std::size_t>(std::max(cfg.history_capacity, 2)));
     P_cur = &ring.front().P;
     log.resize(static_cast<std::size_t>(std::max(cfg.measurement_log_capacity, 1)));
@@ -105,7 +106,9 @@ struct CooperativeFilter::Impl {
     return o;
   }
 
-  Epoch& epoch(std::int64_t seq) { return ring[static_cast<std::size_t>(seq % static_cast<std::int64_t>(ring.size()))]; }
+  Epoch& epoch(std::int64_t seq) {
+    return ring[static_cast<std::size_t>(seq % static_cast<std::int64_t>(ring.size()))];
+  }
 
   ErrorCovariance& P() { return *P_cur; }
 
@@ -216,9 +219,11 @@ struct CooperativeFilter::Impl {
   // ---- the one update routine: Joseph form (optimal gain) with a chi-square gate ----------
   // covariance_update.hpp: on H's non-zero columns, P - K S K^T as a rank-min(m, k) update.
   template <int R, int MaxR>
-  UpdateOutcome fuse(Source s, ReducedUpdate<R, MaxR>& u, const Eigen::Matrix<double, R, 1, Eigen::ColMajor, MaxR, 1>& y,
+  UpdateOutcome fuse(Source s, ReducedUpdate<R, MaxR>& u,
+                     const Eigen::Matrix<double, R, 1, Eigen::ColMajor, MaxR, 1>& y,
                      const Eigen::Matrix<double, R, kErrorStateDim, Eigen::RowMajor, MaxR, kErrorStateDim>& H,
-                     const Eigen::Matrix<double, R, R, Eigen::ColMajor, MaxR, MaxR>& Rm, bool apply_gate = true) {
+                     const Eigen::Matrix<double, R, R, Eigen::ColMajor, MaxR, MaxR>& Rm,
+                     bool apply_gate = true) {
     const int m = static_cast<int>(y.rows());
     if (m == 0) return reject(s, Reason::too_few_rows);
     if (!y.allFinite() || !H.allFinite() || !Rm.allFinite()) return reject(s, Reason::non_finite_input);
@@ -271,7 +276,8 @@ struct CooperativeFilter::Impl {
   }
 
   UpdateOutcome apply_pseudoranges(const PseudorangeEpochLog& epoch_obs) {
-    const std::span<const PseudorangeObs> obs(epoch_obs.obs.data(), static_cast<std::size_t>(epoch_obs.count));
+    const std::span<const PseudorangeObs> obs(epoch_obs.obs.data(),
+                                              static_cast<std::size_t>(epoch_obs.count));
     int rows = linearize_pseudoranges(x, obs, cfg, pr_meas, pr_info);
     if (rows == 0) return reject(Source::pseudorange, Reason::too_few_rows);
     if (!clock_initialized) {
@@ -288,7 +294,8 @@ struct CooperativeFilter::Impl {
     for (;;) {
       UpdateOutcome o = fuse(Source::pseudorange, pr_update, pr_meas.residual, pr_meas.H, pr_meas.R);
       o.rows_excluded = excluded;
-      if (o.reason != Reason::gate_rejected || excluded >= cfg.max_pseudorange_exclusions || rows <= 5) return o;
+      if (o.reason != Reason::gate_rejected || excluded >= cfg.max_pseudorange_exclusions || rows <= 5)
+        return o;
       // Exclude the row with the largest normalized residual and try again.
       if (!replaying) counter(Source::pseudorange).rejected[static_cast<int>(Reason::gate_rejected)]--;
       int worst = 0;
@@ -320,7 +327,8 @@ struct CooperativeFilter::Impl {
   }
 
   void note_deputy(const std::string& id, const UpdateOutcome& o) {
-    auto it = std::find_if(deputies.begin(), deputies.end(), [&](const DeputyStats& d) { return d.deputy_id == id; });
+    auto it = std::find_if(deputies.begin(), deputies.end(),
+                           [&](const DeputyStats& d) { return d.deputy_id == id; });
     if (it == deputies.end()) {
       deputies.push_back(DeputyStats{id, 0, 0, 0, 0.0});
       it = deputies.end() - 1;
@@ -342,13 +350,20 @@ struct CooperativeFilter::Impl {
 
   UpdateOutcome apply_logged(const LoggedMeasurement& m) {
     switch (m.source) {
-      case Source::magnetometer: return apply_magnetometer(m.value, m.sigma);
-      case Source::zero_velocity: return apply_zero_velocity(m.sigma);
-      case Source::non_holonomic: return apply_non_holonomic(m.value, m.sigma);
-      case Source::position_velocity: return apply_position_velocity(m.position_velocity);
-      case Source::cooperative: return apply_cooperative(m.cooperative);
-      case Source::pseudorange: return apply_pseudoranges(pr_log[static_cast<std::size_t>(m.pseudorange_slot)]);
-      default: return {};
+      case Source::magnetometer:
+        return apply_magnetometer(m.value, m.sigma);
+      case Source::zero_velocity:
+        return apply_zero_velocity(m.sigma);
+      case Source::non_holonomic:
+        return apply_non_holonomic(m.value, m.sigma);
+      case Source::position_velocity:
+        return apply_position_velocity(m.position_velocity);
+      case Source::cooperative:
+        return apply_cooperative(m.cooperative);
+      case Source::pseudorange:
+        return apply_pseudoranges(pr_log[static_cast<std::size_t>(m.pseudorange_slot)]);
+      default:
+        return {};
     }
   }
 
@@ -357,7 +372,8 @@ struct CooperativeFilter::Impl {
   UpdateOutcome at_stamp(Source s, std::int64_t t, Apply&& apply, Log&& fill_log) {
     if (!initialized) return reject(s, Reason::not_initialized);
     if (t > x.t_gps_ns + cfg.stamp_tolerance_ns) {
-      if (t - x.t_gps_ns > cfg.max_extrapolation_ns || !has_last_imu) return reject(s, Reason::ahead_of_state);
+      if (t - x.t_gps_ns > cfg.max_extrapolation_ns || !has_last_imu)
+        return reject(s, Reason::ahead_of_state);
       // Propagate to the stamp with the latest IMU sample held (a history epoch of its own).
       ImuSample held = last_imu;
       held.t_gps_ns = t;
@@ -444,9 +460,10 @@ CooperativeFilter& CooperativeFilter::operator=(CooperativeFilter&&) noexcept = 
 bool CooperativeFilter::initialize(const NavState& x0, const InitialSigmas& s) {
   using namespace error_index;
   Impl& m = *impl_;
-  const bool sigmas_ok = s.position_ned_m.allFinite() && s.velocity_ned_mps.allFinite() && s.attitude_rad.allFinite() &&
-                         s.accel_bias_mps2.allFinite() && s.gyro_bias_radps.allFinite() &&
-                         std::isfinite(s.clock_bias_m) && std::isfinite(s.clock_drift_mps);
+  const bool sigmas_ok = s.position_ned_m.allFinite() && s.velocity_ned_mps.allFinite() &&
+                         s.attitude_rad.allFinite() && s.accel_bias_mps2.allFinite() &&
+                         s.gyro_bias_radps.allFinite() && std::isfinite(s.clock_bias_m) &&
+                         std::isfinite(s.clock_drift_mps);
   if (!is_finite(x0) || !sigmas_ok || std::abs(x0.lat_rad) >= 0.5 * std::numbers::pi) return false;
   m.x = x0;
   m.x.q_nb.normalize();
@@ -454,7 +471,8 @@ bool CooperativeFilter::initialize(const NavState& x0, const InitialSigmas& s) {
   ErrorVector sigma;
   sigma << s.position_ned_m.x() / (r.meridian_m + x0.height_m),
       s.position_ned_m.y() / ((r.transverse_m + x0.height_m) * std::cos(x0.lat_rad)), s.position_ned_m.z(),
-      s.velocity_ned_mps, s.attitude_rad, s.accel_bias_mps2, s.gyro_bias_radps, s.clock_bias_m, s.clock_drift_mps;
+      s.velocity_ned_mps, s.attitude_rad, s.accel_bias_mps2, s.gyro_bias_radps, s.clock_bias_m,
+      s.clock_drift_mps;
   Epoch& e = m.epoch(0);
   e.P = sigma.array().square().matrix().asDiagonal();
   m.P_cur = &e.P;
@@ -491,10 +509,11 @@ UpdateOutcome CooperativeFilter::update_pseudoranges(std::int64_t t, std::span<c
   kept.count = 0;
   int dropped = 0;
   for (const PseudorangeObs& o : obs) {
-    const bool finite = o.r_sat_ecef_m.allFinite() && std::isfinite(o.sat_clock_bias_m) && std::isfinite(o.pseudorange_m) &&
-                        std::isfinite(o.iono_delay_m) && std::isfinite(o.sigma_m) &&
-                        (!o.has_doppler || (std::isfinite(o.range_rate_mps) && o.v_sat_ecef_mps.allFinite() &&
-                                            std::isfinite(o.sat_clock_drift_mps) && o.range_rate_sigma_mps > 0.0));
+    const bool finite =
+        o.r_sat_ecef_m.allFinite() && std::isfinite(o.sat_clock_bias_m) && std::isfinite(o.pseudorange_m) &&
+        std::isfinite(o.iono_delay_m) && std::isfinite(o.sigma_m) &&
+        (!o.has_doppler || (std::isfinite(o.range_rate_mps) && o.v_sat_ecef_mps.allFinite() &&
+                            std::isfinite(o.sat_clock_drift_mps) && o.range_rate_sigma_mps > 0.0));
     const double r_sat = o.r_sat_ecef_m.norm();
     const bool plausible = r_sat > 1e7 && r_sat < 1e8 && std::abs(o.pseudorange_m) < 1e9;
     if (!finite || !plausible || kept.count >= kMaxSatellites) {
@@ -504,7 +523,8 @@ UpdateOutcome CooperativeFilter::update_pseudoranges(std::int64_t t, std::span<c
     kept.obs[static_cast<std::size_t>(kept.count++)] = o;
   }
   if (kept.count == 0) {
-    UpdateOutcome o = m.reject(Source::pseudorange, dropped ? Reason::non_finite_input : Reason::too_few_rows);
+    UpdateOutcome o =
+        m.reject(Source::pseudorange, dropped ? Reason::non_finite_input : Reason::too_few_rows);
     o.rows_excluded = dropped;
     return o;
   }
@@ -525,8 +545,10 @@ UpdateOutcome CooperativeFilter::update_pseudoranges(std::int64_t t, std::span<c
 UpdateOutcome CooperativeFilter::update_magnetometer_heading(std::int64_t t, double heading, double sigma) {
   Impl& m = *impl_;
   if (!m.cfg.use_magnetometer) return m.reject(Source::magnetometer, Reason::disabled);
-  if (!std::isfinite(heading) || !std::isfinite(sigma)) return m.reject(Source::magnetometer, Reason::non_finite_input);
-  if (!(sigma > 0.0) || std::abs(heading) > 4.0 * std::numbers::pi) return m.reject(Source::magnetometer, Reason::absurd_value);
+  if (!std::isfinite(heading) || !std::isfinite(sigma))
+    return m.reject(Source::magnetometer, Reason::non_finite_input);
+  if (!(sigma > 0.0) || std::abs(heading) > 4.0 * std::numbers::pi)
+    return m.reject(Source::magnetometer, Reason::absurd_value);
   return m.at_stamp(
       Source::magnetometer, t, [&] { return m.apply_magnetometer(heading, sigma); },
       [&](LoggedMeasurement& l) {
@@ -546,8 +568,8 @@ UpdateOutcome CooperativeFilter::update_cooperative(const CooperativeObs& obs) {
       !obs.r_sd_ned_m.allFinite() || !obs.cov_r_sd_ned_m2.allFinite())
     return m.reject(Source::cooperative, Reason::non_finite_input);
   if (std::abs(obs.az_rad) > 2.0 * std::numbers::pi || std::abs(obs.el_rad) > 0.5 * std::numbers::pi + 1e-9 ||
-      !(obs.cov_azel_rad2.diagonal().array() > 0.0).all() || (obs.cov_r_sd_ned_m2.diagonal().array() < 0.0).any() ||
-      obs.r_sd_ned_m.norm() > 1e6)
+      !(obs.cov_azel_rad2.diagonal().array() > 0.0).all() ||
+      (obs.cov_r_sd_ned_m2.diagonal().array() < 0.0).any() || obs.r_sd_ned_m.norm() > 1e6)
     return m.reject(Source::cooperative, Reason::absurd_value);
   return m.at_stamp(
       Source::cooperative, obs.t_gps_ns, [&] { return m.apply_cooperative(obs); },
@@ -556,9 +578,10 @@ UpdateOutcome CooperativeFilter::update_cooperative(const CooperativeObs& obs) {
 
 UpdateOutcome CooperativeFilter::update_position_velocity(const PositionVelocityObs& obs) {
   Impl& m = *impl_;
-  const bool finite = std::isfinite(obs.lat_rad) && std::isfinite(obs.lon_rad) && std::isfinite(obs.height_m) &&
-                      obs.cov_position_ned_m2.allFinite() &&
-                      (!obs.has_velocity || (obs.v_ned_mps.allFinite() && obs.cov_velocity_ned_m2ps2.allFinite()));
+  const bool finite =
+      std::isfinite(obs.lat_rad) && std::isfinite(obs.lon_rad) && std::isfinite(obs.height_m) &&
+      obs.cov_position_ned_m2.allFinite() &&
+      (!obs.has_velocity || (obs.v_ned_mps.allFinite() && obs.cov_velocity_ned_m2ps2.allFinite()));
   if (!finite) return m.reject(Source::position_velocity, Reason::non_finite_input);
   if (std::abs(obs.lat_rad) > 0.5 * std::numbers::pi || std::abs(obs.height_m) > 1e6 ||
       !(obs.cov_position_ned_m2.diagonal().array() > 0.0).all() ||
@@ -578,11 +601,13 @@ UpdateOutcome CooperativeFilter::update_zero_velocity(std::int64_t t, double sig
       [&](LoggedMeasurement& l) { l.sigma = sigma; });
 }
 
-UpdateOutcome CooperativeFilter::update_non_holonomic(std::int64_t t, double sigma_lateral, double sigma_vertical) {
+UpdateOutcome CooperativeFilter::update_non_holonomic(std::int64_t t, double sigma_lateral,
+                                                      double sigma_vertical) {
   Impl& m = *impl_;
   if (!std::isfinite(sigma_lateral) || !std::isfinite(sigma_vertical))
     return m.reject(Source::non_holonomic, Reason::non_finite_input);
-  if (!(sigma_lateral > 0.0) || !(sigma_vertical > 0.0)) return m.reject(Source::non_holonomic, Reason::absurd_value);
+  if (!(sigma_lateral > 0.0) || !(sigma_vertical > 0.0))
+    return m.reject(Source::non_holonomic, Reason::absurd_value);
   return m.at_stamp(
       Source::non_holonomic, t, [&] { return m.apply_non_holonomic(sigma_lateral, sigma_vertical); },
       [&](LoggedMeasurement& l) {
@@ -595,8 +620,12 @@ const NavState& CooperativeFilter::state() const { return impl_->x; }
 const ErrorCovariance& CooperativeFilter::covariance() const { return *impl_->P_cur; }
 const FilterConfig& CooperativeFilter::config() const { return impl_->cfg; }
 void CooperativeFilter::set_use_cooperative(bool on) { impl_->cfg.use_cooperative = on; }
-const SourceCounters& CooperativeFilter::counters(Source s) const { return impl_->counters[static_cast<int>(s)]; }
+const SourceCounters& CooperativeFilter::counters(Source s) const {
+  return impl_->counters[static_cast<int>(s)];
+}
 const std::vector<DeputyStats>& CooperativeFilter::deputies() const { return impl_->deputies; }
-std::span<const std::string> CooperativeFilter::deputies_used_last_epoch() const { return impl_->used_last_epoch; }
+std::span<const std::string> CooperativeFilter::deputies_used_last_epoch() const {
+  return impl_->used_last_epoch;
+}
 
 }  // namespace coopnav::estimator

@@ -22,12 +22,12 @@ Eigen::Matrix<double, 2, 3> azimuth_elevation_jacobian(const Eigen::Vector3d& u)
   const double h = std::sqrt(h2);
   const double n2 = h2 + u.z() * u.z();
   Eigen::Matrix<double, 2, 3> J;
-  J << -u.y() / h2, u.x() / h2, 0.0,
-       u.x() * u.z() / (h * n2), u.y() * u.z() / (h * n2), -h / n2;
+  J << -u.y() / h2, u.x() / h2, 0.0, u.x() * u.z() / (h * n2), u.y() * u.z() / (h * n2), -h / n2;
   return J;
 }
 
-CooperativeMeasurement linearize_cooperative(const NavState& x, const CooperativeObs& obs, const FilterConfig& config) {
+CooperativeMeasurement linearize_cooperative(const NavState& x, const CooperativeObs& obs,
+                                             const FilterConfig& config) {
   CooperativeMeasurement out;
   const double range = obs.r_sd_ned_m.norm();
   if (!(range > 1e-3)) return out;
@@ -52,13 +52,16 @@ CooperativeMeasurement linearize_cooperative(const NavState& x, const Cooperativ
   // Eq. (11): R_j = J Sigma_CDGNSS J^T + camera term, J = d xi/du (C_b^c C_n^b du_sd/dr_sd + the
   // lever-arm term's dependence on |r_sd|), with the full 3x3 CDGNSS covariance.
   const Eigen::Matrix3d du_dr = (Eigen::Matrix3d::Identity() - u_sd_n * u_sd_n.transpose()) / range;
-  const Eigen::Matrix<double, 2, 3> J_r = dxi_du * (C_cn * du_dr + lever_c * u_sd_n.transpose() / (range * range));
+  const Eigen::Matrix<double, 2, 3> J_r =
+      dxi_du * (C_cn * du_dr + lever_c * u_sd_n.transpose() / (range * range));
   Eigen::Matrix3d cov_r = obs.cov_r_sd_ned_m2;
   Eigen::Matrix2d cov_azel = obs.cov_azel_rad2;
   if (config.inflate_correlated_cooperative_errors) {  // correlated part weighed by its effective samples
     const double dt_s = config.cooperative_interval_s;
-    cov_r += (gauss_markov_variance_factor(obs.cdgnss_correlation_time_s, dt_s) - 1.0) * obs.cov_r_sd_correlated_ned_m2;
-    cov_azel += (gauss_markov_variance_factor(obs.camera_correlation_time_s, dt_s) - 1.0) * obs.cov_azel_correlated_rad2;
+    cov_r += (gauss_markov_variance_factor(obs.cdgnss_correlation_time_s, dt_s) - 1.0) *
+             obs.cov_r_sd_correlated_ned_m2;
+    cov_azel += (gauss_markov_variance_factor(obs.camera_correlation_time_s, dt_s) - 1.0) *
+                obs.cov_azel_correlated_rad2;
   }
   out.m.R = J_r * cov_r * J_r.transpose() + cov_azel;
   out.m.R = 0.5 * (out.m.R + out.m.R.transpose()).eval();

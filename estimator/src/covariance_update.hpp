@@ -28,7 +28,8 @@
 namespace coopnav::estimator {
 
 namespace update_detail {
-using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kErrorStateDim, kErrorStateDim>;
+using Small =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kErrorStateDim, kErrorStateDim>;
 using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kErrorStateDim, 1>;
 
 // X <- X L^-T for lower-triangular n x n L, column by column (X L^T = B: column j of B is the
@@ -107,9 +108,10 @@ class ReducedUpdate {
   }
 
  private:
-  using ColumnBlock =
-      Eigen::Matrix<double, R, Eigen::Dynamic, (MaxR == 1 ? Eigen::RowMajor : Eigen::ColMajor), MaxR, kErrorStateDim>;
-  using StateBlock = Eigen::Matrix<double, kErrorStateDim, Eigen::Dynamic, Eigen::ColMajor, kErrorStateDim, kErrorStateDim>;
+  using ColumnBlock = Eigen::Matrix<double, R, Eigen::Dynamic,
+                                    (MaxR == 1 ? Eigen::RowMajor : Eigen::ColMajor), MaxR, kErrorStateDim>;
+  using StateBlock =
+      Eigen::Matrix<double, kErrorStateDim, Eigen::Dynamic, Eigen::ColMajor, kErrorStateDim, kErrorStateDim>;
   using RowFactor = Eigen::Matrix<double, kErrorStateDim, R, Eigen::ColMajor, kErrorStateDim, MaxR>;
   using Small = update_detail::Small;
   using SmallVector = update_detail::SmallVector;
@@ -137,7 +139,7 @@ class ReducedUpdate {
       return true;
     }
     W_.resize(kErrorStateDim, m_);
-    W_.noalias() = Pc_.lazyProduct(Hc_.transpose());  // P H^T
+    W_.noalias() = Pc_.lazyProduct(Hc_.transpose());                       // P H^T
     update_detail::right_solve_lower_transposed(llt.matrixLLT(), m_, W_);  // its lower triangle is L
     dx_.noalias() = W_.lazyProduct(z);
     decrease_ = W_.rowwise().squaredNorm();
@@ -210,8 +212,8 @@ class ReducedUpdate {
   double nis_ = 0.0;
   ErrorVector dx_ = ErrorVector::Zero();
   ErrorVector decrease_ = ErrorVector::Zero();  // the diagonal of the subtracted matrix
-  RowFactor W_;       // few rows
-  StateBlock U_, V_;  // many rows: U = P_c Lp^-T, V = U N
+  RowFactor W_;                                 // few rows
+  StateBlock U_, V_;                            // many rows: U = P_c Lp^-T, V = U N
 };
 
 }  // namespace coopnav::estimator

@@ -15,12 +15,13 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& a) {
 }
 }  // namespace
 
-ErrorDynamicsBlocks error_dynamics_blocks(const NavState& x, const Eigen::Vector3d& f_b, const FilterConfig& config) {
+ErrorDynamicsBlocks error_dynamics_blocks(const NavState& x, const Eigen::Vector3d& f_b,
+                                          const FilterConfig& config) {
   return error_dynamics_blocks(x, f_b, config, LocalEarth(x.lat_rad));
 }
 
-ErrorDynamicsBlocks error_dynamics_blocks(const NavState& x, const Eigen::Vector3d& f_b, const FilterConfig& config,
-                                          const LocalEarth& e) {
+ErrorDynamicsBlocks error_dynamics_blocks(const NavState& x, const Eigen::Vector3d& f_b,
+                                          const FilterConfig& config, const LocalEarth& e) {
   using namespace error_index;
   const double h = x.height_m;
   const Eigen::Vector3d& v = x.v_ned_mps;
@@ -45,7 +46,8 @@ ErrorDynamicsBlocks error_dynamics_blocks(const NavState& x, const Eigen::Vector
   Eigen::Matrix3d d_wen_dp = Eigen::Matrix3d::Zero();
   d_wen_dp.col(0) = Eigen::Vector3d(-v.y() * d_rn / (rn_h * rn_h), v.x() * d_rm / (rm_h * rm_h),
                                     -v.y() * (1.0 / (cl * cl) / rn_h - tl * d_rn / (rn_h * rn_h)));
-  d_wen_dp.col(2) = Eigen::Vector3d(-v.y() / (rn_h * rn_h), v.x() / (rm_h * rm_h), v.y() * tl / (rn_h * rn_h));
+  d_wen_dp.col(2) =
+      Eigen::Vector3d(-v.y() / (rn_h * rn_h), v.x() / (rm_h * rm_h), v.y() * tl / (rn_h * rn_h));
   Eigen::Matrix3d d_wen_dv = Eigen::Matrix3d::Zero();
   d_wen_dv(0, 1) = 1.0 / rn_h;
   d_wen_dv(1, 0) = -1.0 / rm_h;
@@ -111,10 +113,13 @@ ProcessNoiseTerms process_noise_terms(const NavState& x, const FilterConfig& con
   return process_noise_terms(x, config, dt, LocalEarth(x.lat_rad));
 }
 
-ProcessNoiseTerms process_noise_terms(const NavState& x, const FilterConfig& config, double dt, const LocalEarth& e) {
+ProcessNoiseTerms process_noise_terms(const NavState& x, const FilterConfig& config, double dt,
+                                      const LocalEarth& e) {
   ProcessNoiseTerms q;
-  const double vrw2 = config.imu.velocity_random_walk_mps_per_sqrt_s * config.imu.velocity_random_walk_mps_per_sqrt_s;
-  const double arw2 = config.imu.angular_random_walk_rad_per_sqrt_s * config.imu.angular_random_walk_rad_per_sqrt_s;
+  const double vrw2 =
+      config.imu.velocity_random_walk_mps_per_sqrt_s * config.imu.velocity_random_walk_mps_per_sqrt_s;
+  const double arw2 =
+      config.imu.angular_random_walk_rad_per_sqrt_s * config.imu.angular_random_walk_rad_per_sqrt_s;
   // White accelerometer noise enters velocity as C_b^n w_a; isotropic, so C Q C^T = q I.
   q.velocity = vrw2 * dt;
   q.attitude = arw2 * dt;

@@ -14,9 +14,9 @@
 namespace coopnav::estimator {
 
 struct ErrorDynamicsBlocks {
-  Eigen::Matrix3d pp, pv;                // position rows
-  Eigen::Matrix3d vp, vv, vr, vba;       // velocity rows
-  Eigen::Matrix3d rp, rv, rr, rbg;       // attitude rows
+  Eigen::Matrix3d pp, pv;           // position rows
+  Eigen::Matrix3d vp, vv, vr, vba;  // velocity rows
+  Eigen::Matrix3d rp, rv, rr, rbg;  // attitude rows
   double inv_tau_accel = 0.0, inv_tau_gyro = 0.0;
 };
 
@@ -26,8 +26,8 @@ ErrorDynamicsBlocks error_dynamics_blocks(const NavState& x, const Eigen::Vector
                                           const FilterConfig& config, const LocalEarth& earth_terms);
 ProcessNoiseTerms process_noise_terms(const NavState& x, const FilterConfig& config, double dt_s,
                                       const LocalEarth& earth_terms);
-void strapdown_step(NavState& x, const Eigen::Vector3d& specific_force_b_mps2, const Eigen::Vector3d& angular_rate_b_radps,
-                    double dt_s, const LocalEarth& earth_terms);
+void strapdown_step(NavState& x, const Eigen::Vector3d& specific_force_b_mps2,
+                    const Eigen::Vector3d& angular_rate_b_radps, double dt_s, const LocalEarth& earth_terms);
 
 // The navigation rows (position, velocity, attitude) of dt F as sparse lists: row i of Phi is
 // e_i + sum_j coeff[i][j] e_{col[i][j]}^T.
@@ -104,7 +104,8 @@ inline void propagate_covariance(const ErrorDynamicsBlocks& b, double dt, const 
     const auto ii = static_cast<std::size_t>(i);
     Eigen::Matrix<double, kNav, 1> acc = T.col(i);
     for (int j = 0; j < rows.count[ii]; ++j)
-      acc.noalias() += rows.coeff[ii][static_cast<std::size_t>(j)] * T.col(rows.col[ii][static_cast<std::size_t>(j)]);
+      acc.noalias() +=
+          rows.coeff[ii][static_cast<std::size_t>(j)] * T.col(rows.col[ii][static_cast<std::size_t>(j)]);
     P_out.col(i).head<kNav>() = acc;
     P_out.col(i).segment<6>(kAccelBias) = d.cwiseProduct(W.col(i).segment<6>(kAccelBias));
     P_out(kClockBias, i) = W(kClockBias, i) + dt * W(kClockDrift, i);
@@ -122,8 +123,8 @@ inline void propagate_covariance(const ErrorDynamicsBlocks& b, double dt, const 
   }
   // Clock columns.
   P_out.col(kClockBias).head<kNav>() = T.col(kClockBias) + dt * T.col(kClockDrift);
-  P_out.col(kClockBias).segment<6>(kAccelBias) =
-      d.cwiseProduct(P.col(kClockBias).segment<6>(kAccelBias) + dt * P.col(kClockDrift).segment<6>(kAccelBias));
+  P_out.col(kClockBias).segment<6>(kAccelBias) = d.cwiseProduct(
+      P.col(kClockBias).segment<6>(kAccelBias) + dt * P.col(kClockDrift).segment<6>(kAccelBias));
   P_out(kClockBias, kClockBias) =
       P(kClockBias, kClockBias) + dt * (2.0 * P(kClockDrift, kClockBias) + dt * P(kClockDrift, kClockDrift));
   P_out(kClockDrift, kClockBias) = P(kClockDrift, kClockBias) + dt * P(kClockDrift, kClockDrift);

@@ -17,9 +17,7 @@ Eigen::Matrix3d C_en(double lat_rad, double lon_rad) {
   const double sl = std::sin(lat_rad), cl = std::cos(lat_rad);
   const double so = std::sin(lon_rad), co = std::cos(lon_rad);
   Eigen::Matrix3d C;
-  C << -sl * co, -so, -cl * co,
-       -sl * so,  co, -cl * so,
-        cl,      0.0, -sl;
+  C << -sl * co, -so, -cl * co, -sl * so, co, -cl * so, cl, 0.0, -sl;
   return C;
 }
 

@@ -23,9 +23,9 @@ struct LocalEarth {
 
 namespace local_earth_detail {
 inline constexpr double kGammaEquator_mps2 = 9.7803253359;  // WGS84 normal gravity at the equator
-inline constexpr double kSomiglianaK = 0.00193185265241;     // (b gamma_p - a gamma_e) / (a gamma_e)
-inline constexpr double kGravityM = 0.00344978650684;        // omega^2 a^2 b / GM
-inline constexpr double kNorthPerHeight_per_s2 = -8.08e-9;   // g_north = k h sin(2 lat)
+inline constexpr double kSomiglianaK = 0.00193185265241;    // (b gamma_p - a gamma_e) / (a gamma_e)
+inline constexpr double kGravityM = 0.00344978650684;       // omega^2 a^2 b / GM
+inline constexpr double kNorthPerHeight_per_s2 = -8.08e-9;  // g_north = k h sin(2 lat)
 }  // namespace local_earth_detail
 
 // earth::gravity_ned_closed_form_mps2 from the shared terms (same formula, Groves eqs. 2.134-2.139).
@@ -45,8 +45,9 @@ inline earth::GravityGradient gravity_gradient_closed_form(const LocalEarth& e, 
   using namespace local_earth_detail;
   const double s = e.sin_lat, c = e.cos_lat, s2 = s * s;
   const double gamma0 = kGammaEquator_mps2 * (1.0 + kSomiglianaK * s2) / e.w;
-  const double dgamma0 = kGammaEquator_mps2 * (2.0 * kSomiglianaK * s * c / e.w +
-                                               (1.0 + kSomiglianaK * s2) * earth::kEccentricitySq * s * c / (e.w2 * e.w));
+  const double dgamma0 =
+      kGammaEquator_mps2 * (2.0 * kSomiglianaK * s * c / e.w +
+                            (1.0 + kSomiglianaK * s2) * earth::kEccentricitySq * s * c / (e.w2 * e.w));
   const double a = earth::kSemiMajorAxis_m;
   const double k1 = 2.0 / a * (1.0 + earth::kFlattening + kGravityM - 2.0 * earth::kFlattening * s2);
   const double dk1 = 2.0 / a * (-4.0 * earth::kFlattening * s * c);

@@ -52,7 +52,8 @@ void strapdown_step(NavState& x, const Eigen::Vector3d& f_b, const Eigen::Vector
   const Eigen::Vector3d dtheta = w_ib_b * dt;
   const Eigen::Vector3d dzeta = w_in * dt;
   const Eigen::Quaterniond q_old = x.q_nb;
-  x.q_nb = (rotation_vector_to_quaternion(-dzeta) * q_old * rotation_vector_to_quaternion(dtheta)).normalized();
+  x.q_nb =
+      (rotation_vector_to_quaternion(-dzeta) * q_old * rotation_vector_to_quaternion(dtheta)).normalized();
 
   // Velocity: specific force resolved with the mid-interval attitude (first order in the
   // rotation over the step), plus gravity and Coriolis/transport terms.

@@ -2,7 +2,8 @@
 
 namespace coopnav::estimator {
 
-NonHolonomicMeasurement linearize_non_holonomic(const NavState& x, double sigma_lateral_mps, double sigma_vertical_mps) {
+NonHolonomicMeasurement linearize_non_holonomic(const NavState& x, double sigma_lateral_mps,
+                                                double sigma_vertical_mps) {
   using namespace error_index;
   const Eigen::Matrix3d C_nb = x.q_nb.toRotationMatrix().transpose();
   const Eigen::Vector3d v_b = C_nb * x.v_ned_mps;

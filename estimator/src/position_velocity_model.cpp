@@ -15,8 +15,9 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& a) {
 }
 }  // namespace
 
-void linearize_position_velocity(const NavState& x, const Eigen::Vector3d& w_ib_b, const PositionVelocityObs& obs,
-                                 const FilterConfig& config, PositionVelocityMeasurement& out) {
+void linearize_position_velocity(const NavState& x, const Eigen::Vector3d& w_ib_b,
+                                 const PositionVelocityObs& obs, const FilterConfig& config,
+                                 PositionVelocityMeasurement& out) {
   using namespace error_index;
   const int rows = obs.has_velocity ? 6 : 3;
   out.residual.resize(rows);

@@ -28,7 +28,8 @@ double troposphere_zenith_delay_m(double lat_rad, double height_m) {
   const double pressure_hpa = 1013.25 * std::pow(1.0 - 2.2557e-5 * hgt, 5.2568);
   const double temp_k = 15.0 - 6.5e-3 * hgt + 273.16;
   const double e_hpa = 6.108 * kRelativeHumidity * std::exp((17.15 * temp_k - 4684.0) / (temp_k - 38.45));
-  const double hydro = 0.0022768 * pressure_hpa / (1.0 - 0.00266 * std::cos(2.0 * lat_rad) - 0.00028 * hgt / 1e3);
+  const double hydro =
+      0.0022768 * pressure_hpa / (1.0 - 0.00266 * std::cos(2.0 * lat_rad) - 0.00028 * hgt / 1e3);
   const double wet = 0.002277 * (1255.0 / temp_k + 0.05) * e_hpa;
   return hydro + wet;
 }
@@ -51,15 +52,18 @@ int linearize_pseudoranges(const NavState& x, std::span<const PseudorangeObs> ob
   // d(C_en v_ned) / d[lat, lon, h]: with C_en = [n e d], dn/dlat = d, dd/dlat = -n.
   Eigen::Matrix3d dv_rx_d_geo = Eigen::Matrix3d::Zero();
   {
-    const double sl = std::sin(x.lat_rad), cl = std::cos(x.lat_rad), so = std::sin(x.lon_rad), co = std::cos(x.lon_rad);
+    const double sl = std::sin(x.lat_rad), cl = std::cos(x.lat_rad), so = std::sin(x.lon_rad),
+                 co = std::cos(x.lon_rad);
     const Eigen::Vector3d& v = x.v_ned_mps;
     dv_rx_d_geo.col(0) = v.x() * C_en.col(2) - v.z() * C_en.col(0);
-    dv_rx_d_geo.col(1) = v.x() * Eigen::Vector3d(sl * so, -sl * co, 0.0) + v.y() * Eigen::Vector3d(-co, -so, 0.0) +
+    dv_rx_d_geo.col(1) = v.x() * Eigen::Vector3d(sl * so, -sl * co, 0.0) +
+                         v.y() * Eigen::Vector3d(-co, -so, 0.0) +
                          v.z() * Eigen::Vector3d(cl * so, -cl * co, 0.0);
   }
 
   // Per epoch, not per satellite: the zenith troposphere and the mask's sine.
-  const double tropo_zenith_m = config.apply_troposphere_model ? troposphere_zenith_delay_m(x.lat_rad, x.height_m) : 0.0;
+  const double tropo_zenith_m =
+      config.apply_troposphere_model ? troposphere_zenith_delay_m(x.lat_rad, x.height_m) : 0.0;
   const double sin_mask = std::sin(config.elevation_mask_rad);
   const double sigma_zenith_sq = config.pseudorange_sigma_zenith_m * config.pseudorange_sigma_zenith_m;
 
@@ -77,14 +81,15 @@ int linearize_pseudoranges(const NavState& x, std::span<const PseudorangeObs> ob
     const Eigen::Vector3d d = o.r_sat_ecef_m - r_rx;
     const double geometric = d.norm();
     if (!(geometric > 1.0)) continue;
-    const Eigen::Vector3d u = d / geometric;  // receiver -> satellite, ECEF
+    const Eigen::Vector3d u = d / geometric;    // receiver -> satellite, ECEF
     const double sin_el = -C_en.col(2).dot(u);  // -(u in NED).down
     if (sin_el < sin_mask || sin_el <= 0.0) continue;
     const double el = std::asin(std::min(sin_el, 1.0));
 
     const double sagnac = kOmegaOverC * (o.r_sat_ecef_m.x() * r_rx.y() - o.r_sat_ecef_m.y() * r_rx.x());
     const double tropo = tropo_zenith_m / sin_el;
-    const double predicted = geometric + sagnac + x.clock_bias_m - o.sat_clock_bias_m + o.iono_delay_m + tropo;
+    const double predicted =
+        geometric + sagnac + x.clock_bias_m - o.sat_clock_bias_m + o.iono_delay_m + tropo;
     // d range / d r_rx = -u^T plus the Sagnac term's gradient.
     const Eigen::RowVector3d d_range_d_rrx =
         -u.transpose() + kOmegaOverC * Eigen::RowVector3d(-o.r_sat_ecef_m.y(), o.r_sat_ecef_m.x(), 0.0);
@@ -104,8 +109,9 @@ int linearize_pseudoranges(const NavState& x, std::span<const PseudorangeObs> ob
 
     if (o.has_doppler && rows < capacity) {
       const Eigen::Vector3d dv = o.v_sat_ecef_mps - v_rx;
-      const double sagnac_rate = kOmegaOverC * (o.v_sat_ecef_mps.x() * r_rx.y() + o.r_sat_ecef_m.x() * v_rx.y() -
-                                                o.v_sat_ecef_mps.y() * r_rx.x() - o.r_sat_ecef_m.y() * v_rx.x());
+      const double sagnac_rate =
+          kOmegaOverC * (o.v_sat_ecef_mps.x() * r_rx.y() + o.r_sat_ecef_m.x() * v_rx.y() -
+                         o.v_sat_ecef_mps.y() * r_rx.x() - o.r_sat_ecef_m.y() * v_rx.x());
       const double predicted_rate = u.dot(dv) + sagnac_rate + x.clock_drift_mps - o.sat_clock_drift_mps;
       out.residual(rows) = o.range_rate_mps - predicted_rate;
       // d(u . dv)/d r_rx = -dv^T (I - u u^T) / range, plus the Sagnac rate's gradients; the

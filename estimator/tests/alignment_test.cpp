@@ -1,6 +1,8 @@
 // Alignment from the vehicle's own sensors (alignment.hpp): the quasi-static check of an IMU
 // window and its levelling sigma, and the magnetometer heading (field vectors or a compass's
 // headings) against a known attitude.
+#include "coopnav/estimator/alignment.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,7 +12,6 @@
 #include <random>
 #include <vector>
 
-#include "coopnav/estimator/alignment.hpp"
 #include "coopnav/estimator/nav_state.hpp"
 
 namespace coopnav::estimator {
@@ -32,8 +33,8 @@ Eigen::Vector3d body_of(const Eigen::Vector3d& v_ned, double heading_rad, double
 }
 
 // A static window: f = C_n^b (0, 0, -g) plus bias and white noise, rate = Earth-rate-free bias.
-std::vector<ImuSample> static_window(double pitch_rad, double roll_rad, const Eigen::Vector3d& accel_bias, double noise_mps2,
-                                     std::mt19937& rng, int n = 2000) {
+std::vector<ImuSample> static_window(double pitch_rad, double roll_rad, const Eigen::Vector3d& accel_bias,
+                                     double noise_mps2, std::mt19937& rng, int n = 2000) {
   std::normal_distribution<double> g(0.0, 1.0);
   std::vector<ImuSample> out(static_cast<std::size_t>(n));
   const Eigen::Vector3d f = body_of(Eigen::Vector3d(0.0, 0.0, -kG), 0.3, pitch_rad, roll_rad);
@@ -135,13 +136,15 @@ TEST(MagnetometerHeading, NoiseFreeFieldGivesTheTrueHeadingExactly) {
   for (double declination_deg : {-12.0, 0.0, 3.5}) {
     for (double heading_deg : {-179.0, -90.0, -20.0, 0.0, 45.0, 135.0, 179.9}) {
       const double pitch = 6.0 * kDeg, roll = -9.0 * kDeg, heading = heading_deg * kDeg;
-      const std::vector<Eigen::Vector3d> field(20, body_of(field_ned_nt(declination_deg * kDeg), heading, pitch, roll));
+      const std::vector<Eigen::Vector3d> field(
+          20, body_of(field_ned_nt(declination_deg * kDeg), heading, pitch, roll));
       MagneticHeadingOptions o;
       o.declination_rad = declination_deg * kDeg;
       o.bias_sigma_rad = 0.0;
       const MagneticHeading h = heading_from_magnetometer(field, 0.0, Levelling{pitch, roll}, o);
       ASSERT_TRUE(h.ok) << h.reason;
-      EXPECT_LT(std::abs(wrap(h.heading_rad - heading)), 1e-9) << heading_deg << " deg, declination " << declination_deg;
+      EXPECT_LT(std::abs(wrap(h.heading_rad - heading)), 1e-9)
+          << heading_deg << " deg, declination " << declination_deg;
       EXPECT_EQ(h.sigma_rad, 0.0);
       EXPECT_LT(h.spread_rad, 1e-6);  // the chord of 1 - R: rounding of sqrt(eps)
       // A compass module reports the magnetic heading: the same true heading.
@@ -167,7 +170,8 @@ TEST(MagnetometerHeading, SigmaMatchesTheMonteCarlo) {
     const double heading = u(rng), pitch = 5.0 * kDeg * g(rng), roll = 5.0 * kDeg * g(rng);
     std::vector<Eigen::Vector3d> field;
     for (int i = 0; i < 50; ++i)
-      field.push_back(body_of(field_ned_nt(0.0), heading, pitch, roll) + field_sigma * Eigen::Vector3d(g(rng), g(rng), g(rng)));
+      field.push_back(body_of(field_ned_nt(0.0), heading, pitch, roll) +
+                      field_sigma * Eigen::Vector3d(g(rng), g(rng), g(rng)));
     MagneticHeadingOptions o;
     o.bias_sigma_rad = 0.0;
     o.tilt_sigma_rad = tilt_sigma;
@@ -188,8 +192,8 @@ TEST(MagnetometerHeading, SigmaMatchesTheMonteCarlo) {
     sum_cs2 += c.sigma_rad * c.sigma_rad;
   }
   const double ratio = std::sqrt(sum_e2 / sum_s2), compass_ratio = std::sqrt(sum_ce2 / sum_cs2);
-  std::printf("magnetometer heading: RMS error / stated sigma = %.3f (field), %.3f (compass) over %d runs\n", ratio,
-              compass_ratio, runs);
+  std::printf("magnetometer heading: RMS error / stated sigma = %.3f (field), %.3f (compass) over %d runs\n",
+              ratio, compass_ratio, runs);
   EXPECT_GT(ratio, 0.8);
   EXPECT_LT(ratio, 1.2);
   EXPECT_GT(compass_ratio, 0.8);
@@ -211,11 +215,13 @@ TEST(MagnetometerHeading, BadInputIsRefusedWithAReason) {
   refused(heading_from_magnetometer(field, kNaN, level), "non-finite");
   refused(heading_from_magnetometer(field, 100.0, Levelling{kNaN, 0.0}), "non-finite");
   // A vertical field (at a magnetic pole): no horizontal direction.
-  const std::vector<Eigen::Vector3d> vertical(10, body_of(Eigen::Vector3d(0.0, 0.0, 50000.0), 0.5, level.pitch_rad, level.roll_rad));
+  const std::vector<Eigen::Vector3d> vertical(
+      10, body_of(Eigen::Vector3d(0.0, 0.0, 50000.0), 0.5, level.pitch_rad, level.roll_rad));
   refused(heading_from_magnetometer(vertical, 100.0, level), "too weak");
   // Turning during the window: the headings spread over 90 deg.
   bad.clear();
-  for (int i = 0; i < 10; ++i) bad.push_back(body_of(field_ned_nt(0.0), i * 10.0 * kDeg, level.pitch_rad, level.roll_rad));
+  for (int i = 0; i < 10; ++i)
+    bad.push_back(body_of(field_ned_nt(0.0), i * 10.0 * kDeg, level.pitch_rad, level.roll_rad));
   refused(heading_from_magnetometer(bad, 100.0, level), "spread");
 
   std::vector<double> compass(10, 0.3);

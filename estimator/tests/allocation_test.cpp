@@ -62,14 +62,17 @@ TEST(Allocation, PropagationAndUpdatesDoNotAllocate) {
   test::SimulatedFlight sim(21);
   CooperativeFilter f(sim.config);
   ASSERT_TRUE(f.initialize(sim.initial_estimate, sim.sigmas));
-  const Eigen::Vector3d r_rx = geodesy::geodetic_to_ecef(sim.truth.lat_rad, sim.truth.lon_rad, sim.truth.height_m);
+  const Eigen::Vector3d r_rx =
+      geodesy::geodetic_to_ecef(sim.truth.lat_rad, sim.truth.lon_rad, sim.truth.height_m);
   std::vector<PseudorangeObs> prs;
   for (int k = 0; k < 12; ++k) {
     const double az = 0.5 * k, el = 0.3 + 0.1 * (k % 6);
     PseudorangeObs o;
     o.sat_id = k;
-    o.r_sat_ecef_m = r_rx + geodesy::C_en(sim.truth.lat_rad, sim.truth.lon_rad) *
-                                Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), -std::sin(el)) * 2.1e7;
+    o.r_sat_ecef_m =
+        r_rx + geodesy::C_en(sim.truth.lat_rad, sim.truth.lon_rad) *
+                   Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), -std::sin(el)) *
+                   2.1e7;
     o.pseudorange_m = (o.r_sat_ecef_m - r_rx).norm();
     prs.push_back(o);
   }

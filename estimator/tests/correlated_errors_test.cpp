@@ -48,7 +48,8 @@ double mean_nees(bool inflate) {
   std::mt19937_64 rng(11);
   std::normal_distribution<double> unit(0.0, 1.0);
   const double sigma_w = 0.02, sigma_g = 0.10, tau_s = 10.0, dt_s = 1.0, a = std::exp(-dt_s / tau_s);
-  const double R = sigma_w * sigma_w + sigma_g * sigma_g * (inflate ? gauss_markov_variance_factor(tau_s, dt_s) : 1.0);
+  const double R =
+      sigma_w * sigma_w + sigma_g * sigma_g * (inflate ? gauss_markov_variance_factor(tau_s, dt_s) : 1.0);
   double sum = 0.0;
   const int trials = 500;
   for (int t = 0; t < trials; ++t) {
@@ -99,14 +100,19 @@ TEST(CorrelatedErrors, CooperativeRInflatesOnlyTheCorrelatedPart) {
   cfg.cooperative_interval_s = 1.0;
   const Eigen::Matrix2d R_on = linearize_cooperative(x, o, cfg).m.R;
   // Here du/dr = diag(0, 1, 1) / r: az sees the east error, el the down error (ReproducesEquation11ByHand).
-  const double f_gnss = gauss_markov_variance_factor(10.0, 1.0), f_cam = gauss_markov_variance_factor(5.0, 1.0);
-  const double az_expected = (o.cov_r_sd_ned_m2(1, 1) + (f_gnss - 1.0) * 0.03 * 0.03) / (r * r) + (2.0 + f_cam - 1.0) * s_cam * s_cam;
-  const double el_expected = (o.cov_r_sd_ned_m2(2, 2) + (f_gnss - 1.0) * 0.10 * 0.10) / (r * r) + (2.0 + f_cam - 1.0) * s_cam * s_cam;
+  const double f_gnss = gauss_markov_variance_factor(10.0, 1.0),
+               f_cam = gauss_markov_variance_factor(5.0, 1.0);
+  const double az_expected = (o.cov_r_sd_ned_m2(1, 1) + (f_gnss - 1.0) * 0.03 * 0.03) / (r * r) +
+                             (2.0 + f_cam - 1.0) * s_cam * s_cam;
+  const double el_expected = (o.cov_r_sd_ned_m2(2, 2) + (f_gnss - 1.0) * 0.10 * 0.10) / (r * r) +
+                             (2.0 + f_cam - 1.0) * s_cam * s_cam;
   EXPECT_NEAR(R_on(0, 0), az_expected, 1e-9 * az_expected);
   EXPECT_NEAR(R_on(1, 1), el_expected, 1e-9 * el_expected);
   EXPECT_NEAR(R_on(0, 1), 0.0, 1e-15);
   // A white observation is unaffected by the option.
-  EXPECT_LT((linearize_cooperative(x, white, cfg).m.R - linearize_cooperative(x, white, FilterConfig{}).m.R).norm(), 1e-18);
+  EXPECT_LT(
+      (linearize_cooperative(x, white, cfg).m.R - linearize_cooperative(x, white, FilterConfig{}).m.R).norm(),
+      1e-18);
 }
 
 }  // namespace

@@ -20,7 +20,6 @@
 namespace coopnav::estimator {
 namespace {
 
-
 // A random SPD covariance with the filter's typical spread of scales (geodetic radians next to
 // metres and biases), so relative comparisons are meaningful per element.
 ErrorCovariance random_covariance(std::mt19937& rng) {
@@ -30,8 +29,9 @@ ErrorCovariance random_covariance(std::mt19937& rng) {
     for (int r = 0; r < kErrorStateDim; ++r) A(r, c) = n(rng);
   ErrorVector scale;
   scale << 1e-6, 1e-6, 2.0, 0.3, 0.3, 0.3, 1e-2, 1e-2, 3e-2, 1e-2, 1e-2, 1e-2, 1e-4, 1e-4, 1e-4, 5.0, 0.5;
-  const ErrorCovariance P = scale.asDiagonal() * (A * A.transpose() / kErrorStateDim +
-                                                  0.1 * ErrorCovariance::Identity()) * scale.asDiagonal();
+  const ErrorCovariance P = scale.asDiagonal() *
+                            (A * A.transpose() / kErrorStateDim + 0.1 * ErrorCovariance::Identity()) *
+                            scale.asDiagonal();
   return 0.5 * (P + P.transpose());
 }
 
@@ -150,7 +150,7 @@ TEST(CovarianceKernels, FewRowUpdateMatchesJosephForm) {
 TEST(CovarianceKernels, ManyRowInformationFormMatchesJosephForm) {
   std::mt19937 rng(11);
   using namespace error_index;
-  const std::vector<int> pr_cols = {0, 1, 2, kClockBias};                       // 4 columns
+  const std::vector<int> pr_cols = {0, 1, 2, kClockBias};                           // 4 columns
   const std::vector<int> lever_cols = {0, 1, 2, 6, 7, 8, kClockBias, kClockDrift};  // 8 columns
   for (int trial = 0; trial < 10; ++trial) {
     check_update<20>(rng, 20, pr_cols, false);
@@ -205,7 +205,8 @@ TEST(CovarianceKernels, PrepareNeverTouchesPAndVarianceCheckFlagsOverConfidentUp
 
   // R negative but S still positive definite: the update would grow past P (a negative variance).
   ReducedUpdate<1> v;
-  Eigen::Matrix<double, 1, kErrorStateDim, Eigen::RowMajor> h = Eigen::Matrix<double, 1, kErrorStateDim>::Zero();
+  Eigen::Matrix<double, 1, kErrorStateDim, Eigen::RowMajor> h =
+      Eigen::Matrix<double, 1, kErrorStateDim>::Zero();
   h(kAttitude + 2) = 1.0 / std::sqrt(P(kAttitude + 2, kAttitude + 2));
   const Eigen::Matrix<double, 1, 1> r(-0.9);  // S = 1 - 0.9 > 0, gain > 1
   ASSERT_TRUE(v.prepare(P, Eigen::Matrix<double, 1, 1>(0.0), h, r));

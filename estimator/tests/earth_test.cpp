@@ -1,9 +1,9 @@
+#include "coopnav/estimator/earth.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
-
-#include "coopnav/estimator/earth.hpp"
 
 namespace coopnav::estimator::earth {
 namespace {
@@ -18,7 +18,8 @@ TEST(Earth, NormalGravityMatchesWgs84Publication) {
   // Somigliana's closed form with the published constants, at other latitudes.
   for (double lat_deg : {17.0, 45.0, 62.5}) {
     const double s2 = std::pow(std::sin(lat_deg * kDeg), 2);
-    const double somigliana = 9.7803253359 * (1.0 + 0.00193185265241 * s2) / std::sqrt(1.0 - 0.00669437999013 * s2);
+    const double somigliana =
+        9.7803253359 * (1.0 + 0.00193185265241 * s2) / std::sqrt(1.0 - 0.00669437999013 * s2);
     EXPECT_NEAR(gravity_ned_mps2(lat_deg * kDeg, 0.0).z(), somigliana, 1e-9) << lat_deg;
     EXPECT_NEAR(gravity_ned_mps2(lat_deg * kDeg, 0.0).x(), 0.0, 1e-12);
   }

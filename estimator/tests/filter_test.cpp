@@ -1,8 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <limits>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <vector>
 
@@ -32,7 +32,8 @@ bool state_finite(const CooperativeFilter& f) { return is_finite(f.state()) && f
 
 TEST(Filter, RejectsBadImuInputWithReasons) {
   CooperativeFilter f{FilterConfig{}};
-  ImuSample s = test::ideal_imu(kT0 + kImuStepNs, rest_state(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  ImuSample s =
+      test::ideal_imu(kT0 + kImuStepNs, rest_state(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
   EXPECT_EQ(f.propagate(s).reason, Reason::not_initialized);
   ASSERT_TRUE(f.initialize(rest_state(), InitialSigmas{}));
   EXPECT_TRUE(f.propagate(s).fused);
@@ -85,7 +86,8 @@ TEST(Filter, ZeroVelocityAndMagnetometerFuseAndShrinkCovariance) {
   EXPECT_EQ(f.update_magnetometer_heading(kT0, 1.0, 0.0).reason, Reason::absurd_value);
   EXPECT_EQ(f.update_zero_velocity(kT0 + 1'000'000'000, 0.01).reason, Reason::ahead_of_state);
   // Slightly ahead of the latest IMU sample: propagated to the stamp with that sample held.
-  ImuSample s = test::ideal_imu(kT0 + kImuStepNs, rest_state(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  ImuSample s =
+      test::ideal_imu(kT0 + kImuStepNs, rest_state(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
   ASSERT_TRUE(f.propagate(s).fused);
   EXPECT_TRUE(f.update_zero_velocity(kT0 + kImuStepNs + 8'000'000, 0.01).fused);
   EXPECT_EQ(f.state().t_gps_ns, kT0 + kImuStepNs + 8'000'000);
@@ -183,7 +185,8 @@ TEST(Filter, DelayedMeasurementsEqualOnTimeOnes) {
     }
     // Deliver what is 0.2 s old, out of order in pairs.
     while (!pending.empty() && b.state().t_gps_ns - pending.front().t_gps_ns >= 200'000'000) {
-      std::vector<CooperativeObs> batch(pending.begin(), pending.begin() + std::min<std::size_t>(2, pending.size()));
+      std::vector<CooperativeObs> batch(pending.begin(),
+                                        pending.begin() + std::min<std::size_t>(2, pending.size()));
       if (batch.size() == 2 && b.state().t_gps_ns - batch[1].t_gps_ns < 200'000'000) batch.resize(1);
       pending.erase(pending.begin(), pending.begin() + static_cast<long>(batch.size()));
       for (auto it = batch.rbegin(); it != batch.rend(); ++it) {
@@ -250,7 +253,8 @@ TEST(Filter, CooperationMakesHorizontalAccelBiasesObservable) {
                      P(error_index::kAccelBias + 1, error_index::kAccelBias + 1));
   };
   const double with = final_bias_sigma(true), without = final_bias_sigma(false);
-  std::printf("horizontal accel bias sigma after 40 s: with cooperation %.2e, without %.2e m/s^2\n", with, without);
+  std::printf("horizontal accel bias sigma after 40 s: with cooperation %.2e, without %.2e m/s^2\n", with,
+              without);
   EXPECT_LT(with, 0.3 * without);
 }
 

@@ -25,7 +25,8 @@ struct Geometry {
 };
 
 Geometry test_geometry(double heading_rad) {
-  Geometry g{heading_rad, 4.0 * kDeg, -7.0 * kDeg, Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.6, 0.15, -0.25)};
+  Geometry g{heading_rad, 4.0 * kDeg, -7.0 * kDeg, Eigen::Matrix3d::Identity(),
+             Eigen::Vector3d(0.6, 0.15, -0.25)};
   // Camera tilted 15 deg up and 10 deg right of the nose (body -> CRF).
   g.C_bc = (Eigen::AngleAxisd(-15.0 * kDeg, Eigen::Vector3d::UnitY()) *
             Eigen::AngleAxisd(10.0 * kDeg, Eigen::Vector3d::UnitZ()))
@@ -65,7 +66,8 @@ TEST(HeadingFit, NoiseFreeGeometryGivesTheHeadingExactly) {
     // Every deputy alone and all of them together.
     for (std::size_t j = 0; j <= obs.size(); ++j) {
       const std::span<const CooperativeHeadingObs> s =
-          j < obs.size() ? std::span<const CooperativeHeadingObs>(&obs[j], 1) : std::span<const CooperativeHeadingObs>(obs);
+          j < obs.size() ? std::span<const CooperativeHeadingObs>(&obs[j], 1)
+                         : std::span<const CooperativeHeadingObs>(obs);
       const HeadingFit fit = heading_from_cooperative(s, level, g.C_bc, g.r_sc_b_m);
       ASSERT_TRUE(fit.ok) << fit.reason;
       EXPECT_LT(std::abs(wrap(fit.heading_rad - g.heading_rad)), 1e-9) << heading_deg << " deg, set " << j;
@@ -85,7 +87,8 @@ TEST(HeadingFit, NoisyMeasurementsStayWithinTheStatedSigma) {
   double sum_e2 = 0.0, sum_sigma2 = 0.0;
   const int runs = 400;
   for (int run = 0; run < runs; ++run) {
-    const Geometry g = test_geometry(std::uniform_real_distribution<double>(-std::numbers::pi, std::numbers::pi)(rng));
+    const Geometry g =
+        test_geometry(std::uniform_real_distribution<double>(-std::numbers::pi, std::numbers::pi)(rng));
     std::vector<CooperativeHeadingObs> obs;
     for (const auto& r : deputies_ahead(g)) {
       const Eigen::Vector3d noisy_r = r + sigma_baseline * Eigen::Vector3d(n(rng), n(rng), n(rng));
@@ -97,7 +100,8 @@ TEST(HeadingFit, NoisyMeasurementsStayWithinTheStatedSigma) {
       o.sigma_baseline_m = sigma_baseline;
       obs.push_back(o);
     }
-    const HeadingFit fit = heading_from_cooperative(obs, Levelling{g.pitch_rad, g.roll_rad}, g.C_bc, g.r_sc_b_m);
+    const HeadingFit fit =
+        heading_from_cooperative(obs, Levelling{g.pitch_rad, g.roll_rad}, g.C_bc, g.r_sc_b_m);
     ASSERT_TRUE(fit.ok) << fit.reason;
     const double e = wrap(fit.heading_rad - g.heading_rad);
     EXPECT_LT(std::abs(e), 4.5 * fit.sigma_rad) << "run " << run;

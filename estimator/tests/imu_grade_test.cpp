@@ -1,6 +1,6 @@
-#include <gtest/gtest.h>
-
 #include "coopnav/estimator/imu_grade.hpp"
+
+#include <gtest/gtest.h>
 
 namespace coopnav::estimator {
 namespace {

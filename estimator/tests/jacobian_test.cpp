@@ -33,8 +33,8 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& a) {
 ErrorVector step_sizes(const NavState& x) {
   ErrorVector e;
   const double r = 6.4e6;
-  e << 1.0 / r, 1.0 / (r * std::cos(x.lat_rad)), 1.0, 1e-2, 1e-2, 1e-2, 1e-5, 1e-5, 1e-5, 1e-4, 1e-4, 1e-4, 1e-6,
-      1e-6, 1e-6, 1.0, 1e-2;
+  e << 1.0 / r, 1.0 / (r * std::cos(x.lat_rad)), 1.0, 1e-2, 1e-2, 1e-2, 1e-5, 1e-5, 1e-5, 1e-4, 1e-4, 1e-4,
+      1e-6, 1e-6, 1e-6, 1.0, 1e-2;
   return e;
 }
 
@@ -46,7 +46,8 @@ struct Rates {
   double cb_dot, cd_dot;
 };
 
-Rates rates(const NavState& x, const Eigen::Vector3d& f_meas, const Eigen::Vector3d& w_meas, const FilterConfig& cfg) {
+Rates rates(const NavState& x, const Eigen::Vector3d& f_meas, const Eigen::Vector3d& w_meas,
+            const FilterConfig& cfg) {
   const earth::Radii r = earth::radii_of_curvature(x.lat_rad);
   const double rm = r.meridian_m + x.height_m, rn = r.transverse_m + x.height_m;
   const Eigen::Vector3d& v = x.v_ned_mps;
@@ -67,8 +68,8 @@ Rates rates(const NavState& x, const Eigen::Vector3d& f_meas, const Eigen::Vecto
 }
 
 // d/dt of error_between(truth, estimate) when both follow the navigation equations.
-ErrorVector error_rate(const NavState& truth, const NavState& est, const Eigen::Vector3d& f, const Eigen::Vector3d& w,
-                       const FilterConfig& cfg) {
+ErrorVector error_rate(const NavState& truth, const NavState& est, const Eigen::Vector3d& f,
+                       const Eigen::Vector3d& w, const FilterConfig& cfg) {
   using namespace error_index;
   const Rates a = rates(truth, f, w, cfg), b = rates(est, f, w, cfg);
   ErrorVector e;
@@ -96,7 +97,8 @@ TEST(Jacobian, ErrorDynamicsMatchesCentralDifferences) {
     const NavState x = testing::random_nav_state(rng);
     const Eigen::Vector3d f_meas(2.0 * n(rng), 2.0 * n(rng), -9.8 + n(rng));
     const Eigen::Vector3d w_meas(0.3 * n(rng), 0.3 * n(rng), 0.3 * n(rng));
-    const ErrorCovariance F = error_dynamics_jacobian(x, f_meas - x.accel_bias_b_mps2, w_meas - x.gyro_bias_b_radps, cfg);
+    const ErrorCovariance F =
+        error_dynamics_jacobian(x, f_meas - x.accel_bias_b_mps2, w_meas - x.gyro_bias_b_radps, cfg);
     const ErrorVector h = step_sizes(x);
     // Scale position rows/columns to metres so one tolerance fits every entry.
     ErrorVector s = ErrorVector::Ones();
@@ -106,7 +108,8 @@ TEST(Jacobian, ErrorDynamicsMatchesCentralDifferences) {
       ErrorVector d = ErrorVector::Zero();
       d(i) = h(i);
       const ErrorVector col = (error_rate(inject_error(x, d), x, f_meas, w_meas, cfg) -
-                               error_rate(inject_error(x, -d), x, f_meas, w_meas, cfg)) / (2.0 * h(i));
+                               error_rate(inject_error(x, -d), x, f_meas, w_meas, cfg)) /
+                              (2.0 * h(i));
       for (int j = 0; j < kErrorStateDim; ++j) {
         const double numeric = s(j) * col(j) / s(i);
         const double analytic = s(j) * F(j, i) / s(i);
@@ -130,7 +133,8 @@ Eigen::MatrixXd numeric_H(const NavState& x, int rows, ResidualFn&& residual) {
   return H;
 }
 
-void expect_jacobian_near(const Eigen::MatrixXd& analytic, const Eigen::MatrixXd& numeric, double rel, const char* what) {
+void expect_jacobian_near(const Eigen::MatrixXd& analytic, const Eigen::MatrixXd& numeric, double rel,
+                          const char* what) {
   const double scale = numeric.cwiseAbs().maxCoeff();
   for (int r = 0; r < analytic.rows(); ++r)
     for (int c = 0; c < analytic.cols(); ++c)
@@ -146,8 +150,9 @@ TEST(Jacobian, MagnetometerHeading) {
     const NavState x = testing::random_nav_state(rng);
     const double z = euler_321_rad(x.q_nb)(0) - 0.1 + 0.01;
     const auto H = linearize_magnetometer_heading(x, z, 0.01, cfg).H;
-    const Eigen::MatrixXd Hn =
-        numeric_H(x, 1, [&](const NavState& s) { return Eigen::VectorXd(linearize_magnetometer_heading(s, z, 0.01, cfg).residual); });
+    const Eigen::MatrixXd Hn = numeric_H(x, 1, [&](const NavState& s) {
+      return Eigen::VectorXd(linearize_magnetometer_heading(s, z, 0.01, cfg).residual);
+    });
     expect_jacobian_near(H, Hn, 1e-6, "magnetometer");
   }
 }
@@ -155,8 +160,8 @@ TEST(Jacobian, MagnetometerHeading) {
 TEST(Jacobian, ZeroVelocity) {
   std::mt19937 rng(12);
   const NavState x = testing::random_nav_state(rng);
-  const Eigen::MatrixXd Hn =
-      numeric_H(x, 3, [&](const NavState& s) { return Eigen::VectorXd(linearize_zero_velocity(s, 0.1).residual); });
+  const Eigen::MatrixXd Hn = numeric_H(
+      x, 3, [&](const NavState& s) { return Eigen::VectorXd(linearize_zero_velocity(s, 0.1).residual); });
   expect_jacobian_near(linearize_zero_velocity(x, 0.1).H, Hn, 1e-8, "zupt");
 }
 
@@ -164,8 +169,9 @@ TEST(Jacobian, NonHolonomic) {
   std::mt19937 rng(13);
   for (int k = 0; k < 4; ++k) {
     const NavState x = testing::random_nav_state(rng);
-    const Eigen::MatrixXd Hn = numeric_H(
-        x, 2, [&](const NavState& s) { return Eigen::VectorXd(linearize_non_holonomic(s, 0.1, 0.2).residual); });
+    const Eigen::MatrixXd Hn = numeric_H(x, 2, [&](const NavState& s) {
+      return Eigen::VectorXd(linearize_non_holonomic(s, 0.1, 0.2).residual);
+    });
     expect_jacobian_near(linearize_non_holonomic(x, 0.1, 0.2).H, Hn, 1e-7, "nhc");
   }
   // By hand: level, heading east, moving north at 3 m/s -> lateral body velocity -3 m/s.
@@ -208,7 +214,7 @@ TEST(Jacobian, PseudorangeAndDopplerWithLeverArm) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   FilterConfig cfg;
   cfg.r_antenna_b_m = Eigen::Vector3d(0.1, 0.3, -0.5);
-  cfg.elevation_mask_rad = -1.0;  // keep every satellite so the rows line up
+  cfg.elevation_mask_rad = -1.0;        // keep every satellite so the rows line up
   cfg.apply_troposphere_model = false;  // its height and elevation dependence is left out of H
   for (int trial = 0; trial < 5; ++trial) {
     const NavState x = testing::random_nav_state(rng);
@@ -218,8 +224,9 @@ TEST(Jacobian, PseudorangeAndDopplerWithLeverArm) {
       PseudorangeObs o;
       o.sat_id = k;
       // Satellites above the local horizon, one near the zenith (high elevation).
-      const Eigen::Vector3d dir_ned = k == 0 ? Eigen::Vector3d(0.01, 0.0, -1.0).normalized()
-                                             : Eigen::Vector3d(u(rng), u(rng), -0.2 - 0.8 * std::abs(u(rng))).normalized();
+      const Eigen::Vector3d dir_ned =
+          k == 0 ? Eigen::Vector3d(0.01, 0.0, -1.0).normalized()
+                 : Eigen::Vector3d(u(rng), u(rng), -0.2 - 0.8 * std::abs(u(rng))).normalized();
       o.r_sat_ecef_m = r_rx + geodesy::C_en(x.lat_rad, x.lon_rad) * dir_ned * 2.2e7;
       o.pseudorange_m = 2.2e7 + x.clock_bias_m + 5.0 * u(rng);
       o.has_doppler = true;
@@ -265,9 +272,10 @@ TEST(Jacobian, CooperativeIncludingNearSingularGeometry) {
     const Eigen::Matrix3d C_bn = x.q_nb.toRotationMatrix();
     const Eigen::Matrix3d C_cn_T = (cfg.C_bc * C_bn.transpose()).transpose();  // CRF -> NED
     // Deputy directions in the CRF: generic, near the boresight, and at high elevation (80, 88 deg).
-    for (const Eigen::Vector3d& dir_c : {Eigen::Vector3d(1.0, 0.5, -0.2), Eigen::Vector3d(1.0, 1e-4, -1e-4),
-                                         Eigen::Vector3d(std::cos(80 * kDeg), 0.0, -std::sin(80 * kDeg)),
-                                         Eigen::Vector3d(0.3 * std::cos(88 * kDeg), std::cos(88 * kDeg), -std::sin(88 * kDeg))}) {
+    for (const Eigen::Vector3d& dir_c :
+         {Eigen::Vector3d(1.0, 0.5, -0.2), Eigen::Vector3d(1.0, 1e-4, -1e-4),
+          Eigen::Vector3d(std::cos(80 * kDeg), 0.0, -std::sin(80 * kDeg)),
+          Eigen::Vector3d(0.3 * std::cos(88 * kDeg), std::cos(88 * kDeg), -std::sin(88 * kDeg))}) {
       for (double range : {40.0, 100.0}) {
         const Eigen::Vector3d r_sd = C_cn_T * dir_c.normalized() * range;
         const CooperativeObs o = obs_towards(x, cfg, r_sd);
@@ -298,7 +306,9 @@ TEST(Jacobian, CooperativeCovarianceUsesFullCdgnssCovariance) {
     CooperativeObs p = o, m = o;
     p.r_sd_ned_m(k) += 1e-4;
     m.r_sd_ned_m(k) -= 1e-4;
-    J.col(k) = (linearize_cooperative(x, p, cfg).azel_predicted_rad - linearize_cooperative(x, m, cfg).azel_predicted_rad) / 2e-4;
+    J.col(k) = (linearize_cooperative(x, p, cfg).azel_predicted_rad -
+                linearize_cooperative(x, m, cfg).azel_predicted_rad) /
+               2e-4;
   }
   const Eigen::Matrix2d R_expected = J * o.cov_r_sd_ned_m2 * J.transpose() + o.cov_azel_rad2;
   const Eigen::Matrix2d R = linearize_cooperative(x, o, cfg).m.R;

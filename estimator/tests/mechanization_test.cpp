@@ -1,10 +1,11 @@
+#include "coopnav/estimator/mechanization.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
 #include "coopnav/estimator/earth.hpp"
-#include "coopnav/estimator/mechanization.hpp"
 #include "ideal_imu.hpp"
 
 namespace coopnav::estimator {
@@ -39,7 +40,8 @@ TEST(Mechanization, StationaryPerfectImuStaysPut) {
   const double v_bound = (9.81 * tilt_bound * T + n * 10.0 * kEps * 9.81 * dt) * std::cosh(T / 570.0);
   const double p_bound = v_bound * T;
   EXPECT_LT(x.v_ned_mps.norm(), v_bound);
-  const Eigen::Vector3d dp_m((x.lat_rad - x0.lat_rad) * 6.36e6, (x.lon_rad - x0.lon_rad) * 4.9e6, x.height_m - x0.height_m);
+  const Eigen::Vector3d dp_m((x.lat_rad - x0.lat_rad) * 6.36e6, (x.lon_rad - x0.lon_rad) * 4.9e6,
+                             x.height_m - x0.height_m);
   EXPECT_LT(dp_m.norm(), p_bound) << dp_m.transpose();
   EXPECT_LT(Eigen::AngleAxisd(x.q_nb * x0.q_nb.conjugate()).angle(), tilt_bound);
 }
@@ -75,7 +77,8 @@ TEST(Mechanization, ConstantRateTurnMatchesAnalytic) {
   };
   auto kinematics = [](const Eigen::Vector3d& p, const Eigen::Vector3d& v) {
     const earth::Radii r = earth::radii_of_curvature(p.x());
-    return Eigen::Vector3d(v.x() / (r.meridian_m + p.z()), v.y() / ((r.transverse_m + p.z()) * std::cos(p.x())), -v.z());
+    return Eigen::Vector3d(v.x() / (r.meridian_m + p.z()),
+                           v.y() / ((r.transverse_m + p.z()) * std::cos(p.x())), -v.z());
   };
   auto truth_at = [&](const Eigen::Vector3d& p, double t) {
     NavState s;
@@ -103,7 +106,8 @@ TEST(Mechanization, ConstantRateTurnMatchesAnalytic) {
       if (half == 0) mid = p;
     }
     const double tm = t0 + h;
-    const Eigen::Vector3d v_dot = V * rate * Eigen::Vector3d(-std::sin(psi0 + rate * tm), std::cos(psi0 + rate * tm), 0.0);
+    const Eigen::Vector3d v_dot =
+        V * rate * Eigen::Vector3d(-std::sin(psi0 + rate * tm), std::cos(psi0 + rate * tm), 0.0);
     const ImuSample imu = test::ideal_imu(0, truth_at(mid, tm), v_dot, Eigen::Vector3d(0.0, 0.0, rate));
     strapdown_step(x, imu.specific_force_b_mps2, imu.angular_rate_b_radps, dt);
   }

@@ -27,7 +27,7 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr int kGpsWeek = 2374;
-constexpr double kImuTimeOffset_s = -0.125;  // README: logging latency, added to the IMU stamps
+constexpr double kImuTimeOffset_s = -0.125;    // README: logging latency, added to the IMU stamps
 constexpr double kGeoidUndulation_m = -21.39;  // ellipsoidal = hMSL - 21.39 m
 
 std::int64_t to_ns(double tow_s) { return testing_data::gps_ns(kGpsWeek, tow_s); }
@@ -50,8 +50,8 @@ std::vector<GnssEpoch> read_pos(const std::string& path) {
     std::string date, time;
     GnssEpoch e{};
     double q, ns, sdne, sdeu, sdun, age, ratio, vn, ve, vu;
-    ss >> date >> time >> e.lat_deg >> e.lon_deg >> e.h_ellipsoid_m >> q >> ns >> e.sdn >> e.sde >> e.sdu >> sdne >> sdeu >>
-        sdun >> age >> ratio >> vn >> ve >> vu >> e.sdvn >> e.sdve >> e.sdvu;
+    ss >> date >> time >> e.lat_deg >> e.lon_deg >> e.h_ellipsoid_m >> q >> ns >> e.sdn >> e.sde >> e.sdu >>
+        sdne >> sdeu >> sdun >> age >> ratio >> vn >> ve >> vu >> e.sdvn >> e.sdve >> e.sdvu;
     if (!ss) continue;
     const int hh = std::stoi(time.substr(0, 2)), mm = std::stoi(time.substr(3, 2));
     const double sec = std::stod(time.substr(6));
@@ -73,7 +73,8 @@ TEST(RealDataDrive, LooseCouplingOutageDriftAgainstRtk) {
   COOPNAV_REQUIRE_DATA(dir, "imu_gnss/ublox_icm_drive");
   // README: f_b = C f_s with C = Groves' Euler_to_CTM(rpy = [180, -6.79, 185.35] deg), i.e. the
   // transpose of C_b^n for those 3-2-1 angles.
-  const Eigen::Matrix3d C_bs = q_nb_from_euler_321(185.35 * kDeg, -6.79 * kDeg, 180.0 * kDeg).toRotationMatrix().transpose();
+  const Eigen::Matrix3d C_bs =
+      q_nb_from_euler_321(185.35 * kDeg, -6.79 * kDeg, 180.0 * kDeg).toRotationMatrix().transpose();
   const std::vector<GnssEpoch> gnss = read_pos((*dir / "gnss_1934_sf.pos").string());
   const std::vector<ImuSample> imu = read_imu((*dir / "imu_1934_gpst.csv").string(), C_bs);
   ASSERT_GT(gnss.size(), 2000u);
@@ -143,7 +144,8 @@ TEST(RealDataDrive, LooseCouplingOutageDriftAgainstRtk) {
       if (imu[i_imu].t_gps_ns > f.state().t_gps_ns) {
         f.propagate(imu[i_imu]);
         // Non-holonomic constraint at 10 Hz once moving (with or without GNSS).
-        if (nhc_sigma_mps > 0.0 && heading_aligned && i_imu % 10 == 0 && f.state().v_ned_mps.head<2>().norm() > 1.0)
+        if (nhc_sigma_mps > 0.0 && heading_aligned && i_imu % 10 == 0 &&
+            f.state().v_ned_mps.head<2>().norm() > 1.0)
           f.update_non_holonomic(imu[i_imu].t_gps_ns, nhc_sigma_mps, nhc_sigma_mps);
       }
       ++i_imu;
@@ -158,8 +160,9 @@ TEST(RealDataDrive, LooseCouplingOutageDriftAgainstRtk) {
       const double dn = (e.lat_deg * kDeg - s.lat_rad) * (r.meridian_m + s.height_m);
       const double de = (e.lon_deg * kDeg - s.lon_rad) * (r.transverse_m + s.height_m) * std::cos(s.lat_rad);
       drift_m.push_back(std::hypot(dn, de));
-      std::printf("outage %d (t = %.0f..%.0f s): horizontal error at end %.2f m%s\n", last_outage, 40.0 + 45.0 * last_outage,
-                  55.0 + 45.0 * last_outage, drift_m.back(), heading_aligned ? "" : " (before heading alignment)");
+      std::printf("outage %d (t = %.0f..%.0f s): horizontal error at end %.2f m%s\n", last_outage,
+                  40.0 + 45.0 * last_outage, 55.0 + 45.0 * last_outage, drift_m.back(),
+                  heading_aligned ? "" : " (before heading alignment)");
     }
     last_outage = outage;
     if (outage >= 0) continue;  // GNSS withheld
@@ -185,12 +188,20 @@ TEST(RealDataDrive, LooseCouplingOutageDriftAgainstRtk) {
     pv.lon_rad = e.lon_deg * kDeg;
     pv.height_m = e.h_ellipsoid_m;
     // Receiver sigmas floored: the reported cm are optimistic against IMU/GNSS timing and lever arm.
-    pv.cov_position_ned_m2 = Eigen::Vector3d(std::max(e.sdn, 0.05), std::max(e.sde, 0.05), std::max(e.sdu, 0.1))
-                                 .array().square().matrix().asDiagonal();
+    pv.cov_position_ned_m2 =
+        Eigen::Vector3d(std::max(e.sdn, 0.05), std::max(e.sde, 0.05), std::max(e.sdu, 0.1))
+            .array()
+            .square()
+            .matrix()
+            .asDiagonal();
     pv.has_velocity = true;
     pv.v_ned_mps = e.v_ned;
-    pv.cov_velocity_ned_m2ps2 = Eigen::Vector3d(std::max(e.sdvn, 0.05), std::max(e.sdve, 0.05), std::max(e.sdvu, 0.1))
-                                    .array().square().matrix().asDiagonal();
+    pv.cov_velocity_ned_m2ps2 =
+        Eigen::Vector3d(std::max(e.sdvn, 0.05), std::max(e.sdve, 0.05), std::max(e.sdvu, 0.1))
+            .array()
+            .square()
+            .matrix()
+            .asDiagonal();
     const UpdateOutcome o = f.update_position_velocity(pv);
     if (o.fused && heading_aligned) {
       rms_sum += o.nis;
@@ -205,10 +216,11 @@ TEST(RealDataDrive, LooseCouplingOutageDriftAgainstRtk) {
   double mean = 0.0;
   for (double d : drift_m) mean += d / drift_m.size();
   const SourceCounters& pvc = f.counters(Source::position_velocity);
-  std::printf("outage-end horizontal error: median %.2f m, mean %.2f m, max %.2f m; PV fused %llu, rejected %llu, "
-              "mean NIS/row %.2f\n",
-              median, mean, sorted.back(), static_cast<unsigned long long>(pvc.fused),
-              static_cast<unsigned long long>(pvc.rejected_total()), pvc.mean_nis_per_row());
+  std::printf(
+      "outage-end horizontal error: median %.2f m, mean %.2f m, max %.2f m; PV fused %llu, rejected %llu, "
+      "mean NIS/row %.2f\n",
+      median, mean, sorted.back(), static_cast<unsigned long long>(pvc.fused),
+      static_cast<unsigned long long>(pvc.rejected_total()), pvc.mean_nis_per_row());
   // With the non-holonomic constraint (sigma 0.1 m/s) the median is 2.19 m (6.88 m without it,
   // COOPNAV_DRIVE_NHC_SIGMA=0); the bound is that figure plus margin, under the 3 m.
   if (nhc_sigma_mps == 0.1) {

@@ -84,8 +84,10 @@ EpochObs build_observations(const gnss::ObservationEpoch& e, const gnss::Navigat
   gnss::CodeObservableOptions options;
   options.galileo = true;  // the inter-system bias is measured and applied below
   gnss::CodeObservableRejects rejects;
-  for (const gnss::CodeObservable& c : gnss::code_observables(e, nav, Eigen::Vector3d::Zero(), options, rejects)) {
-    if (c.ionosphere != gnss::IonosphereCorrection::ionosphere_free) continue;  // no broadcast model in this log
+  for (const gnss::CodeObservable& c :
+       gnss::code_observables(e, nav, Eigen::Vector3d::Zero(), options, rejects)) {
+    if (c.ionosphere != gnss::IonosphereCorrection::ionosphere_free)
+      continue;  // no broadcast model in this log
     PseudorangeObs o;
     o.sat_id = static_cast<int>(c.satellite.system) * 100 + c.satellite.prn;
     o.r_sat_ecef_m = c.r_sat_ecef_m;
@@ -125,13 +127,14 @@ TEST(RealDataWalk, TightCouplingPseudorangesAgainstRtk) {
     eph_gal += id.system == gnss::Constellation::galileo;
     eph_bds += id.system == gnss::Constellation::beidou;
   }
-  std::printf("UBX: %zu epochs, %llu ephemerides (GPS %d, Galileo %d, BeiDou %d), %llu decode errors\n", epochs.size(),
-              static_cast<unsigned long long>(decoder.counters().ephemerides), eph_gps, eph_gal, eph_bds,
-              static_cast<unsigned long long>(decoder.counters().decode_errors));
+  std::printf("UBX: %zu epochs, %llu ephemerides (GPS %d, Galileo %d, BeiDou %d), %llu decode errors\n",
+              epochs.size(), static_cast<unsigned long long>(decoder.counters().ephemerides), eph_gps,
+              eph_gal, eph_bds, static_cast<unsigned long long>(decoder.counters().decode_errors));
   ASSERT_GT(epochs.size(), 500u);
 
   // README: f_b = C f_s with C = Euler_to_CTM(rpy = [180, 0, -90] deg), the transpose of C_b^n.
-  const Eigen::Matrix3d C_bs = q_nb_from_euler_321(-90.0 * kDeg, 0.0, 180.0 * kDeg).toRotationMatrix().transpose();
+  const Eigen::Matrix3d C_bs =
+      q_nb_from_euler_321(-90.0 * kDeg, 0.0, 180.0 * kDeg).toRotationMatrix().transpose();
   const std::vector<ImuSample> imu = read_imu((*dir / "imu_1730_gpst.csv").string(), C_bs);
   const std::vector<RtkEpoch> rtk = read_navpvt((*dir / "gnss_1730_navpvt.csv").string());
   ASSERT_GT(imu.size(), 15000u);
@@ -189,10 +192,11 @@ TEST(RealDataWalk, TightCouplingPseudorangesAgainstRtk) {
   ASSERT_GT(clock_m.size(), 10u);
   const double isb = median(isb_m);  // 0 without Galileo
   const double clock_drift0 = (clock_m.back() - clock_m.front()) / (clock_t_s.back() - clock_t_s.front());
-  std::printf("static window: %zu epochs, %.1f iono-free satellites per epoch, Galileo-GPS bias %.2f m (%zu epochs), "
-              "clock %.1f m drifting %.3f m/s\n",
-              clock_m.size(), static_cast<double>(sats_static) / clock_m.size(), isb, isb_m.size(), clock_m.back(),
-              clock_drift0);
+  std::printf(
+      "static window: %zu epochs, %.1f iono-free satellites per epoch, Galileo-GPS bias %.2f m (%zu epochs), "
+      "clock %.1f m drifting %.3f m/s\n",
+      clock_m.size(), static_cast<double>(sats_static) / clock_m.size(), isb, isb_m.size(), clock_m.back(),
+      clock_drift0);
 
   std::vector<ImuSample> still;
   for (const ImuSample& s : imu)
@@ -259,7 +263,8 @@ TEST(RealDataWalk, TightCouplingPseudorangesAgainstRtk) {
     const earth::Radii r = earth::radii_of_curvature(s.lat_rad);
     const Eigen::Vector3d lever_n = f.state().q_nb * cfg.r_antenna_b_m;
     const double dn = (ref.lat_deg * kDeg - s.lat_rad) * (r.meridian_m + s.height_m) - lever_n.x();
-    const double de = (ref.lon_deg * kDeg - s.lon_rad) * (r.transverse_m + s.height_m) * std::cos(s.lat_rad) - lever_n.y();
+    const double de =
+        (ref.lon_deg * kDeg - s.lon_rad) * (r.transverse_m + s.height_m) * std::cos(s.lat_rad) - lever_n.y();
     const double dd = -(ref.h_ellipsoid_m - s.height_m) - lever_n.z();
     sum_h2 += dn * dn + de * de;
     sum_v2 += dd * dd;
@@ -270,10 +275,12 @@ TEST(RealDataWalk, TightCouplingPseudorangesAgainstRtk) {
   ASSERT_GT(scored, 400);
   EXPECT_GT(prc.fused, 450u);
   const double rms_h = std::sqrt(sum_h2 / scored), rms_v = std::sqrt(sum_v2 / scored);
-  std::printf("tight coupling vs RTK over %d epochs: horizontal RMS %.2f m, vertical RMS %.2f m (mean down error %.2f m); "
-              "pseudorange updates fused %llu, rejected %llu, mean NIS/row %.2f\n",
-              scored, rms_h, rms_v, sum_v / scored, static_cast<unsigned long long>(prc.fused),
-              static_cast<unsigned long long>(prc.rejected_total()), prc.mean_nis_per_row());
+  std::printf(
+      "tight coupling vs RTK over %d epochs: horizontal RMS %.2f m, vertical RMS %.2f m (mean down error "
+      "%.2f m); "
+      "pseudorange updates fused %llu, rejected %llu, mean NIS/row %.2f\n",
+      scored, rms_h, rms_v, sum_v / scored, static_cast<unsigned long long>(prc.fused),
+      static_cast<unsigned long long>(prc.rejected_total()), prc.mean_nis_per_row());
   // GPS only (the UBX holds complete LNAV ephemerides of 4 GPS satellites and none for Galileo):
   // horizontal 7.86 m, vertical 4.12 m; bounds are those figures plus margin.
   EXPECT_LT(rms_h, 9.0);

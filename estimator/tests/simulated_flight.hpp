@@ -76,7 +76,8 @@ struct SimulatedFlight {
   // Advances the truth one IMU step and returns the measured sample.
   ImuSample step() {
     const double dt = kImuStepNs * 1e-9;
-    const ImuSample ideal = ideal_imu(truth.t_gps_ns + kImuStepNs, truth, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+    const ImuSample ideal =
+        ideal_imu(truth.t_gps_ns + kImuStepNs, truth, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
     ImuSample measured = ideal;
     const double sf = config.imu.velocity_random_walk_mps_per_sqrt_s / std::sqrt(dt);
     const double sw = config.imu.angular_random_walk_rad_per_sqrt_s / std::sqrt(dt);
@@ -86,7 +87,8 @@ struct SimulatedFlight {
     }
     strapdown_step(truth, ideal.specific_force_b_mps2, ideal.angular_rate_b_radps, dt);
     truth.t_gps_ns += kImuStepNs;
-    const double phi_a = std::exp(-dt / config.accel_bias_tau_s), phi_g = std::exp(-dt / config.gyro_bias_tau_s);
+    const double phi_a = std::exp(-dt / config.accel_bias_tau_s),
+                 phi_g = std::exp(-dt / config.gyro_bias_tau_s);
     const double qa = config.imu.accel_bias_stability_mps2 * std::sqrt(1.0 - phi_a * phi_a);
     const double qg = config.imu.gyro_bias_stability_radps * std::sqrt(1.0 - phi_g * phi_g);
     for (int i = 0; i < 3; ++i) {
@@ -99,8 +101,9 @@ struct SimulatedFlight {
   CooperativeObs cooperative(int deputy) {
     const double heading = euler_321_rad(truth.q_nb)(0);
     const double beta = heading + (deputy == 0 ? -0.5 : 0.5) * delta_chi_rad;
-    const Eigen::Vector3d r_sd = range_m * Eigen::Vector3d(std::cos(mu_rad) * std::cos(beta),
-                                                           std::cos(mu_rad) * std::sin(beta), -std::sin(mu_rad));
+    const Eigen::Vector3d r_sd =
+        range_m * Eigen::Vector3d(std::cos(mu_rad) * std::cos(beta), std::cos(mu_rad) * std::sin(beta),
+                                  -std::sin(mu_rad));
     CooperativeObs o;
     o.deputy_id = deputy == 0 ? "deputy-1" : "deputy-2";
     o.t_gps_ns = truth.t_gps_ns;
@@ -128,7 +131,9 @@ struct SimulatedFlight {
     return o;
   }
 
-  double magnetic_heading() { return euler_321_rad(truth.q_nb)(0) + mag_bias_rad + sigma_mag_rad * normal(rng); }
+  double magnetic_heading() {
+    return euler_321_rad(truth.q_nb)(0) + mag_bias_rad + sigma_mag_rad * normal(rng);
+  }
 };
 
 // NEES of the 15 navigation and bias states (the clock is not simulated here), computed on the
@@ -138,7 +143,8 @@ inline double nees15(const CooperativeFilter& f, const NavState& truth) {
   const Eigen::Matrix<double, 15, 15> P = f.covariance().topLeftCorner<15, 15>();
   const Eigen::Matrix<double, 15, 1> d = P.diagonal().cwiseSqrt();
   const Eigen::Matrix<double, 15, 1> z = e.head<15>().cwiseQuotient(d);
-  const Eigen::Matrix<double, 15, 15> corr = d.cwiseInverse().asDiagonal() * P * d.cwiseInverse().asDiagonal();
+  const Eigen::Matrix<double, 15, 15> corr =
+      d.cwiseInverse().asDiagonal() * P * d.cwiseInverse().asDiagonal();
   return z.dot(corr.ldlt().solve(z));
 }
 

@@ -18,15 +18,24 @@ namespace {
 
 speed_t baud_constant(int baud) {
   switch (baud) {
-    case 9600: return B9600;
-    case 19200: return B19200;
-    case 38400: return B38400;
-    case 57600: return B57600;
-    case 115200: return B115200;
-    case 230400: return B230400;
-    case 460800: return B460800;
-    case 921600: return B921600;
-    default: throw std::runtime_error("unsupported serial baud rate " + std::to_string(baud));
+    case 9600:
+      return B9600;
+    case 19200:
+      return B19200;
+    case 38400:
+      return B38400;
+    case 57600:
+      return B57600;
+    case 115200:
+      return B115200;
+    case 230400:
+      return B230400;
+    case 460800:
+      return B460800;
+    case 921600:
+      return B921600;
+    default:
+      throw std::runtime_error("unsupported serial baud rate " + std::to_string(baud));
   }
 }
 
@@ -85,7 +94,9 @@ ByteStream ByteStream::open_file(const std::string& path) {
   return ByteStream(fd, path);
 }
 
-ByteStream::ByteStream(ByteStream&& other) noexcept : fd_(other.fd_), name_(std::move(other.name_)) { other.fd_ = -1; }
+ByteStream::ByteStream(ByteStream&& other) noexcept : fd_(other.fd_), name_(std::move(other.name_)) {
+  other.fd_ = -1;
+}
 
 ByteStream& ByteStream::operator=(ByteStream&& other) noexcept {
   if (this != &other) {

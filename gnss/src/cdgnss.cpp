@@ -16,10 +16,14 @@ namespace coopnav::gnss {
 
 const char* to_string(FixStatus status) {
   switch (status) {
-    case FixStatus::none: return "none";
-    case FixStatus::single: return "single";
-    case FixStatus::float_ambiguities: return "float";
-    case FixStatus::fixed: return "fixed";
+    case FixStatus::none:
+      return "none";
+    case FixStatus::single:
+      return "single";
+    case FixStatus::float_ambiguities:
+      return "float";
+    case FixStatus::fixed:
+      return "fixed";
   }
   return "none";
 }
@@ -29,19 +33,33 @@ namespace rtk {
 prcopt_t cdgnss_prcopt(const CdgnssOptions& o) {
   prcopt_t opt = prcopt_default;
   switch (o.mode) {
-    case CdgnssMode::moving_base: opt.mode = PMODE_MOVEB; break;
-    case CdgnssMode::kinematic: opt.mode = PMODE_KINEMA; break;
-    case CdgnssMode::static_base: opt.mode = PMODE_STATIC; break;
+    case CdgnssMode::moving_base:
+      opt.mode = PMODE_MOVEB;
+      break;
+    case CdgnssMode::kinematic:
+      opt.mode = PMODE_KINEMA;
+      break;
+    case CdgnssMode::static_base:
+      opt.mode = PMODE_STATIC;
+      break;
   }
   opt.nf = std::clamp(o.frequencies, 1, 2);
   opt.navsys = (o.gps ? SYS_GPS : 0) | (o.glonass ? SYS_GLO : 0) | (o.galileo ? SYS_GAL : 0) |
                (o.beidou ? SYS_CMP : 0) | (o.qzss ? SYS_QZS : 0);
   opt.elmin = o.elevation_mask_deg * D2R;
   switch (o.ambiguity_mode) {
-    case AmbiguityMode::off: opt.modear = ARMODE_OFF; break;
-    case AmbiguityMode::continuous: opt.modear = ARMODE_CONT; break;
-    case AmbiguityMode::instantaneous: opt.modear = ARMODE_INST; break;
-    case AmbiguityMode::fix_and_hold: opt.modear = ARMODE_FIXHOLD; break;
+    case AmbiguityMode::off:
+      opt.modear = ARMODE_OFF;
+      break;
+    case AmbiguityMode::continuous:
+      opt.modear = ARMODE_CONT;
+      break;
+    case AmbiguityMode::instantaneous:
+      opt.modear = ARMODE_INST;
+      break;
+    case AmbiguityMode::fix_and_hold:
+      opt.modear = ARMODE_FIXHOLD;
+      break;
   }
   opt.thresar[0] = o.ratio_threshold;
   // Broadcast ionosphere and Saastamoinen troposphere: they improve the SPP fixes
@@ -74,7 +92,8 @@ std::vector<EpochSlot> make_slots(int count) {
 }
 
 // Converts, screens and tags an epoch into a slot. Returns false when nothing usable remains.
-bool fill_slot(const ObservationEpoch& epoch, std::uint8_t receiver, EpochSlot* slot, std::uint64_t* rejected) {
+bool fill_slot(const ObservationEpoch& epoch, std::uint8_t receiver, EpochSlot* slot,
+               std::uint64_t* rejected) {
   int n = 0;
   for (const SatelliteObservation& sat : epoch.satellites) {
     if (n >= MAXOBS) {
@@ -99,9 +118,11 @@ void restart_rtk(rtk_t* rtk, const prcopt_t& opt) {
   for (double& v : rtk->rb) v = 0.0;
   rtk->tt = 0.0;
   std::memset(rtk->x, 0, sizeof(double) * static_cast<std::size_t>(rtk->nx));
-  std::memset(rtk->P, 0, sizeof(double) * static_cast<std::size_t>(rtk->nx) * static_cast<std::size_t>(rtk->nx));
+  std::memset(rtk->P, 0,
+              sizeof(double) * static_cast<std::size_t>(rtk->nx) * static_cast<std::size_t>(rtk->nx));
   std::memset(rtk->xa, 0, sizeof(double) * static_cast<std::size_t>(rtk->na));
-  std::memset(rtk->Pa, 0, sizeof(double) * static_cast<std::size_t>(rtk->na) * static_cast<std::size_t>(rtk->na));
+  std::memset(rtk->Pa, 0,
+              sizeof(double) * static_cast<std::size_t>(rtk->na) * static_cast<std::size_t>(rtk->na));
   rtk->nfix = 0;
   rtk->neb = 0;
   for (int i = 0; i < MAXSAT; ++i) {
@@ -114,10 +135,14 @@ void restart_rtk(rtk_t* rtk, const prcopt_t& opt) {
 
 FixStatus status_of(int solq) {
   switch (solq) {
-    case SOLQ_FIX: return FixStatus::fixed;
-    case SOLQ_FLOAT: return FixStatus::float_ambiguities;
-    case SOLQ_NONE: return FixStatus::none;
-    default: return FixStatus::single;
+    case SOLQ_FIX:
+      return FixStatus::fixed;
+    case SOLQ_FLOAT:
+      return FixStatus::float_ambiguities;
+    case SOLQ_NONE:
+      return FixStatus::none;
+    default:
+      return FixStatus::single;
   }
 }
 
@@ -126,8 +151,8 @@ FixStatus status_of(int solq) {
 struct Deputy {
   rtk_t rtk{};
   std::vector<EpochSlot> pending;
-  std::vector<obsd_t> scratch;  // rover records then base records, 2 * MAXOBS
-  GpsTimeNs last_accepted_ns = kNoTime;   // newest epoch taken in (pending or processed)
+  std::vector<obsd_t> scratch;           // rover records then base records, 2 * MAXOBS
+  GpsTimeNs last_accepted_ns = kNoTime;  // newest epoch taken in (pending or processed)
   GpsTimeNs last_processed_ns = kNoTime;
   GpsTimeNs last_solution_ns = kNoTime;
   Eigen::Vector3d last_r_sd_ecef_m = Eigen::Vector3d::Zero();
@@ -211,12 +236,23 @@ struct CdgnssEngine::Impl {
       const int sat = rover.obs[static_cast<std::size_t>(i)].sat;
       if (!d.rtk.ssat[sat - 1].vsat[0]) continue;
       switch (satsys(sat, nullptr)) {
-        case SYS_GPS: ++h.satellites_used.gps; break;
-        case SYS_GLO: ++h.satellites_used.glonass; break;
-        case SYS_GAL: ++h.satellites_used.galileo; break;
-        case SYS_CMP: ++h.satellites_used.beidou; break;
-        case SYS_QZS: ++h.satellites_used.qzss; break;
-        default: break;
+        case SYS_GPS:
+          ++h.satellites_used.gps;
+          break;
+        case SYS_GLO:
+          ++h.satellites_used.glonass;
+          break;
+        case SYS_GAL:
+          ++h.satellites_used.galileo;
+          break;
+        case SYS_CMP:
+          ++h.satellites_used.beidou;
+          break;
+        case SYS_QZS:
+          ++h.satellites_used.qzss;
+          break;
+        default:
+          break;
       }
     }
 
@@ -229,7 +265,7 @@ struct CdgnssEngine::Impl {
     b.r_sd_ecef_m = Eigen::Vector3d(sol.rr[0] - rb[0], sol.rr[1] - rb[1], sol.rr[2] - rb[2]);
     double pos[3], E[9];
     ecef2pos(rb, pos);
-    xyz2enu(pos, E);  // rows: east, north, up (column-major storage in RTKLIB: E[i + 3*j] row i)
+    xyz2enu(pos, E);       // rows: east, north, up (column-major storage in RTKLIB: E[i + 3*j] row i)
     Eigen::Matrix3d C_ne;  // ECEF -> NED at the chief
     for (int j = 0; j < 3; ++j) {
       C_ne(0, j) = E[1 + 3 * j];
@@ -237,7 +273,8 @@ struct CdgnssEngine::Impl {
       C_ne(2, j) = -E[2 + 3 * j];
     }
     Eigen::Matrix3d cov_ecef;
-    cov_ecef << sol.qr[0], sol.qr[3], sol.qr[5], sol.qr[3], sol.qr[1], sol.qr[4], sol.qr[5], sol.qr[4], sol.qr[2];
+    cov_ecef << sol.qr[0], sol.qr[3], sol.qr[5], sol.qr[3], sol.qr[1], sol.qr[4], sol.qr[5], sol.qr[4],
+        sol.qr[2];
     b.r_sd_ned_m = C_ne * b.r_sd_ecef_m;
     b.cov_r_sd_ned_m2 = C_ne * cov_ecef * C_ne.transpose();
     b.status = h.last_status;
@@ -248,7 +285,8 @@ struct CdgnssEngine::Impl {
     bool jumped = false;
     if (d.last_solution_ns != kNoTime) {
       const double dt_s = static_cast<double>(b.t_gps_ns - d.last_solution_ns) * 1e-9;
-      jumped = (b.r_sd_ecef_m - d.last_r_sd_ecef_m).norm() > options.reset_on_jump_m + options.max_relative_speed_mps * dt_s;
+      jumped = (b.r_sd_ecef_m - d.last_r_sd_ecef_m).norm() >
+               options.reset_on_jump_m + options.max_relative_speed_mps * dt_s;
     }
     d.last_solution_ns = b.t_gps_ns;
     d.last_r_sd_ecef_m = b.r_sd_ecef_m;

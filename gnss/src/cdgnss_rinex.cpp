@@ -29,7 +29,8 @@ CdgnssRinexRun run_cdgnss_rinex(const std::string& base_obs, const std::string& 
   // Merge the two files by time tag: the chief's epoch first when both carry the same time.
   std::size_t ib = 0;
   for (const ObservationEpoch& r : rover.epochs) {
-    while (ib < base.epochs.size() && base.epochs[ib].t_gps_ns <= r.t_gps_ns) engine.push_chief(base.epochs[ib++]);
+    while (ib < base.epochs.size() && base.epochs[ib].t_gps_ns <= r.t_gps_ns)
+      engine.push_chief(base.epochs[ib++]);
     engine.push_deputy(kRover, r);
   }
   while (ib < base.epochs.size()) engine.push_chief(base.epochs[ib++]);

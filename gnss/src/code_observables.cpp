@@ -11,11 +11,16 @@ namespace {
 
 bool used(Constellation c, const CodeObservableOptions& o) {
   switch (c) {
-    case Constellation::gps: return o.gps;
-    case Constellation::galileo: return o.galileo;
-    case Constellation::beidou: return o.beidou;
-    case Constellation::qzss: return o.qzss;
-    default: return false;  // GLONASS (FDMA, one clock per channel), SBAS, IRNSS: not for the filter
+    case Constellation::gps:
+      return o.gps;
+    case Constellation::galileo:
+      return o.galileo;
+    case Constellation::beidou:
+      return o.beidou;
+    case Constellation::qzss:
+      return o.qzss;
+    default:
+      return false;  // GLONASS (FDMA, one clock per channel), SBAS, IRNSS: not for the filter
   }
 }
 
@@ -39,7 +44,8 @@ const eph_t* broadcast_record(const nav_t& nav, int sat, gtime_t t) {
   const eph_t* best = nullptr;
   for (int i = 0; i < nav.n; ++i) {
     if (nav.eph[i].sat != sat) continue;
-    if (best == nullptr || std::abs(timediff(nav.eph[i].toe, t)) < std::abs(timediff(best->toe, t))) best = &nav.eph[i];
+    if (best == nullptr || std::abs(timediff(nav.eph[i].toe, t)) < std::abs(timediff(best->toe, t)))
+      best = &nav.eph[i];
   }
   return best;
 }
@@ -61,7 +67,8 @@ double signal_frequency_hz(Constellation system, std::uint8_t rtklib_code) {
 }
 
 std::vector<CodeObservable> code_observables(const ObservationEpoch& epoch, const NavigationData& nav,
-                                             const Eigen::Vector3d& r_rx_ecef_m, const CodeObservableOptions& options,
+                                             const Eigen::Vector3d& r_rx_ecef_m,
+                                             const CodeObservableOptions& options,
                                              CodeObservableRejects& rejects) {
   std::vector<CodeObservable> out;
   out.reserve(epoch.satellites.size());
@@ -95,7 +102,8 @@ std::vector<CodeObservable> code_observables(const ObservationEpoch& epoch, cons
     o.frequency_hz = band[0].frequency_hz;
     o.cn0_dbhz = band[0].cn0_dbhz;
     if (n == 2 && options.combine_two_bands) {
-      const double f1s = band[0].frequency_hz * band[0].frequency_hz, f2s = band[1].frequency_hz * band[1].frequency_hz;
+      const double f1s = band[0].frequency_hz * band[0].frequency_hz,
+                   f2s = band[1].frequency_hz * band[1].frequency_hz;
       o.pseudorange_m = (f1s * band[0].pseudorange_m - f2s * band[1].pseudorange_m) / (f1s - f2s);
       o.ionosphere = IonosphereCorrection::ionosphere_free;
     } else {
@@ -127,8 +135,10 @@ std::vector<CodeObservable> code_observables(const ObservationEpoch& epoch, cons
     if (o.ionosphere != IonosphereCorrection::ionosphere_free && record != nullptr &&
         (s.satellite.system == Constellation::gps || s.satellite.system == Constellation::qzss)) {
       const double tgd_m = CLIGHT * record->tgd[0];
-      if (o.frequency_hz == FREQ1) o.pseudorange_m -= tgd_m;
-      else if (o.frequency_hz == FREQ2) o.pseudorange_m -= (FREQ1 / FREQ2) * (FREQ1 / FREQ2) * tgd_m;
+      if (o.frequency_hz == FREQ1)
+        o.pseudorange_m -= tgd_m;
+      else if (o.frequency_hz == FREQ2)
+        o.pseudorange_m -= (FREQ1 / FREQ2) * (FREQ1 / FREQ2) * tgd_m;
     }
     o.r_sat_ecef_m = st->r_ecef_m;
     o.v_sat_ecef_mps = st->v_ecef_mps;

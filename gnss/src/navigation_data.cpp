@@ -2,29 +2,42 @@
 
 #include <algorithm>
 #include <cmath>
-#include <optional>
-#include <iterator>
-
 #include <cstdio>
 #include <cstdlib>
+#include <iterator>
+#include <optional>
 #include <stdexcept>
 
 #include "navigation_data_impl.hpp"
-#include "rtklib_convert.hpp"
 #include "plain_file.hpp"
+#include "rtklib_convert.hpp"
 
 namespace coopnav::gnss {
 
 std::string to_string(SatelliteId id) {
   char letter = '?';
   switch (id.system) {
-    case Constellation::gps: letter = 'G'; break;
-    case Constellation::glonass: letter = 'R'; break;
-    case Constellation::galileo: letter = 'E'; break;
-    case Constellation::beidou: letter = 'C'; break;
-    case Constellation::qzss: letter = 'J'; break;
-    case Constellation::sbas: letter = 'S'; break;
-    case Constellation::irnss: letter = 'I'; break;
+    case Constellation::gps:
+      letter = 'G';
+      break;
+    case Constellation::glonass:
+      letter = 'R';
+      break;
+    case Constellation::galileo:
+      letter = 'E';
+      break;
+    case Constellation::beidou:
+      letter = 'C';
+      break;
+    case Constellation::qzss:
+      letter = 'J';
+      break;
+    case Constellation::sbas:
+      letter = 'S';
+      break;
+    case Constellation::irnss:
+      letter = 'I';
+      break;
   }
   char buf[8];
   std::snprintf(buf, sizeof buf, "%c%02d", letter, id.prn);
@@ -105,7 +118,8 @@ bool NavigationData::add(const Ephemeris& ephemeris) {
   }
   if (!append(&nav.geph, &nav.ng, &nav.ngmax, e)) return false;
   // GLONASS FDMA: code biases and wavelengths need the channel per slot.
-  if (g.satellite.prn >= 1 && g.satellite.prn <= MAXPRNGLO) nav.glo_fcn[g.satellite.prn - 1] = g.frequency_channel + 8;
+  if (g.satellite.prn >= 1 && g.satellite.prn <= MAXPRNGLO)
+    nav.glo_fcn[g.satellite.prn - 1] = g.frequency_channel + 8;
   return true;
 }
 
@@ -133,19 +147,26 @@ struct IonosphereUtcArrays {
 
 std::optional<IonosphereUtcArrays> ionosphere_utc_arrays(nav_t& nav, Constellation c) {
   switch (c) {
-    case Constellation::gps: return IonosphereUtcArrays{nav.ion_gps, 8, nav.utc_gps};
-    case Constellation::galileo: return IonosphereUtcArrays{nav.ion_gal, 4, nav.utc_gal};
-    case Constellation::qzss: return IonosphereUtcArrays{nav.ion_qzs, 8, nav.utc_qzs};
-    case Constellation::beidou: return IonosphereUtcArrays{nav.ion_cmp, 8, nav.utc_cmp};
-    case Constellation::irnss: return IonosphereUtcArrays{nav.ion_irn, 8, nav.utc_irn};
+    case Constellation::gps:
+      return IonosphereUtcArrays{nav.ion_gps, 8, nav.utc_gps};
+    case Constellation::galileo:
+      return IonosphereUtcArrays{nav.ion_gal, 4, nav.utc_gal};
+    case Constellation::qzss:
+      return IonosphereUtcArrays{nav.ion_qzs, 8, nav.utc_qzs};
+    case Constellation::beidou:
+      return IonosphereUtcArrays{nav.ion_cmp, 8, nav.utc_cmp};
+    case Constellation::irnss:
+      return IonosphereUtcArrays{nav.ion_irn, 8, nav.utc_irn};
     case Constellation::glonass:
-    case Constellation::sbas: return std::nullopt;
+    case Constellation::sbas:
+      return std::nullopt;
   }
   return std::nullopt;
 }
 
-constexpr Constellation kWithIonosphereUtc[] = {Constellation::gps, Constellation::galileo, Constellation::qzss,
-                                                Constellation::beidou, Constellation::irnss};
+constexpr Constellation kWithIonosphereUtc[] = {Constellation::gps, Constellation::galileo,
+                                                Constellation::qzss, Constellation::beidou,
+                                                Constellation::irnss};
 
 bool any_nonzero(const std::array<double, 8>& v) {
   return std::any_of(v.begin(), v.end(), [](double x) { return x != 0.0; });
@@ -179,10 +200,12 @@ bool NavigationData::set_ionosphere_utc(const IonosphereUtc& p) {
   const auto a = ionosphere_utc_arrays(impl_->nav, p.constellation);
   if (!a) return false;
   const auto finite = [](double x) { return std::isfinite(x); };
-  if (!std::all_of(p.ionosphere.begin(), p.ionosphere.end(), finite) || !std::all_of(p.utc.begin(), p.utc.end(), finite)) {
+  if (!std::all_of(p.ionosphere.begin(), p.ionosphere.end(), finite) ||
+      !std::all_of(p.utc.begin(), p.utc.end(), finite)) {
     return false;
   }
-  std::copy(p.ionosphere.begin(), p.ionosphere.begin() + static_cast<long>(a->ionosphere_count), a->ionosphere);
+  std::copy(p.ionosphere.begin(), p.ionosphere.begin() + static_cast<long>(a->ionosphere_count),
+            a->ionosphere);
   std::copy(p.utc.begin(), p.utc.end(), a->utc);
   return true;
 }
@@ -192,7 +215,9 @@ void NavigationData::copy_ionosphere_utc(const NavigationData& other) {
 }
 
 // RTKLIB b34 setseleph(SYS_GAL, sel): 0 I/NAV, 1 F/NAV.
-void select_galileo_message(GalileoMessage message) { setseleph(SYS_GAL, message == GalileoMessage::fnav ? 1 : 0); }
+void select_galileo_message(GalileoMessage message) {
+  setseleph(SYS_GAL, message == GalileoMessage::fnav ? 1 : 0);
+}
 
 GalileoMessage selected_galileo_message() {
   return getseleph(SYS_GAL) == 1 ? GalileoMessage::fnav : GalileoMessage::inav;
@@ -213,8 +238,7 @@ std::vector<Ephemeris> NavigationData::ephemerides() const {
   return out;
 }
 
-std::optional<SatelliteState> NavigationData::satellite_state(SatelliteId id,
-                                                              GpsTimeNs t_tx_gps_ns) const {
+std::optional<SatelliteState> NavigationData::satellite_state(SatelliteId id, GpsTimeNs t_tx_gps_ns) const {
   const int sat = rtk::to_rtklib_sat(id);
   if (sat <= 0) return std::nullopt;
   const gtime_t t = rtk::to_gtime(t_tx_gps_ns);

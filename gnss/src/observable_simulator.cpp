@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <optional>
 #include <map>
+#include <optional>
 #include <random>
 #include <stdexcept>
 #include <vector>
@@ -94,7 +94,8 @@ struct KeyedGaussMarkov {
     while (step < k) {  // calls go forward in time per receiver; an earlier t stays on the current step
       ++step;
       value = next;
-      next = phi * value + sigma * q * keyed_normal(key * 1'000'003ULL + static_cast<std::uint64_t>(step) + 1);
+      next =
+          phi * value + sigma * q * keyed_normal(key * 1'000'003ULL + static_cast<std::uint64_t>(step) + 1);
     }
     const double frac = std::clamp(x_s - static_cast<double>(step), 0.0, 1.0);
     return value + (next - value) * frac;
@@ -154,7 +155,8 @@ NavigationData make_nominal_constellation(GpsTimeNs t_gps_ns, double hours, bool
           k.inclination_rad = d.inclination_deg * D2R;
           // Inertially fixed planes: RTKLIB's OMG0 is referred to the start of the week.
           k.right_ascension_rad = plane * 360.0 / d.planes * D2R;
-          k.mean_anomaly_rad = std::remainder(u0_rad + n_radps * static_cast<double>(toe - t_gps_ns) * 1e-9, 2 * PI);
+          k.mean_anomaly_rad =
+              std::remainder(u0_rad + n_radps * static_cast<double>(toe - t_gps_ns) * 1e-9, 2 * PI);
           k.fit_interval_h = 4.0;
           nav.add(k);
         }
@@ -170,7 +172,9 @@ ObservableSimulator::ObservableSimulator(const NavigationData& nav, const Observ
 }
 ObservableSimulator::~ObservableSimulator() = default;
 
-int ObservableSimulator::add_receiver() { return add_receiver(impl_->options.seed * 1'000'003ULL + impl_->receivers.size() + 1); }
+int ObservableSimulator::add_receiver() {
+  return add_receiver(impl_->options.seed * 1'000'003ULL + impl_->receivers.size() + 1);
+}
 
 int ObservableSimulator::add_receiver(std::uint64_t receiver_seed) {
   Receiver r;
@@ -189,7 +193,8 @@ void ObservableSimulator::inject_cycle_slip(int receiver, SatelliteId satellite,
 }
 
 ObservationEpoch ObservableSimulator::observe(int receiver, GpsTimeNs t, const Eigen::Vector3d& r_ecef_m,
-                                              const Eigen::Vector3d& v_ecef_mps, std::uint8_t receiver_number) {
+                                              const Eigen::Vector3d& v_ecef_mps,
+                                              std::uint8_t receiver_number) {
   Impl& m = *impl_;
   const ObservableSimOptions& o = m.options;
   Receiver& rx = m.receivers.at(static_cast<std::size_t>(receiver));
@@ -220,8 +225,9 @@ ObservationEpoch ObservableSimulator::observe(int receiver, GpsTimeNs t, const E
       s = m.nav.satellite_state(id, t - static_cast<GpsTimeNs>(std::llround(tau * 1e9)));
       if (!s) break;
       const double a = OMGE * tau;
-      r_sat = Eigen::Vector3d(std::cos(a) * s->r_ecef_m.x() + std::sin(a) * s->r_ecef_m.y(),
-                              -std::sin(a) * s->r_ecef_m.x() + std::cos(a) * s->r_ecef_m.y(), s->r_ecef_m.z());
+      r_sat =
+          Eigen::Vector3d(std::cos(a) * s->r_ecef_m.x() + std::sin(a) * s->r_ecef_m.y(),
+                          -std::sin(a) * s->r_ecef_m.x() + std::cos(a) * s->r_ecef_m.y(), s->r_ecef_m.z());
       rho = (r_sat - r_ecef_m).norm();
       tau = rho / CLIGHT;
     }
@@ -244,18 +250,24 @@ ObservationEpoch ObservableSimulator::observe(int receiver, GpsTimeNs t, const E
     if (o.shared_error_origin_gps_ns > 0) {
       KeyedSharedError& shared = m.keyed_shared[sat];
       const std::uint64_t key = mix64(o.seed) ^ (static_cast<std::uint64_t>(sat) << 40);
-      atmosphere_residual_m = shared.atmosphere.at(t, o.shared_error_origin_gps_ns, key, o.atmosphere_residual_m,
-                                                   o.shared_error_correlation_s) / sin_el;
-      orbit_clock_m = shared.orbit_clock.at(t, o.shared_error_origin_gps_ns, key ^ (1ULL << 63), o.orbit_clock_error_m,
-                                            o.shared_error_correlation_s);
+      atmosphere_residual_m = shared.atmosphere.at(t, o.shared_error_origin_gps_ns, key,
+                                                   o.atmosphere_residual_m, o.shared_error_correlation_s) /
+                              sin_el;
+      orbit_clock_m = shared.orbit_clock.at(t, o.shared_error_origin_gps_ns, key ^ (1ULL << 63),
+                                            o.orbit_clock_error_m, o.shared_error_correlation_s);
     } else {
       SharedError& shared = m.shared[sat];
-      atmosphere_residual_m = shared.atmosphere.step(t, o.atmosphere_residual_m, o.shared_error_correlation_s, m.shared_rng) / sin_el;
-      orbit_clock_m = shared.orbit_clock.step(t, o.orbit_clock_error_m, o.shared_error_correlation_s, m.shared_rng);
+      atmosphere_residual_m =
+          shared.atmosphere.step(t, o.atmosphere_residual_m, o.shared_error_correlation_s, m.shared_rng) /
+          sin_el;
+      orbit_clock_m =
+          shared.orbit_clock.step(t, o.orbit_clock_error_m, o.shared_error_correlation_s, m.shared_rng);
     }
     const double elevation_weight = std::sin(10.0 * D2R) / sin_el;
-    const double mp_code_m = track.multipath_code.step(t, o.multipath_code_m * elevation_weight, o.multipath_correlation_s, rx.rng);
-    const double mp_phase_m = track.multipath_phase.step(t, o.multipath_phase_m * elevation_weight, o.multipath_correlation_s, rx.rng);
+    const double mp_code_m = track.multipath_code.step(t, o.multipath_code_m * elevation_weight,
+                                                       o.multipath_correlation_s, rx.rng);
+    const double mp_phase_m = track.multipath_phase.step(t, o.multipath_phase_m * elevation_weight,
+                                                         o.multipath_correlation_s, rx.rng);
     // Range rate along the line of sight, with both clock drifts, for the Doppler.
     const double range_rate_mps =
         los.dot(s->v_ecef_mps - v_ecef_mps) - CLIGHT * s->clock_drift_sps + CLIGHT * o.clock_drift_sps;
@@ -293,7 +305,8 @@ ObservationEpoch ObservableSimulator::observe(int receiver, GpsTimeNs t, const E
       sig.rtklib_code = freqs[f].code;
       sig.pseudorange_m = common_m + iono_m + mp_code_m + o.code_noise_zenith_m / sin_el * unit(rx.rng);
       const double phase_m = common_m - iono_m + mp_phase_m + o.phase_noise_zenith_m / sin_el * unit(rx.rng);
-      sig.carrier_phase_cycles = phase_m / lambda_m + static_cast<double>(track.ambiguity_cycles[static_cast<std::size_t>(f)]);
+      sig.carrier_phase_cycles =
+          phase_m / lambda_m + static_cast<double>(track.ambiguity_cycles[static_cast<std::size_t>(f)]);
       sig.doppler_hz = static_cast<float>(-range_rate_mps / lambda_m);
       // C/N0 from 35 dB-Hz at the horizon to 50 dB-Hz at zenith.
       sig.cn0_millidbhz = static_cast<std::uint16_t>(std::lround((35.0 + 15.0 * sin_el) * 1000.0));

@@ -27,7 +27,8 @@ inline int screen_epoch(obsd_t* obs, int n, std::uint64_t* rejected) {
     obsd_t& o = obs[i];
     bool any = false;
     for (int f = 0; f < NFREQ + NEXOBS; ++f) {
-      if (o.P[f] != 0.0 && (!std::isfinite(o.P[f]) || o.P[f] < kMinPseudorangeM || o.P[f] > kMaxPseudorangeM)) {
+      if (o.P[f] != 0.0 &&
+          (!std::isfinite(o.P[f]) || o.P[f] < kMinPseudorangeM || o.P[f] > kMaxPseudorangeM)) {
         o.P[f] = 0.0;
         ++*rejected;
       }

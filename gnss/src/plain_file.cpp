@@ -33,7 +33,8 @@ PlainFile::PlainFile(const std::string& path) : plain_(path) {
   const std::string name = std::filesystem::path(inner).filename().string();
   const auto dot = name.rfind('.');
   const std::string extension = dot == std::string::npos ? "" : name.substr(dot);
-  std::string pattern = (std::filesystem::temp_directory_path() / "coopnav-rinex-XXXXXX").string() + extension;
+  std::string pattern =
+      (std::filesystem::temp_directory_path() / "coopnav-rinex-XXXXXX").string() + extension;
   const int fd = ::mkstemps(pattern.data(), static_cast<int>(extension.size()));
   if (fd < 0) throw std::runtime_error("cannot create a temporary file to uncompress '" + path + "'");
   ::close(fd);

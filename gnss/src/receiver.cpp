@@ -21,13 +21,14 @@ struct ReceiverDecoder::Impl {
   DecoderCounters counters;
   GpsTimeNs last_epoch_ns = 0;
   bool have_epoch = false;
-  ObservationEpoch epoch;              // reused between epochs
-  std::vector<obsd_t> screened;        // reused between epochs
+  ObservationEpoch epoch;        // reused between epochs
+  std::vector<obsd_t> screened;  // reused between epochs
 
   Impl(ReceiverFormat f, std::uint8_t rcv) : format(f), receiver(rcv), screened(MAXOBS) {
     if (format == ReceiverFormat::ubx) {
       raw = std::make_unique<raw_t>();
-      if (!init_raw(raw.get(), STRFMT_UBX)) throw std::runtime_error("RTKLIB init_raw failed (out of memory)");
+      if (!init_raw(raw.get(), STRFMT_UBX))
+        throw std::runtime_error("RTKLIB init_raw failed (out of memory)");
     } else {
       rtcm = std::make_unique<rtcm_t>();
       if (!init_rtcm(rtcm.get())) throw std::runtime_error("RTKLIB init_rtcm failed (out of memory)");
@@ -63,7 +64,8 @@ struct ReceiverDecoder::Impl {
     if (raw) {  // UBX reports lock time per signal
       for (SatelliteObservation& sat : epoch.satellites) {
         const int s = rtk::to_rtklib_sat(sat.satellite);
-        for (int f = 0; f < kSignalSlots; ++f) sat.signals[static_cast<std::size_t>(f)].lock_time_s = raw->lockt[s - 1][f];
+        for (int f = 0; f < kSignalSlots; ++f)
+          sat.signals[static_cast<std::size_t>(f)].lock_time_s = raw->lockt[s - 1][f];
       }
     }
     last_epoch_ns = t;
@@ -107,11 +109,20 @@ struct ReceiverDecoder::Impl {
   // One RTKLIB decoder return code.
   void handle(int status) {
     switch (status) {
-      case -1: ++counters.decode_errors; break;
-      case 1: deliver_epoch(); break;
-      case 2: deliver_ephemeris(raw ? raw->ephsat : rtcm->ephsat, raw ? raw->ephset : rtcm->ephset); break;
-      case 9: deliver_ionosphere(); break;
-      default: break;  // 0: message incomplete; 3, 5, 10, ...: SBAS, station, SSR: not used here
+      case -1:
+        ++counters.decode_errors;
+        break;
+      case 1:
+        deliver_epoch();
+        break;
+      case 2:
+        deliver_ephemeris(raw ? raw->ephsat : rtcm->ephsat, raw ? raw->ephset : rtcm->ephset);
+        break;
+      case 9:
+        deliver_ionosphere();
+        break;
+      default:
+        break;  // 0: message incomplete; 3, 5, 10, ...: SBAS, station, SSR: not used here
     }
   }
 };
@@ -154,7 +165,8 @@ void ReceiverDecoder::decode_file(const std::string& path) {
   if (m.rtcm) {  // through feed(), which counts CRC failures input_rtcm3f() would hide
     std::vector<std::uint8_t> chunk(65536);
     std::size_t n = 0;
-    while ((n = std::fread(chunk.data(), 1, chunk.size(), f)) > 0) feed(std::span<const std::uint8_t>(chunk.data(), n));
+    while ((n = std::fread(chunk.data(), 1, chunk.size(), f)) > 0)
+      feed(std::span<const std::uint8_t>(chunk.data(), n));
     std::fclose(f);
     return;
   }

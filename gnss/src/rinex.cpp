@@ -6,8 +6,8 @@
 #include <stdexcept>
 #include <thread>
 
-#include "rtklib_convert.hpp"
 #include "plain_file.hpp"
+#include "rtklib_convert.hpp"
 
 namespace coopnav::gnss {
 namespace {

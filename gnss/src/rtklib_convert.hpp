@@ -43,13 +43,20 @@ inline GpsTimeNs from_gtime(gtime_t t) {
 
 inline int to_rtklib_system(Constellation c) {
   switch (c) {
-    case Constellation::gps: return SYS_GPS;
-    case Constellation::glonass: return SYS_GLO;
-    case Constellation::galileo: return SYS_GAL;
-    case Constellation::beidou: return SYS_CMP;
-    case Constellation::qzss: return SYS_QZS;
-    case Constellation::sbas: return SYS_SBS;
-    case Constellation::irnss: return SYS_IRN;
+    case Constellation::gps:
+      return SYS_GPS;
+    case Constellation::glonass:
+      return SYS_GLO;
+    case Constellation::galileo:
+      return SYS_GAL;
+    case Constellation::beidou:
+      return SYS_CMP;
+    case Constellation::qzss:
+      return SYS_QZS;
+    case Constellation::sbas:
+      return SYS_SBS;
+    case Constellation::irnss:
+      return SYS_IRN;
   }
   return SYS_NONE;
 }
@@ -60,14 +67,29 @@ inline int to_rtklib_sat(SatelliteId id) { return satno(to_rtklib_system(id.syst
 inline bool from_rtklib_sat(int sat, SatelliteId* id) {
   int prn = 0;
   switch (satsys(sat, &prn)) {
-    case SYS_GPS: id->system = Constellation::gps; break;
-    case SYS_GLO: id->system = Constellation::glonass; break;
-    case SYS_GAL: id->system = Constellation::galileo; break;
-    case SYS_CMP: id->system = Constellation::beidou; break;
-    case SYS_QZS: id->system = Constellation::qzss; break;
-    case SYS_SBS: id->system = Constellation::sbas; break;
-    case SYS_IRN: id->system = Constellation::irnss; break;
-    default: return false;
+    case SYS_GPS:
+      id->system = Constellation::gps;
+      break;
+    case SYS_GLO:
+      id->system = Constellation::glonass;
+      break;
+    case SYS_GAL:
+      id->system = Constellation::galileo;
+      break;
+    case SYS_CMP:
+      id->system = Constellation::beidou;
+      break;
+    case SYS_QZS:
+      id->system = Constellation::qzss;
+      break;
+    case SYS_SBS:
+      id->system = Constellation::sbas;
+      break;
+    case SYS_IRN:
+      id->system = Constellation::irnss;
+      break;
+    default:
+      return false;
   }
   id->prn = prn;
   return true;

@@ -1,7 +1,8 @@
+#include "coopnav/gnss/spp.hpp"
+
 #include <array>
 #include <cmath>
 
-#include "coopnav/gnss/spp.hpp"
 #include "navigation_data_impl.hpp"
 #include "observation_checks.hpp"
 #include "rtklib_convert.hpp"
@@ -13,8 +14,9 @@ namespace rtk {
 prcopt_t spp_options(const SppOptions& options) {
   prcopt_t opt = prcopt_default;
   opt.mode = PMODE_SINGLE;
-  opt.navsys = (options.gps ? SYS_GPS : 0) | (options.glonass ? SYS_GLO : 0) | (options.galileo ? SYS_GAL : 0) |
-               (options.beidou ? SYS_CMP : 0) | (options.qzss ? SYS_QZS : 0);
+  opt.navsys = (options.gps ? SYS_GPS : 0) | (options.glonass ? SYS_GLO : 0) |
+               (options.galileo ? SYS_GAL : 0) | (options.beidou ? SYS_CMP : 0) |
+               (options.qzss ? SYS_QZS : 0);
   opt.elmin = options.elevation_mask_deg * D2R;
   opt.ionoopt = IONOOPT_BRDC;  // Klobuchar from the broadcast message
   opt.tropopt = TROPOPT_SAAS;  // Saastamoinen with standard atmosphere

@@ -5,9 +5,9 @@
 #include "coopnav/gnss/spp.hpp"
 #include "navigation_data_impl.hpp"
 #include "observation_checks.hpp"
+#include "plain_file.hpp"
 #include "rtklib_convert.hpp"
 #include "spp_internal.hpp"
-#include "plain_file.hpp"
 
 namespace coopnav::gnss {
 namespace {

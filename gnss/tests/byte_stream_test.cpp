@@ -1,9 +1,10 @@
 // Receiver bytes over a TCP connection (loopback) and a serial line (a
 // pseudo-terminal pair) decode to the same epochs as the file.
-#include <gtest/gtest.h>
+#include "coopnav/gnss/byte_stream.hpp"
 
 #include <arpa/inet.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <termios.h>
@@ -15,15 +16,14 @@
 #include <thread>
 #include <vector>
 
-#include "coopnav/gnss/byte_stream.hpp"
 #include "coopnav/testing/data.hpp"
 
 namespace coopnav::gnss {
 namespace {
 
 std::optional<std::vector<std::uint8_t>> ubx_bytes() {
-  const auto path =
-      testing::data_file(testing::shared_data_dir(), "gnss/instinct_ublox_f9p/Spirent_F9P_static_15min_GE.ubx");
+  const auto path = testing::data_file(testing::shared_data_dir(),
+                                       "gnss/instinct_ublox_f9p/Spirent_F9P_static_15min_GE.ubx");
   if (!path) return std::nullopt;
   std::ifstream in(*path, std::ios::binary);
   return std::vector<std::uint8_t>{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
@@ -89,9 +89,7 @@ TEST(ByteStream, SerialLineGivesTheFileEpochs) {
   ASSERT_EQ(::tcsetattr(master, TCSANOW, &tio), 0);
   ByteStream stream = ByteStream::open_serial(slave, 115200);
   ReceiverDecoder decoder(ReceiverFormat::ubx);
-  std::thread sender([&] {
-    write_all(master, bytes->data(), bytes->size());
-  });
+  std::thread sender([&] { write_all(master, bytes->data(), bytes->size()); });
   // Stop once everything written has been decoded (a pseudo-terminal has no end-of-file while open).
   const std::uint64_t fed = pump(stream, decoder, [&] { return decoder.counters().bytes >= bytes->size(); });
   sender.join();
@@ -105,7 +103,7 @@ TEST(ByteStream, UnavailableSourcesAreClearErrors) {
   EXPECT_THROW(ByteStream::open_serial("/dev/null", 115200), std::runtime_error);  // not a terminal
   EXPECT_THROW(ByteStream::open_serial("/dev/null", 12345), std::runtime_error);   // no such baud rate
   EXPECT_THROW(ByteStream::open_file("/nonexistent/log.ubx"), std::runtime_error);
-  EXPECT_THROW(ByteStream::connect_tcp("127.0.0.1", 1), std::runtime_error);       // nothing listens
+  EXPECT_THROW(ByteStream::connect_tcp("127.0.0.1", 1), std::runtime_error);  // nothing listens
 }
 
 }  // namespace

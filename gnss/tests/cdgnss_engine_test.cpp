@@ -22,7 +22,7 @@ struct Pair {
 };
 
 const Pair* geonet() {
-  static const Pair* pair = [] () -> const Pair* {
+  static const Pair* pair = []() -> const Pair* {
     const auto dir = testing::rtklib_test_data_dir();
     const auto b = testing::data_file(dir, "rinex/07590920.05o");
     const auto r = testing::data_file(dir, "rinex/30400920.05o");
@@ -34,16 +34,18 @@ const Pair* geonet() {
   return pair;
 }
 
-#define REQUIRE_GEONET()                                                   \
-  const Pair* data = geonet();                                             \
-  COOPNAV_REQUIRE_DATA(data, "RTKLIB GEONET pair 0759/3040");              \
+#define REQUIRE_GEONET()                                                              \
+  const Pair* data = geonet();                                                        \
+  COOPNAV_REQUIRE_DATA(data, "RTKLIB GEONET pair 0759/3040");                         \
   const std::size_t n_epochs = std::min<std::size_t>(40, data->deputy.epochs.size()); \
   (void)n_epochs
 
 using Results = std::map<std::pair<DeputyId, GpsTimeNs>, CdgnssBaseline>;
 
 CdgnssEngine make_engine(const Pair& data, Results* out, CdgnssOptions options = {}) {
-  return CdgnssEngine(data.nav, options, [out](const CdgnssBaseline& b) { (*out)[{b.deputy, b.t_gps_ns}] = b; });
+  return CdgnssEngine(data.nav, options, [out](const CdgnssBaseline& b) {
+    (*out)[{b.deputy, b.t_gps_ns}] = b;
+  });
 }
 
 // Chief then deputy, epoch by epoch.
@@ -111,7 +113,7 @@ TEST(CdgnssEngine, DuplicateBackwardsAndMissingEpochsAreCounted) {
       engine.push_chief(data->chief.epochs[i]);
     }
     engine.push_deputy(7, data->deputy.epochs[i]);
-    engine.push_deputy(7, data->deputy.epochs[i]);                // sent twice
+    engine.push_deputy(7, data->deputy.epochs[i]);                 // sent twice
     if (i > 2) engine.push_deputy(7, data->deputy.epochs[i - 2]);  // a stale retransmission
   }
   engine.push_chief(data->chief.epochs[n_epochs - 1]);  // duplicate chief epoch
@@ -147,14 +149,25 @@ TEST(CdgnssEngine, NonFiniteAndAbsurdObservablesAreRemovedAndCounted) {
     SatelliteObservation garbage = deputy.satellites.front();
     garbage.satellite.prn = 32;
     for (auto& s : garbage.signals) {
-      if (s.pseudorange_m != 0.0) { s.pseudorange_m = std::numeric_limits<double>::quiet_NaN(); ++poisoned; }
-      if (s.carrier_phase_cycles != 0.0) { s.carrier_phase_cycles = std::numeric_limits<double>::infinity(); ++poisoned; }
-      if (s.doppler_hz != 0.0f) { s.doppler_hz = 1e9f; ++poisoned; }
+      if (s.pseudorange_m != 0.0) {
+        s.pseudorange_m = std::numeric_limits<double>::quiet_NaN();
+        ++poisoned;
+      }
+      if (s.carrier_phase_cycles != 0.0) {
+        s.carrier_phase_cycles = std::numeric_limits<double>::infinity();
+        ++poisoned;
+      }
+      if (s.doppler_hz != 0.0f) {
+        s.doppler_hz = 1e9f;
+        ++poisoned;
+      }
     }
     bool known = false;
     for (const auto& sat : deputy.satellites) known = known || sat.satellite == garbage.satellite;
-    if (!known) deputy.satellites.push_back(garbage);
-    else poisoned = 0;
+    if (!known)
+      deputy.satellites.push_back(garbage);
+    else
+      poisoned = 0;
     engine.push_chief(data->chief.epochs[i]);
     engine.push_deputy(1, deputy);
   }
@@ -262,7 +275,8 @@ TEST(Spp, PerEpochMatchesTheFileRun) {
   ObservationEpoch empty;
   EXPECT_FALSE(solve_spp(empty, data->nav).has_value());
   ObservationEpoch nan_epoch = data->chief.epochs[3];
-  for (auto& sat : nan_epoch.satellites) sat.signals[0].pseudorange_m = std::numeric_limits<double>::quiet_NaN();
+  for (auto& sat : nan_epoch.satellites)
+    sat.signals[0].pseudorange_m = std::numeric_limits<double>::quiet_NaN();
   EXPECT_FALSE(solve_spp(nan_epoch, data->nav).has_value());  // no valid L1 pseudorange left
 }
 

@@ -3,7 +3,9 @@
 // written to an rnx2rtkp configuration file. Per epoch the baselines agree to
 // under 1 mm; rnx2rtkp prints 0.1 mm.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <Eigen/LU>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -12,9 +14,6 @@
 #include <map>
 #include <sstream>
 #include <string>
-#include <unistd.h>
-
-#include <Eigen/LU>
 
 #include "coopnav/gnss/cdgnss.hpp"
 #include "coopnav/gnss/navigation_data.hpp"
@@ -27,8 +26,8 @@ namespace {
 
 struct ReferenceEpoch {
   Eigen::Vector3d enu_m;
-  Eigen::Vector3d sd_enu_m;   // sde sdn sdu
-  Eigen::Vector3d sd_cross_m; // sden sdnu sdue (signed square roots)
+  Eigen::Vector3d sd_enu_m;    // sde sdn sdu
+  Eigen::Vector3d sd_cross_m;  // sden sdnu sdue (signed square roots)
   int q = 0, ns = 0;
   double ratio = 0.0;
 };
@@ -38,19 +37,22 @@ bool have_rnx2rtkp() { return std::system("command -v rnx2rtkp > /dev/null 2>&1"
 // Runs rnx2rtkp with the engine's options spelled out as rnx2rtkp keys.
 std::map<GpsTimeNs, ReferenceEpoch> run_rnx2rtkp(const CdgnssOptions& o, const std::string& rover,
                                                  const std::string& base, const std::string& nav) {
-  const auto dir = std::filesystem::temp_directory_path() / ("coopnav_rnx2rtkp_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("coopnav_rnx2rtkp_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const auto conf = dir / "cdgnss.conf";
   const auto pos = dir / "cdgnss.pos";
   {
     std::ofstream c(conf);
     const char* mode = o.mode == CdgnssMode::moving_base ? "movingbase"
-                       : o.mode == CdgnssMode::kinematic ? "kinematic" : "static";
-    const char* ar = o.ambiguity_mode == AmbiguityMode::off            ? "off"
-                     : o.ambiguity_mode == AmbiguityMode::continuous   ? "continuous"
-                     : o.ambiguity_mode == AmbiguityMode::instantaneous ? "instantaneous" : "fix-and-hold";
-    const int navsys = (o.gps ? 1 : 0) | (o.glonass ? 4 : 0) | (o.galileo ? 8 : 0) | (o.qzss ? 16 : 0) |
-                       (o.beidou ? 32 : 0);
+                       : o.mode == CdgnssMode::kinematic ? "kinematic"
+                                                         : "static";
+    const char* ar = o.ambiguity_mode == AmbiguityMode::off             ? "off"
+                     : o.ambiguity_mode == AmbiguityMode::continuous    ? "continuous"
+                     : o.ambiguity_mode == AmbiguityMode::instantaneous ? "instantaneous"
+                                                                        : "fix-and-hold";
+    const int navsys =
+        (o.gps ? 1 : 0) | (o.glonass ? 4 : 0) | (o.galileo ? 8 : 0) | (o.qzss ? 16 : 0) | (o.beidou ? 32 : 0);
     c << "pos1-posmode=" << mode << "\n"
       << "pos1-frequency=" << (o.frequencies == 1 ? "l1" : "l1+2") << "\n"
       << "pos1-soltype=forward\n"
@@ -124,7 +126,8 @@ void compare_with_rnx2rtkp(CdgnssOptions options, const char* label) {
   // Interleave as two live streams would: chief then deputy per epoch.
   std::size_t ib = 0;
   for (const ObservationEpoch& r : rover.epochs) {
-    while (ib < base.epochs.size() && base.epochs[ib].t_gps_ns <= r.t_gps_ns) engine.push_chief(base.epochs[ib++]);
+    while (ib < base.epochs.size() && base.epochs[ib].t_gps_ns <= r.t_gps_ns)
+      engine.push_chief(base.epochs[ib++]);
     engine.push_deputy(3040, r);
   }
   while (ib < base.epochs.size()) engine.push_chief(base.epochs[ib++]);
@@ -132,11 +135,13 @@ void compare_with_rnx2rtkp(CdgnssOptions options, const char* label) {
   ASSERT_GT(reference.size(), 100u);
   {
     const DeputyHealth* h = engine.health(3040);
-    std::printf("%s: base %zu rover %zu epochs; received %llu solved %llu failed %llu unmatched %llu dup %llu back %llu rejected %llu\n",
-                label, base.epochs.size(), rover.epochs.size(), (unsigned long long)h->epochs_received,
-                (unsigned long long)h->epochs_solved, (unsigned long long)h->epochs_failed,
-                (unsigned long long)h->unmatched_epochs, (unsigned long long)h->duplicate_epochs,
-                (unsigned long long)h->backwards_epochs, (unsigned long long)h->rejected_signals);
+    std::printf(
+        "%s: base %zu rover %zu epochs; received %llu solved %llu failed %llu unmatched %llu dup %llu back "
+        "%llu rejected %llu\n",
+        label, base.epochs.size(), rover.epochs.size(), (unsigned long long)h->epochs_received,
+        (unsigned long long)h->epochs_solved, (unsigned long long)h->epochs_failed,
+        (unsigned long long)h->unmatched_epochs, (unsigned long long)h->duplicate_epochs,
+        (unsigned long long)h->backwards_epochs, (unsigned long long)h->rejected_signals);
   }
   for (const auto& [t, b] : ours) {
     if (!reference.count(t)) std::printf("only engine: %lld %s\n", (long long)t, to_string(b.status));
@@ -156,7 +161,9 @@ void compare_with_rnx2rtkp(CdgnssOptions options, const char* label) {
     const double diff = (enu - ref.enu_m).cwiseAbs().maxCoeff();
     max_diff_m = std::max(max_diff_m, diff);
     EXPECT_LT(diff, 1e-3) << label << " epoch " << t;
-    EXPECT_EQ(static_cast<int>(b.status == FixStatus::fixed ? 1 : b.status == FixStatus::float_ambiguities ? 2 : 5),
+    EXPECT_EQ(static_cast<int>(b.status == FixStatus::fixed               ? 1
+                               : b.status == FixStatus::float_ambiguities ? 2
+                                                                          : 5),
               ref.q);
     EXPECT_EQ(b.satellites, ref.ns);
     EXPECT_NEAR(b.ratio, ref.ratio, 0.051 + 1e-3 * ref.ratio);
@@ -164,7 +171,7 @@ void compare_with_rnx2rtkp(CdgnssOptions options, const char* label) {
     // (0.1 mm steps, so compared in m^2 with that rounding carried through).
     const Eigen::Matrix3d& C = b.cov_r_sd_ned_m2;
     const double ours_enu[6] = {C(1, 1), C(0, 0), C(2, 2), C(1, 0), -C(0, 2), -C(2, 1)};  // ee nn uu en nu ue
-    const double printed[6] = {ref.sd_enu_m.x(), ref.sd_enu_m.y(), ref.sd_enu_m.z(),
+    const double printed[6] = {ref.sd_enu_m.x(),   ref.sd_enu_m.y(),   ref.sd_enu_m.z(),
                                ref.sd_cross_m.x(), ref.sd_cross_m.y(), ref.sd_cross_m.z()};
     for (int k = 0; k < 6; ++k) {
       const double s = printed[k];
@@ -185,8 +192,10 @@ void compare_with_rnx2rtkp(CdgnssOptions options, const char* label) {
   const double fix_ratio = static_cast<double>(fixed) / static_cast<double>(reference.size());
   const DeputyHealth* h = engine.health(3040);
   ASSERT_NE(h, nullptr);
-  std::printf("%s: %zu epochs, max |engine - rnx2rtkp| %.2e m, max covariance difference %.2e m^2, fix ratio %.1f %%\n", label,
-              reference.size(), max_diff_m, max_sd_diff_m, 100.0 * fix_ratio);
+  std::printf(
+      "%s: %zu epochs, max |engine - rnx2rtkp| %.2e m, max covariance difference %.2e m^2, fix ratio %.1f "
+      "%%\n",
+      label, reference.size(), max_diff_m, max_sd_diff_m, 100.0 * fix_ratio);
   EXPECT_EQ(covariance_checked, 6 * static_cast<int>(reference.size()));
   EXPECT_GT(fix_ratio, 0.95);
   EXPECT_DOUBLE_EQ(h->fix_ratio(), fix_ratio);

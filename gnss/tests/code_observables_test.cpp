@@ -2,6 +2,8 @@
 // E5b, the broadcast Klobuchar model set on the navigation data): the corrected pseudoranges
 // against the geometry the simulator used, the Doppler range rate against the change of the
 // pseudorange, and each reason a satellite is refused.
+#include "coopnav/gnss/code_observables.hpp"
+
 #include <dlfcn.h>
 #include <gtest/gtest.h>
 
@@ -13,7 +15,6 @@
 #include <variant>
 #include <vector>
 
-#include "coopnav/gnss/code_observables.hpp"
 #include "coopnav/gnss/observable_simulator.hpp"
 #include "rtklib_abi.hpp"
 
@@ -21,7 +22,7 @@ namespace coopnav::gnss {
 namespace {
 
 const Eigen::Vector3d kReceiver_ecef_m(4157177.0658, 671230.4766, 4774767.0311);  // Stuttgart
-const GpsTimeNs kT0 = gps_time_from_week_tow(2244, 43200.0);                       // 12:00 GPST
+const GpsTimeNs kT0 = gps_time_from_week_tow(2244, 43200.0);                      // 12:00 GPST
 // Observations a minute after the constellation's first ephemerides (a Galileo record is not
 // used before its reference time).
 const GpsTimeNs kEpoch = kT0 + 60 * kNsPerSecond;
@@ -58,7 +59,9 @@ std::vector<double> residuals_above(const std::vector<CodeObservable>& obs, doub
     double azel[2];
     satazel(pos, e.data(), azel);
     if (azel[1] < min_elevation_deg * D2R) continue;
-    const double sagnac_m = OMGE / CLIGHT * (o.r_sat_ecef_m.x() * kReceiver_ecef_m.y() - o.r_sat_ecef_m.y() * kReceiver_ecef_m.x());
+    const double sagnac_m =
+        OMGE / CLIGHT *
+        (o.r_sat_ecef_m.x() * kReceiver_ecef_m.y() - o.r_sat_ecef_m.y() * kReceiver_ecef_m.x());
     gtime_t t{};
     r.push_back(o.pseudorange_m - d.norm() - sagnac_m + o.sat_clock_bias_m - tropmodel(t, pos, azel, 0.7));
   }
@@ -87,7 +90,8 @@ TEST(CodeObservables, IonosphereFreeAndBroadcastModelRemoveTheIonosphere) {
   CodeObservableRejects rejects;
   const auto iono_free = code_observables(e2, nav, kReceiver_ecef_m, o, rejects);
   const auto modelled = code_observables(e1, nav, kReceiver_ecef_m, o, rejects);
-  const auto uncorrected = code_observables(e1, nav, Eigen::Vector3d::Zero(), o, rejects);  // no position: no model
+  const auto uncorrected =
+      code_observables(e1, nav, Eigen::Vector3d::Zero(), o, rejects);  // no position: no model
   EXPECT_EQ(rejects.total(), 0u);
   ASSERT_GE(iono_free.size(), 8u);
   ASSERT_EQ(modelled.size(), iono_free.size());
@@ -101,8 +105,10 @@ TEST(CodeObservables, IonosphereFreeAndBroadcastModelRemoveTheIonosphere) {
   const double spread_iono_free = max_abs(residuals_above(iono_free, 15.0));
   const double spread_modelled = max_abs(residuals_above(modelled, 15.0));
   const double spread_uncorrected = max_abs(residuals_above(uncorrected, 15.0));
-  std::printf("largest residual about the common clock: ionosphere-free %.3f m, broadcast model %.3f m, uncorrected %.3f m\n",
-              spread_iono_free, spread_modelled, spread_uncorrected);
+  std::printf(
+      "largest residual about the common clock: ionosphere-free %.3f m, broadcast model %.3f m, uncorrected "
+      "%.3f m\n",
+      spread_iono_free, spread_modelled, spread_uncorrected);
   EXPECT_LT(spread_iono_free, 1.5);  // 0.05 m / sin(el) noise and multipath, ~3x through the combination
   EXPECT_LT(spread_modelled, 0.5);
   EXPECT_GT(spread_uncorrected, 2.0 * spread_modelled + 0.5);
@@ -117,9 +123,11 @@ TEST(CodeObservables, DopplerRangeRateFollowsThePseudorange) {
   const int rx = sim.add_receiver(3);
   const Eigen::Vector3d v_ecef_mps(0.0, 10.0, 0.0);  // 10 m/s, roughly east
   CodeObservableRejects rejects;
-  const auto a = code_observables(sim.observe(rx, kEpoch, kReceiver_ecef_m, v_ecef_mps), nav, kReceiver_ecef_m, {}, rejects);
-  const auto b = code_observables(sim.observe(rx, kEpoch + kNsPerSecond, kReceiver_ecef_m + v_ecef_mps, v_ecef_mps), nav,
-                                  kReceiver_ecef_m + v_ecef_mps, {}, rejects);
+  const auto a = code_observables(sim.observe(rx, kEpoch, kReceiver_ecef_m, v_ecef_mps), nav,
+                                  kReceiver_ecef_m, {}, rejects);
+  const auto b =
+      code_observables(sim.observe(rx, kEpoch + kNsPerSecond, kReceiver_ecef_m + v_ecef_mps, v_ecef_mps), nav,
+                       kReceiver_ecef_m + v_ecef_mps, {}, rejects);
   int compared = 0;
   for (const auto& x : a)
     for (const auto& y : b) {
@@ -128,7 +136,8 @@ TEST(CodeObservables, DopplerRangeRateFollowsThePseudorange) {
       const double mean_rate = 0.5 * (x.range_rate_mps + y.range_rate_mps);
       // The change over 1 s against the mean of the end points' Doppler: the range acceleration's
       // curvature, the noise and the ionosphere's change stay within 0.2 m/s.
-      EXPECT_NEAR(y.pseudorange_m + y.ionosphere_delay_m - x.pseudorange_m - x.ionosphere_delay_m, mean_rate, 0.2)
+      EXPECT_NEAR(y.pseudorange_m + y.ionosphere_delay_m - x.pseudorange_m - x.ionosphere_delay_m, mean_rate,
+                  0.2)
           << to_string(x.satellite);
       ++compared;
     }
@@ -169,8 +178,10 @@ TEST(CodeObservables, RefusedSatellitesAreCountedByReason) {
 TEST(CodeObservables, GroupDelayOnOneBandAndUnhealthySatellites) {
   const NavigationData nav = nav_with_klobuchar();
   ObservableSimulator single(nav, quiet_options(false)), dual(nav, quiet_options(true));
-  const ObservationEpoch e1 = single.observe(single.add_receiver(9), kEpoch, kReceiver_ecef_m, Eigen::Vector3d::Zero());
-  const ObservationEpoch e2 = dual.observe(dual.add_receiver(9), kEpoch, kReceiver_ecef_m, Eigen::Vector3d::Zero());
+  const ObservationEpoch e1 =
+      single.observe(single.add_receiver(9), kEpoch, kReceiver_ecef_m, Eigen::Vector3d::Zero());
+  const ObservationEpoch e2 =
+      dual.observe(dual.add_receiver(9), kEpoch, kReceiver_ecef_m, Eigen::Vector3d::Zero());
   CodeObservableRejects rejects;
   const auto plain = code_observables(e1, nav, kReceiver_ecef_m, {}, rejects);
   ASSERT_GE(plain.size(), 3u);

@@ -1,6 +1,8 @@
 // Satellite positions from RTKLIB against an independent implementation of the
 // GPS broadcast orbit equations (IS-GPS-200, 20.3.3.4.3) on the same record of
 // the GEONET navigation file.
+#include "coopnav/gnss/navigation_data.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,13 +11,12 @@
 #include <string>
 #include <vector>
 
-#include "coopnav/gnss/navigation_data.hpp"
 #include "coopnav/testing/data.hpp"
 
 namespace coopnav::gnss {
 namespace {
 
-constexpr double kMuGps = 3.986005e14;             // m^3/s^2, IS-GPS-200
+constexpr double kMuGps = 3.986005e14;              // m^3/s^2, IS-GPS-200
 constexpr double kOmegaEarthGps = 7.2921151467e-5;  // rad/s
 constexpr double kC = 299792458.0;
 
@@ -46,9 +47,10 @@ struct Kepler {
 
 Kepler parse(const std::vector<double>& v) {
   if (v.size() < 22) throw std::runtime_error("short ephemeris record");
-  // v: af0 af1 af2 | iode crs dn m0 | cuc e cus sqrtA | toe cic OMEGA0 cis | i0 crc omega OMEGADOT | idot l2 week
-  return Kepler{v[0], v[1], v[2], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12], v[13], v[14],
-                v[15], v[16], v[17], v[18], v[19], v[21]};
+  // v: af0 af1 af2 | iode crs dn m0 | cuc e cus sqrtA | toe cic OMEGA0 cis | i0 crc omega OMEGADOT | idot l2
+  // week
+  return Kepler{v[0],  v[1],  v[2],  v[4],  v[5],  v[6],  v[7],  v[8],  v[9],  v[10],
+                v[11], v[12], v[13], v[14], v[15], v[16], v[17], v[18], v[19], v[21]};
 }
 
 // Position (ECEF, m) and clock (s, with the relativistic correction) at GPS time of week t.
@@ -71,7 +73,8 @@ void broadcast_orbit(const Kepler& k, double t, double xyz[3], double* clock) {
   xyz[1] = xp * std::sin(om) + yp * std::cos(ik) * std::cos(om);
   xyz[2] = yp * std::sin(ik);
   const double dt = tk;  // toc == toe for these records
-  *clock = k.af0 + k.af1 * dt + k.af2 * dt * dt - 2.0 * std::sqrt(kMuGps * a) * k.e * std::sin(ek) / (kC * kC);
+  *clock =
+      k.af0 + k.af1 * dt + k.af2 * dt * dt - 2.0 * std::sqrt(kMuGps * a) * k.e * std::sin(ek) / (kC * kC);
 }
 
 TEST(NavigationData, BroadcastOrbitMatchesIndependentEquations) {
@@ -86,8 +89,8 @@ TEST(NavigationData, BroadcastOrbitMatchesIndependentEquations) {
     const double tow = k.toe + offset_s;
     double expected[3], expected_clock;
     broadcast_orbit(k, tow, expected, &expected_clock);
-    const auto state = nav.satellite_state({Constellation::gps, prn},
-                                           gps_time_from_week_tow(static_cast<int>(k.week), tow));
+    const auto state =
+        nav.satellite_state({Constellation::gps, prn}, gps_time_from_week_tow(static_cast<int>(k.week), tow));
     ASSERT_TRUE(state.has_value()) << "no state for G" << prn;
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(state->r_ecef_m[i], expected[i], 1e-3) << "axis " << i;
     EXPECT_NEAR(state->clock_bias_s, expected_clock, 1e-12);
@@ -103,7 +106,8 @@ TEST(NavigationData, NoEphemerisGivesNoState) {
   const NavigationData nav = NavigationData::from_rinex(nav_path->string());
   // Ten days after the file: no ephemeris is valid.
   EXPECT_FALSE(nav.satellite_state({Constellation::gps, 1}, gps_time_from_week_tow(1318, 0.0)).has_value());
-  EXPECT_FALSE(nav.satellite_state({Constellation::galileo, 1}, gps_time_from_week_tow(1316, 525600.0)).has_value());
+  EXPECT_FALSE(
+      nav.satellite_state({Constellation::galileo, 1}, gps_time_from_week_tow(1316, 525600.0)).has_value());
 }
 
 TEST(NavigationData, IonosphereUtcParametersAreReadSetAndRefused) {

@@ -1,6 +1,8 @@
 // Simulated observables through the CDGNSS engine: chief and deputy about 100 m
 // apart, both moving, 5 Hz, GPS + Galileo L1/E1, broadcast orbits of the
 // Spirent navigation files. The fixed baseline against the simulated truth.
+#include "coopnav/gnss/observable_simulator.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,7 +12,6 @@
 #include <vector>
 
 #include "coopnav/gnss/cdgnss.hpp"
-#include "coopnav/gnss/observable_simulator.hpp"
 #include "coopnav/testing/data.hpp"
 
 namespace coopnav::gnss {
@@ -91,8 +92,8 @@ TEST(ObservableSimulator, FormationBaselineFixesToCentimetres) {
   const auto dir = testing::data_file(testing::shared_data_dir(), "gnss/instinct_spirent_rtk");
   COOPNAV_REQUIRE_DATA(dir, "Spirent navigation files (../shared/data/gnss/instinct_spirent_rtk)");
   const GalileoSelection fnav(GalileoMessage::fnav);
-  NavigationData nav = NavigationData::from_rinex(
-      std::vector<std::string>{(*dir / "RINEX_GN_Spirent.23N").string(), (*dir / "RINEX_EN_Spirent.23L").string()});
+  NavigationData nav = NavigationData::from_rinex(std::vector<std::string>{
+      (*dir / "RINEX_GN_Spirent.23N").string(), (*dir / "RINEX_EN_Spirent.23L").string()});
   nav.clamp_galileo_accuracy();
 
   for (bool events : {false, true}) {
@@ -116,11 +117,12 @@ TEST(ObservableSimulator, FormationBaselineFixesToCentimetres) {
     }
     ASSERT_GT(fixed, 100);
     const double rms_h = std::sqrt(h2 / fixed), rms_v = std::sqrt(v2 / fixed);
-    std::printf("simulated %s: %zu solutions, %d fixed, first fix after %.1f s, RMS horizontal %.1f mm, vertical "
-                "%.1f mm, resets %llu%s\n",
-                events ? "with slip + 30 s outage" : "clean", run.baselines.size(), fixed, run.first_fix_s,
-                1e3 * rms_h, 1e3 * rms_v, static_cast<unsigned long long>(run.health.resets),
-                events ? (", re-fix " + std::to_string(refix_s) + " s after the outage").c_str() : "");
+    std::printf(
+        "simulated %s: %zu solutions, %d fixed, first fix after %.1f s, RMS horizontal %.1f mm, vertical "
+        "%.1f mm, resets %llu%s\n",
+        events ? "with slip + 30 s outage" : "clean", run.baselines.size(), fixed, run.first_fix_s,
+        1e3 * rms_h, 1e3 * rms_v, static_cast<unsigned long long>(run.health.resets),
+        events ? (", re-fix " + std::to_string(refix_s) + " s after the outage").c_str() : "");
     EXPECT_GE(run.first_fix_s, 0.0);
     EXPECT_LT(run.first_fix_s, 60.0);
     EXPECT_LT(rms_h, 0.02);
@@ -142,13 +144,13 @@ TEST(ObservableSimulator, TwentyDeputiesFixAndHalfLeave) {
   const auto dir = testing::data_file(testing::shared_data_dir(), "gnss/instinct_spirent_rtk");
   COOPNAV_REQUIRE_DATA(dir, "Spirent navigation files (../shared/data/gnss/instinct_spirent_rtk)");
   const GalileoSelection fnav(GalileoMessage::fnav);
-  NavigationData nav = NavigationData::from_rinex(
-      std::vector<std::string>{(*dir / "RINEX_GN_Spirent.23N").string(), (*dir / "RINEX_EN_Spirent.23L").string()});
+  NavigationData nav = NavigationData::from_rinex(std::vector<std::string>{
+      (*dir / "RINEX_GN_Spirent.23N").string(), (*dir / "RINEX_EN_Spirent.23L").string()});
   nav.clamp_galileo_accuracy();
 
   constexpr int kDeputies = 20;
-  constexpr int kEpochs = 5 * 60;         // 60 s at 5 Hz
-  constexpr int kLeaveEpoch = 5 * 20;     // the even-numbered deputies leave after 20 s
+  constexpr int kEpochs = 5 * 60;      // 60 s at 5 Hz
+  constexpr int kLeaveEpoch = 5 * 20;  // the even-numbered deputies leave after 20 s
   ObservableSimOptions o;
   o.seed = 23;
   ObservableSimulator sim(nav, o);
@@ -221,8 +223,9 @@ TEST(ObservableSimulator, TwentyDeputiesFixAndHalfLeave) {
       }
       Eigen::Vector3d offset_v_ned;
       truth_ned[id] = offset(i, now_s, &offset_v_ned);  // r_s->d, NED at the chief (< 1e-4 rad off)
-      last_epoch[id] = sim.observe(deputy_rx[static_cast<std::size_t>(i)], t, start + C * (chief_ned + truth_ned[id]),
-                                   C * (chief_v_ned + offset_v_ned), 1);
+      last_epoch[id] =
+          sim.observe(deputy_rx[static_cast<std::size_t>(i)], t, start + C * (chief_ned + truth_ned[id]),
+                      C * (chief_v_ned + offset_v_ned), 1);
       ASSERT_TRUE(engine.push_deputy(id, last_epoch[id]));
     }
   }
@@ -263,9 +266,10 @@ TEST(ObservableSimulator, TwentyDeputiesFixAndHalfLeave) {
     worst_first_fix_s = std::max(worst_first_fix_s, d.first_fix_s);
     total_fixed += static_cast<int>(d.err_fixed_ned.size());
   }
-  std::printf("20 deputies, 10 leave at 20 s: %d fixed solutions, latest first fix %.1f s, worst RMS horizontal "
-              "%.1f mm, vertical %.1f mm\n",
-              total_fixed, worst_first_fix_s, 1e3 * worst_h, 1e3 * worst_v);
+  std::printf(
+      "20 deputies, 10 leave at 20 s: %d fixed solutions, latest first fix %.1f s, worst RMS horizontal "
+      "%.1f mm, vertical %.1f mm\n",
+      total_fixed, worst_first_fix_s, 1e3 * worst_h, 1e3 * worst_v);
 }
 
 TEST(ObservableSimulator, NominalConstellationNeedsNoFiles) {
@@ -307,15 +311,16 @@ TEST(ObservableSimulator, DeterministicForASeed) {
     o.second_frequency = true;
     ObservableSimulator sim(nav, o);
     const int rx = sim.add_receiver();
-    return sim.observe(rx, gps_time_from_week_tow(2244, 36100.0), Eigen::Vector3d(4157177.0658, 671230.4766, 4774767.0311),
-                       Eigen::Vector3d::Zero());
+    return sim.observe(rx, gps_time_from_week_tow(2244, 36100.0),
+                       Eigen::Vector3d(4157177.0658, 671230.4766, 4774767.0311), Eigen::Vector3d::Zero());
   };
   const ObservationEpoch a = one(5), b = one(5), c = one(6);
   ASSERT_GE(a.satellites.size(), 5u);
   ASSERT_EQ(a.satellites.size(), b.satellites.size());
   for (std::size_t i = 0; i < a.satellites.size(); ++i) {
     EXPECT_EQ(a.satellites[i].signals[0].pseudorange_m, b.satellites[i].signals[0].pseudorange_m);
-    EXPECT_EQ(a.satellites[i].signals[1].carrier_phase_cycles, b.satellites[i].signals[1].carrier_phase_cycles);
+    EXPECT_EQ(a.satellites[i].signals[1].carrier_phase_cycles,
+              b.satellites[i].signals[1].carrier_phase_cycles);
     EXPECT_NE(a.satellites[i].signals[0].pseudorange_m, c.satellites[i].signals[0].pseudorange_m);
     EXPECT_EQ(a.satellites[i].signals[1].rtklib_code, 20);  // GPS L2 P(Y) (CODE_L2W)
     EXPECT_GT(a.satellites[i].signals[0].cn0_dbhz(), 35.0);
@@ -350,9 +355,10 @@ TEST(ObservableSimulator, SharedErrorsKeyedByTimeAgreeAcrossSimulators) {
   ASSERT_EQ(c.satellites.size(), d.satellites.size());
   double max_keyed = 0.0, max_call_order = 0.0;
   for (std::size_t i = 0; i < a.satellites.size(); ++i) {
-    max_keyed = std::max(max_keyed, std::abs(a.satellites[i].signals[0].pseudorange_m - b.satellites[i].signals[0].pseudorange_m));
-    max_call_order =
-        std::max(max_call_order, std::abs(c.satellites[i].signals[0].pseudorange_m - d.satellites[i].signals[0].pseudorange_m));
+    max_keyed = std::max(max_keyed, std::abs(a.satellites[i].signals[0].pseudorange_m -
+                                             b.satellites[i].signals[0].pseudorange_m));
+    max_call_order = std::max(max_call_order, std::abs(c.satellites[i].signals[0].pseudorange_m -
+                                                       d.satellites[i].signals[0].pseudorange_m));
   }
   EXPECT_LT(max_keyed, 1e-6);
   EXPECT_GT(max_call_order, 1e-3);

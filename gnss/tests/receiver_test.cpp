@@ -1,6 +1,8 @@
 // RTKLIB's UBX and RTCM 3 decoders behind ReceiverDecoder, on a real u-blox
 // ZED-F9P log (Spirent-simulated GPS + Galileo, 15 min static, 1644 RXM-RAWX and
 // 6702 RXM-SFRBX messages), and on random, truncated and corrupted bytes.
+#include "coopnav/gnss/receiver.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,7 +11,6 @@
 #include <random>
 #include <vector>
 
-#include "coopnav/gnss/receiver.hpp"
 #include "coopnav/gnss/spp.hpp"
 #include "coopnav/testing/data.hpp"
 
@@ -17,7 +18,8 @@ namespace coopnav::gnss {
 namespace {
 
 std::optional<std::filesystem::path> ubx_log() {
-  return testing::data_file(testing::shared_data_dir(), "gnss/instinct_ublox_f9p/Spirent_F9P_static_15min_GE.ubx");
+  return testing::data_file(testing::shared_data_dir(),
+                            "gnss/instinct_ublox_f9p/Spirent_F9P_static_15min_GE.ubx");
 }
 
 std::vector<std::uint8_t> read_bytes(const std::filesystem::path& path) {
@@ -77,8 +79,9 @@ bool same_epoch(const ObservationEpoch& a, const ObservationEpoch& b) {
       const auto& s = x.signals[static_cast<std::size_t>(f)];
       const auto& t = y.signals[static_cast<std::size_t>(f)];
       if (s.pseudorange_m != t.pseudorange_m || s.carrier_phase_cycles != t.carrier_phase_cycles ||
-          s.doppler_hz != t.doppler_hz || s.cn0_millidbhz != t.cn0_millidbhz || s.loss_of_lock != t.loss_of_lock ||
-          s.rtklib_code != t.rtklib_code || s.lock_time_s != t.lock_time_s) {
+          s.doppler_hz != t.doppler_hz || s.cn0_millidbhz != t.cn0_millidbhz ||
+          s.loss_of_lock != t.loss_of_lock || s.rtklib_code != t.rtklib_code ||
+          s.lock_time_s != t.lock_time_s) {
         return false;
       }
     }
@@ -110,10 +113,11 @@ TEST(UbxDecoder, F9pLogGivesTheExpectedEpochsAndSatellites) {
     }
   }
   const double per_epoch = satellites / static_cast<double>(out.epochs.size());
-  std::printf("UBX F9P: %zu epochs, %.2f satellites per epoch (GPS %d, Galileo %d records), %zu ephemerides, "
-              "%llu decode errors\n",
-              out.epochs.size(), per_epoch, gps, galileo, out.ephemerides,
-              static_cast<unsigned long long>(c.decode_errors));
+  std::printf(
+      "UBX F9P: %zu epochs, %.2f satellites per epoch (GPS %d, Galileo %d records), %zu ephemerides, "
+      "%llu decode errors\n",
+      out.epochs.size(), per_epoch, gps, galileo, out.ephemerides,
+      static_cast<unsigned long long>(c.decode_errors));
   EXPECT_EQ(static_cast<std::size_t>(satellites), expected.l1_e1_signals);  // one L1/E1 signal per satellite
   EXPECT_GT(per_epoch, 12.0);
   EXPECT_GT(gps, 0);
@@ -151,7 +155,8 @@ TEST(UbxDecoder, ByteByByteStreamingEqualsFileReading) {
     at += piece;
   }
   ASSERT_EQ(a.epochs.size(), b.epochs.size());
-  for (std::size_t i = 0; i < a.epochs.size(); ++i) ASSERT_TRUE(same_epoch(a.epochs[i], b.epochs[i])) << "epoch " << i;
+  for (std::size_t i = 0; i < a.epochs.size(); ++i)
+    ASSERT_TRUE(same_epoch(a.epochs[i], b.epochs[i])) << "epoch " << i;
   EXPECT_EQ(a.ephemerides, b.ephemerides);
   EXPECT_EQ(from_file.counters().bytes, streamed.counters().bytes);
   EXPECT_EQ(from_file.navigation().ephemeris_count(), streamed.navigation().ephemeris_count());
@@ -178,10 +183,11 @@ TEST(UbxDecoder, SppSolvesTheF9pEpochs) {
   const double scatter = std::sqrt(scatter2 / static_cast<double>(fixes.size()));
   const SppFix& last = fixes.back();
   std::printf("UBX F9P SPP: %zu/%zu epochs, lat %.6f lon %.6f h %.1f m, 3D scatter %.2f m\n", fixes.size(),
-              out.epochs.size(), last.lat_rad * 180 / M_PI, last.lon_rad * 180 / M_PI, last.height_m, scatter);
+              out.epochs.size(), last.lat_rad * 180 / M_PI, last.lon_rad * 180 / M_PI, last.height_m,
+              scatter);
   EXPECT_GT(mean.norm(), 6.3e6);  // on the Earth's surface
   EXPECT_LT(mean.norm(), 6.4e6);
-  EXPECT_LT(scatter, 10.0);      // a static receiver
+  EXPECT_LT(scatter, 10.0);  // a static receiver
   EXPECT_GE(last.satellites_used, 5);
 }
 
@@ -218,7 +224,7 @@ TEST(UbxDecoder, CorruptedAndTruncatedLogLosesOnlyTheDamagedMessages) {
               out.epochs.size(), static_cast<unsigned long long>(c.decode_errors),
               static_cast<unsigned long long>(c.backwards_epochs),
               static_cast<unsigned long long>(c.rejected_signals));
-  EXPECT_GT(c.decode_errors, 50u);   // checksums catch the flipped bytes
+  EXPECT_GT(c.decode_errors, 50u);  // checksums catch the flipped bytes
   const std::size_t clean_epochs = census(clean).epochs_with_measurements;
   EXPECT_GT(out.epochs.size(), clean_epochs - 200);  // at most one epoch per flipped byte
   EXPECT_LT(out.epochs.size(), clean_epochs);

@@ -27,8 +27,8 @@ struct Encoder {
 };
 
 TEST(Rtcm3Decoder, F9pObservationsSurviveEncodingAndStreaming) {
-  const auto path =
-      testing::data_file(testing::shared_data_dir(), "gnss/instinct_ublox_f9p/Spirent_F9P_static_15min_GE.ubx");
+  const auto path = testing::data_file(testing::shared_data_dir(),
+                                       "gnss/instinct_ublox_f9p/Spirent_F9P_static_15min_GE.ubx");
   COOPNAV_REQUIRE_DATA(path, "u-blox F9P UBX log");
   ReceiverDecoder ubx(ReceiverFormat::ubx);
   std::vector<ObservationEpoch> source;
@@ -92,8 +92,8 @@ TEST(Rtcm3Decoder, F9pObservationsSurviveEncodingAndStreaming) {
       EXPECT_NEAR(s.signals[0].cn0_dbhz(), it->second->signals[0].cn0_dbhz(), 0.07);
     }
   }
-  std::printf("RTCM3: %zu epochs, %zu ephemerides, %zu bytes, worst pseudorange difference %.4f m\n", decoded.size(),
-              decoded_ephemerides, enc->bytes.size(), worst_range_m);
+  std::printf("RTCM3: %zu epochs, %zu ephemerides, %zu bytes, worst pseudorange difference %.4f m\n",
+              decoded.size(), decoded_ephemerides, enc->bytes.size(), worst_range_m);
   EXPECT_LT(worst_range_m, 0.01);
 
   // The same stream with bytes flipped: CRC failures are counted.

@@ -120,7 +120,8 @@ void expect_same_eph(const eph_t& a, const eph_t& b) {
   expect_same_time(a.ttr, b.ttr);
   const double* da = &a.A;
   const double* db = &b.A;
-  // A .. ndot are contiguous doubles: A e i0 OMG0 omg M0 deln OMGd idot crc crs cuc cus cic cis toes fit f0 f1 f2 tgd[6] Adot ndot
+  // A .. ndot are contiguous doubles: A e i0 OMG0 omg M0 deln OMGd idot crc crs cuc cus cic cis toes fit f0
+  // f1 f2 tgd[6] Adot ndot
   const std::size_t count = static_cast<std::size_t>(&a.ndot - &a.A) + 1;
   ASSERT_EQ(count, 28u);
   EXPECT_EQ(std::memcmp(da, db, count * sizeof(double)), 0);
@@ -187,7 +188,8 @@ TEST(RtklibRoundTrip, GlonassEphemeridesSurviveBothWays) {
 }
 
 TEST(RtklibRoundTrip, GpsTimeThroughGtime) {
-  for (GpsTimeNs t : {GpsTimeNs{0}, gps_time_from_week_tow(1316, 0.000000001), gps_time_from_week_tow(2300, 604799.999999999)}) {
+  for (GpsTimeNs t : {GpsTimeNs{0}, gps_time_from_week_tow(1316, 0.000000001),
+                      gps_time_from_week_tow(2300, 604799.999999999)}) {
     EXPECT_EQ(rtk::from_gtime(rtk::to_gtime(t)), t);
   }
 }

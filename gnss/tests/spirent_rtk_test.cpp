@@ -3,11 +3,11 @@
 // engine's baselines against the simulator's 10 Hz truth, interpolated to the
 // solution times, as RMS per NED axis.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
-#include <sys/wait.h>
-#include <unistd.h>
 #include <fstream>
 #include <sstream>
 #include <vector>
@@ -96,7 +96,7 @@ void run_against_truth(CdgnssMode mode, const char* label) {
     const double lon = std::atan2(b.r_chief_ecef_m.y(), b.r_chief_ecef_m.x());
     Eigen::Matrix3d C_ne;
     C_ne << -std::sin(lat) * std::cos(lon), -std::sin(lat) * std::sin(lon), std::cos(lat),  //
-        -std::sin(lon), std::cos(lon), 0.0,                                                  //
+        -std::sin(lon), std::cos(lon), 0.0,                                                 //
         -std::cos(lat) * std::cos(lon), -std::cos(lat) * std::sin(lon), -std::sin(lat);
     sum_sq += (C_ne * err_ecef).cwiseAbs2();
     max_range_m = std::max(max_range_m, true_r_sd_ecef.norm());
@@ -106,22 +106,26 @@ void run_against_truth(CdgnssMode mode, const char* label) {
   ASSERT_GT(compared, 580);
   // The chief's own fix: SPP of its observations in moving base, the given position otherwise.
   double chief_error_m = 0.0;
-  for (const CdgnssBaseline& b : run.baselines) chief_error_m = std::max(chief_error_m, (b.r_chief_ecef_m - kBaseEcefM).norm());
+  for (const CdgnssBaseline& b : run.baselines)
+    chief_error_m = std::max(chief_error_m, (b.r_chief_ecef_m - kBaseEcefM).norm());
   std::printf("Spirent %s: chief position error at most %.2f m\n", label, chief_error_m);
   EXPECT_LT(chief_error_m, mode == CdgnssMode::moving_base ? 10.0 : 1e-3);
   const Eigen::Vector3d rms = (sum_sq / compared).cwiseSqrt();
   const double fix_ratio = static_cast<double>(fixed) / static_cast<double>(run.baselines.size());
-  std::printf("Spirent %s: %d fixed epochs vs truth, fix ratio %.1f %%, RMS N %.2f E %.2f D %.2f mm, "
-              "max range %.1f m, Galileo in %d epochs\n",
-              label, compared, 100.0 * fix_ratio, 1e3 * rms.x(), 1e3 * rms.y(), 1e3 * rms.z(), max_range_m,
-              galileo_used);
+  std::printf(
+      "Spirent %s: %d fixed epochs vs truth, fix ratio %.1f %%, RMS N %.2f E %.2f D %.2f mm, "
+      "max range %.1f m, Galileo in %d epochs\n",
+      label, compared, 100.0 * fix_ratio, 1e3 * rms.x(), 1e3 * rms.y(), 1e3 * rms.z(), max_range_m,
+      galileo_used);
   EXPECT_GT(fix_ratio, 0.99);
-  EXPECT_GT(max_range_m, 50.0);            // the rose figure really moves the rover
-  EXPECT_GT(galileo_used, compared - 5);   // both pitfalls handled: Galileo satellites used
+  EXPECT_GT(max_range_m, 50.0);           // the rose figure really moves the rover
+  EXPECT_GT(galileo_used, compared - 5);  // both pitfalls handled: Galileo satellites used
   for (int axis = 0; axis < 3; ++axis) EXPECT_LT(rms[axis], 0.005) << "axis " << axis;  // millimetres
 }
 
-TEST(SpirentRtk, MovingBaseBaselineAgainstTruth) { run_against_truth(CdgnssMode::moving_base, "moving-base"); }
+TEST(SpirentRtk, MovingBaseBaselineAgainstTruth) {
+  run_against_truth(CdgnssMode::moving_base, "moving-base");
+}
 
 TEST(SpirentRtk, KinematicBaselineAgainstTruth) { run_against_truth(CdgnssMode::kinematic, "kinematic"); }
 
@@ -159,7 +163,8 @@ TEST(CompressedRinex, ParallelReadersEachReadTheWholeFile) {
     bad_reads += WEXITSTATUS(status);
   }
   EXPECT_EQ(bad_reads, 0);
-  EXPECT_FALSE(std::filesystem::exists(*dir / "Base-static_MO_Spirent.obs"));  // nothing written beside the data
+  EXPECT_FALSE(
+      std::filesystem::exists(*dir / "Base-static_MO_Spirent.obs"));  // nothing written beside the data
 }
 
 }  // namespace

@@ -1,11 +1,12 @@
 // SPP on real GEONET observations (station 0759, 2005-04-02) against the
 // station's surveyed position in the RINEX header.
+#include "coopnav/gnss/spp.hpp"
+
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <sstream>
 
-#include "coopnav/gnss/spp.hpp"
 #include "coopnav/testing/data.hpp"
 
 namespace coopnav::gnss {

@@ -1,7 +1,8 @@
+#include "coopnav/gnss/time.hpp"
+
 #include <gtest/gtest.h>
 
 #include "coopnav/gnss/satellite.hpp"
-#include "coopnav/gnss/time.hpp"
 
 namespace coopnav::gnss {
 

@@ -24,7 +24,8 @@ void add_dds_check_command(CLI::App& app, Registry& registry) {
       int failures = 0;
       for (bus::Vendor v : {bus::Vendor::cyclone, bus::Vendor::fastdds}) {
         try {
-          const std::string reason = bus::probe_participant(v, opt->domain, bus::load_config_xml(v, opt->config));
+          const std::string reason =
+              bus::probe_participant(v, opt->domain, bus::load_config_xml(v, opt->config));
           std::printf("dds-check: %-8s domain %d: %s\n", std::string(bus::to_string(v)).c_str(), opt->domain,
                       reason.empty() ? "participant created and deleted" : reason.c_str());
           failures += reason.empty() ? 0 : 1;

@@ -17,44 +17,56 @@ void add_estimator_options(CLI::App& cmd, EstimatorOptions& opt) {
   cmd.get_option("--scenario")->required(false);  // a vehicle file replaces it
   cmd.add_option("--vehicle-config", opt.vehicle_config,
                  "a real vehicle's configuration (deploy/vehicles/*.yaml) instead of a scenario: orbits from "
-                 "gnss/ephemeris, measured pseudoranges, alignment from sensors, the system clock unless --clock says "
+                 "gnss/ephemeris, measured pseudoranges, alignment from sensors, the system clock unless "
+                 "--clock says "
                  "otherwise")
       ->check(CLI::ExistingFile);
   cmd.add_option("--trajectory", opt.trajectory, "write every published nav/state as a CSV row to this file");
   cmd.add_option("--rate", opt.rate_hz, "nav/state rate, Hz of sample time")->check(CLI::Range(0.1, 200.0));
-  cmd.add_option("--deputy-window", opt.deputy_window_s, "a deputy counts as used when fused within this many seconds")
+  cmd.add_option("--deputy-window", opt.deputy_window_s,
+                 "a deputy counts as used when fused within this many seconds")
       ->check(CLI::Range(0.1, 60.0));
-  cmd.add_flag("--trace", opt.trace, "print 'trace fused ID EPOCH_MS WALL_NS' per fused cooperative epoch (latency benchmark)");
+  cmd.add_flag("--trace", opt.trace,
+               "print 'trace fused ID EPOCH_MS WALL_NS' per fused cooperative epoch (latency benchmark)");
   cmd.add_flag("--evaluate", opt.evaluate,
                "simulation: score the filter against sim/truth and run the non-cooperative filter beside it "
                "(the evaluator, as `coopnav evaluate`), closing with their summaries");
   cmd.add_flag("!--no-compare", opt.compare, "--evaluate without the non-cooperative filter");
-  cmd.add_option("--align", opt.align,
-                 "initial alignment: truth (simulation: the scenario's truth at the first imu sample, perturbed as the "
-                 "batch runner does), sensors (the vehicle's own imu, gnss/fix, mag and cooperative pairs), or auto "
-                 "(truth with --scenario, sensors with --vehicle-config)")
+  cmd.add_option(
+         "--align", opt.align,
+         "initial alignment: truth (simulation: the scenario's truth at the first imu sample, perturbed as "
+         "the "
+         "batch runner does), sensors (the vehicle's own imu, gnss/fix, mag and cooperative pairs), or auto "
+         "(truth with --scenario, sensors with --vehicle-config)")
       ->check(CLI::IsMember({"auto", "truth", "sensors"}));
   auto& a = opt.alignment;
-  cmd.add_option("--align-window", a.window_s, "sensors: quasi-static imu window, s of sample time")->check(CLI::Range(0.5, 600.0));
+  cmd.add_option("--align-window", a.window_s, "sensors: quasi-static imu window, s of sample time")
+      ->check(CLI::Range(0.5, 600.0));
   cmd.add_option("--align-timeout", a.timeout_s,
-                 "sensors: give up (exit 3) after this many s of run-clock time without an alignment; 0 waits for ever")
+                 "sensors: give up (exit 3) after this many s of run-clock time without an alignment; 0 "
+                 "waits for ever")
       ->check(CLI::Range(0.0, 86400.0));
   cmd.add_option("--align-max-accel", a.max_force_error_mps2,
                  "sensors: refuse a window whose mean specific-force norm is further than this from g, m/s^2")
       ->check(CLI::Range(0.001, 5.0));
-  cmd.add_option("--align-max-spread", a.max_spread_mps2,
-                 "sensors: refuse a window whose specific force spreads (RMS about its mean) beyond this, m/s^2")
+  cmd.add_option(
+         "--align-max-spread", a.max_spread_mps2,
+         "sensors: refuse a window whose specific force spreads (RMS about its mean) beyond this, m/s^2")
       ->check(CLI::Range(0.001, 10.0));
-  cmd.add_option("--align-max-rate", a.max_rate_deg_s, "sensors: refuse a window whose mean angular rate exceeds this, deg/s")
+  cmd.add_option("--align-max-rate", a.max_rate_deg_s,
+                 "sensors: refuse a window whose mean angular rate exceeds this, deg/s")
       ->check(CLI::Range(0.01, 90.0));
   cmd.add_option("--mag-bias-sigma", a.mag_bias_sigma_deg,
-                 "sensors: 1-sigma heading bias of the magnetometer (hard/soft iron), deg, added to a magnetometer heading")
+                 "sensors: 1-sigma heading bias of the magnetometer (hard/soft iron), deg, added to a "
+                 "magnetometer heading")
       ->check(CLI::Range(0.0, 90.0));
-  cmd.add_option("--align-speed-sigma", a.speed_sigma_mps, "sensors: velocity sigma when the fix has no velocity (it starts at zero), m/s")
+  cmd.add_option("--align-speed-sigma", a.speed_sigma_mps,
+                 "sensors: velocity sigma when the fix has no velocity (it starts at zero), m/s")
       ->check(CLI::Range(0.01, 100.0));
-  cmd.add_option("--align-coop-wait", a.coop_wait_s,
-                 "sensors: while deputies' baselines arrive, wait this many s of run-clock time for paired LOS (the "
-                 "cooperative heading) before aligning from the magnetometer")
+  cmd.add_option(
+         "--align-coop-wait", a.coop_wait_s,
+         "sensors: while deputies' baselines arrive, wait this many s of run-clock time for paired LOS (the "
+         "cooperative heading) before aligning from the magnetometer")
       ->check(CLI::Range(0.0, 3600.0));
 }
 
@@ -67,7 +79,8 @@ void configure_from_scenario(const EstimatorOptions& opt, const std::string& ali
   auto ctx = std::make_shared<swarm::SimContext>(swarm::load_sim(opt.service, align == "truth"));
   const sim::Scenario& s = ctx->scenario;
   const std::string& me = opt.service.vehicle;
-  if (s.chief().id != me) throw std::runtime_error("runs on the chief '" + s.chief().id + "', not on '" + me + "'");
+  if (s.chief().id != me)
+    throw std::runtime_error("runs on the chief '" + s.chief().id + "', not on '" + me + "'");
   e.clock = ctx->clock;
   e.description = "scenario " + s.source_file;
   e.core.filter = sim::filter_config(s, true);
@@ -81,19 +94,15 @@ void configure_from_scenario(const EstimatorOptions& opt, const std::string& ali
   e.end_gps_ns = ctx->gps_ns_at(s.duration_s);
   if (align == "truth") {
     const estimator::InitialSigmas sig = sim::initial_sigmas(s);
-    e.core.initial_state = [ctx, sig](std::int64_t t_ns)
-        -> std::optional<std::pair<estimator::NavState, estimator::InitialSigmas>> {
+    e.core.initial_state =
+        [ctx,
+         sig](std::int64_t t_ns) -> std::optional<std::pair<estimator::NavState, estimator::InitialSigmas>> {
       const double t_s = static_cast<double>(t_ns - ctx->t0_gps_ns) * 1e-9;
       if (t_s < 0.0 || t_s > ctx->scenario.duration_s) return std::nullopt;
       const sim::TruthState x = sim::truth_at(*ctx->scenario.chief().path, ctx->scenario.origin, t_s);
-      estimator::NavState truth;
-      truth.t_gps_ns = t_ns;
-      truth.lat_rad = x.lat_rad;
-      truth.lon_rad = x.lon_rad;
-      truth.height_m = x.height_m;
-      truth.v_ned_mps = x.v_ned_mps;
-      truth.q_nb = x.q_nb;
-      truth.clock_bias_m = ctx->streams.true_receiver_clock_bias_m0 + ctx->scenario.gnss.receiver_clock_drift_mps * t_s;
+      estimator::NavState truth = sim::to_nav_state(x, t_ns);
+      truth.clock_bias_m =
+          ctx->streams.true_receiver_clock_bias_m0 + ctx->scenario.gnss.receiver_clock_drift_mps * t_s;
       truth.clock_drift_mps = ctx->scenario.gnss.receiver_clock_drift_mps;
       return std::pair{sim::perturbed_initial_estimate(truth, sig, ctx->seed), sig};
     };
@@ -108,15 +117,19 @@ void configure_from_scenario(const EstimatorOptions& opt, const std::string& ali
 }
 
 void configure_from_vehicle_file(const EstimatorOptions& opt, EstimatorSetup& e) {
-  if (!opt.service.scenario.empty()) throw std::runtime_error("--vehicle-config and --scenario exclude each other");
-  if (opt.align == "truth") throw std::runtime_error("--vehicle-config needs --align sensors (a real vehicle has no truth)");
+  if (!opt.service.scenario.empty())
+    throw std::runtime_error("--vehicle-config and --scenario exclude each other");
+  if (opt.align == "truth")
+    throw std::runtime_error("--vehicle-config needs --align sensors (a real vehicle has no truth)");
   if (opt.evaluate) throw std::runtime_error("--evaluate needs a scenario (sim/truth)");
   const VehicleConfig v = load_vehicle_config(opt.vehicle_config);
   if (v.vehicle != opt.service.vehicle)
-    throw std::runtime_error(opt.vehicle_config + " configures '" + v.vehicle + "', not '" + opt.service.vehicle + "'");
+    throw std::runtime_error(opt.vehicle_config + " configures '" + v.vehicle + "', not '" +
+                             opt.service.vehicle + "'");
   // The scenario's default clock has no meaning here: a real vehicle runs on the system clock.
   const std::string clock = opt.service.clock == "sim:scenario" ? "system" : opt.service.clock;
-  if (clock.find("scenario") != std::string::npos) throw std::runtime_error("--clock: 'scenario' needs a scenario");
+  if (clock.find("scenario") != std::string::npos)
+    throw std::runtime_error("--clock: 'scenario' needs a scenario");
   e.clock = swarm::RunClock::parse(clock, 0);
   e.description = "vehicle file " + opt.vehicle_config + ", orbits from gnss/ephemeris";
   e.vehicle_file = true;
@@ -143,8 +156,10 @@ EstimatorSetup make_estimator_setup(const EstimatorOptions& opt) {
   e.core.deputy_window_s = opt.deputy_window_s;
   e.core.align = opt.alignment;
   e.core.record_fused_cooperative = opt.trace;
-  if (opt.vehicle_config.empty()) configure_from_scenario(opt, opt.align == "sensors" ? "sensors" : "truth", e);
-  else configure_from_vehicle_file(opt, e);
+  if (opt.vehicle_config.empty())
+    configure_from_scenario(opt, opt.align == "sensors" ? "sensors" : "truth", e);
+  else
+    configure_from_vehicle_file(opt, e);
   e.core.t0_gps_ns = e.t0_gps_ns;
   return e;
 }
@@ -165,12 +180,14 @@ void TrajectoryLog::write(const v1::NavState& m) {
   const auto r = estimator::earth::radii_of_curvature(lat);
   const double h = m.position().height_m();
   char line[512];
-  std::snprintf(line, sizeof line, "%lld,%s,%.9f,%.9f,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%.4f\n",
-                static_cast<long long>(m.header().t_gps_ns()), m.mode() == v1::NAV_MODE_ALIGNING ? "aligning" : "navigating",
-                lat / swarm::kDeg, m.position().lon_rad() / swarm::kDeg, h, m.v_ned_mps().x(), m.v_ned_mps().y(),
-                m.v_ned_mps().z(), m.attitude().heading_rad() / swarm::kDeg, m.attitude().pitch_rad() / swarm::kDeg,
-                m.attitude().roll_rad() / swarm::kDeg, sd(0) * (r.meridian_m + h), sd(1) * (r.transverse_m + h) * std::cos(lat),
-                sd(2), sd(8) / swarm::kDeg);
+  std::snprintf(
+      line, sizeof line, "%lld,%s,%.9f,%.9f,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%.4f\n",
+      static_cast<long long>(m.header().t_gps_ns()),
+      m.mode() == v1::NAV_MODE_ALIGNING ? "aligning" : "navigating", lat / swarm::kDeg,
+      m.position().lon_rad() / swarm::kDeg, h, m.v_ned_mps().x(), m.v_ned_mps().y(), m.v_ned_mps().z(),
+      m.attitude().heading_rad() / swarm::kDeg, m.attitude().pitch_rad() / swarm::kDeg,
+      m.attitude().roll_rad() / swarm::kDeg, sd(0) * (r.meridian_m + h),
+      sd(1) * (r.transverse_m + h) * std::cos(lat), sd(2), sd(8) / swarm::kDeg);
   out_ << line;
   out_.flush();
 }

@@ -35,9 +35,9 @@ void add_estimator_options(CLI::App& cmd, EstimatorOptions& opt);
 struct EstimatorSetup {
   estimator_service::CoreConfig core;
   swarm::RunClock clock;
-  std::string description;                // what it runs on, for the first log line
+  std::string description;  // what it runs on, for the first log line
   bool vehicle_file = false;
-  std::int64_t t0_gps_ns = 0;             // printed times count from here; 0: the first imu stamp
+  std::int64_t t0_gps_ns = 0;  // printed times count from here; 0: the first imu stamp
   std::int64_t end_gps_ns = std::numeric_limits<std::int64_t>::max();
   std::optional<evaluation::EvaluatorConfig> evaluation;  // a scenario run's, when --evaluate
 };

@@ -19,10 +19,11 @@ int run_evaluate(EstimatorOptions opt) {
   const EstimatorSetup setup = make_estimator_setup(opt);
   bus::Bus bus(swarm::bus_options(opt.service, setup.clock, opt.service.vehicle + "-evaluate"));
   evaluation::Evaluator evaluator(bus, *setup.evaluation);
-  services::log_info("evaluate", services::printf_string("%s on %s domain %d, clock %s, %s%s", opt.service.vehicle.c_str(),
-                                                         opt.service.dds.c_str(), opt.service.domain,
-                                                         setup.clock.spec().c_str(), setup.description.c_str(),
-                                                         opt.compare ? ", with the non-cooperative filter" : ""));
+  services::log_info(
+      "evaluate", services::printf_string("%s on %s domain %d, clock %s, %s%s", opt.service.vehicle.c_str(),
+                                          opt.service.dds.c_str(), opt.service.domain,
+                                          setup.clock.spec().c_str(), setup.description.c_str(),
+                                          opt.compare ? ", with the non-cooperative filter" : ""));
   while (!swarm::stop_requested() && setup.clock.now_gps_ns() <= setup.end_gps_ns + 3'000'000'000) {
     evaluator.poll(setup.clock.now_gps_ns());
     for (const std::string& l : evaluator.take_events()) services::log_info("evaluate", l);
@@ -39,7 +40,8 @@ int run_evaluate(EstimatorOptions opt) {
 void add_evaluate_command(CLI::App& app, Registry& registry) {
   auto opt = std::make_shared<EstimatorOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "evaluate", "a simulated run judged: the chief's nav/state against sim/truth, beside the non-cooperative filter");
+      "evaluate",
+      "a simulated run judged: the chief's nav/state against sim/truth, beside the non-cooperative filter");
   add_estimator_options(*cmd, *opt);
   cmd->callback([&registry, opt] {
     registry.action = [opt] {

@@ -23,14 +23,14 @@
 //     navigation data is the chief's own (its decoder's or RINEX files') completed by the
 //     deputies' gnss/ephemeris. --baseline measurement (simulation only) publishes the
 //     scenario's measurement-level baselines instead, paired with deputies' gnss/fix.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <limits>
 #include <cstdio>
 #include <deque>
 #include <exception>
-#include <algorithm>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -47,14 +47,14 @@
 #include "coopnav/gnss/cdgnss.hpp"
 #include "coopnav/gnss/navigation_data.hpp"
 #include "coopnav/gnss/spp.hpp"
+#include "coopnav/services/raw_messages.hpp"
 #include "coopnav/sim/raw_observables.hpp"
 #include "coopnav/sim/trajectory.hpp"
-#include "coopnav/v1/gnss_ephemeris.pb.h"
 #include "coopnav/v1/cdgnss_baseline.pb.h"
+#include "coopnav/v1/gnss_ephemeris.pb.h"
 #include "coopnav/v1/gnss_fix.pb.h"
 #include "coopnav/v1/gnss_raw.pb.h"
 #include "coopnav/v1/vehicle_status.pb.h"
-#include "coopnav/services/raw_messages.hpp"
 #include "receiver_source.hpp"
 #include "swarm.hpp"
 
@@ -110,13 +110,13 @@ struct GnssOptions {
   swarm::ServiceOptions service;
   bool clock_given = false;
   std::string source = "sim";
-  std::string format = "ubx";        // serial and tcp sources
-  double replay_speed = 1.0;         // recorded sources: data seconds per wall second; 0: as fast as possible
+  std::string format = "ubx";  // serial and tcp sources
+  double replay_speed = 1.0;   // recorded sources: data seconds per wall second; 0: as fast as possible
   bool replay_speed_given = false;
-  int week = 0;                      // RTCM 3 logs: GPS week of the recording (0: from --clock or the computer)
-  std::string systems = "GE";        // real receivers: constellations of SPP and CDGNSS
-  std::string assist_nav;            // real receivers: RINEX navigation files known before the first epoch
-  int frequencies = 2;               // real receivers: CDGNSS on L1 (1) or L1 + L2 (2)
+  int week = 0;                // RTCM 3 logs: GPS week of the recording (0: from --clock or the computer)
+  std::string systems = "GE";  // real receivers: constellations of SPP and CDGNSS
+  std::string assist_nav;      // real receivers: RINEX navigation files known before the first epoch
+  int frequencies = 2;         // real receivers: CDGNSS on L1 (1) or L1 + L2 (2)
   double status_period_s = 1.0;
   bool cdgnss = false;
   std::string baseline = "engine";  // engine | measurement
@@ -151,10 +151,14 @@ Eigen::Matrix3d C_ne(double lat_rad, double lon_rad) {
 
 v1::FixStatus to_v1(gnss::FixStatus s) {
   switch (s) {
-    case gnss::FixStatus::fixed: return v1::FIX_STATUS_FIXED;
-    case gnss::FixStatus::float_ambiguities: return v1::FIX_STATUS_FLOAT;
-    case gnss::FixStatus::single: return v1::FIX_STATUS_SINGLE;
-    default: return v1::FIX_STATUS_NONE;
+    case gnss::FixStatus::fixed:
+      return v1::FIX_STATUS_FIXED;
+    case gnss::FixStatus::float_ambiguities:
+      return v1::FIX_STATUS_FLOAT;
+    case gnss::FixStatus::single:
+      return v1::FIX_STATUS_SINGLE;
+    default:
+      return v1::FIX_STATUS_NONE;
   }
 }
 
@@ -166,8 +170,8 @@ unsigned long long ull(std::uint64_t v) { return static_cast<unsigned long long>
 // data of a real receiver. DDS callbacks only queue; step() runs the engine on one thread.
 class ChiefCdgnss {
  public:
-  ChiefCdgnss(bus::Bus& bus, const GnssOptions& go, const gnss::NavigationData& nav, const gnss::CdgnssOptions& options,
-              const bus::PeerHandler& on_peer, bool take_ephemerides)
+  ChiefCdgnss(bus::Bus& bus, const GnssOptions& go, const gnss::NavigationData& nav,
+              const gnss::CdgnssOptions& options, const bus::PeerHandler& on_peer, bool take_ephemerides)
       : go_(go),
         me_(go.service.vehicle),
         baseline_pub_(bus, bus::topic::cdgnss_baseline),
@@ -198,8 +202,10 @@ class ChiefCdgnss {
             if (m.has_iono_utc()) {
               auto p = ionosphere_utc_from_message(m, &why);
               std::lock_guard lock(mutex_);
-              if (p) ionosphere_utc_.push_back(*p);
-              else ++bad_ephemerides_;
+              if (p)
+                ionosphere_utc_.push_back(*p);
+              else
+                ++bad_ephemerides_;
               return;
             }
             auto e = from_message(m, &why);
@@ -244,7 +250,8 @@ class ChiefCdgnss {
       if (it == engines_.end()) {
         if (static_cast<int>(engines_.size()) >= go_.max_deputies) {
           if (over_capacity_++ == 0)
-            std::printf("cdgnss: %s ignored: %d deputies already (--max-deputies)\n", item.vehicle.c_str(), go_.max_deputies);
+            std::printf("cdgnss: %s ignored: %d deputies already (--max-deputies)\n", item.vehicle.c_str(),
+                        go_.max_deputies);
           continue;
         }
         it = engines_.emplace(item.vehicle, Engine{}).first;
@@ -262,8 +269,8 @@ class ChiefCdgnss {
       const double silent_s = now_s - it->second.last_heard_s;
       if (silent_s > go_.engine_timeout_s) {
         ++engines_dropped_;
-        std::printf("cdgnss: engine dropped for %s at t=%.1f s (no epoch for %.1f s; %llu baselines)\n", it->first.c_str(),
-                    now_s - origin_s_, silent_s, ull(it->second.baselines));
+        std::printf("cdgnss: engine dropped for %s at t=%.1f s (no epoch for %.1f s; %llu baselines)\n",
+                    it->first.c_str(), now_s - origin_s_, silent_s, ull(it->second.baselines));
         std::fflush(stdout);
         engine_.remove_deputy(it->second.id);
         name_of_.erase(it->second.id);
@@ -285,11 +292,12 @@ class ChiefCdgnss {
   std::string status_line() {
     std::lock_guard lock(mutex_);
     char text[256];
-    std::snprintf(text, sizeof text,
-                  "cdgnss: %zu deputies, %llu baselines, engines created %llu dropped %llu, rejected %llu epochs %llu "
-                  "ephemerides",
-                  engines_.size(), ull(baselines_), ull(engines_created_), ull(engines_dropped_), ull(bad_epochs_),
-                  ull(bad_ephemerides_));
+    std::snprintf(
+        text, sizeof text,
+        "cdgnss: %zu deputies, %llu baselines, engines created %llu dropped %llu, rejected %llu epochs %llu "
+        "ephemerides",
+        engines_.size(), ull(baselines_), ull(engines_created_), ull(engines_dropped_), ull(bad_epochs_),
+        ull(bad_ephemerides_));
     return text;
   }
 
@@ -297,16 +305,22 @@ class ChiefCdgnss {
     for (const auto& [name, e] : engines_) {
       const gnss::DeputyHealth* h = engine_.health(e.id);
       if (h == nullptr) continue;
-      std::printf("cdgnss: %s: %llu epochs, %llu solved (%llu fixed, %llu float), %llu failed, %llu unmatched, %llu rejected "
-                  "signals, %llu resets, %llu baselines published\n",
-                  name.c_str(), ull(h->epochs_received), ull(h->epochs_solved), ull(h->epochs_fixed), ull(h->epochs_float),
-                  ull(h->epochs_failed), ull(h->unmatched_epochs), ull(h->rejected_signals), ull(h->resets), ull(e.baselines));
+      std::printf(
+          "cdgnss: %s: %llu epochs, %llu solved (%llu fixed, %llu float), %llu failed, %llu unmatched, %llu "
+          "rejected "
+          "signals, %llu resets, %llu baselines published\n",
+          name.c_str(), ull(h->epochs_received), ull(h->epochs_solved), ull(h->epochs_fixed),
+          ull(h->epochs_float), ull(h->epochs_failed), ull(h->unmatched_epochs), ull(h->rejected_signals),
+          ull(h->resets), ull(e.baselines));
     }
     std::lock_guard lock(mutex_);
-    std::printf("cdgnss: rejected on arrival: %llu epochs%s%s, %llu satellites, %llu signals, %llu ephemerides; %llu deputies "
-                "over capacity\n",
-                ull(bad_epochs_), last_bad_.empty() ? "" : " (last: ", last_bad_.empty() ? "" : (last_bad_ + ")").c_str(),
-                ull(rejects_.satellites), ull(rejects_.signals), ull(bad_ephemerides_), ull(over_capacity_));
+    std::printf(
+        "cdgnss: rejected on arrival: %llu epochs%s%s, %llu satellites, %llu signals, %llu ephemerides; %llu "
+        "deputies "
+        "over capacity\n",
+        ull(bad_epochs_),
+        last_bad_.empty() ? "" : " (last: ", last_bad_.empty() ? "" : (last_bad_ + ")").c_str(),
+        ull(rejects_.satellites), ull(rejects_.signals), ull(bad_ephemerides_), ull(over_capacity_));
   }
 
  private:
@@ -348,8 +362,8 @@ class ChiefCdgnss {
       ++e.baselines;
       ++baselines_;
       if (go_.trace)
-        std::printf("trace baseline %s %lld %lld\n", name->second.c_str(), static_cast<long long>(ms_key(s.t_gps_ns)),
-                    static_cast<long long>(swarm::unix_now_ns()));
+        std::printf("trace baseline %s %lld %lld\n", name->second.c_str(),
+                    static_cast<long long>(ms_key(s.t_gps_ns)), static_cast<long long>(swarm::unix_now_ns()));
     }
   }
 
@@ -401,12 +415,14 @@ int run_gnss_sim(const GnssOptions& go) {
   for (const auto& v : probe.vehicles)
     if (v.id == opt.vehicle) me_probe = &v;
   if (me_probe == nullptr) {
-    std::fprintf(stderr, "gnss: vehicle '%s' is not in scenario %s\n", opt.vehicle.c_str(), opt.scenario.c_str());
+    std::fprintf(stderr, "gnss: vehicle '%s' is not in scenario %s\n", opt.vehicle.c_str(),
+                 opt.scenario.c_str());
     return 2;
   }
   const bool chief = me_probe->role == sim::Role::chief;
   if (cdgnss && !chief) {
-    std::fprintf(stderr, "gnss: --cdgnss runs on the chief; '%s' is a deputy in the scenario\n", opt.vehicle.c_str());
+    std::fprintf(stderr, "gnss: --cdgnss runs on the chief; '%s' is a deputy in the scenario\n",
+                 opt.vehicle.c_str());
     return 2;
   }
   // The chief's measurement-level streams: its estimator's pseudoranges (and the baselines of
@@ -428,7 +444,8 @@ int run_gnss_sim(const GnssOptions& go) {
   const bus::PeerHandler on_peer = print_peer_events(event_mutex);
   if (cdgnss) {
     if (engine_mode) {
-      engine = std::make_unique<ChiefCdgnss>(bus, go, *ctx.nav, sim::cdgnss_engine_options(ctx.scenario), on_peer, false);
+      engine = std::make_unique<ChiefCdgnss>(bus, go, *ctx.nav, sim::cdgnss_engine_options(ctx.scenario),
+                                             on_peer, false);
     } else {
       baseline_pub = std::make_unique<bus::Publisher<v1::CdgnssBaseline>>(bus, bus::topic::cdgnss_baseline);
       fix_sub = std::make_unique<bus::Subscription<v1::GnssFix>>(
@@ -440,9 +457,10 @@ int run_gnss_sim(const GnssOptions& go) {
           on_peer);
     }
   }
-  std::printf("gnss: %s (%s%s) on %s domain %d, clock %s, source sim\n", opt.vehicle.c_str(), chief ? "chief" : "deputy",
-              cdgnss ? (engine_mode ? ", cdgnss engine" : ", cdgnss measurement level") : "", opt.dds.c_str(), opt.domain,
-              ctx.clock.spec().c_str());
+  std::printf("gnss: %s (%s%s) on %s domain %d, clock %s, source sim\n", opt.vehicle.c_str(),
+              chief ? "chief" : "deputy",
+              cdgnss ? (engine_mode ? ", cdgnss engine" : ", cdgnss measurement level") : "", opt.dds.c_str(),
+              opt.domain, ctx.clock.spec().c_str());
   std::fflush(stdout);
 
   // Broadcast orbits, latched: per satellite the ephemeris nearest the run's start.
@@ -454,7 +472,8 @@ int run_gnss_sim(const GnssOptions& go) {
       if (k == nullptr) continue;
       const std::string key = satellite_key(k->satellite);
       auto it = nearest.find(key);
-      if (it == nearest.end() || std::llabs(k->toe_gps_ns - ctx.t0_gps_ns) < std::llabs(it->second.toe_gps_ns - ctx.t0_gps_ns))
+      if (it == nearest.end() ||
+          std::llabs(k->toe_gps_ns - ctx.t0_gps_ns) < std::llabs(it->second.toe_gps_ns - ctx.t0_gps_ns))
         nearest[key] = *k;
     }
     v1::GnssEphemeris m;
@@ -490,8 +509,8 @@ int run_gnss_sim(const GnssOptions& go) {
     std::int64_t last_paired_ns = 0;
   };
   std::map<std::string, Paired> paired;
-  std::uint64_t fixes = 0, spp_failed = 0, raws = 0, observed = 0, baselines = 0, unknown_deputy = 0, engines_created = 0,
-                engines_dropped = 0;
+  std::uint64_t fixes = 0, spp_failed = 0, raws = 0, observed = 0, baselines = 0, unknown_deputy = 0,
+                engines_created = 0, engines_dropped = 0;
   const double pr_sigma = ctx.scenario.gnss.pseudorange_sigma_m;
   v1::GnssFix fix;
   v1::GnssRawEpoch epoch;
@@ -527,7 +546,8 @@ int run_gnss_sim(const GnssOptions& go) {
       if (raw_pub.publish(epoch) == bus::PublishResult::ok) {
         ++raws;
         if (go.trace)
-          std::printf("trace raw %s %lld %lld\n", opt.vehicle.c_str(), static_cast<long long>(ms_key(e.t_gps_ns)),
+          std::printf("trace raw %s %lld %lld\n", opt.vehicle.c_str(),
+                      static_cast<long long>(ms_key(e.t_gps_ns)),
                       static_cast<long long>(swarm::unix_now_ns()));
       }
     }
@@ -588,11 +608,12 @@ int run_gnss_sim(const GnssOptions& go) {
       }
       // An engine whose deputy went silent is dropped (recreated if it comes back).
       for (auto it = paired.begin(); it != paired.end();) {
-        const double silent_s = static_cast<double>(ctx.gps_ns_at(now - pairing_wait_s) - it->second.last_paired_ns) * 1e-9;
+        const double silent_s =
+            static_cast<double>(ctx.gps_ns_at(now - pairing_wait_s) - it->second.last_paired_ns) * 1e-9;
         if (silent_s > engine_timeout_s) {
           ++engines_dropped;
-          std::printf("cdgnss: engine dropped for %s at t=%.1f s (no epoch for %.1f s; %llu baselines)\n", it->first.c_str(),
-                      now, silent_s, ull(it->second.baselines));
+          std::printf("cdgnss: engine dropped for %s at t=%.1f s (no epoch for %.1f s; %llu baselines)\n",
+                      it->first.c_str(), now, silent_s, ull(it->second.baselines));
           std::fflush(stdout);
           it = paired.erase(it);
         } else {
@@ -615,25 +636,38 @@ int run_gnss_sim(const GnssOptions& go) {
     engines_created = engine->engines_created();
     engines_dropped = engine->engines_dropped();
   }
-  std::printf("gnss: %s done: %llu fixes (%llu epochs without SPP), %llu raw epochs published, %llu observed, %llu "
-              "ephemerides, %llu baselines, engines created %llu dropped %llu\n",
-              opt.vehicle.c_str(), ull(fixes), ull(spp_failed), ull(raws), ull(observed), ull(ephemerides), ull(baselines),
-              ull(engines_created), ull(engines_dropped));
+  std::printf(
+      "gnss: %s done: %llu fixes (%llu epochs without SPP), %llu raw epochs published, %llu observed, %llu "
+      "ephemerides, %llu baselines, engines created %llu dropped %llu\n",
+      opt.vehicle.c_str(), ull(fixes), ull(spp_failed), ull(raws), ull(observed), ull(ephemerides),
+      ull(baselines), ull(engines_created), ull(engines_dropped));
   if (engine) engine->print_summary();
   return 0;
 }
 
 // Constellations from letters: G GPS, E Galileo, R GLONASS, C BeiDou, J QZSS.
-bool parse_systems(const std::string& letters, bool& gps, bool& galileo, bool& glonass, bool& beidou, bool& qzss) {
+bool parse_systems(const std::string& letters, bool& gps, bool& galileo, bool& glonass, bool& beidou,
+                   bool& qzss) {
   gps = galileo = glonass = beidou = qzss = false;
   for (char c : letters) {
     switch (c) {
-      case 'G': gps = true; break;
-      case 'E': galileo = true; break;
-      case 'R': glonass = true; break;
-      case 'C': beidou = true; break;
-      case 'J': qzss = true; break;
-      default: return false;
+      case 'G':
+        gps = true;
+        break;
+      case 'E':
+        galileo = true;
+        break;
+      case 'R':
+        glonass = true;
+        break;
+      case 'C':
+        beidou = true;
+        break;
+      case 'J':
+        qzss = true;
+        break;
+      default:
+        return false;
     }
   }
   return !letters.empty();
@@ -661,11 +695,13 @@ void fill_fix(const gnss::SppFix& s, v1::GnssFix& fix) {
 int run_gnss_receiver(const GnssOptions& go) {
   const swarm::ServiceOptions& opt = go.service;
   swarm::install_stop_handlers();
-  const gnss::ReceiverFormat live_format = go.format == "rtcm3" ? gnss::ReceiverFormat::rtcm3 : gnss::ReceiverFormat::ubx;
+  const gnss::ReceiverFormat live_format =
+      go.format == "rtcm3" ? gnss::ReceiverFormat::rtcm3 : gnss::ReceiverFormat::ubx;
   const SourceSpec spec = parse_source(go.source, live_format);
   if (go.baseline != "engine") throw std::invalid_argument("--baseline measurement needs --source sim");
   if (go.replay_speed_given && go.clock_given)
-    throw std::invalid_argument("give --replay-speed or --clock, not both (the clock's RATE is the replay speed)");
+    throw std::invalid_argument(
+        "give --replay-speed or --clock, not both (the clock's RATE is the replay speed)");
   if (go.replay_speed_given && !spec.replayed())
     throw std::invalid_argument("--replay-speed applies to recorded sources, not to " + spec.describe());
   gnss::SppOptions spp;
@@ -697,7 +733,8 @@ int run_gnss_receiver(const GnssOptions& go) {
     std::fflush(stdout);
   });
   const std::optional<gnss::GpsTimeNs> first_ns = source.first_epoch_gps_ns();
-  if (spec.replayed() && !first_ns) throw std::runtime_error(spec.describe() + ": no observation epoch in the file");
+  if (spec.replayed() && !first_ns)
+    throw std::runtime_error(spec.describe() + ": no observation epoch in the file");
 
   // The run clock: recorded data replays on it (epoch t goes out when the clock reaches t);
   // live data goes out as it arrives.
@@ -719,7 +756,8 @@ int run_gnss_receiver(const GnssOptions& go) {
       b = e + 1;
     }
     assisted = gnss::NavigationData::from_rinex(paths);
-    if (assisted->ephemeris_count() == 0) throw std::runtime_error("--nav " + go.assist_nav + ": no ephemeris in the file(s)");
+    if (assisted->ephemeris_count() == 0)
+      throw std::runtime_error("--nav " + go.assist_nav + ": no ephemeris in the file(s)");
   }
   bus::Bus bus(bus_opts);
   bus::Publisher<v1::GnssFix> fix_pub(bus, bus::topic::gnss_fix);
@@ -747,16 +785,17 @@ int run_gnss_receiver(const GnssOptions& go) {
 
   {
     std::lock_guard lock(print_mutex);
-    std::printf("gnss: %s (%s%s) on %s domain %d, clock %s, source %s%s\n", opt.vehicle.c_str(), go.cdgnss ? "chief" : "vehicle",
-                go.cdgnss ? ", cdgnss engine" : "", opt.dds.c_str(), opt.domain,
-                clock.describe().c_str(), spec.describe().c_str(),
+    std::printf("gnss: %s (%s%s) on %s domain %d, clock %s, source %s%s\n", opt.vehicle.c_str(),
+                go.cdgnss ? "chief" : "vehicle", go.cdgnss ? ", cdgnss engine" : "", opt.dds.c_str(),
+                opt.domain, clock.describe().c_str(), spec.describe().c_str(),
                 first_ns ? (", first epoch " + std::to_string(*first_ns)).c_str() : "");
     std::fflush(stdout);
   }
 
   const std::string source_name = spec.kind == SourceSpec::Kind::rinex ? "rinex" : "receiver";
   const std::string model = spec.describe();
-  std::uint64_t raws = 0, fixes = 0, spp_failed = 0, ephemerides = 0, ephemerides_merged = 0, eph_unusable = 0;
+  std::uint64_t raws = 0, fixes = 0, spp_failed = 0, ephemerides = 0, ephemerides_merged = 0,
+                eph_unusable = 0;
   std::uint64_t last_iono_updates = 0;
   v1::GnssRawEpoch raw_msg;
   v1::GnssFix fix_msg;
@@ -791,7 +830,8 @@ int run_gnss_receiver(const GnssOptions& go) {
       ++iono_sets_published;
     }
   };
-  if (spec.kind == SourceSpec::Kind::rinex && source.navigation() != nullptr) publish_ionosphere_utc(*source.navigation());
+  if (spec.kind == SourceSpec::Kind::rinex && source.navigation() != nullptr)
+    publish_ionosphere_utc(*source.navigation());
   std::uint64_t assisted_published = 0;
   if (assisted) {
     // Latched per satellite and message: of each, the ephemeris nearest the first epoch.
@@ -836,8 +876,8 @@ int run_gnss_receiver(const GnssOptions& go) {
     if (raw_pub.publish(raw_msg) == bus::PublishResult::ok) {
       ++raws;
       if (go.trace)
-        std::printf("trace raw %s %lld %lld\n", opt.vehicle.c_str(), static_cast<long long>(ms_key(e.t_gps_ns)),
-                    static_cast<long long>(swarm::unix_now_ns()));
+        std::printf("trace raw %s %lld %lld\n", opt.vehicle.c_str(),
+                    static_cast<long long>(ms_key(e.t_gps_ns)), static_cast<long long>(swarm::unix_now_ns()));
     }
     const auto s = gnss::solve_spp(e, nav, spp);
     if (!s) {
@@ -853,16 +893,19 @@ int run_gnss_receiver(const GnssOptions& go) {
     const SourceCounters c = source.counters();
     char text[512];
     std::snprintf(text, sizeof text,
-                  "decoder: %llu bytes, %llu epochs, %llu ephemerides, %llu decode errors, %llu backwards epochs, %llu rejected "
+                  "decoder: %llu bytes, %llu epochs, %llu ephemerides, %llu decode errors, %llu backwards "
+                  "epochs, %llu rejected "
                   "signals, %llu empty epochs; link: %llu connects, %llu disconnects",
-                  ull(c.decoder.bytes), ull(c.decoder.epochs), ull(c.decoder.ephemerides), ull(c.decoder.decode_errors),
-                  ull(c.decoder.backwards_epochs), ull(c.decoder.rejected_signals), ull(c.decoder.empty_epochs),
-                  ull(c.connects), ull(c.disconnects));
+                  ull(c.decoder.bytes), ull(c.decoder.epochs), ull(c.decoder.ephemerides),
+                  ull(c.decoder.decode_errors), ull(c.decoder.backwards_epochs),
+                  ull(c.decoder.rejected_signals), ull(c.decoder.empty_epochs), ull(c.connects),
+                  ull(c.disconnects));
     return std::string(text);
   };
   auto publish_status = [&](v1::ServiceState state) {
     char text[256];
-    std::snprintf(text, sizeof text, "published: %llu raw epochs, %llu fixes (%llu epochs without SPP), %llu ephemerides",
+    std::snprintf(text, sizeof text,
+                  "published: %llu raw epochs, %llu fixes (%llu epochs without SPP), %llu ephemerides",
                   ull(raws), ull(fixes), ull(spp_failed), ull(ephemerides));
     status.Clear();
     status.mutable_header()->set_t_gps_ns(std::max<std::int64_t>(1, now_ns()));
@@ -895,8 +938,10 @@ int run_gnss_receiver(const GnssOptions& go) {
       const std::int64_t due = as_fast_as_possible ? std::numeric_limits<std::int64_t>::max() : now_ns();
       const bool more = source.poll(due, chief ? 5 : 20, on_epoch, on_ephemeris);
       if (!more) ended_unix_ns = swarm::unix_now_ns();
-      if (duration_ns > 0 && first_ns && now_ns() - *first_ns > duration_ns) ended_unix_ns = swarm::unix_now_ns();
-      if (duration_ns > 0 && !first_ns && swarm::unix_now_ns() - started_unix_ns > duration_ns) ended_unix_ns = swarm::unix_now_ns();
+      if (duration_ns > 0 && first_ns && now_ns() - *first_ns > duration_ns)
+        ended_unix_ns = swarm::unix_now_ns();
+      if (duration_ns > 0 && !first_ns && swarm::unix_now_ns() - started_unix_ns > duration_ns)
+        ended_unix_ns = swarm::unix_now_ns();
       const std::uint64_t iono = source.counters().decoder.ionosphere_updates;
       if (iono != last_iono_updates && source.navigation() != nullptr) {
         nav.copy_ionosphere_utc(*source.navigation());
@@ -913,8 +958,9 @@ int run_gnss_receiver(const GnssOptions& go) {
       // (GPS broadcasts it once every 12.5 min); the receiver's own replaces it when it comes.
       for (gnss::IonosphereUtc p : chief->take_ionosphere_utc()) {
         const auto held = nav.ionosphere_utc();
-        const auto mine = std::find_if(held.begin(), held.end(),
-                                       [&](const gnss::IonosphereUtc& h) { return h.constellation == p.constellation; });
+        const auto mine = std::find_if(held.begin(), held.end(), [&](const gnss::IonosphereUtc& h) {
+          return h.constellation == p.constellation;
+        });
         if (mine != held.end() && mine->has_ionosphere()) continue;
         if (mine != held.end() && mine->has_utc()) p.utc = mine->utc;  // the chief's own UTC stays
         if (nav.set_ionosphere_utc(p)) ++iono_sets_merged;
@@ -928,13 +974,16 @@ int run_gnss_receiver(const GnssOptions& go) {
     if (go.trace) std::fflush(stdout);
   }
   publish_status(v1::SERVICE_STATE_STOPPING);
-  std::printf("gnss: %s done: source %s: %llu raw epochs published, %llu fixes (%llu epochs without SPP), %llu ephemerides "
-              "published (%llu unusable), %llu merged from deputies, %llu baselines, engines created %llu dropped %llu, "
-              "%llu ionosphere/UTC sets published, %llu taken from deputies; %s\n",
-              opt.vehicle.c_str(), spec.describe().c_str(), ull(raws), ull(fixes), ull(spp_failed), ull(ephemerides),
-              ull(eph_unusable), ull(ephemerides_merged), ull(chief ? chief->baselines() : 0),
-              ull(chief ? chief->engines_created() : 0), ull(chief ? chief->engines_dropped() : 0),
-              ull(iono_sets_published), ull(iono_sets_merged), counters_line().c_str());
+  std::printf(
+      "gnss: %s done: source %s: %llu raw epochs published, %llu fixes (%llu epochs without SPP), %llu "
+      "ephemerides "
+      "published (%llu unusable), %llu merged from deputies, %llu baselines, engines created %llu dropped "
+      "%llu, "
+      "%llu ionosphere/UTC sets published, %llu taken from deputies; %s\n",
+      opt.vehicle.c_str(), spec.describe().c_str(), ull(raws), ull(fixes), ull(spp_failed), ull(ephemerides),
+      ull(eph_unusable), ull(ephemerides_merged), ull(chief ? chief->baselines() : 0),
+      ull(chief ? chief->engines_created() : 0), ull(chief ? chief->engines_dropped() : 0),
+      ull(iono_sets_published), ull(iono_sets_merged), counters_line().c_str());
   if (chief) chief->print_summary();
   return 0;
 }
@@ -943,36 +992,53 @@ int run_gnss_receiver(const GnssOptions& go) {
 
 void add_gnss_command(CLI::App& app, Registry& registry) {
   auto opt = std::make_shared<GnssOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "gnss", "a vehicle's GNSS receiver (simulated, recorded or live) -> gnss/raw, gnss/ephemeris, gnss/fix; --cdgnss: cdgnss/baseline");
+  CLI::App* cmd = app.add_subcommand("gnss",
+                                     "a vehicle's GNSS receiver (simulated, recorded or live) -> gnss/raw, "
+                                     "gnss/ephemeris, gnss/fix; --cdgnss: cdgnss/baseline");
   swarm::add_service_options(*cmd, opt->service);
   cmd->get_option("--scenario")->required(false);
-  cmd->add_option("--source", opt->source,
-                  "sim (the scenario), ubx:FILE, rtcm3:FILE, rinex:OBS[,NAV...], serial:DEVICE[@BAUD] or tcp:HOST:PORT");
-  cmd->add_option("--format", opt->format, "byte format of serial and tcp sources")->check(CLI::IsMember({"ubx", "rtcm3"}));
-  cmd->add_option("--replay-speed", opt->replay_speed,
-                  "recorded sources: data seconds per wall second (default 1, real time); 0: as fast as possible")
+  cmd->add_option(
+      "--source", opt->source,
+      "sim (the scenario), ubx:FILE, rtcm3:FILE, rinex:OBS[,NAV...], serial:DEVICE[@BAUD] or tcp:HOST:PORT");
+  cmd->add_option("--format", opt->format, "byte format of serial and tcp sources")
+      ->check(CLI::IsMember({"ubx", "rtcm3"}));
+  cmd->add_option(
+         "--replay-speed", opt->replay_speed,
+         "recorded sources: data seconds per wall second (default 1, real time); 0: as fast as possible")
       ->check(CLI::Range(0.0, 1000.0));
-  cmd->add_option("--week", opt->week, "RTCM 3 logs: GPS week of the recording (RTCM 3 carries only the time of week)")
+  cmd->add_option("--week", opt->week,
+                  "RTCM 3 logs: GPS week of the recording (RTCM 3 carries only the time of week)")
       ->check(CLI::Range(1, 10000));
-  cmd->add_option("--systems", opt->systems, "real receivers: constellations for SPP and CDGNSS (G E R C J), default GE");
-  cmd->add_option("--nav", opt->assist_nav,
-                  "real receivers: RINEX navigation file(s), comma-separated, known before the first epoch (an assisted "
-                  "start: SPP and gnss/ephemeris have every satellite at once)");
-  cmd->add_option("--frequencies", opt->frequencies, "real receivers: CDGNSS on L1 (1) or L1 + L2 (2)")->check(CLI::Range(1, 2));
-  cmd->add_option("--status-period", opt->status_period_s, "real receivers: seconds between vehicle/status reports")
+  cmd->add_option("--systems", opt->systems,
+                  "real receivers: constellations for SPP and CDGNSS (G E R C J), default GE");
+  cmd->add_option(
+      "--nav", opt->assist_nav,
+      "real receivers: RINEX navigation file(s), comma-separated, known before the first epoch (an assisted "
+      "start: SPP and gnss/ephemeris have every satellite at once)");
+  cmd->add_option("--frequencies", opt->frequencies, "real receivers: CDGNSS on L1 (1) or L1 + L2 (2)")
+      ->check(CLI::Range(1, 2));
+  cmd->add_option("--status-period", opt->status_period_s,
+                  "real receivers: seconds between vehicle/status reports")
       ->check(CLI::Range(0.1, 3600.0));
-  cmd->add_flag("--cdgnss", opt->cdgnss, "chief: run the CDGNSS engine on every deputy's gnss/raw and publish cdgnss/baseline per deputy");
-  cmd->add_option("--baseline", opt->baseline, "engine (RTKLIB on the raw observables) or measurement (the scenario's measurement-level baselines)")
+  cmd->add_flag(
+      "--cdgnss", opt->cdgnss,
+      "chief: run the CDGNSS engine on every deputy's gnss/raw and publish cdgnss/baseline per deputy");
+  cmd->add_option(
+         "--baseline", opt->baseline,
+         "engine (RTKLIB on the raw observables) or measurement (the scenario's measurement-level baselines)")
       ->check(CLI::IsMember({"engine", "measurement"}));
-  cmd->add_option("--pairing-wait", opt->pairing_wait_s, "measurement level: simulated seconds to wait for a deputy epoch")
+  cmd->add_option("--pairing-wait", opt->pairing_wait_s,
+                  "measurement level: simulated seconds to wait for a deputy epoch")
       ->check(CLI::Range(0.0, 5.0));
   cmd->add_option("--engine-timeout", opt->engine_timeout_s,
-                  "drop a deputy's engine after this many silent seconds of the run clock (default 2 simulated, 10 with a real receiver)")
+                  "drop a deputy's engine after this many silent seconds of the run clock (default 2 "
+                  "simulated, 10 with a real receiver)")
       ->check(CLI::Range(0.1, 3600.0));
-  cmd->add_option("--max-deputies", opt->max_deputies, "engines at most (further vehicles are counted and ignored)")
+  cmd->add_option("--max-deputies", opt->max_deputies,
+                  "engines at most (further vehicles are counted and ignored)")
       ->check(CLI::Range(1, 256));
-  cmd->add_flag("--trace", opt->trace, "print 'trace raw|baseline ID EPOCH_MS WALL_NS' per epoch (latency benchmark)");
+  cmd->add_flag("--trace", opt->trace,
+                "print 'trace raw|baseline ID EPOCH_MS WALL_NS' per epoch (latency benchmark)");
   cmd->callback([&registry, opt, cmd] {
     opt->clock_given = cmd->count("--clock") > 0;
     opt->replay_speed_given = cmd->count("--replay-speed") > 0;
@@ -980,7 +1046,9 @@ void add_gnss_command(CLI::App& app, Registry& registry) {
     registry.action = [opt] {
       try {
         if (opt->source == "sim") {
-          if (!opt->assist_nav.empty()) throw std::invalid_argument("--nav is for real receivers; a simulation has its scenario's orbits");
+          if (!opt->assist_nav.empty())
+            throw std::invalid_argument(
+                "--nav is for real receivers; a simulation has its scenario's orbits");
           return run_gnss_sim(*opt);
         }
         if (!opt->engine_timeout_given) opt->engine_timeout_s = 10.0;

@@ -23,7 +23,8 @@ LineKind parse_fields(std::string_view line, double* out, int min_fields, int ma
     while (!line.empty() && (line.front() == ' ' || line.front() == '\t')) line.remove_prefix(1);
     const std::size_t comma = line.find(',');
     std::string_view field = line.substr(0, comma);
-    while (!field.empty() && (field.back() == ' ' || field.back() == '\t' || field.back() == '\r')) field.remove_suffix(1);
+    while (!field.empty() && (field.back() == ' ' || field.back() == '\t' || field.back() == '\r'))
+      field.remove_suffix(1);
     if (field.empty() || *count >= max_fields) return LineKind::malformed;
     double v = 0.0;
     const auto [end, ec] = std::from_chars(field.data(), field.data() + field.size(), v);
@@ -61,7 +62,8 @@ ImuLog read_imu_log(const std::string& path, const ImuLogOptions& options) {
   std::int64_t last_ns = 0;
   auto reject = [&](std::uint64_t& counter, const char* reason) {
     ++counter;
-    if (log.first_rejection.empty()) log.first_rejection = "line " + std::to_string(log.counters.lines) + ": " + reason;
+    if (log.first_rejection.empty())
+      log.first_rejection = "line " + std::to_string(log.counters.lines) + ": " + reason;
   };
   while (std::getline(in, line)) {
     ++log.counters.lines;
@@ -109,7 +111,9 @@ ImuLog read_imu_log(const std::string& path, const ImuLogOptions& options) {
 
 Eigen::Matrix3d sensor_to_body_from_rpy_deg(double roll_deg, double pitch_deg, double yaw_deg) {
   constexpr double kDeg = std::numbers::pi / 180.0;
-  return estimator::q_nb_from_euler_321(yaw_deg * kDeg, pitch_deg * kDeg, roll_deg * kDeg).toRotationMatrix().transpose();
+  return estimator::q_nb_from_euler_321(yaw_deg * kDeg, pitch_deg * kDeg, roll_deg * kDeg)
+      .toRotationMatrix()
+      .transpose();
 }
 
 }  // namespace coopnav::cli

@@ -9,7 +9,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -17,9 +16,9 @@
 namespace coopnav::cli {
 
 struct ImuLogOptions {
-  int gps_week = 0;                                   // 0: from the file's "GPS week N" comment
+  int gps_week = 0;                                    // 0: from the file's "GPS week N" comment
   Eigen::Matrix3d C_bs = Eigen::Matrix3d::Identity();  // sensor -> body: f_b = C_bs f_s
-  double time_offset_s = 0.0;                         // added to every stamp (IMU clock offset)
+  double time_offset_s = 0.0;                          // added to every stamp (IMU clock offset)
 };
 
 struct ImuLogSample {

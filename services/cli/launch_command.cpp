@@ -6,9 +6,9 @@
 // everything cleanly on SIGINT/SIGTERM, and prints a summary.
 #include <fcntl.h>
 #include <poll.h>
+#include <signal.h>
 #include <sys/prctl.h>
 #include <sys/stat.h>
-#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
@@ -54,7 +54,8 @@ std::string resolve_source_paths(const std::string& spec, const std::filesystem:
   for (std::size_t start = 0; start <= rest.size();) {
     const std::size_t end = std::min(rest.find(',', start), rest.size());
     std::string item = rest.substr(start, end - start);
-    if (!item.empty() && std::filesystem::path(item).is_relative() && std::filesystem::exists(manifest_dir / item))
+    if (!item.empty() && std::filesystem::path(item).is_relative() &&
+        std::filesystem::exists(manifest_dir / item))
       item = (manifest_dir / item).string();
     out += (start > 0 ? "," : "") + item;
     start = end + 1;
@@ -99,12 +100,17 @@ Manifest load_manifest(const std::string& path) {
   if (root["monitor"]) m.monitor = root["monitor"].as<bool>();
   if (root["restart"]) {
     const auto r = root["restart"].as<std::string>();
-    if (r == "never") m.restart = RestartPolicy::never;
-    else if (r == "on-failure") m.restart = RestartPolicy::on_failure;
-    else if (r == "always") m.restart = RestartPolicy::always;
-    else fail("restart: expected never, on-failure or always, got '" + r + "'");
+    if (r == "never")
+      m.restart = RestartPolicy::never;
+    else if (r == "on-failure")
+      m.restart = RestartPolicy::on_failure;
+    else if (r == "always")
+      m.restart = RestartPolicy::always;
+    else
+      fail("restart: expected never, on-failure or always, got '" + r + "'");
   }
-  if (!root["vehicles"] || !root["vehicles"].IsSequence() || root["vehicles"].size() == 0) fail("vehicles: expected a list");
+  if (!root["vehicles"] || !root["vehicles"].IsSequence() || root["vehicles"].size() == 0)
+    fail("vehicles: expected a list");
   for (const auto& v : root["vehicles"]) {
     if (!v["id"]) fail("vehicles: every vehicle needs an id");
     const std::string id = v["id"].as<std::string>();
@@ -122,7 +128,8 @@ Manifest load_manifest(const std::string& path) {
     }
     auto known_service = [&](const std::string& s, const std::string& where) {
       if (s != "sensors" && s != "gnss" && s != "vision" && s != "estimator")
-        fail("vehicles/" + id + "/" + where + ": unknown service '" + s + "' (sensors, gnss, vision, estimator)");
+        fail("vehicles/" + id + "/" + where + ": unknown service '" + s +
+             "' (sensors, gnss, vision, estimator)");
     };
     // sources: {gnss: SPEC, vision: SPEC} -> gnss --source SPEC, vision --frames SPEC;
     // args: {SERVICE: [ARG...]} -> appended to that service's command line.
@@ -132,8 +139,10 @@ Manifest load_manifest(const std::string& path) {
       for (const auto& kv : src) {
         const std::string service = kv.first.as<std::string>();
         if (service != "gnss" && service != "vision")
-          fail("vehicles/" + id + "/sources: '" + service + "' takes no source (gnss: --source, vision: --frames)");
-        const std::string spec = resolve_source_paths(kv.second.as<std::string>(), std::filesystem::path(path).parent_path());
+          fail("vehicles/" + id + "/sources: '" + service +
+               "' takes no source (gnss: --source, vision: --frames)");
+        const std::string spec =
+            resolve_source_paths(kv.second.as<std::string>(), std::filesystem::path(path).parent_path());
         extra[service].insert(extra[service].end(), {service == "gnss" ? "--source" : "--frames", spec});
       }
     }
@@ -142,14 +151,20 @@ Manifest load_manifest(const std::string& path) {
       for (const auto& kv : args) {
         const std::string service = kv.first.as<std::string>();
         known_service(service, "args");
-        if (!kv.second.IsSequence()) fail("vehicles/" + id + "/args/" + service + ": expected a list of arguments");
+        if (!kv.second.IsSequence())
+          fail("vehicles/" + id + "/args/" + service + ": expected a list of arguments");
         for (const auto& a : kv.second) extra[service].push_back(a.as<std::string>());
       }
     }
     for (const auto& s : services) {
       known_service(s, "services");
-      ServiceSpec spec{id, s, dds, role == "chief", v["start_s"] ? v["start_s"].as<double>() : 0.0,
-                       v["stop_s"] ? v["stop_s"].as<double>() : -1.0, extra[s]};
+      ServiceSpec spec{id,
+                       s,
+                       dds,
+                       role == "chief",
+                       v["start_s"] ? v["start_s"].as<double>() : 0.0,
+                       v["stop_s"] ? v["stop_s"].as<double>() : -1.0,
+                       extra[s]};
       m.services.push_back(spec);
     }
     for (const auto& [service, unused] : extra)
@@ -253,7 +268,8 @@ int send_control(const std::string& manifest_path, const std::string& control, c
   const std::string path = control_path(m, control);
   const int fd = open(path.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) {
-    std::fprintf(stderr, "launch: no launcher of %s is listening on %s (%s)\n", m.name.c_str(), path.c_str(), std::strerror(errno));
+    std::fprintf(stderr, "launch: no launcher of %s is listening on %s (%s)\n", m.name.c_str(), path.c_str(),
+                 std::strerror(errno));
     return 1;
   }
   const std::string text = line + "\n";
@@ -267,8 +283,8 @@ int send_control(const std::string& manifest_path, const std::string& control, c
   return 0;
 }
 
-int run_launch(const std::string& manifest_path, double rate_override, double duration_override, const std::string& dds_override,
-               bool json_monitor, const std::string& control, bool dry_run) {
+int run_launch(const std::string& manifest_path, double rate_override, double duration_override,
+               const std::string& dds_override, bool json_monitor, const std::string& control, bool dry_run) {
   swarm::install_stop_handlers();
   Manifest m = load_manifest(manifest_path);
   if (rate_override > 0) m.rate = rate_override;
@@ -292,8 +308,9 @@ int run_launch(const std::string& manifest_path, double rate_override, double du
     c.spec = s;
     c.label = s.vehicle + "/" + s.service;
     const std::string dds = dds_override.empty() ? dds_name : dds_override;
-    c.argv = {exe, s.service, "--vehicle", s.vehicle, "--domain", std::to_string(m.domain), "--dds", dds,
-              "--scenario", m.scenario, "--clock", clock, "--duration", dur};
+    c.argv = {exe,          s.service, "--vehicle",  s.vehicle,  "--domain", std::to_string(m.domain),
+              "--dds",      dds,       "--scenario", m.scenario, "--clock",  clock,
+              "--duration", dur};
     if (s.service == "gnss" && s.chief) c.argv.push_back("--cdgnss");
     c.argv.insert(c.argv.end(), s.extra_args.begin(), s.extra_args.end());
     return c;
@@ -305,13 +322,13 @@ int run_launch(const std::string& manifest_path, double rate_override, double du
     c.label = "ground/monitor";
     c.spec.vehicle = "ground";
     c.spec.service = "monitor";
-    c.argv = {exe, "monitor", "--domain", std::to_string(m.domain), "--scenario", m.scenario, "--clock", clock, "--until",
-              std::to_string(duration + 1.0)};
+    c.argv = {exe,       "monitor", "--domain", std::to_string(m.domain),      "--scenario", m.scenario,
+              "--clock", clock,     "--until",  std::to_string(duration + 1.0)};
     if (json_monitor) c.argv.push_back("--json");
     children.push_back(std::move(c));
   }
-  std::printf("launch: %s: %zu processes, domain %d, scenario %s, %.0f s at %gx, clock %s\n", m.name.c_str(), children.size(),
-              m.domain, sc.name.c_str(), duration, m.rate, clock.c_str());
+  std::printf("launch: %s: %zu processes, domain %d, scenario %s, %.0f s at %gx, clock %s\n", m.name.c_str(),
+              children.size(), m.domain, sc.name.c_str(), duration, m.rate, clock.c_str());
   std::fflush(stdout);
   if (dry_run) {
     for (const Child& c : children) {
@@ -329,9 +346,11 @@ int run_launch(const std::string& manifest_path, double rate_override, double du
   if (mkfifo(fifo.c_str(), 0600) == 0) {
     control_fd = open(fifo.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
     control_keep_fd = open(fifo.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);  // no EOF when a client closes
-    std::printf("launch: control %s (coopnav launch %s --add ID | --remove ID)\n", fifo.c_str(), manifest_path.c_str());
+    std::printf("launch: control %s (coopnav launch %s --add ID | --remove ID)\n", fifo.c_str(),
+                manifest_path.c_str());
   } else {
-    std::printf("launch: no control FIFO at %s (%s): --add/--remove unavailable\n", fifo.c_str(), std::strerror(errno));
+    std::printf("launch: no control FIFO at %s (%s): --add/--remove unavailable\n", fifo.c_str(),
+                std::strerror(errno));
   }
   std::fflush(stdout);
   std::string control_pending;
@@ -352,13 +371,15 @@ int run_launch(const std::string& manifest_path, double rate_override, double du
       ++control_rejected;
       std::printf("launch: control '%s' rejected: %s\n", line.c_str(), why.c_str());
     };
-    if (n < 2 || (std::strcmp(verb, "add") != 0 && std::strcmp(verb, "remove") != 0)) return reject("expected 'add ID [VENDOR]' or 'remove ID'");
+    if (n < 2 || (std::strcmp(verb, "add") != 0 && std::strcmp(verb, "remove") != 0))
+      return reject("expected 'add ID [VENDOR]' or 'remove ID'");
     if (std::strcmp(verb, "add") == 0) {
       if (v == nullptr) return reject(std::string(id) + " is not a vehicle of scenario " + sc.name);
       if (v->role == sim::Role::chief) return reject("the chief is part of the manifest; add deputies");
       if (running_vehicle(id)) return reject(std::string(id) + " is running already");
       const std::string dds = n >= 3 ? vendor : "cyclone";
-      if (dds != "cyclone" && dds != "fastdds") return reject("vendor '" + dds + "': expected cyclone or fastdds");
+      if (dds != "cyclone" && dds != "fastdds")
+        return reject("vendor '" + dds + "': expected cyclone or fastdds");
       if (stopping || t >= duration) return reject("the run is ending");
       std::printf("launch: %s joins at t=%.1f s (added, %s)\n", id, t, dds.c_str());
       ServiceSpec spec{id, "gnss", dds, false, t, -1.0, {}};
@@ -373,8 +394,10 @@ int run_launch(const std::string& manifest_path, double rate_override, double du
       any = true;
       c.scheduled_stop = true;
       c.restart_pending = false;
-      if (c.pid > 0) kill(c.pid, SIGTERM);
-      else c.finished = true;
+      if (c.pid > 0)
+        kill(c.pid, SIGTERM);
+      else
+        c.finished = true;
     }
     if (!any) return reject(std::string(id) + " is not running");
     std::printf("launch: %s leaves at t=%.1f s (removed)\n", id, t);
@@ -386,7 +409,8 @@ int run_launch(const std::string& manifest_path, double rate_override, double du
     if (control_fd >= 0) {
       char buf[512];
       ssize_t n;
-      while ((n = read(control_fd, buf, sizeof buf)) > 0) control_pending.append(buf, static_cast<std::size_t>(n));
+      while ((n = read(control_fd, buf, sizeof buf)) > 0)
+        control_pending.append(buf, static_cast<std::size_t>(n));
       std::size_t pos;
       while ((pos = control_pending.find('\n')) != std::string::npos) {
         const std::string line = control_pending.substr(0, pos);
@@ -415,8 +439,8 @@ int run_launch(const std::string& manifest_path, double rate_override, double du
         c.restart_pending = false;
         start_child(c);
       }
-      if (!stopping && c.pid < 0 && !c.restart_pending && c.starts == 0 && !c.finished && !c.scheduled_stop && t >= c.spec.start_s - 0.5 * m.rate &&
-          (c.spec.stop_s < 0 || t < c.spec.stop_s)) {
+      if (!stopping && c.pid < 0 && !c.restart_pending && c.starts == 0 && !c.finished && !c.scheduled_stop &&
+          t >= c.spec.start_s - 0.5 * m.rate && (c.spec.stop_s < 0 || t < c.spec.stop_s)) {
         start_child(c);
       }
       if (!stopping && c.pid > 0 && c.spec.stop_s >= 0 && t >= c.spec.stop_s && !c.scheduled_stop) {
@@ -428,8 +452,10 @@ int run_launch(const std::string& manifest_path, double rate_override, double du
     std::vector<pollfd> fds;
     for (auto& c : children)
       if (c.out_fd >= 0) fds.push_back({c.out_fd, POLLIN, 0});
-    if (!fds.empty()) poll(fds.data(), fds.size(), 20);
-    else swarm::nap_ms(20);
+    if (!fds.empty())
+      poll(fds.data(), fds.size(), 20);
+    else
+      swarm::nap_ms(20);
     for (auto& c : children) drain(c, false);
     bool any_running = false;
     for (auto& c : children) {
@@ -446,14 +472,15 @@ int run_launch(const std::string& manifest_path, double rate_override, double du
       const bool failed = !(WIFEXITED(status) && WEXITSTATUS(status) == 0);
       std::printf("launch: %s ended: %s\n", c.label.c_str(), describe(status).c_str());
       if (failed && !stopping && !c.scheduled_stop) ++c.crashes;
-      const bool restart = !stopping && !c.scheduled_stop && t < duration &&
-                           (m.restart == RestartPolicy::always || (m.restart == RestartPolicy::on_failure && failed)) &&
-                           c.crashes <= m.max_restarts;
+      const bool restart =
+          !stopping && !c.scheduled_stop && t < duration &&
+          (m.restart == RestartPolicy::always || (m.restart == RestartPolicy::on_failure && failed)) &&
+          c.crashes <= m.max_restarts;
       if (restart) {
         c.restart_pending = true;
         c.restart_at_ns = swarm::unix_now_ns() + static_cast<std::int64_t>(m.restart_delay_s * 1e9);
-        std::printf("launch: restarting %s in %.1f s (crash %d of at most %d)\n", c.label.c_str(), m.restart_delay_s, c.crashes,
-                    m.max_restarts);
+        std::printf("launch: restarting %s in %.1f s (crash %d of at most %d)\n", c.label.c_str(),
+                    m.restart_delay_s, c.crashes, m.max_restarts);
         any_running = true;
       } else {
         c.finished = true;
@@ -470,7 +497,9 @@ int run_launch(const std::string& manifest_path, double rate_override, double du
     unlink(fifo.c_str());
   }
   std::printf("launch: summary of %s\n", m.name.c_str());
-  if (control_rejected > 0) std::printf("launch:   %llu control requests rejected\n", static_cast<unsigned long long>(control_rejected));
+  if (control_rejected > 0)
+    std::printf("launch:   %llu control requests rejected\n",
+                static_cast<unsigned long long>(control_rejected));
   int failures = 0;
   for (const auto& c : children) {
     const bool ok = c.starts > 0 && WIFEXITED(c.last_status) && WEXITSTATUS(c.last_status) == 0;
@@ -492,24 +521,34 @@ void add_launch_command(CLI::App& app, Registry& registry) {
     bool json = false, dry_run = false;
   };
   auto opt = std::make_shared<Options>();
-  CLI::App* cmd = app.add_subcommand("launch", "start a swarm manifest (deploy/*.yaml): every service a process");
+  CLI::App* cmd =
+      app.add_subcommand("launch", "start a swarm manifest (deploy/*.yaml): every service a process");
   cmd->add_option("manifest", opt->manifest, "swarm manifest YAML")->required()->check(CLI::ExistingFile);
   cmd->add_option("--rate", opt->rate, "override the manifest's clock rate")->check(CLI::Range(0.01, 1000.0));
-  cmd->add_option("--duration", opt->duration_s, "override the simulated duration, s")->check(CLI::Range(0.0, 1e6));
-  cmd->add_option("--dds", opt->dds, "run every vehicle on this vendor")->check(CLI::IsMember({"cyclone", "fastdds"}));
+  cmd->add_option("--duration", opt->duration_s, "override the simulated duration, s")
+      ->check(CLI::Range(0.0, 1e6));
+  cmd->add_option("--dds", opt->dds, "run every vehicle on this vendor")
+      ->check(CLI::IsMember({"cyclone", "fastdds"}));
   cmd->add_flag("--json", opt->json, "the monitor prints JSON lines instead of the table");
-  cmd->add_flag("--dry-run", opt->dry_run, "print every process's command line and exit without starting any");
-  cmd->add_option("--control", opt->control, "control FIFO (default: $XDG_RUNTIME_DIR or /tmp, coopnav-launch-NAME.ctl)");
-  auto* add = cmd->add_option("--add", opt->add, "ask the running launcher of MANIFEST to start this deputy (from the scenario)");
-  auto* remove = cmd->add_option("--remove", opt->remove, "ask the running launcher of MANIFEST to stop this deputy");
+  cmd->add_flag("--dry-run", opt->dry_run,
+                "print every process's command line and exit without starting any");
+  cmd->add_option("--control", opt->control,
+                  "control FIFO (default: $XDG_RUNTIME_DIR or /tmp, coopnav-launch-NAME.ctl)");
+  auto* add = cmd->add_option(
+      "--add", opt->add, "ask the running launcher of MANIFEST to start this deputy (from the scenario)");
+  auto* remove =
+      cmd->add_option("--remove", opt->remove, "ask the running launcher of MANIFEST to stop this deputy");
   add->excludes(remove);
-  cmd->add_option("--vehicle-dds", opt->add_dds, "vendor of the vehicle --add starts")->check(CLI::IsMember({"cyclone", "fastdds"}));
+  cmd->add_option("--vehicle-dds", opt->add_dds, "vendor of the vehicle --add starts")
+      ->check(CLI::IsMember({"cyclone", "fastdds"}));
   cmd->callback([&registry, opt] {
     registry.action = [opt] {
       try {
-        if (!opt->add.empty()) return send_control(opt->manifest, opt->control, "add " + opt->add + " " + opt->add_dds);
+        if (!opt->add.empty())
+          return send_control(opt->manifest, opt->control, "add " + opt->add + " " + opt->add_dds);
         if (!opt->remove.empty()) return send_control(opt->manifest, opt->control, "remove " + opt->remove);
-        return run_launch(opt->manifest, opt->rate, opt->duration_s, opt->dds, opt->json, opt->control, opt->dry_run);
+        return run_launch(opt->manifest, opt->rate, opt->duration_s, opt->dds, opt->json, opt->control,
+                          opt->dry_run);
       } catch (const std::exception& e) {
         std::fprintf(stderr, "launch: %s\n", e.what());
         return 2;

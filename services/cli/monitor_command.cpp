@@ -53,11 +53,16 @@ std::string json_escape(const std::string& s) {
 
 const char* fix_name(v1::FixStatus s) {
   switch (s) {
-    case v1::FIX_STATUS_SINGLE: return "single";
-    case v1::FIX_STATUS_FIXED: return "fixed";
-    case v1::FIX_STATUS_FLOAT: return "float";
-    case v1::FIX_STATUS_DGPS: return "dgps";
-    default: return "none";
+    case v1::FIX_STATUS_SINGLE:
+      return "single";
+    case v1::FIX_STATUS_FIXED:
+      return "fixed";
+    case v1::FIX_STATUS_FLOAT:
+      return "float";
+    case v1::FIX_STATUS_DGPS:
+      return "dgps";
+    default:
+      return "none";
   }
 }
 
@@ -84,12 +89,16 @@ int run_monitor(const MonitorOptions& opt) {
     v.online = joined;
     joined ? ++joins : ++leaves;
     if (opt.json) {
-      std::printf("{\"event\":\"peer\",\"vehicle\":\"%s\",\"topic\":\"%s\",\"change\":\"%s\",\"reason\":\"%s\",\"t_s\":%.3f}\n",
-                  json_escape(e.vehicle).c_str(), json_escape(e.topic).c_str(), std::string(bus::to_string(e.change)).c_str(),
-                  std::string(bus::to_string(e.reason)).c_str(), t_rel(e.t_gps_ns));
+      std::printf(
+          "{\"event\":\"peer\",\"vehicle\":\"%s\",\"topic\":\"%s\",\"change\":\"%s\",\"reason\":\"%s\",\"t_"
+          "s\":%.3f}\n",
+          json_escape(e.vehicle).c_str(), json_escape(e.topic).c_str(),
+          std::string(bus::to_string(e.change)).c_str(), std::string(bus::to_string(e.reason)).c_str(),
+          t_rel(e.t_gps_ns));
     } else {
       std::printf("monitor: %8.1f s  %-10s %s %s (%s)\n", t_rel(e.t_gps_ns), e.vehicle.c_str(),
-                  std::string(bus::to_string(e.change)).c_str(), e.topic.c_str(), std::string(bus::to_string(e.reason)).c_str());
+                  std::string(bus::to_string(e.change)).c_str(), e.topic.c_str(),
+                  std::string(bus::to_string(e.reason)).c_str());
     }
     std::fflush(stdout);
   };
@@ -103,22 +112,24 @@ int run_monitor(const MonitorOptions& opt) {
         ++v.fixes;
       },
       on_peer);
-  bus::Subscription<v1::CdgnssBaseline> baseline_sub(bus, bus::topic::cdgnss_baseline,
-                                                     [&](const v1::CdgnssBaseline& b, const bus::SampleMeta& m) {
-                                                       std::lock_guard lock(mutex);
-                                                       auto& v = vehicles[std::string(m.vehicle)];
-                                                       v.role = "chief";
-                                                       v.last_heard_ns = std::max(v.last_heard_ns, m.stamp_ns);
-                                                       ++v.baselines[b.deputy()];
-                                                     });
-  bus::Subscription<v1::VisionLos> los_sub(bus, bus::topic::vision_los, [&](const v1::VisionLos&, const bus::SampleMeta& m) {
-    std::lock_guard lock(mutex);
-    ++vehicles[std::string(m.vehicle)].los;
-  });
-  bus::Subscription<v1::SimTruth> truth_sub(bus, bus::topic::sim_truth, [&](const v1::SimTruth& t, const bus::SampleMeta& m) {
-    std::lock_guard lock(mutex);
-    vehicles[std::string(m.vehicle)].truth = t;
-  });
+  bus::Subscription<v1::CdgnssBaseline> baseline_sub(
+      bus, bus::topic::cdgnss_baseline, [&](const v1::CdgnssBaseline& b, const bus::SampleMeta& m) {
+        std::lock_guard lock(mutex);
+        auto& v = vehicles[std::string(m.vehicle)];
+        v.role = "chief";
+        v.last_heard_ns = std::max(v.last_heard_ns, m.stamp_ns);
+        ++v.baselines[b.deputy()];
+      });
+  bus::Subscription<v1::VisionLos> los_sub(bus, bus::topic::vision_los,
+                                           [&](const v1::VisionLos&, const bus::SampleMeta& m) {
+                                             std::lock_guard lock(mutex);
+                                             ++vehicles[std::string(m.vehicle)].los;
+                                           });
+  bus::Subscription<v1::SimTruth> truth_sub(bus, bus::topic::sim_truth,
+                                            [&](const v1::SimTruth& t, const bus::SampleMeta& m) {
+                                              std::lock_guard lock(mutex);
+                                              vehicles[std::string(m.vehicle)].truth = t;
+                                            });
   bus::Subscription<v1::NavState> nav_sub(
       bus, bus::topic::nav_state,
       [&](const v1::NavState& n, const bus::SampleMeta& m) {
@@ -134,13 +145,17 @@ int run_monitor(const MonitorOptions& opt) {
         v.acc_sigma = std::max({sd(9), sd(10), sd(11)});
         v.gyro_sigma = std::max({sd(12), sd(13), sd(14)});
         if (v.truth && std::llabs(v.truth->header().t_gps_ns() - n.header().t_gps_ns()) < 500'000'000) {
-          v.heading_err_deg = std::remainder(n.attitude().heading_rad() - v.truth->attitude().heading_rad(), 2 * swarm::kPi) / swarm::kDeg;
+          v.heading_err_deg =
+              std::remainder(n.attitude().heading_rad() - v.truth->attitude().heading_rad(), 2 * swarm::kPi) /
+              swarm::kDeg;
           const auto& a = n.accel_bias_b_mps2();
           const auto& ta = v.truth->accel_bias_b_mps2();
-          v.acc_err = std::sqrt(std::pow(a.x() - ta.x(), 2) + std::pow(a.y() - ta.y(), 2) + std::pow(a.z() - ta.z(), 2));
+          v.acc_err = std::sqrt(std::pow(a.x() - ta.x(), 2) + std::pow(a.y() - ta.y(), 2) +
+                                std::pow(a.z() - ta.z(), 2));
           const auto& g = n.gyro_bias_b_radps();
           const auto& tg = v.truth->gyro_bias_b_radps();
-          v.gyro_err = std::sqrt(std::pow(g.x() - tg.x(), 2) + std::pow(g.y() - tg.y(), 2) + std::pow(g.z() - tg.z(), 2));
+          v.gyro_err = std::sqrt(std::pow(g.x() - tg.x(), 2) + std::pow(g.y() - tg.y(), 2) +
+                                 std::pow(g.z() - tg.z(), 2));
         }
         if (opt.json) {
           std::string used;
@@ -149,28 +164,33 @@ int run_monitor(const MonitorOptions& opt) {
           std::string fused, rejected;
           for (const auto& src : n.sources()) {
             if (src.source().rfind("coop/", 0) == 0) {
-              fused += (fused.empty() ? "\"" : ",\"") + json_escape(src.source().substr(5)) + "\":" + std::to_string(src.accepted());
+              fused += (fused.empty() ? "\"" : ",\"") + json_escape(src.source().substr(5)) +
+                       "\":" + std::to_string(src.accepted());
             } else if (src.source() == "bus" || src.source() == "input") {
               for (const auto& r : src.rejected())
-                rejected += (rejected.empty() ? "\"" : ",\"") + src.source() + "/" + json_escape(r.reason()) + "\":" + std::to_string(r.count());
+                rejected += (rejected.empty() ? "\"" : ",\"") + src.source() + "/" + json_escape(r.reason()) +
+                            "\":" + std::to_string(r.count());
             }
           }
           std::printf(
-              "{\"event\":\"nav\",\"vehicle\":\"%s\",\"t_s\":%.3f,\"deputies_used\":[%s],\"n_deputies\":%zu,\"att_sigma_deg\":[%.4f,%.4f,%.4f],"
-              "\"acc_bias_sigma_mps2\":%.3e,\"gyro_bias_sigma_radps\":%.3e,\"heading_err_deg\":%.4f,\"acc_bias_err_mps2\":%.4e,"
+              "{\"event\":\"nav\",\"vehicle\":\"%s\",\"t_s\":%.3f,\"deputies_used\":[%s],\"n_deputies\":%zu,"
+              "\"att_sigma_deg\":[%.4f,%.4f,%.4f],"
+              "\"acc_bias_sigma_mps2\":%.3e,\"gyro_bias_sigma_radps\":%.3e,\"heading_err_deg\":%.4f,\"acc_"
+              "bias_err_mps2\":%.4e,"
               "\"gyro_bias_err_radps\":%.4e,\"imu_samples\":%llu,\"fused\":{%s},\"not_fused\":{%s}}\n",
-              json_escape(std::string(m.vehicle)).c_str(), t_rel(n.header().t_gps_ns()), used.c_str(), v.deputies_used.size(),
-              v.att_sigma_deg[0], v.att_sigma_deg[1], v.att_sigma_deg[2], v.acc_sigma, v.gyro_sigma,
-              std::isfinite(v.heading_err_deg) ? v.heading_err_deg : 0.0, std::isfinite(v.acc_err) ? v.acc_err : -1.0,
-              std::isfinite(v.gyro_err) ? v.gyro_err : -1.0, static_cast<unsigned long long>(n.imu_samples()), fused.c_str(),
-              rejected.c_str());
+              json_escape(std::string(m.vehicle)).c_str(), t_rel(n.header().t_gps_ns()), used.c_str(),
+              v.deputies_used.size(), v.att_sigma_deg[0], v.att_sigma_deg[1], v.att_sigma_deg[2], v.acc_sigma,
+              v.gyro_sigma, std::isfinite(v.heading_err_deg) ? v.heading_err_deg : 0.0,
+              std::isfinite(v.acc_err) ? v.acc_err : -1.0, std::isfinite(v.gyro_err) ? v.gyro_err : -1.0,
+              static_cast<unsigned long long>(n.imu_samples()), fused.c_str(), rejected.c_str());
           std::fflush(stdout);
         }
         ++nav_lines;
       },
       on_peer);
   if (!opt.json) {
-    std::printf("monitor: domain %d on %s, clock %s\n", opt.service.domain, opt.service.dds.c_str(), ctx.clock.spec().c_str());
+    std::printf("monitor: domain %d on %s, clock %s\n", opt.service.domain, opt.service.dds.c_str(),
+                ctx.clock.spec().c_str());
     std::fflush(stdout);
   }
 
@@ -186,11 +206,13 @@ int run_monitor(const MonitorOptions& opt) {
       for (const auto& [id, v] : vehicles) {
         std::uint64_t baselines = 0;
         for (const auto& [d, n] : v.baselines) baselines += n;
-        std::printf("{\"event\":\"traffic\",\"vehicle\":\"%s\",\"t_s\":%.3f,\"fixes\":%llu,\"baselines\":%llu,\"los\":%llu,"
-                    "\"nav_states\":%llu}\n",
-                    json_escape(id).c_str(), now_s, static_cast<unsigned long long>(v.fixes),
-                    static_cast<unsigned long long>(baselines), static_cast<unsigned long long>(v.los),
-                    static_cast<unsigned long long>(v.nav_states));
+        std::printf(
+            "{\"event\":\"traffic\",\"vehicle\":\"%s\",\"t_s\":%.3f,\"fixes\":%llu,\"baselines\":%llu,"
+            "\"los\":%llu,"
+            "\"nav_states\":%llu}\n",
+            json_escape(id).c_str(), now_s, static_cast<unsigned long long>(v.fixes),
+            static_cast<unsigned long long>(baselines), static_cast<unsigned long long>(v.los),
+            static_cast<unsigned long long>(v.nav_states));
       }
       std::fflush(stdout);
     }
@@ -198,17 +220,22 @@ int run_monitor(const MonitorOptions& opt) {
       next_table_ns += static_cast<std::int64_t>(opt.interval_s * 1e9);
       std::lock_guard lock(mutex);
       std::printf("\n-- t = %7.1f s -- %zu vehicles --\n", now_s, vehicles.size());
-      std::printf("%-10s %-6s %-7s %8s %-6s %-22s %-18s %-21s %9s %9s %9s\n", "vehicle", "role", "state", "heard_s", "fix",
-                  "baselines", "deputies_in_filter", "att_sigma_deg(n,e,d)", "hdg_err", "acc_err", "gyro_err");
+      std::printf("%-10s %-6s %-7s %8s %-6s %-22s %-18s %-21s %9s %9s %9s\n", "vehicle", "role", "state",
+                  "heard_s", "fix", "baselines", "deputies_in_filter", "att_sigma_deg(n,e,d)", "hdg_err",
+                  "acc_err", "gyro_err");
       for (const auto& [id, v] : vehicles) {
         std::string bl, used;
         for (const auto& [d, n] : v.baselines) bl += d + ":" + std::to_string(n) + " ";
         for (const auto& u : v.deputies_used) used += u + " ";
         char att[64] = "-";
-        if (v.nav_states) std::snprintf(att, sizeof att, "%.3f %.3f %.3f", v.att_sigma_deg[0], v.att_sigma_deg[1], v.att_sigma_deg[2]);
-        std::printf("%-10s %-6s %-7s %8.1f %-6s %-22s %-18s %-21s %9.3f %9.2e %9.2e\n", id.c_str(), v.role.c_str(),
-                    v.online ? "online" : "left", v.last_heard_ns ? t_rel(v.last_heard_ns) : 0.0, v.fix.c_str(),
-                    bl.empty() ? "-" : bl.c_str(), used.empty() ? "-" : used.c_str(), att, v.heading_err_deg, v.acc_err, v.gyro_err);
+        if (v.nav_states)
+          std::snprintf(att, sizeof att, "%.3f %.3f %.3f", v.att_sigma_deg[0], v.att_sigma_deg[1],
+                        v.att_sigma_deg[2]);
+        std::printf("%-10s %-6s %-7s %8.1f %-6s %-22s %-18s %-21s %9.3f %9.2e %9.2e\n", id.c_str(),
+                    v.role.c_str(), v.online ? "online" : "left",
+                    v.last_heard_ns ? t_rel(v.last_heard_ns) : 0.0, v.fix.c_str(),
+                    bl.empty() ? "-" : bl.c_str(), used.empty() ? "-" : used.c_str(), att, v.heading_err_deg,
+                    v.acc_err, v.gyro_err);
       }
       std::fflush(stdout);
     }
@@ -216,13 +243,14 @@ int run_monitor(const MonitorOptions& opt) {
   }
   std::lock_guard lock(mutex);
   if (opt.json) {
-    std::printf("{\"event\":\"summary\",\"vehicles\":%zu,\"joins\":%llu,\"leaves\":%llu,\"nav_states\":%llu}\n", vehicles.size(),
-                static_cast<unsigned long long>(joins), static_cast<unsigned long long>(leaves),
-                static_cast<unsigned long long>(nav_lines));
+    std::printf(
+        "{\"event\":\"summary\",\"vehicles\":%zu,\"joins\":%llu,\"leaves\":%llu,\"nav_states\":%llu}\n",
+        vehicles.size(), static_cast<unsigned long long>(joins), static_cast<unsigned long long>(leaves),
+        static_cast<unsigned long long>(nav_lines));
   } else {
-    std::printf("monitor: done: %zu vehicles seen, %llu joins, %llu leaves, %llu nav/state\n", vehicles.size(),
-                static_cast<unsigned long long>(joins), static_cast<unsigned long long>(leaves),
-                static_cast<unsigned long long>(nav_lines));
+    std::printf("monitor: done: %zu vehicles seen, %llu joins, %llu leaves, %llu nav/state\n",
+                vehicles.size(), static_cast<unsigned long long>(joins),
+                static_cast<unsigned long long>(leaves), static_cast<unsigned long long>(nav_lines));
   }
   return 0;
 }
@@ -231,11 +259,13 @@ int run_monitor(const MonitorOptions& opt) {
 
 void add_monitor_command(CLI::App& app, Registry& registry) {
   auto opt = std::make_shared<MonitorOptions>();
-  CLI::App* cmd = app.add_subcommand("monitor", "ground station view: every vehicle on the domain, join/leave events");
+  CLI::App* cmd =
+      app.add_subcommand("monitor", "ground station view: every vehicle on the domain, join/leave events");
   swarm::add_service_options(*cmd, opt->service, false);
   cmd->add_flag("--json", opt->json, "one JSON object per line per nav/state and per join/leave");
   cmd->add_option("--interval", opt->interval_s, "table refresh, wall seconds")->check(CLI::Range(0.1, 60.0));
-  cmd->add_option("--until", opt->until_s, "exit at this simulated time (s since the scenario start)")->check(CLI::Range(0.0, 1e6));
+  cmd->add_option("--until", opt->until_s, "exit at this simulated time (s since the scenario start)")
+      ->check(CLI::Range(0.0, 1e6));
   cmd->callback([&registry, opt] {
     registry.action = [opt] {
       try {

@@ -17,7 +17,9 @@ namespace {
 constexpr std::int64_t kSilentLinkNs = 10'000'000'000;
 
 std::int64_t steady_now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
 }
 
 std::vector<std::string> split(const std::string& text, char sep) {
@@ -40,8 +42,8 @@ int parse_int(const std::string& text, const std::string& what, long lo, long hi
     used = 0;
   }
   if (text.empty() || used != text.size() || v < lo || v > hi)
-    throw std::invalid_argument("--source: " + what + " '" + text + "' is not a number in [" + std::to_string(lo) + ", " +
-                                std::to_string(hi) + "]");
+    throw std::invalid_argument("--source: " + what + " '" + text + "' is not a number in [" +
+                                std::to_string(lo) + ", " + std::to_string(hi) + "]");
   return static_cast<int>(v);
 }
 
@@ -62,15 +64,19 @@ gnss::GpsTimeNs release_time(const gnss::Ephemeris& e) {
 
 std::string SourceSpec::describe() const {
   switch (kind) {
-    case Kind::sim: return "sim";
-    case Kind::file: return std::string(format_name(format)) + ":" + path;
+    case Kind::sim:
+      return "sim";
+    case Kind::file:
+      return std::string(format_name(format)) + ":" + path;
     case Kind::rinex: {
       std::string s = "rinex:" + path;
       for (const auto& n : nav_files) s += "," + n;
       return s;
     }
-    case Kind::serial: return "serial:" + path + "@" + std::to_string(baud) + " (" + format_name(format) + ")";
-    case Kind::tcp: return "tcp:" + path + ":" + std::to_string(port) + " (" + format_name(format) + ")";
+    case Kind::serial:
+      return "serial:" + path + "@" + std::to_string(baud) + " (" + format_name(format) + ")";
+    case Kind::tcp:
+      return "tcp:" + path + ":" + std::to_string(port) + " (" + format_name(format) + ")";
   }
   return "?";
 }
@@ -81,7 +87,8 @@ SourceSpec parse_source(const std::string& text, gnss::ReceiverFormat live_forma
   const std::size_t colon = text.find(':');
   const std::string kind = text.substr(0, colon);
   const std::string rest = colon == std::string::npos ? std::string() : text.substr(colon + 1);
-  const std::string usage = " (sim | ubx:FILE | rtcm3:FILE | rinex:OBS[,NAV...] | serial:DEVICE[@BAUD] | tcp:HOST:PORT)";
+  const std::string usage =
+      " (sim | ubx:FILE | rtcm3:FILE | rinex:OBS[,NAV...] | serial:DEVICE[@BAUD] | tcp:HOST:PORT)";
   if (colon == std::string::npos || rest.empty())
     throw std::invalid_argument("--source: '" + text + "' is not a source" + usage);
   if (kind == "ubx" || kind == "rtcm3") {
@@ -106,9 +113,11 @@ SourceSpec parse_source(const std::string& text, gnss::ReceiverFormat live_forma
     s.kind = SourceSpec::Kind::tcp;
     s.format = live_format;
     const std::size_t at = rest.rfind(':');
-    if (at == std::string::npos || at == 0) throw std::invalid_argument("--source: expected tcp:HOST:PORT, got '" + text + "'");
+    if (at == std::string::npos || at == 0)
+      throw std::invalid_argument("--source: expected tcp:HOST:PORT, got '" + text + "'");
     s.path = rest.substr(0, at);
-    if (s.path.size() > 2 && s.path.front() == '[' && s.path.back() == ']') s.path = s.path.substr(1, s.path.size() - 2);
+    if (s.path.size() > 2 && s.path.front() == '[' && s.path.back() == ']')
+      s.path = s.path.substr(1, s.path.size() - 2);
     s.port = static_cast<std::uint16_t>(parse_int(rest.substr(at + 1), "port", 1, 65535));
   } else {
     throw std::invalid_argument("--source: unknown kind '" + kind + "'" + usage);
@@ -116,17 +125,20 @@ SourceSpec parse_source(const std::string& text, gnss::ReceiverFormat live_forma
   return s;
 }
 
-ReceiverSource::ReceiverSource(SourceSpec spec, std::uint8_t receiver, gnss::GpsTimeNs approx_time_gps_ns, LogSink log)
+ReceiverSource::ReceiverSource(SourceSpec spec, std::uint8_t receiver, gnss::GpsTimeNs approx_time_gps_ns,
+                               LogSink log)
     : spec_(std::move(spec)), log_(std::move(log)) {
-  if (spec_.kind == SourceSpec::Kind::sim) throw std::invalid_argument("ReceiverSource: the simulator is not a receiver source");
+  if (spec_.kind == SourceSpec::Kind::sim)
+    throw std::invalid_argument("ReceiverSource: the simulator is not a receiver source");
   if (spec_.kind == SourceSpec::Kind::rinex) {
     gnss::RinexObservations obs = gnss::read_rinex_observations(spec_.path, receiver);
     rinex_epochs_ = std::move(obs.epochs);
-    rinex_nav_ = std::make_unique<gnss::NavigationData>(spec_.nav_files.empty() ? gnss::NavigationData()
-                                                                               : gnss::NavigationData::from_rinex(spec_.nav_files));
+    rinex_nav_ = std::make_unique<gnss::NavigationData>(
+        spec_.nav_files.empty() ? gnss::NavigationData() : gnss::NavigationData::from_rinex(spec_.nav_files));
     rinex_ephemerides_ = rinex_nav_->ephemerides();
-    std::stable_sort(rinex_ephemerides_.begin(), rinex_ephemerides_.end(),
-                     [](const gnss::Ephemeris& a, const gnss::Ephemeris& b) { return release_time(a) < release_time(b); });
+    std::stable_sort(
+        rinex_ephemerides_.begin(), rinex_ephemerides_.end(),
+        [](const gnss::Ephemeris& a, const gnss::Ephemeris& b) { return release_time(a) < release_time(b); });
     return;
   }
   decoder_ = std::make_unique<gnss::ReceiverDecoder>(spec_.format, receiver);
@@ -177,8 +189,9 @@ long ReceiverSource::read_more(int timeout_ms) {
     const std::int64_t now = steady_now_ns();
     if (now >= next_attempt_ns_) {
       try {
-        stream_.emplace(spec_.kind == SourceSpec::Kind::serial ? gnss::ByteStream::open_serial(spec_.path, spec_.baud)
-                                                               : gnss::ByteStream::connect_tcp(spec_.path, spec_.port));
+        stream_.emplace(spec_.kind == SourceSpec::Kind::serial
+                            ? gnss::ByteStream::open_serial(spec_.path, spec_.baud)
+                            : gnss::ByteStream::connect_tcp(spec_.path, spec_.port));
         ++connects_;
         last_data_ns_ = steady_now_ns();
         log("connected to " + spec_.describe());
@@ -187,7 +200,8 @@ long ReceiverSource::read_more(int timeout_ms) {
       }
     }
     if (!stream_) {
-      const std::int64_t wait_ms = std::min<std::int64_t>(timeout_ms, (next_attempt_ns_ - steady_now_ns()) / 1'000'000);
+      const std::int64_t wait_ms =
+          std::min<std::int64_t>(timeout_ms, (next_attempt_ns_ - steady_now_ns()) / 1'000'000);
       if (wait_ms > 0) ::poll(nullptr, 0, static_cast<int>(wait_ms));
       return 0;
     }
@@ -220,8 +234,9 @@ bool ReceiverSource::poll(gnss::GpsTimeNs due_gps_ns, int timeout_ms, const Epoc
       const gnss::GpsTimeNs t_eph = rinex_ephemeris_ < rinex_ephemerides_.size()
                                         ? std::max(first, release_time(rinex_ephemerides_[rinex_ephemeris_]))
                                         : std::numeric_limits<gnss::GpsTimeNs>::max();
-      const gnss::GpsTimeNs t_obs = rinex_epoch_ < rinex_epochs_.size() ? rinex_epochs_[rinex_epoch_].t_gps_ns
-                                                                         : std::numeric_limits<gnss::GpsTimeNs>::max();
+      const gnss::GpsTimeNs t_obs = rinex_epoch_ < rinex_epochs_.size()
+                                        ? rinex_epochs_[rinex_epoch_].t_gps_ns
+                                        : std::numeric_limits<gnss::GpsTimeNs>::max();
       if (t_eph <= t_obs) {
         if (t_eph > due_gps_ns && t_eph != first) break;
         ++c.ephemerides;

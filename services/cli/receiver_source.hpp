@@ -42,13 +42,14 @@ struct SourceSpec {
 };
 
 // Throws std::invalid_argument naming what is wrong. live_format applies to serial and tcp.
-SourceSpec parse_source(const std::string& text, gnss::ReceiverFormat live_format = gnss::ReceiverFormat::ubx);
+SourceSpec parse_source(const std::string& text,
+                        gnss::ReceiverFormat live_format = gnss::ReceiverFormat::ubx);
 
 // Decoder counters plus what the link did.
 struct SourceCounters {
-  gnss::DecoderCounters decoder;   // RINEX: epochs, ephemerides, backwards and empty epochs
-  std::uint64_t connects = 0;      // live: successful (re)connections
-  std::uint64_t disconnects = 0;   // live: connection lost or attempt failed
+  gnss::DecoderCounters decoder;  // RINEX: epochs, ephemerides, backwards and empty epochs
+  std::uint64_t connects = 0;     // live: successful (re)connections
+  std::uint64_t disconnects = 0;  // live: connection lost or attempt failed
 };
 
 class ReceiverSource {
@@ -60,7 +61,8 @@ class ReceiverSource {
   // receiver: the RTKLIB receiver number stamped on the epochs. approx_time_gps_ns: the
   // week RTCM 3 needs (0: the computer's clock). Opens files at once: throws
   // std::runtime_error naming a file that cannot be read. Live sources connect in poll().
-  ReceiverSource(SourceSpec spec, std::uint8_t receiver, gnss::GpsTimeNs approx_time_gps_ns, LogSink log = {});
+  ReceiverSource(SourceSpec spec, std::uint8_t receiver, gnss::GpsTimeNs approx_time_gps_ns,
+                 LogSink log = {});
   ~ReceiverSource();
   ReceiverSource(const ReceiverSource&) = delete;
   ReceiverSource& operator=(const ReceiverSource&) = delete;
@@ -72,7 +74,8 @@ class ReceiverSource {
   // Hands over, in stream order, the ephemerides and the epochs whose time tag is not
   // later than due_gps_ns (replays; live sources deliver as bytes arrive), waiting at
   // most timeout_ms for input. Returns false once a replay has delivered its last epoch.
-  bool poll(gnss::GpsTimeNs due_gps_ns, int timeout_ms, const EpochSink& on_epoch, const EphemerisSink& on_ephemeris);
+  bool poll(gnss::GpsTimeNs due_gps_ns, int timeout_ms, const EpochSink& on_epoch,
+            const EphemerisSink& on_ephemeris);
 
   // RINEX replays: the navigation files' ionosphere parameters; byte streams: the
   // decoder's navigation data (every ephemeris and ionosphere model so far).

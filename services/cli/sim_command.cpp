@@ -19,15 +19,18 @@ namespace {
 
 void print_errors(const char* label, const sim::Aggregate& a) {
   const auto& m = a.mean;
-  std::printf("  %-7s acc bias RMS [%.2e %.2e %.2e] m/s^2  gyro bias RMS [%.2e %.2e %.2e] rad/s  att RMS [%.3f %.3f %.3f] deg\n",
-              label, m.acc_bias_mps2.rms.x(), m.acc_bias_mps2.rms.y(), m.acc_bias_mps2.rms.z(), m.gyro_bias_radps.rms.x(),
-              m.gyro_bias_radps.rms.y(), m.gyro_bias_radps.rms.z(), m.att_deg.rms.x(), m.att_deg.rms.y(), m.att_deg.rms.z());
+  std::printf(
+      "  %-7s acc bias RMS [%.2e %.2e %.2e] m/s^2  gyro bias RMS [%.2e %.2e %.2e] rad/s  att RMS [%.3f %.3f "
+      "%.3f] deg\n",
+      label, m.acc_bias_mps2.rms.x(), m.acc_bias_mps2.rms.y(), m.acc_bias_mps2.rms.z(),
+      m.gyro_bias_radps.rms.x(), m.gyro_bias_radps.rms.y(), m.gyro_bias_radps.rms.z(), m.att_deg.rms.x(),
+      m.att_deg.rms.y(), m.att_deg.rms.z());
 }
 
 }  // namespace
 
-int run_sim_case(const std::string& scenario_path, int runs, const std::string& fidelity, const std::string& out_dir,
-                 double duration_s, int threads, bool quiet) {
+int run_sim_case(const std::string& scenario_path, int runs, const std::string& fidelity,
+                 const std::string& out_dir, double duration_s, int threads, bool quiet) {
   const sim::Scenario s = sim::load_scenario(scenario_path);
   const auto nav = gnss::NavigationData::from_rinex(sim::resolve_nav_file(s.gnss.nav_file));
   sim::RunOptions opt;
@@ -44,15 +47,18 @@ int run_sim_case(const std::string& scenario_path, int runs, const std::string& 
   };
   const sim::MonteCarloResult mc = sim::run_monte_carlo(s, nav, runs, opt, threads, progress);
   sim::write_batch_outputs(s, mc, opt, out_dir);
-  std::printf("sim: %s, %d runs in %.2f s -> %s/summary.json\n", s.name.c_str(), runs, mc.wall_time_s, out_dir.c_str());
+  std::printf("sim: %s, %d runs in %.2f s -> %s/summary.json\n", s.name.c_str(), runs, mc.wall_time_s,
+              out_dir.c_str());
   print_errors("coop", mc.coop);
   print_errors("nocoop", mc.nocoop);
   if (opt.fidelity == sim::Fidelity::full) {
     const sim::FilterErrors& c = mc.coop.mean;
-    std::printf("camera: %llu frames, %llu measured, %llu missed; pixel error RMS %.3f px, pixel NEES %.2f, LOS RMS %.4f deg\n",
-                static_cast<unsigned long long>(c.camera_frames), static_cast<unsigned long long>(c.camera_measured),
-                static_cast<unsigned long long>(c.camera_missed), c.camera_pixel_rms_px, c.camera_pixel_nees,
-                c.camera_los_rms_deg);
+    std::printf(
+        "camera: %llu frames, %llu measured, %llu missed; pixel error RMS %.3f px, pixel NEES %.2f, LOS RMS "
+        "%.4f deg\n",
+        static_cast<unsigned long long>(c.camera_frames), static_cast<unsigned long long>(c.camera_measured),
+        static_cast<unsigned long long>(c.camera_missed), c.camera_pixel_rms_px, c.camera_pixel_nees,
+        c.camera_los_rms_deg);
   }
   return 0;
 }
@@ -64,23 +70,30 @@ void add_sim_command(CLI::App& app, Registry& registry) {
     double duration_s = 0.0;
   };
   auto opt = std::make_shared<Options>();
-  CLI::App* cmd = app.add_subcommand("sim", "batch simulation of a scenario: cooperative vs non-cooperative filter");
-  cmd->add_option("--scenario", opt->scenario, "scenario YAML (e.g. sim/scenarios/paper/mu0_dchi70_r100.yaml)")
+  CLI::App* cmd =
+      app.add_subcommand("sim", "batch simulation of a scenario: cooperative vs non-cooperative filter");
+  cmd->add_option("--scenario", opt->scenario,
+                  "scenario YAML (e.g. sim/scenarios/paper/mu0_dchi70_r100.yaml)")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd->add_option("--runs", opt->runs, "Monte Carlo runs (seeds seed..seed+N-1)")->check(CLI::Range(1, 100000));
-  cmd->add_option("--fidelity", opt->fidelity,
-                  "measurement (CDGNSS and camera errors drawn from truth) | cdgnss (baselines from simulated raw "
-                  "observables through the CDGNSS engine) | full (cdgnss, and the camera LOS from rendered frames through "
-                  "the detector and tracker)")
+  cmd->add_option("--runs", opt->runs, "Monte Carlo runs (seeds seed..seed+N-1)")
+      ->check(CLI::Range(1, 100000));
+  cmd->add_option(
+         "--fidelity", opt->fidelity,
+         "measurement (CDGNSS and camera errors drawn from truth) | cdgnss (baselines from simulated raw "
+         "observables through the CDGNSS engine) | full (cdgnss, and the camera LOS from rendered frames "
+         "through "
+         "the detector and tracker)")
       ->check(CLI::IsMember({"measurement", "cdgnss", "full"}));
   cmd->add_option("--out", opt->out, "output folder (summary.json, runs/*.csv, figures/*.png)");
-  cmd->add_option("--duration", opt->duration_s, "shorten the scenario to this many seconds")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--duration", opt->duration_s, "shorten the scenario to this many seconds")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", opt->threads, "worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
   cmd->callback([opt, &registry] {
     registry.action = [opt] {
       try {
-        return run_sim_case(opt->scenario, opt->runs, opt->fidelity, opt->out, opt->duration_s, opt->threads, false);
+        return run_sim_case(opt->scenario, opt->runs, opt->fidelity, opt->out, opt->duration_s, opt->threads,
+                            false);
       } catch (const std::exception& e) {
         std::fprintf(stderr, "sim: %s\n", e.what());
         return 2;

@@ -8,8 +8,8 @@
 #include <thread>
 
 #include "coopnav/gnss/navigation_data.hpp"
-#include "coopnav/services/log.hpp"
 #include "coopnav/gnss/time.hpp"
+#include "coopnav/services/log.hpp"
 #include "coopnav/sim/data_dir.hpp"
 
 namespace coopnav::cli::swarm {
@@ -27,21 +27,25 @@ std::int64_t parse_int64(const std::string& text, const char* what) {
   } catch (const std::exception&) {
     used = 0;
   }
-  if (used != text.size() || text.empty()) throw std::invalid_argument(std::string("--clock: ") + what + " '" + text + "' is not an integer");
+  if (used != text.size() || text.empty())
+    throw std::invalid_argument(std::string("--clock: ") + what + " '" + text + "' is not an integer");
   return v;
 }
 
 }  // namespace
 
 std::int64_t unix_now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
 }
 
 RunClock RunClock::parse(const std::string& spec, std::int64_t scenario_start_gps_ns) {
   RunClock c;
   if (spec == "system") return c;
   if (spec.rfind("sim", 0) != 0 || (spec.size() > 3 && spec[3] != ':')) {
-    throw std::invalid_argument("--clock: expected 'system' or 'sim[:START|scenario[:RATE[:ANCHOR_UNIX_NS]]]', got '" + spec + "'");
+    throw std::invalid_argument(
+        "--clock: expected 'system' or 'sim[:START|scenario[:RATE[:ANCHOR_UNIX_NS]]]', got '" + spec + "'");
   }
   c.simulated_ = true;
   c.start_gps_ns_ = scenario_start_gps_ns;
@@ -55,7 +59,8 @@ RunClock RunClock::parse(const std::string& spec, std::int64_t scenario_start_gp
     pos = colon + 1;
   }
   if (parts.size() > 3) throw std::invalid_argument("--clock: too many fields in '" + spec + "'");
-  if (!parts.empty() && parts[0] != "scenario" && !parts[0].empty()) c.start_gps_ns_ = parse_int64(parts[0], "START");
+  if (!parts.empty() && parts[0] != "scenario" && !parts[0].empty())
+    c.start_gps_ns_ = parse_int64(parts[0], "START");
   if (parts.size() > 1) {
     std::size_t used = 0;
     try {
@@ -86,10 +91,12 @@ std::string RunClock::spec() const {
 }
 
 void add_service_options(CLI::App& cmd, ServiceOptions& opt, bool vehicle_required) {
-  auto* v = cmd.add_option("--vehicle", opt.vehicle, "this vehicle's id (as in the scenario), e.g. chief, deputy1");
+  auto* v =
+      cmd.add_option("--vehicle", opt.vehicle, "this vehicle's id (as in the scenario), e.g. chief, deputy1");
   if (vehicle_required) v->required();
   cmd.add_option("--domain", opt.domain, "DDS domain id")->check(CLI::Range(0, 232));
-  cmd.add_option("--dds", opt.dds, "DDS vendor: cyclone or fastdds")->check(CLI::IsMember({"cyclone", "fastdds"}));
+  cmd.add_option("--dds", opt.dds, "DDS vendor: cyclone or fastdds")
+      ->check(CLI::IsMember({"cyclone", "fastdds"}));
   cmd.add_option("--dds-config", opt.dds_config, "vendor XML (default: the built-in loopback configuration)");
   cmd.add_option("--scenario,--config", opt.scenario, "scenario YAML the simulated sources draw from")
       ->required()
@@ -98,14 +105,17 @@ void add_service_options(CLI::App& cmd, ServiceOptions& opt, bool vehicle_requir
   cmd.add_option("--seed", opt.seed, "noise seed shared by every process of a run (default: the scenario's)");
   cmd.add_option("--duration", opt.duration_s, "simulated seconds to run (default: the scenario's duration)")
       ->check(CLI::Range(0.0, 1e6));
-  cmd.add_option("--log-format", opt.log_format, "text (one 'service: message' line per event) or json (JSON lines)")
+  cmd.add_option("--log-format", opt.log_format,
+                 "text (one 'service: message' line per event) or json (JSON lines)")
       ->check(CLI::IsMember({"text", "json"}))
       ->each([](const std::string& v) { services::set_log_format(services::parse_log_format(v)); });
 }
 
 double SimContext::now_s() const { return static_cast<double>(clock.now_gps_ns() - t0_gps_ns) * 1e-9; }
 
-std::int64_t SimContext::gps_ns_at(double t_s) const { return t0_gps_ns + static_cast<std::int64_t>(std::llround(t_s * 1e9)); }
+std::int64_t SimContext::gps_ns_at(double t_s) const {
+  return t0_gps_ns + static_cast<std::int64_t>(std::llround(t_s * 1e9));
+}
 
 SimContext load_sim(const ServiceOptions& opt, bool with_streams) {
   SimContext c;
@@ -174,7 +184,8 @@ void install_stop_handlers() {
 bool stop_requested() { return g_stop.load(); }
 
 void nap_ms(int ms) {
-  for (int i = 0; i < ms && !stop_requested(); i += 5) std::this_thread::sleep_for(std::chrono::milliseconds(std::min(5, ms - i)));
+  for (int i = 0; i < ms && !stop_requested(); i += 5)
+    std::this_thread::sleep_for(std::chrono::milliseconds(std::min(5, ms - i)));
 }
 
 }  // namespace coopnav::cli::swarm

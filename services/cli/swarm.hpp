@@ -52,8 +52,8 @@ struct ServiceOptions {
   std::string dds_config;
   std::string scenario;
   std::string clock = "sim:scenario";
-  std::uint64_t seed = 0;       // 0: the scenario's seed
-  double duration_s = 0.0;      // 0: the scenario's duration
+  std::uint64_t seed = 0;           // 0: the scenario's seed
+  double duration_s = 0.0;          // 0: the scenario's duration
   std::string log_format = "text";  // text | json (services/log.hpp), set when parsed
 };
 
@@ -69,7 +69,7 @@ struct SimContext {
   std::int64_t t0_gps_ns = 0;  // scenario start
   std::uint64_t seed = 0;
   RunClock clock;
-  double now_s() const;        // simulated seconds since scenario start (negative before it)
+  double now_s() const;  // simulated seconds since scenario start (negative before it)
   std::int64_t gps_ns_at(double t_s) const;
 };
 

@@ -44,10 +44,13 @@ VehicleConfig load_vehicle_config(const std::string& path) {
   f.imu.gyro_bias_stability_radps = required_positive("gyro_bias_stability_radps");
   // Without a turn-on figure the initial bias sigma is the in-run one.
   f.imu.accel_bias_repeatability_mps2 =
-      rd.positive(imu["accel_bias_repeatability_mps2"], "imu.accel_bias_repeatability_mps2", f.imu.accel_bias_stability_mps2);
+      rd.positive(imu["accel_bias_repeatability_mps2"], "imu.accel_bias_repeatability_mps2",
+                  f.imu.accel_bias_stability_mps2);
   f.imu.gyro_bias_repeatability_radps =
-      rd.positive(imu["gyro_bias_repeatability_radps"], "imu.gyro_bias_repeatability_radps", f.imu.gyro_bias_stability_radps);
-  f.accel_bias_tau_s = f.gyro_bias_tau_s = rd.positive(imu["bias_correlation_time_s"], "imu.bias_correlation_time_s", 600.0);
+      rd.positive(imu["gyro_bias_repeatability_radps"], "imu.gyro_bias_repeatability_radps",
+                  f.imu.gyro_bias_stability_radps);
+  f.accel_bias_tau_s = f.gyro_bias_tau_s =
+      rd.positive(imu["bias_correlation_time_s"], "imu.bias_correlation_time_s", 600.0);
   f.bias_estimates_decay = rd.boolean(imu["bias_estimates_decay"], "imu.bias_estimates_decay", false);
   // Live measurements arrive after the IMU by the services' pairing waits: keep history for them.
   f.history_horizon_ns = 3'000'000'000;
@@ -55,13 +58,16 @@ VehicleConfig load_vehicle_config(const std::string& path) {
 
   const YAML::Node g = root["gnss"];
   rd.only_keys(g, "gnss",
-               {"antenna_lever_arm_b_m", "elevation_mask_deg", "pseudorange_sigma_zenith_m", "pseudorange_sigma_elevation_m",
-                "constellations", "min_cn0_dbhz", "combine_two_bands", "troposphere_model"});
-  f.r_antenna_b_m = rd.vec3(child(g, "antenna_lever_arm_b_m"), "gnss.antenna_lever_arm_b_m", Eigen::Vector3d::Zero());
+               {"antenna_lever_arm_b_m", "elevation_mask_deg", "pseudorange_sigma_zenith_m",
+                "pseudorange_sigma_elevation_m", "constellations", "min_cn0_dbhz", "combine_two_bands",
+                "troposphere_model"});
+  f.r_antenna_b_m =
+      rd.vec3(child(g, "antenna_lever_arm_b_m"), "gnss.antenna_lever_arm_b_m", Eigen::Vector3d::Zero());
   const double mask_deg = rd.number(child(g, "elevation_mask_deg"), "gnss.elevation_mask_deg", 10.0);
   if (mask_deg < 0.0 || mask_deg >= 90.0) rd.fail("gnss.elevation_mask_deg", "must be in [0, 90)");
   f.elevation_mask_rad = mask_deg * kDeg;
-  f.pseudorange_sigma_zenith_m = rd.positive(child(g, "pseudorange_sigma_zenith_m"), "gnss.pseudorange_sigma_zenith_m", 1.5);
+  f.pseudorange_sigma_zenith_m =
+      rd.positive(child(g, "pseudorange_sigma_zenith_m"), "gnss.pseudorange_sigma_zenith_m", 1.5);
   f.pseudorange_sigma_elevation_m =
       rd.positive(child(g, "pseudorange_sigma_elevation_m"), "gnss.pseudorange_sigma_elevation_m", 1.0);
   f.apply_troposphere_model = rd.boolean(child(g, "troposphere_model"), "gnss.troposphere_model", true);
@@ -69,16 +75,22 @@ VehicleConfig load_vehicle_config(const std::string& path) {
   v.code.combine_two_bands = rd.boolean(child(g, "combine_two_bands"), "gnss.combine_two_bands", true);
   const YAML::Node systems = child(g, "constellations");
   if (systems && !systems.IsNull()) {
-    if (!systems.IsSequence() || systems.size() == 0) rd.fail("gnss.constellations", "expected a list such as [gps]");
+    if (!systems.IsSequence() || systems.size() == 0)
+      rd.fail("gnss.constellations", "expected a list such as [gps]");
     v.code.gps = v.code.galileo = v.code.beidou = v.code.qzss = false;
     for (std::size_t i = 0; i < systems.size(); ++i) {
       const std::string field = "gnss.constellations[" + std::to_string(i) + "]";
       const std::string s = rd.text(systems[i], field, "", true);
-      if (s == "gps") v.code.gps = true;
-      else if (s == "galileo") v.code.galileo = true;
-      else if (s == "beidou") v.code.beidou = true;
-      else if (s == "qzss") v.code.qzss = true;
-      else rd.fail(field, "expected gps, galileo, beidou or qzss, got '" + s + "'");
+      if (s == "gps")
+        v.code.gps = true;
+      else if (s == "galileo")
+        v.code.galileo = true;
+      else if (s == "beidou")
+        v.code.beidou = true;
+      else if (s == "qzss")
+        v.code.qzss = true;
+      else
+        rd.fail(field, "expected gps, galileo, beidou or qzss, got '" + s + "'");
     }
     // The filter has one receiver clock: a second constellation's inter-system bias would
     // enter its pseudoranges as an error of metres.
@@ -88,7 +100,8 @@ VehicleConfig load_vehicle_config(const std::string& path) {
 
   const YAML::Node mag = root["magnetometer"];
   rd.only_keys(mag, "magnetometer", {"declination_deg", "use"});
-  f.magnetic_declination_rad = rd.number(child(mag, "declination_deg"), "magnetometer.declination_deg", 0.0) * kDeg;
+  f.magnetic_declination_rad =
+      rd.number(child(mag, "declination_deg"), "magnetometer.declination_deg", 0.0) * kDeg;
 
   f.use_magnetometer = rd.boolean(child(mag, "use"), "magnetometer.use", true);
 
@@ -106,21 +119,28 @@ VehicleConfig load_vehicle_config(const std::string& path) {
   }
   sim::CooperativeSetup mount;  // the same mounting convention as a scenario's
   mount.r_sc_b_m = rd.vec3(child(cam, "lever_arm_b_m"), "camera.lever_arm_b_m", Eigen::Vector3d::Zero());
-  mount.camera_euler_321_deg = rd.vec3(child(cam, "euler_321_deg"), "camera.euler_321_deg", Eigen::Vector3d::Zero());
+  mount.camera_euler_321_deg =
+      rd.vec3(child(cam, "euler_321_deg"), "camera.euler_321_deg", Eigen::Vector3d::Zero());
   f.C_bc = sim::camera_C_bc(mount);
   f.r_sc_b_m = mount.r_sc_b_m;
 
   const YAML::Node al = root["alignment"];
   rd.only_keys(al, "alignment", {"heading", "course_min_speed_mps", "course_heading_sigma_deg"});
   const std::string heading = rd.text(child(al, "heading"), "alignment.heading", "auto");
-  if (heading == "auto") v.heading = HeadingSource::automatic;
-  else if (heading == "cooperative") v.heading = HeadingSource::cooperative;
-  else if (heading == "magnetometer") v.heading = HeadingSource::magnetometer;
-  else if (heading == "course") v.heading = HeadingSource::course;
-  else rd.fail("alignment.heading", "expected auto, cooperative, magnetometer or course, got '" + heading + "'");
+  if (heading == "auto")
+    v.heading = HeadingSource::automatic;
+  else if (heading == "cooperative")
+    v.heading = HeadingSource::cooperative;
+  else if (heading == "magnetometer")
+    v.heading = HeadingSource::magnetometer;
+  else if (heading == "course")
+    v.heading = HeadingSource::course;
+  else
+    rd.fail("alignment.heading", "expected auto, cooperative, magnetometer or course, got '" + heading + "'");
   if (v.heading == HeadingSource::magnetometer && !f.use_magnetometer)
     rd.fail("alignment.heading", "magnetometer, but magnetometer.use is false");
-  v.course_min_speed_mps = rd.positive(child(al, "course_min_speed_mps"), "alignment.course_min_speed_mps", 0.8);
+  v.course_min_speed_mps =
+      rd.positive(child(al, "course_min_speed_mps"), "alignment.course_min_speed_mps", 0.8);
   v.course_heading_sigma_rad =
       rd.positive(child(al, "course_heading_sigma_deg"), "alignment.course_heading_sigma_deg", 15.0) * kDeg;
   return v;

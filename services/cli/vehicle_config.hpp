@@ -15,11 +15,11 @@ namespace coopnav::cli {
 using estimator_service::HeadingSource;
 
 struct VehicleConfig {
-  std::string vehicle;                  // the id it has on the bus
+  std::string vehicle;  // the id it has on the bus
   std::string source_file;
   double imu_rate_hz = 100.0;
-  estimator::FilterConfig filter;       // IMU model, lever arms, pseudorange model, camera
-  gnss::CodeObservableOptions code;     // constellations, C/N0 floor, two-band combination
+  estimator::FilterConfig filter;    // IMU model, lever arms, pseudorange model, camera
+  gnss::CodeObservableOptions code;  // constellations, C/N0 floor, two-band combination
   HeadingSource heading = HeadingSource::automatic;
   // Course over ground as heading (a vehicle that moves where it points: car, walker, plane):
   // taken once the filter's horizontal speed holds above this, with this sigma for the

@@ -39,10 +39,12 @@ vision_service::Config vision_config_from_scenario(const sim::Scenario& s, bool 
 vision_service::Config vision_config_from_vehicle(const std::string& vehicle_file, const std::string& vehicle,
                                                   const std::string& calibration_override) {
   const VehicleConfig v = load_vehicle_config(vehicle_file);
-  if (v.vehicle != vehicle) throw std::runtime_error(vehicle_file + " configures '" + v.vehicle + "', not '" + vehicle + "'");
+  if (v.vehicle != vehicle)
+    throw std::runtime_error(vehicle_file + " configures '" + v.vehicle + "', not '" + vehicle + "'");
   const std::string cal = !calibration_override.empty() ? calibration_override : v.camera_calibration;
   if (cal.empty())
-    throw std::runtime_error("no camera calibration: give --calibration FILE or camera.calibration in " + vehicle_file);
+    throw std::runtime_error("no camera calibration: give --calibration FILE or camera.calibration in " +
+                             vehicle_file);
   vision_service::Config c;
   c.camera = vision::read_calibration(cal);  // throws CalibrationError naming the file and field
   if (const auto bad = vision::validate(c.camera)) throw std::runtime_error(cal + ": " + *bad);
@@ -54,7 +56,8 @@ vision_service::Config vision_config_from_vehicle(const std::string& vehicle_fil
   return c;
 }
 
-std::string run_simulated_camera(vision_service::Node& node, const swarm::SimContext& ctx, const SimulatedCamera& cam) {
+std::string run_simulated_camera(vision_service::Node& node, const swarm::SimContext& ctx,
+                                 const SimulatedCamera& cam) {
   vision_service::Core& core = node.core();
   vision::RendererParams rp;
   rp.seed = ctx.seed * 104729 + 3;
@@ -65,7 +68,8 @@ std::string run_simulated_camera(vision_service::Node& node, const swarm::SimCon
     std::error_code ec;
     std::filesystem::create_directories(cam.record_dir, ec);
     index.open(std::filesystem::path(cam.record_dir) / "frames.csv");
-    if (ec || !index) throw std::runtime_error("--record " + cam.record_dir + ": cannot create the folder or its frames.csv");
+    if (ec || !index)
+      throw std::runtime_error("--record " + cam.record_dir + ": cannot create the folder or its frames.csv");
     index << "# file,t_gps_ns,deputy,head_az_rad,head_el_rad,true_u_px,true_v_px\n";
   }
   const auto& coop = ctx.streams.cooperative;
@@ -127,8 +131,8 @@ std::string run_simulated_camera(vision_service::Node& node, const swarm::SimCon
         if (vision::write_image((std::filesystem::path(cam.record_dir) / file).string(), view.image, &err)) {
           const Eigen::Vector2d& tp = view.truth.front().pixel_px;
           char line[200];
-          std::snprintf(line, sizeof line, ",%lld,%s,%.12f,%.12f,%.4f,%.4f\n", static_cast<long long>(t_ns), c.deputy_id.c_str(),
-                        head->x(), head->y(), tp.x(), tp.y());
+          std::snprintf(line, sizeof line, ",%lld,%s,%.12f,%.12f,%.4f,%.4f\n", static_cast<long long>(t_ns),
+                        c.deputy_id.c_str(), head->x(), head->y(), tp.x(), tp.y());
           index << file << line << std::flush;
           ++recorded;
         } else {
@@ -144,7 +148,8 @@ std::string run_simulated_camera(vision_service::Node& node, const swarm::SimCon
   if (recorded > 0) out += "; recorded " + std::to_string(recorded) + " frames in " + cam.record_dir;
   const vision_service::CoreStats& st = core.stats();
   std::snprintf(buf, sizeof buf, "; camera: %llu frames, %llu detected, pixel error RMS %.3f px",
-                static_cast<unsigned long long>(st.frames_searched), static_cast<unsigned long long>(st.detected),
+                static_cast<unsigned long long>(st.frames_searched),
+                static_cast<unsigned long long>(st.detected),
                 with_truth > 0 ? std::sqrt(sum_sq_err_px2 / static_cast<double>(with_truth)) : 0.0);
   return out + buf;
 }

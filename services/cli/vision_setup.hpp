@@ -22,13 +22,14 @@ vision_service::Config vision_config_from_vehicle(const std::string& vehicle_fil
                                                   const std::string& calibration_override);
 
 struct SimulatedCamera {
-  bool camera_mode = true;     // rendered frames through the detector; false: measurement-level LOS
-  std::string record_dir;      // write every rendered view and its frames.csv line here
+  bool camera_mode = true;  // rendered frames through the detector; false: measurement-level LOS
+  std::string record_dir;   // write every rendered view and its frames.csv line here
   double association_wait_s = 0.8;
 };
 
 // Runs the scenario's cooperative epochs through the node until its end or a stop; returns the
 // camera part of the closing line ("; camera: F frames, D detected, pixel error RMS R px").
-std::string run_simulated_camera(vision_service::Node& node, const swarm::SimContext& ctx, const SimulatedCamera& cam);
+std::string run_simulated_camera(vision_service::Node& node, const swarm::SimContext& ctx,
+                                 const SimulatedCamera& cam);
 
 }  // namespace coopnav::cli

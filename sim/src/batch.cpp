@@ -3,18 +3,18 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <memory>
 #include <cmath>
+#include <memory>
 #include <mutex>
 #include <numbers>
 #include <random>
 #include <thread>
 
+#include "cdgnss_chain.hpp"
 #include "coopnav/estimator/cooperative_filter.hpp"
 #include "coopnav/estimator/earth.hpp"
 #include "coopnav/gnss/navigation_data.hpp"
 #include "coopnav/sim/camera_chain.hpp"
-#include "cdgnss_chain.hpp"
 #include "coopnav/sim/initial_estimate.hpp"
 #include "coopnav/sim/sensors.hpp"
 
@@ -32,10 +32,12 @@ struct AttitudeErrors {
   Eigen::Vector3d err_deg, sigma_deg;
 };
 
-AttitudeErrors attitude_errors(const estimator::NavState& est, const TruthState& x, const estimator::ErrorCovariance& P) {
+AttitudeErrors attitude_errors(const estimator::NavState& est, const TruthState& x,
+                               const estimator::ErrorCovariance& P) {
   const Eigen::Vector3d e_est = estimator::euler_321_rad(est.q_nb);
   AttitudeErrors a;
-  for (int i = 0; i < 3; ++i) a.err_deg[i] = std::remainder(e_est[i] - x.euler_321_rad[i], 2 * std::numbers::pi) / kDeg;
+  for (int i = 0; i < 3; ++i)
+    a.err_deg[i] = std::remainder(e_est[i] - x.euler_321_rad[i], 2 * std::numbers::pi) / kDeg;
   const double psi = x.euler_321_rad.x();
   Eigen::Matrix3d J;  // rows: heading, pitch, roll; columns rho n, e, d
   J << 0, 0, 1, -std::sin(psi), std::cos(psi), 0, std::cos(psi), std::sin(psi), 0;
@@ -107,7 +109,8 @@ estimator::FilterConfig filter_config(const Scenario& s, bool cooperative) {
   return c;
 }
 
-RunResult run_once(const Scenario& scenario, const gnss::NavigationData& nav, std::uint64_t seed, const RunOptions& opt) {
+RunResult run_once(const Scenario& scenario, const gnss::NavigationData& nav, std::uint64_t seed,
+                   const RunOptions& opt) {
   Scenario s = scenario;
   if (opt.duration_s > 0.0) {
     s.duration_s = std::min(s.duration_s, opt.duration_s);
@@ -123,13 +126,7 @@ RunResult run_once(const Scenario& scenario, const gnss::NavigationData& nav, st
 
   const estimator::InitialSigmas sig = initial_sigmas(s);
   const TruthState x0 = truth_at(*chief.path, s.origin, 0.0);
-  estimator::NavState truth0;
-  truth0.t_gps_ns = t0_ns;
-  truth0.lat_rad = x0.lat_rad;
-  truth0.lon_rad = x0.lon_rad;
-  truth0.height_m = x0.height_m;
-  truth0.v_ned_mps = x0.v_ned_mps;
-  truth0.q_nb = x0.q_nb;
+  estimator::NavState truth0 = to_nav_state(x0, t0_ns);
   truth0.clock_bias_m = data.true_receiver_clock_bias_m0;
   truth0.clock_drift_mps = s.gnss.receiver_clock_drift_mps;
   const estimator::NavState start = perturbed_initial_estimate(truth0, sig, seed);
@@ -172,12 +169,14 @@ RunResult run_once(const Scenario& scenario, const gnss::NavigationData& nav, st
     }
     for (; i_mag < data.heading.size() && data.heading[i_mag].t_s <= t_now; ++i_mag) {
       for (auto* f : filters) {
-        f->update_magnetometer_heading(t0_ns + to_ns(data.heading[i_mag].t_s), data.heading[i_mag].heading_rad, mag_sigma);
+        f->update_magnetometer_heading(t0_ns + to_ns(data.heading[i_mag].t_s),
+                                       data.heading[i_mag].heading_rad, mag_sigma);
       }
     }
     for (; i_coop < data.cooperative.size() && data.cooperative[i_coop].delivered_t_s <= t_now; ++i_coop) {
       CooperativeMeasurement c = data.cooperative[i_coop];
-      if (camera && !camera->measure(c, coop.state().q_nb, coop.covariance().block<3, 3>(ei::kAttitude, ei::kAttitude)))
+      if (camera &&
+          !camera->measure(c, coop.state().q_nb, coop.covariance().block<3, 3>(ei::kAttitude, ei::kAttitude)))
         continue;  // not detected in the rendered frame
       estimator::CooperativeObs o;
       o.deputy_id = c.deputy_id;
@@ -224,7 +223,8 @@ RunResult run_once(const Scenario& scenario, const gnss::NavigationData& nav, st
     if (!rows.empty()) {
       const estimator::ErrorCovariance& P = filters[k]->covariance();
       Eigen::Matrix<double, 6, 1> e;
-      e << rows.back().acc_bias_true - rows.back().acc_bias_est, rows.back().gyro_bias_true - rows.back().gyro_bias_est;
+      e << rows.back().acc_bias_true - rows.back().acc_bias_est,
+          rows.back().gyro_bias_true - rows.back().gyro_bias_est;
       const Eigen::Matrix<double, 6, 6> Pb = P.block<6, 6>(ei::kAccelBias, ei::kAccelBias);
       acc[k].e.final_nees = e.dot(Pb.ldlt().solve(e));
     }
@@ -262,10 +262,14 @@ void accumulate(const std::vector<FilterErrors>& runs, Aggregate& out) {
     for (const auto& r : runs) var += (get(r) - mean).cwiseAbs2();
     spread = runs.size() > 1 ? Eigen::Vector3d((var / (n - 1)).cwiseSqrt()) : Eigen::Vector3d::Zero();
   };
-  mean_std([](const FilterErrors& e) { return e.acc_bias_mps2.rms; }, out.mean.acc_bias_mps2.rms, out.spread.acc_bias_mps2.rms);
-  mean_std([](const FilterErrors& e) { return e.acc_bias_mps2.max; }, out.mean.acc_bias_mps2.max, out.spread.acc_bias_mps2.max);
-  mean_std([](const FilterErrors& e) { return e.gyro_bias_radps.rms; }, out.mean.gyro_bias_radps.rms, out.spread.gyro_bias_radps.rms);
-  mean_std([](const FilterErrors& e) { return e.gyro_bias_radps.max; }, out.mean.gyro_bias_radps.max, out.spread.gyro_bias_radps.max);
+  mean_std([](const FilterErrors& e) { return e.acc_bias_mps2.rms; }, out.mean.acc_bias_mps2.rms,
+           out.spread.acc_bias_mps2.rms);
+  mean_std([](const FilterErrors& e) { return e.acc_bias_mps2.max; }, out.mean.acc_bias_mps2.max,
+           out.spread.acc_bias_mps2.max);
+  mean_std([](const FilterErrors& e) { return e.gyro_bias_radps.rms; }, out.mean.gyro_bias_radps.rms,
+           out.spread.gyro_bias_radps.rms);
+  mean_std([](const FilterErrors& e) { return e.gyro_bias_radps.max; }, out.mean.gyro_bias_radps.max,
+           out.spread.gyro_bias_radps.max);
   mean_std([](const FilterErrors& e) { return e.att_deg.rms; }, out.mean.att_deg.rms, out.spread.att_deg.rms);
   mean_std([](const FilterErrors& e) { return e.att_deg.max; }, out.mean.att_deg.max, out.spread.att_deg.max);
   double nees = 0;
@@ -295,15 +299,19 @@ void accumulate(const std::vector<FilterErrors>& runs, Aggregate& out) {
 
 const char* to_string(Fidelity f) {
   switch (f) {
-    case Fidelity::measurement: return "measurement";
-    case Fidelity::cdgnss: return "cdgnss";
-    case Fidelity::full: return "full";
+    case Fidelity::measurement:
+      return "measurement";
+    case Fidelity::cdgnss:
+      return "cdgnss";
+    case Fidelity::full:
+      return "full";
   }
   return "unknown";
 }
 
-MonteCarloResult run_monte_carlo(const Scenario& s, const gnss::NavigationData& nav, int runs, const RunOptions& opt,
-                                 int threads, const std::function<void(int, int)>& progress) {
+MonteCarloResult run_monte_carlo(const Scenario& s, const gnss::NavigationData& nav, int runs,
+                                 const RunOptions& opt, int threads,
+                                 const std::function<void(int, int)>& progress) {
   const auto start = std::chrono::steady_clock::now();
   MonteCarloResult mc;
   mc.runs.resize(static_cast<std::size_t>(std::max(runs, 0)));

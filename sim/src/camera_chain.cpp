@@ -65,7 +65,10 @@ struct CameraChain::Impl {
   }
 
   Impl(const Scenario& sc, std::uint64_t seed)
-      : s(sc), C_bc(camera_C_bc(sc.cooperative)), view(make_view(sc)), renderer(view, renderer_params(seed)),
+      : s(sc),
+        C_bc(camera_C_bc(sc.cooperative)),
+        view(make_view(sc)),
+        renderer(view, renderer_params(seed)),
         t0_ns(gnss::gps_time_from_week_tow(sc.gps_week, sc.start_tow_s)) {}
 };
 
@@ -108,8 +111,8 @@ bool CameraChain::measure(CooperativeMeasurement& m, const Eigen::Quaterniond& q
 }
 
 bool CameraChain::measure_frame(CooperativeMeasurement& m, const Eigen::Quaterniond& q_nb_est,
-                                const Eigen::Matrix3d& P_att_rad2, const vision::Image& frame, std::int64_t t_frame_ns,
-                                const Eigen::Vector2d& head_azel_rad) {
+                                const Eigen::Matrix3d& P_att_rad2, const vision::Image& frame,
+                                std::int64_t t_frame_ns, const Eigen::Vector2d& head_azel_rad) {
   Impl& im = *impl_;
   ++stats_.frames;
   ++im.frame_index;
@@ -144,7 +147,9 @@ bool CameraChain::detect(CooperativeMeasurement& m, const Eigen::Quaterniond& q_
   last_.frame_index = im.frame_index - 1;
   if (!r.ok() || r.observations.empty() || !r.observations.front().measured) {
     ++stats_.missed;
-    last_.reason = !r.ok() ? r.error : r.observations.empty() ? "no observation" : r.observations.front().reason;
+    last_.reason = !r.ok()                  ? r.error
+                   : r.observations.empty() ? "no observation"
+                                            : r.observations.front().reason;
     if (r.ok() && !r.observations.empty()) last_.state = r.observations.front().state;
     return false;
   }

@@ -3,10 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <numbers>
 #include <optional>
-
-#include <memory>
 
 #include "coopnav/gnss/cdgnss.hpp"
 #include "coopnav/sim/raw_observables.hpp"
@@ -18,7 +17,8 @@ CdgnssChainStats apply_cdgnss_chain(const Scenario& s, const gnss::NavigationDat
   // The receivers and engine the live services use (raw_observables.hpp): one receiver per
   // vehicle, shared errors keyed by time, so this chain and a live run draw the same sky.
   std::optional<gnss::CdgnssBaseline> latest;
-  gnss::CdgnssEngine engine(nav, cdgnss_engine_options(s), [&](const gnss::CdgnssBaseline& b) { latest = b; });
+  gnss::CdgnssEngine engine(nav, cdgnss_engine_options(s),
+                            [&](const gnss::CdgnssBaseline& b) { latest = b; });
   const auto deputies = s.deputies();
   VehicleReceiver chief_rx(s, nav, seed, s.chief().id);
   std::vector<std::unique_ptr<VehicleReceiver>> deputy_rx;

@@ -16,7 +16,7 @@ class NavigationData;
 namespace coopnav::sim {
 
 struct CdgnssChainStats {
-  std::uint64_t epochs = 0;   // cooperative epochs simulated
+  std::uint64_t epochs = 0;  // cooperative epochs simulated
   std::uint64_t fixed = 0, floating = 0;
   std::uint64_t dropped = 0;  // cooperative measurements without a fixed or float baseline
 };

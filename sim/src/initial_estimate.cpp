@@ -22,8 +22,19 @@ estimator::InitialSigmas initial_sigmas(const Scenario& s) {
   return sig;
 }
 
-estimator::NavState perturbed_initial_estimate(const estimator::NavState& truth_in, const estimator::InitialSigmas& sig,
-                                               std::uint64_t seed) {
+estimator::NavState to_nav_state(const TruthState& x, std::int64_t t_gps_ns) {
+  estimator::NavState n;
+  n.t_gps_ns = t_gps_ns;
+  n.lat_rad = x.lat_rad;
+  n.lon_rad = x.lon_rad;
+  n.height_m = x.height_m;
+  n.v_ned_mps = x.v_ned_mps;
+  n.q_nb = x.q_nb;
+  return n;
+}
+
+estimator::NavState perturbed_initial_estimate(const estimator::NavState& truth_in,
+                                               const estimator::InitialSigmas& sig, std::uint64_t seed) {
   namespace ei = estimator::error_index;
   estimator::NavState truth = truth_in;
   truth.accel_bias_b_mps2.setZero();
@@ -33,7 +44,8 @@ estimator::NavState perturbed_initial_estimate(const estimator::NavState& truth_
   estimator::ErrorVector dx = estimator::ErrorVector::Zero();
   const estimator::earth::Radii r = estimator::earth::radii_of_curvature(truth.lat_rad);
   dx(ei::kPosition + 0) = sig.position_ned_m.x() * n(rng) / (r.meridian_m + truth.height_m);
-  dx(ei::kPosition + 1) = sig.position_ned_m.y() * n(rng) / ((r.transverse_m + truth.height_m) * std::cos(truth.lat_rad));
+  dx(ei::kPosition + 1) =
+      sig.position_ned_m.y() * n(rng) / ((r.transverse_m + truth.height_m) * std::cos(truth.lat_rad));
   dx(ei::kPosition + 2) = sig.position_ned_m.z() * n(rng);
   for (int i = 0; i < 3; ++i) {
     dx(ei::kVelocity + i) = sig.velocity_ned_mps[i] * n(rng);

@@ -45,13 +45,15 @@ double inside_3sigma(const CaseResult& c, bool accel, int axis) {
 
 // RMS of the accelerometer (or gyro) bias error of the cooperative (or non-cooperative) filter over
 // [t_from, t_to), all runs.
-Eigen::Vector3d bias_rms_between(const CaseResult& c, double t_from, double t_to, bool accel, bool cooperative) {
+Eigen::Vector3d bias_rms_between(const CaseResult& c, double t_from, double t_to, bool accel,
+                                 bool cooperative) {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   std::size_t n = 0;
   for (const RunResult& run : c.mc.runs) {
     for (const SeriesRow& r : cooperative ? run.coop_series : run.nocoop_series) {
       if (r.t_s < t_from || r.t_s >= t_to) continue;
-      sum += accel ? (r.acc_bias_est - r.acc_bias_true).cwiseAbs2() : (r.gyro_bias_est - r.gyro_bias_true).cwiseAbs2();
+      sum += accel ? (r.acc_bias_est - r.acc_bias_true).cwiseAbs2()
+                   : (r.gyro_bias_est - r.gyro_bias_true).cwiseAbs2();
       ++n;
     }
   }
@@ -101,9 +103,10 @@ double convergence_time_s(const CaseResult& c) {
 
 const std::vector<std::string>& paper_case_names() {
   static const std::vector<std::string> names = {
-      "mu0_dchi70_r100", "mu0_dchi70_r40",  "mu0_dchi20_r100",      "mu0_dchi20_r40",
-      "mu60_dchi70_r100", "mu60_dchi70_r40", "one_deputy_roll_axis", "zigzag_chief",
-      "case1_swapped",    "case2_rotating_heading", "case3_steady_deputy", "case3_steady_deputy_same_altitude"};
+      "mu0_dchi70_r100",        "mu0_dchi70_r40",      "mu0_dchi20_r100",
+      "mu0_dchi20_r40",         "mu60_dchi70_r100",    "mu60_dchi70_r40",
+      "one_deputy_roll_axis",   "zigzag_chief",        "case1_swapped",
+      "case2_rotating_heading", "case3_steady_deputy", "case3_steady_deputy_same_altitude"};
   return names;
 }
 
@@ -115,7 +118,8 @@ const std::vector<std::string>& table2_case_names() {
 
 Verdict judge_table2(const std::map<std::string, CaseResult>& results, double factor) {
   Verdict v;
-  v.claim = "Every RMS cell of Table 2 (cooperative filter) within a factor of " + fmt("%.0f", factor) + " of the paper";
+  v.claim = "Every RMS cell of Table 2 (cooperative filter) within a factor of " + fmt("%.0f", factor) +
+            " of the paper";
   int cells = 0, inside = 0;
   std::ostringstream ev;
   for (const std::string& name : table2_case_names()) {
@@ -124,7 +128,8 @@ Verdict judge_table2(const std::map<std::string, CaseResult>& results, double fa
     const PaperReference& ref = it->second.scenario.reference;
     const FilterErrors& e = it->second.mc.coop.mean;
     const std::pair<const std::optional<Eigen::Vector3d>*, const Eigen::Vector3d*> pairs[] = {
-        {&ref.acc_bias_rms_mps2, &e.acc_bias_mps2.rms}, {&ref.gyro_bias_rms_radps, &e.gyro_bias_radps.rms},
+        {&ref.acc_bias_rms_mps2, &e.acc_bias_mps2.rms},
+        {&ref.gyro_bias_rms_radps, &e.gyro_bias_radps.rms},
         {&ref.att_rms_deg, &e.att_deg.rms}};
     for (const auto& [paper, ours] : pairs) {
       if (!*paper) continue;
@@ -134,8 +139,11 @@ Verdict judge_table2(const std::map<std::string, CaseResult>& results, double fa
         if (ratio >= 1.0 / factor && ratio <= factor) {
           ++inside;
         } else {
-          ev << name << " cell " << (paper == pairs[0].first ? "acc" : paper == pairs[1].first ? "gyro" : "att") << "("
-             << i + 1 << ") ratio " << fmt("%.2f", ratio) << "; ";
+          ev << name << " cell "
+             << (paper == pairs[0].first   ? "acc"
+                 : paper == pairs[1].first ? "gyro"
+                                           : "att")
+             << "(" << i + 1 << ") ratio " << fmt("%.2f", ratio) << "; ";
         }
       }
     }
@@ -149,11 +157,14 @@ Verdict judge_table2(const std::map<std::string, CaseResult>& results, double fa
 std::vector<Verdict> judge_conclusions(const std::map<std::string, CaseResult>& r) {
   std::vector<Verdict> out;
 
-  {  // 1. Two deputies: all biases converge; cooperation beats no cooperation on horizontal accel biases and heading.
+  {  // 1. Two deputies: all biases converge; cooperation beats no cooperation on horizontal accel biases and
+     // heading.
     Verdict v;
-    v.claim = "Two deputies make all biases converge (settled error, last 60 s, a small fraction of the turn-on sigma); the "
-              "cooperative filter beats the non-cooperative one on "
-              "horizontal accelerometer biases and heading in every two-deputy case";
+    v.claim =
+        "Two deputies make all biases converge (settled error, last 60 s, a small fraction of the turn-on "
+        "sigma); the "
+        "cooperative filter beats the non-cooperative one on "
+        "horizontal accelerometer biases and heading in every two-deputy case";
     bool ok = true;
     std::ostringstream ev;
     for (const std::string& name : table2_case_names()) {
@@ -173,12 +184,14 @@ std::vector<Verdict> judge_conclusions(const std::map<std::string, CaseResult>& 
       const Eigen::Vector3d acc_tail_nocoop = bias_rms_between(cr, end - 60.0, end + 1.0, true, false);
       const bool converged = acc_tail.maxCoeff() < 0.3 * 4.9e-2 && gyro_tail.maxCoeff() < 0.1 * 1.26e-3;
       const bool beats = c->acc_bias_mps2.rms.x() < n->acc_bias_mps2.rms.x() &&
-                         c->acc_bias_mps2.rms.y() < n->acc_bias_mps2.rms.y() && c->att_deg.rms.x() < n->att_deg.rms.x();
+                         c->acc_bias_mps2.rms.y() < n->acc_bias_mps2.rms.y() &&
+                         c->att_deg.rms.x() < n->att_deg.rms.x();
       ok = ok && converged && beats;
       ev << name << ": acc RMS coop " << vec(c->acc_bias_mps2.rms, 1e-3) << "e-3 vs nocoop "
          << vec(n->acc_bias_mps2.rms, 1e-3) << "e-3, heading " << fmt("%.3f", c->att_deg.rms.x()) << " vs "
-         << fmt("%.3f", n->att_deg.rms.x()) << " deg, acc RMS last 60 s coop " << vec(acc_tail, 1e-3) << "e-3 vs nocoop "
-         << vec(acc_tail_nocoop, 1e-3) << "e-3 (converged below 14.7e-3), gyro last 60 s " << vec(gyro_tail, 1e-5) << "e-5; ";
+         << fmt("%.3f", n->att_deg.rms.x()) << " deg, acc RMS last 60 s coop " << vec(acc_tail, 1e-3)
+         << "e-3 vs nocoop " << vec(acc_tail_nocoop, 1e-3) << "e-3 (converged below 14.7e-3), gyro last 60 s "
+         << vec(gyro_tail, 1e-5) << "e-5; ";
     }
     v.reproduced = ok;
     v.evidence = ev.str();
@@ -191,19 +204,23 @@ std::vector<Verdict> judge_conclusions(const std::map<std::string, CaseResult>& 
               ") lowers pitch error and b_a(1) RMS and raises roll error and b_a(2) RMS";
     const FilterErrors *x = coop(r, a), *y = coop(r, b);
     if (x && y) {
-      v.reproduced = y->att_deg.rms.y() < x->att_deg.rms.y() && y->acc_bias_mps2.rms.x() < x->acc_bias_mps2.rms.x() &&
-                     y->att_deg.rms.z() > x->att_deg.rms.z() && y->acc_bias_mps2.rms.y() > x->acc_bias_mps2.rms.y();
-      v.evidence = "pitch " + fmt("%.3f", x->att_deg.rms.y()) + " -> " + fmt("%.3f", y->att_deg.rms.y()) + " deg, b_a(1) " +
-                   fmt("%.2e", x->acc_bias_mps2.rms.x()) + " -> " + fmt("%.2e", y->acc_bias_mps2.rms.x()) + ", roll " +
-                   fmt("%.3f", x->att_deg.rms.z()) + " -> " + fmt("%.3f", y->att_deg.rms.z()) + " deg, b_a(2) " +
-                   fmt("%.2e", x->acc_bias_mps2.rms.y()) + " -> " + fmt("%.2e", y->acc_bias_mps2.rms.y()) + " m/s^2";
+      v.reproduced =
+          y->att_deg.rms.y() < x->att_deg.rms.y() && y->acc_bias_mps2.rms.x() < x->acc_bias_mps2.rms.x() &&
+          y->att_deg.rms.z() > x->att_deg.rms.z() && y->acc_bias_mps2.rms.y() > x->acc_bias_mps2.rms.y();
+      v.evidence = "pitch " + fmt("%.3f", x->att_deg.rms.y()) + " -> " + fmt("%.3f", y->att_deg.rms.y()) +
+                   " deg, b_a(1) " + fmt("%.2e", x->acc_bias_mps2.rms.x()) + " -> " +
+                   fmt("%.2e", y->acc_bias_mps2.rms.x()) + ", roll " + fmt("%.3f", x->att_deg.rms.z()) +
+                   " -> " + fmt("%.3f", y->att_deg.rms.z()) + " deg, b_a(2) " +
+                   fmt("%.2e", x->acc_bias_mps2.rms.y()) + " -> " + fmt("%.2e", y->acc_bias_mps2.rms.y()) +
+                   " m/s^2";
     }
     out.push_back(v);
   }
   {  // 3. mu 0 -> 60
     Verdict v;
-    v.claim = "Raising mu from 0 to 60 deg (delta-chi 70, r = 100 m) raises heading error and improves horizontal "
-              "accelerometer biases";
+    v.claim =
+        "Raising mu from 0 to 60 deg (delta-chi 70, r = 100 m) raises heading error and improves horizontal "
+        "accelerometer biases";
     const FilterErrors *x = coop(r, "mu0_dchi70_r100"), *y = coop(r, "mu60_dchi70_r100");
     if (x && y) {
       v.reproduced = y->att_deg.rms.x() > x->att_deg.rms.x() &&
@@ -216,7 +233,8 @@ std::vector<Verdict> judge_conclusions(const std::map<std::string, CaseResult>& 
   }
   {  // 4. r = 40 worse than r = 100
     Verdict v;
-    v.claim = "r = 40 m is worse than r = 100 m (horizontal accelerometer biases and attitude) for every geometry";
+    v.claim =
+        "r = 40 m is worse than r = 100 m (horizontal accelerometer biases and attitude) for every geometry";
     bool ok = true;
     std::ostringstream ev;
     for (const char* g : {"mu0_dchi20", "mu0_dchi70", "mu60_dchi70"}) {
@@ -229,8 +247,9 @@ std::vector<Verdict> judge_conclusions(const std::map<std::string, CaseResult>& 
                          near->att_deg.rms.norm() > far->att_deg.rms.norm();
       ok = ok && worse;
       ev << g << ": horizontal b_a " << fmt("%.2e", horizontal(far->acc_bias_mps2.rms)) << " (100 m) vs "
-         << fmt("%.2e", horizontal(near->acc_bias_mps2.rms)) << " (40 m), |att| " << fmt("%.3f", far->att_deg.rms.norm())
-         << " vs " << fmt("%.3f", near->att_deg.rms.norm()) << " deg; ";
+         << fmt("%.2e", horizontal(near->acc_bias_mps2.rms)) << " (40 m), |att| "
+         << fmt("%.3f", far->att_deg.rms.norm()) << " vs " << fmt("%.3f", near->att_deg.rms.norm())
+         << " deg; ";
     }
     v.reproduced = ok;
     v.evidence = ev.str();
@@ -238,37 +257,43 @@ std::vector<Verdict> judge_conclusions(const std::map<std::string, CaseResult>& 
   }
   {  // 5. one deputy on the roll axis
     Verdict v;
-    v.claim = "With one deputy on the roll axis, roll and b_a(2) stay unobservable but inside their 3-sigma bounds";
+    v.claim =
+        "With one deputy on the roll axis, roll and b_a(2) stay unobservable but inside their 3-sigma bounds";
     const auto it = r.find("one_deputy_roll_axis");
     const FilterErrors* two = coop(r, "mu0_dchi70_r100");
     if (it != r.end() && two) {
       const FilterErrors& one = it->second.mc.coop.mean;
       const double in_roll = inside_3sigma(it->second, false, 2), in_ba2 = inside_3sigma(it->second, true, 1);
-      v.reproduced = one.att_deg.rms.z() > two->att_deg.rms.z() && one.acc_bias_mps2.rms.y() > two->acc_bias_mps2.rms.y() &&
-                     in_roll >= 0.95 && in_ba2 >= 0.95;
-      v.evidence = "roll RMS " + fmt("%.3f", one.att_deg.rms.z()) + " deg (two deputies " + fmt("%.3f", two->att_deg.rms.z()) +
-                   "), b_a(2) RMS " + fmt("%.2e", one.acc_bias_mps2.rms.y()) + " (two deputies " +
-                   fmt("%.2e", two->acc_bias_mps2.rms.y()) + "), inside 3-sigma: roll " + fmt("%.1f", 100 * in_roll) +
-                   " %, b_a(2) " + fmt("%.1f", 100 * in_ba2) + " %";
+      v.reproduced = one.att_deg.rms.z() > two->att_deg.rms.z() &&
+                     one.acc_bias_mps2.rms.y() > two->acc_bias_mps2.rms.y() && in_roll >= 0.95 &&
+                     in_ba2 >= 0.95;
+      v.evidence = "roll RMS " + fmt("%.3f", one.att_deg.rms.z()) + " deg (two deputies " +
+                   fmt("%.3f", two->att_deg.rms.z()) + "), b_a(2) RMS " +
+                   fmt("%.2e", one.acc_bias_mps2.rms.y()) + " (two deputies " +
+                   fmt("%.2e", two->acc_bias_mps2.rms.y()) + "), inside 3-sigma: roll " +
+                   fmt("%.1f", 100 * in_roll) + " %, b_a(2) " + fmt("%.1f", 100 * in_ba2) + " %";
     }
     out.push_back(v);
   }
   {  // 6. zig-zag and relative geometry restore observability; case 1 better than zig-zag
     Verdict v;
-    v.claim = "Zig-zag chief and relative-geometry variation restore observability (b_a(2), roll better than the "
-              "fixed roll-axis deputy); case 1 beats the zig-zag chief";
-    const FilterErrors *fixed = coop(r, "one_deputy_roll_axis"), *zz = coop(r, "zigzag_chief"), *c1 = coop(r, "case1_swapped"),
-                       *c2 = coop(r, "case2_rotating_heading");
+    v.claim =
+        "Zig-zag chief and relative-geometry variation restore observability (b_a(2), roll better than the "
+        "fixed roll-axis deputy); case 1 beats the zig-zag chief";
+    const FilterErrors *fixed = coop(r, "one_deputy_roll_axis"), *zz = coop(r, "zigzag_chief"),
+                       *c1 = coop(r, "case1_swapped"), *c2 = coop(r, "case2_rotating_heading");
     if (fixed && zz && c1 && c2) {
       v.reproduced = zz->acc_bias_mps2.rms.y() < fixed->acc_bias_mps2.rms.y() &&
                      c1->acc_bias_mps2.rms.y() < fixed->acc_bias_mps2.rms.y() &&
                      c2->acc_bias_mps2.rms.y() < fixed->acc_bias_mps2.rms.y() &&
                      horizontal(c1->acc_bias_mps2.rms) < horizontal(zz->acc_bias_mps2.rms);
-      v.evidence = "b_a(2) RMS: fixed " + fmt("%.2e", fixed->acc_bias_mps2.rms.y()) + ", zig-zag " +
-                   fmt("%.2e", zz->acc_bias_mps2.rms.y()) + ", case 1 " + fmt("%.2e", c1->acc_bias_mps2.rms.y()) +
-                   ", case 2 " + fmt("%.2e", c2->acc_bias_mps2.rms.y()) + "; horizontal b_a case 1 " +
-                   fmt("%.2e", horizontal(c1->acc_bias_mps2.rms)) + " vs zig-zag " + fmt("%.2e", horizontal(zz->acc_bias_mps2.rms)) +
-                   "; roll RMS fixed " + fmt("%.3f", fixed->att_deg.rms.z()) + ", case 1 " + fmt("%.3f", c1->att_deg.rms.z()) + " deg";
+      v.evidence =
+          "b_a(2) RMS: fixed " + fmt("%.2e", fixed->acc_bias_mps2.rms.y()) + ", zig-zag " +
+          fmt("%.2e", zz->acc_bias_mps2.rms.y()) + ", case 1 " + fmt("%.2e", c1->acc_bias_mps2.rms.y()) +
+          ", case 2 " + fmt("%.2e", c2->acc_bias_mps2.rms.y()) + "; horizontal b_a case 1 " +
+          fmt("%.2e", horizontal(c1->acc_bias_mps2.rms)) + " vs zig-zag " +
+          fmt("%.2e", horizontal(zz->acc_bias_mps2.rms)) + "; roll RMS fixed " +
+          fmt("%.3f", fixed->att_deg.rms.z()) + ", case 1 " + fmt("%.3f", c1->att_deg.rms.z()) + " deg";
     }
     out.push_back(v);
   }
@@ -290,19 +315,21 @@ std::vector<Verdict> judge_conclusions(const std::map<std::string, CaseResult>& 
       // 60 s, the number printed in both figures.
       v.reproduced = t_a >= 120.0 && horizontal(late) < 0.7 * horizontal(early) &&
                      horizontal(same_alt) < horizontal(whole);
-      v.evidence = "convergence time (horizontal b_a within 1.5x its final level) " + fmt("%.0f", t_a) + " s (same altitude " +
-                   fmt("%.0f", t_b) + " s); b_a RMS 60-200 s " + vec(early, 1e-3) + "e-3, after 200 s " + vec(late, 1e-3) +
-                   "e-3 (paper [13.0, 7.6, 0.11]e-3); horizontal b_a RMS from 60 s " + fmt("%.2e", horizontal(whole)) +
-                   " vs same altitude " + fmt("%.2e", horizontal(same_alt)) + " m/s^2 (same altitude after 200 s " +
-                   vec(same_alt_late, 1e-3) + "e-3)";
+      v.evidence = "convergence time (horizontal b_a within 1.5x its final level) " + fmt("%.0f", t_a) +
+                   " s (same altitude " + fmt("%.0f", t_b) + " s); b_a RMS 60-200 s " + vec(early, 1e-3) +
+                   "e-3, after 200 s " + vec(late, 1e-3) +
+                   "e-3 (paper [13.0, 7.6, 0.11]e-3); horizontal b_a RMS from 60 s " +
+                   fmt("%.2e", horizontal(whole)) + " vs same altitude " + fmt("%.2e", horizontal(same_alt)) +
+                   " m/s^2 (same altitude after 200 s " + vec(same_alt_late, 1e-3) + "e-3)";
     }
     out.push_back(v);
   }
   return out;
 }
 
-std::string paper_report_markdown(const std::map<std::string, CaseResult>& results, const std::vector<Verdict>& verdicts,
-                                  int runs, const std::string& command) {
+std::string paper_report_markdown(const std::map<std::string, CaseResult>& results,
+                                  const std::vector<Verdict>& verdicts, int runs,
+                                  const std::string& command) {
   std::ostringstream o;
   o << "# Paper reproduction: Causa & Fasano 2021, Section 5\n\n"
     << "Generated by `" << command << "` (" << runs << " Monte Carlo runs per case, measurement level).\n"
@@ -316,28 +343,35 @@ std::string paper_report_markdown(const std::map<std::string, CaseResult>& resul
     const auto& ref = it->second.scenario.reference;
     const auto& e = it->second.mc.coop.mean;
     o << "| " << name << " | " << (name.find("r40") != std::string::npos ? "40" : "100") << " | "
-      << vec(e.acc_bias_mps2.rms, 1e-3) << " / " << (ref.acc_bias_rms_mps2 ? vec(*ref.acc_bias_rms_mps2, 1e-3) : "-") << " | "
-      << vec(e.gyro_bias_radps.rms, 1e-5) << " / " << (ref.gyro_bias_rms_radps ? vec(*ref.gyro_bias_rms_radps, 1e-5) : "-")
-      << " | " << vec(e.att_deg.rms, 1.0, "%.3f") << " / " << (ref.att_rms_deg ? vec(*ref.att_rms_deg, 1.0) : "-") << " |\n";
+      << vec(e.acc_bias_mps2.rms, 1e-3) << " / "
+      << (ref.acc_bias_rms_mps2 ? vec(*ref.acc_bias_rms_mps2, 1e-3) : "-") << " | "
+      << vec(e.gyro_bias_radps.rms, 1e-5) << " / "
+      << (ref.gyro_bias_rms_radps ? vec(*ref.gyro_bias_rms_radps, 1e-5) : "-") << " | "
+      << vec(e.att_deg.rms, 1.0, "%.3f") << " / " << (ref.att_rms_deg ? vec(*ref.att_rms_deg, 1.0) : "-")
+      << " |\n";
   }
   o << "\n## Every case, cooperative vs non-cooperative (RMS from t = 60 s)\n\n"
-    << "| case | paper figures | filter | acc bias RMS [1e-3 m/s^2] | gyro bias RMS [1e-5 rad/s] | attitude RMS [deg] | "
+    << "| case | paper figures | filter | acc bias RMS [1e-3 m/s^2] | gyro bias RMS [1e-5 rad/s] | attitude "
+       "RMS [deg] | "
        "figures |\n|---|---|---|---|---|---|---|\n";
   for (const std::string& name : paper_case_names()) {
     const auto it = results.find(name);
     if (it == results.end()) continue;
     for (int k = 0; k < 2; ++k) {
       const FilterErrors& e = k == 0 ? it->second.mc.coop.mean : it->second.mc.nocoop.mean;
-      o << "| " << (k == 0 ? name : "") << " | " << (k == 0 ? it->second.scenario.reference.figures : "") << " | "
-        << (k == 0 ? "coop" : "nocoop") << " | " << vec(e.acc_bias_mps2.rms, 1e-3) << " | " << vec(e.gyro_bias_radps.rms, 1e-5)
-        << " | " << vec(e.att_deg.rms, 1.0, "%.3f") << " | "
-        << (k == 0 ? "[biases](" + name + "/figures/biases.png), [attitude](" + name + "/figures/attitude.png)" : "")
+      o << "| " << (k == 0 ? name : "") << " | " << (k == 0 ? it->second.scenario.reference.figures : "")
+        << " | " << (k == 0 ? "coop" : "nocoop") << " | " << vec(e.acc_bias_mps2.rms, 1e-3) << " | "
+        << vec(e.gyro_bias_radps.rms, 1e-5) << " | " << vec(e.att_deg.rms, 1.0, "%.3f") << " | "
+        << (k == 0
+                ? "[biases](" + name + "/figures/biases.png), [attitude](" + name + "/figures/attitude.png)"
+                : "")
         << " |\n";
     }
   }
   o << "\n## Conclusions of Section 5\n\n";
   for (const Verdict& v : verdicts) {
-    o << "- **" << (v.reproduced ? "reproduced" : "not reproduced") << "**: " << v.claim << ". " << v.evidence << "\n";
+    o << "- **" << (v.reproduced ? "reproduced" : "not reproduced") << "**: " << v.claim << ". " << v.evidence
+      << "\n";
   }
   return o.str();
 }

@@ -54,8 +54,8 @@ void draw_panel(cv::Mat& img, const Panel& p, cv::Rect area, const std::string& 
     const double yv = y0 + (y1 - y0) * k / 4.0;
     const cv::Point a = px(x0, yv);
     cv::line(img, a, px(x1, yv), cv::Scalar(225, 225, 225), 1);
-    cv::putText(img, tick_text(yv), {area.x + 4, a.y + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(60, 60, 60), 1,
-                cv::LINE_AA);
+    cv::putText(img, tick_text(yv), {area.x + 4, a.y + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.38,
+                cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
     const double xv = x0 + (x1 - x0) * k / 4.0;
     const cv::Point b = px(xv, y0);
     cv::putText(img, tick_text(xv), {b.x - 10, plot.y + plot.height + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.38,
@@ -69,17 +69,20 @@ void draw_panel(cv::Mat& img, const Panel& p, cv::Rect area, const std::string& 
     }
     if (pts.size() > 1) cv::polylines(img, pts, false, l.color, l.thickness, cv::LINE_AA);
   }
-  cv::putText(img, p.title, {plot.x, area.y + 18}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, p.title, {plot.x, area.y + 18}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1,
+              cv::LINE_AA);
   cv::putText(img, p.y_label, {plot.x + plot.width - 120, area.y + 18}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
               cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
-  cv::putText(img, x_label, {plot.x + plot.width / 2 - 20, area.y + area.height - 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
-              cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
+  cv::putText(img, x_label, {plot.x + plot.width / 2 - 20, area.y + area.height - 4},
+              cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
 }
 
 }  // namespace
 
-cv::Mat draw(const std::vector<Panel>& panels, int columns, const std::string& x_label, const std::string& heading) {
-  const int rows = static_cast<int>((panels.size() + static_cast<std::size_t>(columns) - 1) / static_cast<std::size_t>(columns));
+cv::Mat draw(const std::vector<Panel>& panels, int columns, const std::string& x_label,
+             const std::string& heading) {
+  const int rows = static_cast<int>((panels.size() + static_cast<std::size_t>(columns) - 1) /
+                                    static_cast<std::size_t>(columns));
   const int legend_h = 66;
   cv::Mat img(rows * kPanelH + legend_h, columns * kPanelW, CV_8UC3, cv::Scalar(255, 255, 255));
   // The heading wraps at the figure's width.
@@ -88,8 +91,8 @@ cv::Mat draw(const std::vector<Panel>& panels, int columns, const std::string& x
   for (int line = 0; line < 2 && !rest.empty(); ++line) {
     std::size_t cut = rest.size() <= chars_per_line ? rest.size() : rest.rfind(' ', chars_per_line);
     if (cut == std::string::npos || cut == 0) cut = std::min(rest.size(), chars_per_line);
-    cv::putText(img, rest.substr(0, cut), {10, 18 + 18 * line}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1,
-                cv::LINE_AA);
+    cv::putText(img, rest.substr(0, cut), {10, 18 + 18 * line}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
     rest = cut < rest.size() ? rest.substr(cut + 1) : "";
   }
   // Legend from the first panel's labelled lines.
@@ -98,7 +101,8 @@ cv::Mat draw(const std::vector<Panel>& panels, int columns, const std::string& x
     for (const auto& l : panels.front().lines) {
       if (l.label.empty()) continue;
       cv::line(img, {lx, 54}, {lx + 25, 54}, l.color, 2, cv::LINE_AA);
-      cv::putText(img, l.label, {lx + 30, 58}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+      cv::putText(img, l.label, {lx + 30, 58}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
+                  cv::LINE_AA);
       lx += 40 + 9 * static_cast<int>(l.label.size());
     }
   }

@@ -20,6 +20,7 @@ struct Panel {
 };
 
 // Panels stacked in `columns` columns; every panel shares the x axis label.
-cv::Mat draw(const std::vector<Panel>& panels, int columns, const std::string& x_label, const std::string& heading);
+cv::Mat draw(const std::vector<Panel>& panels, int columns, const std::string& x_label,
+             const std::string& heading);
 
 }  // namespace coopnav::sim::plot

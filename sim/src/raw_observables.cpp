@@ -29,7 +29,8 @@ gnss::CdgnssOptions cdgnss_engine_options(const Scenario&) {
 
 gnss::GpsTimeNs cooperative_epoch_gps_ns(const Scenario& s, long k) {
   const double t = static_cast<double>(k) / s.cooperative.rate_hz;
-  return gnss::gps_time_from_week_tow(s.gps_week, s.start_tow_s) + static_cast<gnss::GpsTimeNs>(std::llround(t * 1e9));
+  return gnss::gps_time_from_week_tow(s.gps_week, s.start_tow_s) +
+         static_cast<gnss::GpsTimeNs>(std::llround(t * 1e9));
 }
 
 VehicleReceiver::VehicleReceiver(const Scenario& s, const gnss::NavigationData& nav, std::uint64_t seed,
@@ -41,7 +42,8 @@ VehicleReceiver::VehicleReceiver(const Scenario& s, const gnss::NavigationData& 
       vehicle_ = &s.vehicles[i];
       index = i;
     }
-  if (vehicle_ == nullptr) throw std::invalid_argument("vehicle '" + vehicle_id + "' is not in scenario " + s.name);
+  if (vehicle_ == nullptr)
+    throw std::invalid_argument("vehicle '" + vehicle_id + "' is not in scenario " + s.name);
   chief_ = vehicle_->role == Role::chief;
   const gnss::ObservableSimOptions o = observable_options(s, seed);
   simulator_ = std::make_unique<gnss::ObservableSimulator>(nav, o);
@@ -54,7 +56,8 @@ gnss::ObservationEpoch VehicleReceiver::observe(double t_s) {
   const TruthState x = truth_at(*vehicle_->path, scenario_.origin, t_s);
   const Eigen::Vector3d r = estimator::geodesy::geodetic_to_ecef(x.lat_rad, x.lon_rad, x.height_m);
   const Eigen::Vector3d v = estimator::geodesy::C_en(x.lat_rad, x.lon_rad) * x.v_ned_mps;
-  return simulator_->observe(receiver_, t0_ns_ + static_cast<gnss::GpsTimeNs>(std::llround(t_s * 1e9)), r, v, chief_ ? 2 : 1);
+  return simulator_->observe(receiver_, t0_ns_ + static_cast<gnss::GpsTimeNs>(std::llround(t_s * 1e9)), r, v,
+                             chief_ ? 2 : 1);
 }
 
 }  // namespace coopnav::sim

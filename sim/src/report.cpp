@@ -37,18 +37,24 @@ std::string filter_block(const Aggregate& a, const std::string& indent) {
   const FilterErrors& s = a.spread;
   o << "{\n"
     << indent << "  \"rms\": {\"acc_bias_mps2\": " << triple(m.acc_bias_mps2.rms)
-    << ", \"gyro_bias_radps\": " << triple(m.gyro_bias_radps.rms) << ", \"att_deg\": " << triple(m.att_deg.rms) << "},\n"
+    << ", \"gyro_bias_radps\": " << triple(m.gyro_bias_radps.rms)
+    << ", \"att_deg\": " << triple(m.att_deg.rms) << "},\n"
     << indent << "  \"max\": {\"acc_bias_mps2\": " << triple(m.acc_bias_mps2.max)
-    << ", \"gyro_bias_radps\": " << triple(m.gyro_bias_radps.max) << ", \"att_deg\": " << triple(m.att_deg.max) << "},\n"
+    << ", \"gyro_bias_radps\": " << triple(m.gyro_bias_radps.max)
+    << ", \"att_deg\": " << triple(m.att_deg.max) << "},\n"
     << indent << "  \"rms_spread\": {\"acc_bias_mps2\": " << triple(s.acc_bias_mps2.rms)
-    << ", \"gyro_bias_radps\": " << triple(s.gyro_bias_radps.rms) << ", \"att_deg\": " << triple(s.att_deg.rms) << "},\n"
+    << ", \"gyro_bias_radps\": " << triple(s.gyro_bias_radps.rms)
+    << ", \"att_deg\": " << triple(s.att_deg.rms) << "},\n"
     << indent << "  \"max_spread\": {\"acc_bias_mps2\": " << triple(s.acc_bias_mps2.max)
-    << ", \"gyro_bias_radps\": " << triple(s.gyro_bias_radps.max) << ", \"att_deg\": " << triple(s.att_deg.max) << "},\n"
+    << ", \"gyro_bias_radps\": " << triple(s.gyro_bias_radps.max)
+    << ", \"att_deg\": " << triple(s.att_deg.max) << "},\n"
     << indent << "  \"mean_final_nees_biases\": " << m.final_nees << ",\n"
-    << indent << "  \"fused_total\": {\"cooperative\": " << m.cooperative_fused << ", \"pseudorange\": " << m.pseudorange_fused
-    << ", \"magnetometer\": " << m.magnetometer_fused << "},\n"
+    << indent << "  \"fused_total\": {\"cooperative\": " << m.cooperative_fused
+    << ", \"pseudorange\": " << m.pseudorange_fused << ", \"magnetometer\": " << m.magnetometer_fused
+    << "},\n"
     << indent << "  \"rejected_total\": {\"cooperative\": " << m.cooperative_rejected
-    << ", \"pseudorange\": " << m.pseudorange_rejected << ", \"magnetometer\": " << m.magnetometer_rejected << "},\n"
+    << ", \"pseudorange\": " << m.pseudorange_rejected << ", \"magnetometer\": " << m.magnetometer_rejected
+    << "},\n"
     << indent << "  \"cdgnss_baselines\": {\"fixed\": " << m.cdgnss_fixed << ", \"float\": " << m.cdgnss_float
     << ", \"dropped\": " << m.cdgnss_dropped << "},\n"
     << indent << "  \"camera\": {\"frames\": " << m.camera_frames << ", \"measured\": " << m.camera_measured
@@ -68,8 +74,10 @@ void write_csv(const std::vector<SeriesRow>& rows, const std::string& path) {
   std::ofstream out(path);
   if (!out) throw std::runtime_error("cannot write '" + path + "'");
   out << "t_s";
-  for (const char* q : {"acc_bias_est", "acc_bias_true", "acc_bias_sigma"}) out << ',' << q << "1_mps2," << q << "2_mps2," << q << "3_mps2";
-  for (const char* q : {"gyro_bias_est", "gyro_bias_true", "gyro_bias_sigma"}) out << ',' << q << "1_radps," << q << "2_radps," << q << "3_radps";
+  for (const char* q : {"acc_bias_est", "acc_bias_true", "acc_bias_sigma"})
+    out << ',' << q << "1_mps2," << q << "2_mps2," << q << "3_mps2";
+  for (const char* q : {"gyro_bias_est", "gyro_bias_true", "gyro_bias_sigma"})
+    out << ',' << q << "1_radps," << q << "2_radps," << q << "3_radps";
   out << ",heading_err_deg,pitch_err_deg,roll_err_deg,heading_sigma_deg,pitch_sigma_deg,roll_sigma_deg\n";
   char buf[64];
   auto put3 = [&](const Eigen::Vector3d& v) {
@@ -111,12 +119,16 @@ void write_figures(const Scenario& s, const RunResult& run, const std::string& d
       p.title = std::string(kind == 0 ? "accelerometer bias b_a" : "gyro bias b_g") + axis[i];
       p.y_label = kind == 0 ? "m/s^2" : "rad/s";
       auto est = [&](const std::vector<SeriesRow>& rows) {
-        return column(rows, [&](const SeriesRow& r) { return kind == 0 ? r.acc_bias_est[i] : r.gyro_bias_est[i]; });
+        return column(rows,
+                      [&](const SeriesRow& r) { return kind == 0 ? r.acc_bias_est[i] : r.gyro_bias_est[i]; });
       };
-      const auto truth = column(run.coop_series, [&](const SeriesRow& r) { return kind == 0 ? r.acc_bias_true[i] : r.gyro_bias_true[i]; });
+      const auto truth = column(run.coop_series, [&](const SeriesRow& r) {
+        return kind == 0 ? r.acc_bias_true[i] : r.gyro_bias_true[i];
+      });
       auto bound = [&](double sign) {
         return column(run.coop_series, [&](const SeriesRow& r) {
-          return kind == 0 ? r.acc_bias_true[i] + sign * 3 * r.acc_bias_sigma[i] : r.gyro_bias_true[i] + sign * 3 * r.gyro_bias_sigma[i];
+          return kind == 0 ? r.acc_bias_true[i] + sign * 3 * r.acc_bias_sigma[i]
+                           : r.gyro_bias_true[i] + sign * 3 * r.gyro_bias_sigma[i];
         });
       };
       p.lines.push_back({t, bound(+1), kGrey, 1, "coop 3-sigma"});
@@ -147,8 +159,10 @@ void write_figures(const Scenario& s, const RunResult& run, const std::string& d
     };
     p.lines.push_back({t, sig(+1), kGrey, 1, "coop 3-sigma"});
     p.lines.push_back({t, sig(-1), kGrey, 1, ""});
-    p.lines.push_back({t, column(run.nocoop_series, [&](const SeriesRow& r) { return r.att_err_deg[i]; }), kBlue, 1, "no cooperation"});
-    p.lines.push_back({t, column(run.coop_series, [&](const SeriesRow& r) { return r.att_err_deg[i]; }), kBlack, 2, "cooperative"});
+    p.lines.push_back({t, column(run.nocoop_series, [&](const SeriesRow& r) { return r.att_err_deg[i]; }),
+                       kBlue, 1, "no cooperation"});
+    p.lines.push_back({t, column(run.coop_series, [&](const SeriesRow& r) { return r.att_err_deg[i]; }),
+                       kBlack, 2, "cooperative"});
     att_panels.push_back(std::move(p));
   }
   cv::imwrite(dir + "/attitude.png", plot::draw(att_panels, 1, "t [s]", heading));
@@ -163,7 +177,8 @@ std::string summary_json(const Scenario& s, const MonteCarloResult& mc, const Ru
     << "  \"description\": \"" << json_escape(s.description) << "\",\n"
     << "  \"runs\": " << mc.runs.size() << ",\n"
     << "  \"fidelity\": \"" << to_string(opt.fidelity) << "\",\n"
-    << "  \"duration_s\": " << (opt.duration_s > 0 ? std::min(opt.duration_s, s.duration_s) : s.duration_s) << ",\n"
+    << "  \"duration_s\": " << (opt.duration_s > 0 ? std::min(opt.duration_s, s.duration_s) : s.duration_s)
+    << ",\n"
     << "  \"rms_from_s\": " << s.rms_from_s << ",\n"
     << "  \"first_seed\": " << s.seed << ",\n"
     << "  \"wall_time_s\": " << mc.wall_time_s << ",\n"
@@ -187,7 +202,8 @@ std::string summary_json(const Scenario& s, const MonteCarloResult& mc, const Ru
   return o.str();
 }
 
-void write_batch_outputs(const Scenario& s, const MonteCarloResult& mc, const RunOptions& opt, const std::string& dir) {
+void write_batch_outputs(const Scenario& s, const MonteCarloResult& mc, const RunOptions& opt,
+                         const std::string& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(fs::path(dir) / "runs", ec);

@@ -15,7 +15,6 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-
 std::shared_ptr<const Path> read_path(const YamlReader& rd, const YAML::Node& n, const std::string& field,
                                       const std::map<std::string, std::shared_ptr<const Path>>& known,
                                       double t0_heading_of_chief_rad) {
@@ -24,25 +23,32 @@ std::shared_ptr<const Path> read_path(const YamlReader& rd, const YAML::Node& n,
   const double altitude_m = rd.number(child(n, "altitude_m"), field + ".altitude_m", 20.0);
   if (kind == "line" || kind == "zigzag" || kind == "static") {
     LineParams p;
-    p.r0_ned_m = rd.vec3(child(n, "start_ned_m"), field + ".start_ned_m", Eigen::Vector3d(0.0, 0.0, -altitude_m));
+    p.r0_ned_m =
+        rd.vec3(child(n, "start_ned_m"), field + ".start_ned_m", Eigen::Vector3d(0.0, 0.0, -altitude_m));
     p.course_rad = rd.number(child(n, "course_deg"), field + ".course_deg", 90.0) * kDeg;
     p.speed_mps = kind == "static" ? 0.0 : rd.number(child(n, "speed_mps"), field + ".speed_mps", 5.0);
     const double default_amplitude = kind == "zigzag" ? 20.0 : 0.0;
     const double default_period = kind == "zigzag" ? 40.0 : 60.0;
-    p.lateral_amplitude_m = kind == "static" ? 0.0 : rd.number(child(n, "lateral_amplitude_m"), field + ".lateral_amplitude_m", default_amplitude);
-    p.lateral_period_s = rd.positive(child(n, "lateral_period_s"), field + ".lateral_period_s", default_period);
+    p.lateral_amplitude_m = kind == "static" ? 0.0
+                                             : rd.number(child(n, "lateral_amplitude_m"),
+                                                         field + ".lateral_amplitude_m", default_amplitude);
+    p.lateral_period_s =
+        rd.positive(child(n, "lateral_period_s"), field + ".lateral_period_s", default_period);
     p.heading0_rad = rd.number(child(n, "heading_deg"), field + ".heading_deg", p.course_rad / kDeg) * kDeg;
     p.heading_period_s = rd.number(child(n, "heading_period_s"), field + ".heading_period_s", 0.0);
     if (p.heading_period_s < 0.0) rd.fail(field + ".heading_period_s", "must be >= 0 (0 = constant heading)");
-    p.pitch_amplitude_rad = rd.number(child(n, "pitch_amplitude_deg"), field + ".pitch_amplitude_deg", 0.0) * kDeg;
+    p.pitch_amplitude_rad =
+        rd.number(child(n, "pitch_amplitude_deg"), field + ".pitch_amplitude_deg", 0.0) * kDeg;
     p.pitch_period_s = rd.positive(child(n, "pitch_period_s"), field + ".pitch_period_s", 50.0);
-    p.roll_amplitude_rad = rd.number(child(n, "roll_amplitude_deg"), field + ".roll_amplitude_deg", 0.0) * kDeg;
+    p.roll_amplitude_rad =
+        rd.number(child(n, "roll_amplitude_deg"), field + ".roll_amplitude_deg", 0.0) * kDeg;
     p.roll_period_s = rd.positive(child(n, "roll_period_s"), field + ".roll_period_s", 35.0);
     return make_line(p);
   }
   if (kind == "circle") {
     CircleParams p;
-    p.centre_ned_m = rd.vec3(child(n, "centre_ned_m"), field + ".centre_ned_m", Eigen::Vector3d(0.0, 0.0, -altitude_m));
+    p.centre_ned_m =
+        rd.vec3(child(n, "centre_ned_m"), field + ".centre_ned_m", Eigen::Vector3d(0.0, 0.0, -altitude_m));
     p.radius_m = rd.positive(child(n, "radius_m"), field + ".radius_m", 50.0);
     p.period_s = rd.positive(child(n, "period_s"), field + ".period_s", 120.0);
     p.phase0_rad = rd.number(child(n, "phase_deg"), field + ".phase_deg", 0.0) * kDeg;
@@ -80,7 +86,8 @@ std::shared_ptr<const Path> read_path(const YamlReader& rd, const YAML::Node& n,
     p.heading0_rad = rd.number(child(n, "heading_deg"), field + ".heading_deg", 0.0) * kDeg;
     return make_line(p);
   }
-  rd.fail(field + ".kind", "unknown kind '" + kind + "' (line, zigzag, static, circle, formation, offset, fixed)");
+  rd.fail(field + ".kind",
+          "unknown kind '" + kind + "' (line, zigzag, static, circle, formation, offset, fixed)");
 }
 
 }  // namespace
@@ -127,52 +134,93 @@ Scenario load_scenario(const std::string& path) {
 
   const auto imu = child(root, "imu");
   s.imu.rate_hz = rd.positive(child(imu, "rate_hz"), "imu.rate_hz", s.imu.rate_hz);
-  s.imu.bias_correlation_time_s = rd.positive(child(imu, "bias_correlation_time_s"), "imu.bias_correlation_time_s", s.imu.bias_correlation_time_s);
+  s.imu.bias_correlation_time_s = rd.positive(child(imu, "bias_correlation_time_s"),
+                                              "imu.bias_correlation_time_s", s.imu.bias_correlation_time_s);
   const auto grade = child(imu, "grade");
   auto& g = s.imu.grade;
-  g.velocity_random_walk_mps_per_sqrt_h = rd.number(child(grade, "velocity_random_walk_mps_per_sqrt_h"), "imu.grade.velocity_random_walk_mps_per_sqrt_h", g.velocity_random_walk_mps_per_sqrt_h);
-  g.accel_bias_stability_mg = rd.number(child(grade, "accel_bias_stability_mg"), "imu.grade.accel_bias_stability_mg", g.accel_bias_stability_mg);
-  g.accel_bias_repeatability_mg = rd.number(child(grade, "accel_bias_repeatability_mg"), "imu.grade.accel_bias_repeatability_mg", g.accel_bias_repeatability_mg);
-  g.angular_random_walk_deg_per_sqrt_h = rd.number(child(grade, "angular_random_walk_deg_per_sqrt_h"), "imu.grade.angular_random_walk_deg_per_sqrt_h", g.angular_random_walk_deg_per_sqrt_h);
-  g.gyro_bias_stability_deg_per_h = rd.number(child(grade, "gyro_bias_stability_deg_per_h"), "imu.grade.gyro_bias_stability_deg_per_h", g.gyro_bias_stability_deg_per_h);
-  g.gyro_bias_repeatability_deg_per_h = rd.number(child(grade, "gyro_bias_repeatability_deg_per_h"), "imu.grade.gyro_bias_repeatability_deg_per_h", g.gyro_bias_repeatability_deg_per_h);
+  g.velocity_random_walk_mps_per_sqrt_h =
+      rd.number(child(grade, "velocity_random_walk_mps_per_sqrt_h"),
+                "imu.grade.velocity_random_walk_mps_per_sqrt_h", g.velocity_random_walk_mps_per_sqrt_h);
+  g.accel_bias_stability_mg = rd.number(child(grade, "accel_bias_stability_mg"),
+                                        "imu.grade.accel_bias_stability_mg", g.accel_bias_stability_mg);
+  g.accel_bias_repeatability_mg =
+      rd.number(child(grade, "accel_bias_repeatability_mg"), "imu.grade.accel_bias_repeatability_mg",
+                g.accel_bias_repeatability_mg);
+  g.angular_random_walk_deg_per_sqrt_h =
+      rd.number(child(grade, "angular_random_walk_deg_per_sqrt_h"),
+                "imu.grade.angular_random_walk_deg_per_sqrt_h", g.angular_random_walk_deg_per_sqrt_h);
+  g.gyro_bias_stability_deg_per_h =
+      rd.number(child(grade, "gyro_bias_stability_deg_per_h"), "imu.grade.gyro_bias_stability_deg_per_h",
+                g.gyro_bias_stability_deg_per_h);
+  g.gyro_bias_repeatability_deg_per_h =
+      rd.number(child(grade, "gyro_bias_repeatability_deg_per_h"),
+                "imu.grade.gyro_bias_repeatability_deg_per_h", g.gyro_bias_repeatability_deg_per_h);
 
   const auto mag = child(root, "magnetometer");
   s.magnetometer.rate_hz = rd.positive(child(mag, "rate_hz"), "magnetometer.rate_hz", s.magnetometer.rate_hz);
-  s.magnetometer.heading_bias_deg = rd.number(child(mag, "heading_bias_deg"), "magnetometer.heading_bias_deg", s.magnetometer.heading_bias_deg);
-  s.magnetometer.sigma_deg = rd.positive(child(mag, "sigma_deg"), "magnetometer.sigma_deg", s.magnetometer.sigma_deg);
-  s.magnetometer.filter_sigma_deg = rd.positive(child(mag, "filter_sigma_deg"), "magnetometer.filter_sigma_deg", s.magnetometer.filter_sigma_deg);
+  s.magnetometer.heading_bias_deg = rd.number(child(mag, "heading_bias_deg"), "magnetometer.heading_bias_deg",
+                                              s.magnetometer.heading_bias_deg);
+  s.magnetometer.sigma_deg =
+      rd.positive(child(mag, "sigma_deg"), "magnetometer.sigma_deg", s.magnetometer.sigma_deg);
+  s.magnetometer.filter_sigma_deg = rd.positive(
+      child(mag, "filter_sigma_deg"), "magnetometer.filter_sigma_deg", s.magnetometer.filter_sigma_deg);
 
   const auto gnss = child(root, "gnss");
   s.gnss.nav_file = rd.text(child(gnss, "nav"), "gnss.nav", "rtklib:brdc1820.10n");
   s.gnss.rate_hz = rd.positive(child(gnss, "rate_hz"), "gnss.rate_hz", s.gnss.rate_hz);
-  s.gnss.pseudorange_sigma_m = rd.positive(child(gnss, "pseudorange_sigma_m"), "gnss.pseudorange_sigma_m", s.gnss.pseudorange_sigma_m);
-  s.gnss.elevation_mask_deg = rd.number(child(gnss, "elevation_mask_deg"), "gnss.elevation_mask_deg", s.gnss.elevation_mask_deg);
-  s.gnss.receiver_clock_drift_mps = rd.number(child(gnss, "receiver_clock_drift_mps"), "gnss.receiver_clock_drift_mps", s.gnss.receiver_clock_drift_mps);
+  s.gnss.pseudorange_sigma_m =
+      rd.positive(child(gnss, "pseudorange_sigma_m"), "gnss.pseudorange_sigma_m", s.gnss.pseudorange_sigma_m);
+  s.gnss.elevation_mask_deg =
+      rd.number(child(gnss, "elevation_mask_deg"), "gnss.elevation_mask_deg", s.gnss.elevation_mask_deg);
+  s.gnss.receiver_clock_drift_mps =
+      rd.number(child(gnss, "receiver_clock_drift_mps"), "gnss.receiver_clock_drift_mps",
+                s.gnss.receiver_clock_drift_mps);
 
   const auto coop = child(root, "cooperative");
   s.cooperative.rate_hz = rd.positive(child(coop, "rate_hz"), "cooperative.rate_hz", s.cooperative.rate_hz);
-  s.cooperative.cdgnss_sigma_ned_m = rd.vec3(child(coop, "cdgnss_sigma_ned_m"), "cooperative.cdgnss_sigma_ned_m", s.cooperative.cdgnss_sigma_ned_m);
-  s.cooperative.cdgnss_correlated_sigma_ned_m = rd.vec3(child(coop, "cdgnss_correlated_sigma_ned_m"), "cooperative.cdgnss_correlated_sigma_ned_m", s.cooperative.cdgnss_correlated_sigma_ned_m);
-  s.cooperative.cdgnss_correlation_time_s = rd.positive(child(coop, "cdgnss_correlation_time_s"), "cooperative.cdgnss_correlation_time_s", s.cooperative.cdgnss_correlation_time_s);
-  s.cooperative.cdgnss_chief_variance_share = rd.number(child(coop, "cdgnss_chief_variance_share"), "cooperative.cdgnss_chief_variance_share", s.cooperative.cdgnss_chief_variance_share);
-  if (s.cooperative.cdgnss_chief_variance_share < 0.0 || s.cooperative.cdgnss_chief_variance_share > 1.0) rd.fail("cooperative.cdgnss_chief_variance_share", "must be in [0, 1]");
-  s.cooperative.camera_correlated_sigma_deg = rd.number(child(coop, "camera_correlated_sigma_deg"), "cooperative.camera_correlated_sigma_deg", 0.0);
-  if (s.cooperative.camera_correlated_sigma_deg < 0.0) rd.fail("cooperative.camera_correlated_sigma_deg", "must be >= 0");
-  s.cooperative.camera_correlation_time_s = rd.positive(child(coop, "camera_correlation_time_s"), "cooperative.camera_correlation_time_s", s.cooperative.camera_correlation_time_s);
-  s.cooperative.camera_sigma_deg = rd.positive(child(coop, "camera_sigma_deg"), "cooperative.camera_sigma_deg", s.cooperative.camera_sigma_deg);
-  s.cooperative.r_sc_b_m = rd.vec3(child(coop, "camera_lever_arm_b_m"), "cooperative.camera_lever_arm_b_m", s.cooperative.r_sc_b_m);
-  s.cooperative.camera_euler_321_deg = rd.vec3(child(coop, "camera_euler_321_deg"), "cooperative.camera_euler_321_deg", s.cooperative.camera_euler_321_deg);
-  s.cooperative.camera_misalignment_sigma_deg = rd.number(child(coop, "camera_misalignment_sigma_deg"), "cooperative.camera_misalignment_sigma_deg", 0.0);
-  if (s.cooperative.camera_misalignment_sigma_deg < 0.0 || s.cooperative.camera_misalignment_sigma_deg > 5.0) rd.fail("cooperative.camera_misalignment_sigma_deg", "must be in [0, 5] deg");
+  s.cooperative.cdgnss_sigma_ned_m = rd.vec3(
+      child(coop, "cdgnss_sigma_ned_m"), "cooperative.cdgnss_sigma_ned_m", s.cooperative.cdgnss_sigma_ned_m);
+  s.cooperative.cdgnss_correlated_sigma_ned_m =
+      rd.vec3(child(coop, "cdgnss_correlated_sigma_ned_m"), "cooperative.cdgnss_correlated_sigma_ned_m",
+              s.cooperative.cdgnss_correlated_sigma_ned_m);
+  s.cooperative.cdgnss_correlation_time_s =
+      rd.positive(child(coop, "cdgnss_correlation_time_s"), "cooperative.cdgnss_correlation_time_s",
+                  s.cooperative.cdgnss_correlation_time_s);
+  s.cooperative.cdgnss_chief_variance_share =
+      rd.number(child(coop, "cdgnss_chief_variance_share"), "cooperative.cdgnss_chief_variance_share",
+                s.cooperative.cdgnss_chief_variance_share);
+  if (s.cooperative.cdgnss_chief_variance_share < 0.0 || s.cooperative.cdgnss_chief_variance_share > 1.0)
+    rd.fail("cooperative.cdgnss_chief_variance_share", "must be in [0, 1]");
+  s.cooperative.camera_correlated_sigma_deg =
+      rd.number(child(coop, "camera_correlated_sigma_deg"), "cooperative.camera_correlated_sigma_deg", 0.0);
+  if (s.cooperative.camera_correlated_sigma_deg < 0.0)
+    rd.fail("cooperative.camera_correlated_sigma_deg", "must be >= 0");
+  s.cooperative.camera_correlation_time_s =
+      rd.positive(child(coop, "camera_correlation_time_s"), "cooperative.camera_correlation_time_s",
+                  s.cooperative.camera_correlation_time_s);
+  s.cooperative.camera_sigma_deg = rd.positive(
+      child(coop, "camera_sigma_deg"), "cooperative.camera_sigma_deg", s.cooperative.camera_sigma_deg);
+  s.cooperative.r_sc_b_m = rd.vec3(child(coop, "camera_lever_arm_b_m"), "cooperative.camera_lever_arm_b_m",
+                                   s.cooperative.r_sc_b_m);
+  s.cooperative.camera_euler_321_deg =
+      rd.vec3(child(coop, "camera_euler_321_deg"), "cooperative.camera_euler_321_deg",
+              s.cooperative.camera_euler_321_deg);
+  s.cooperative.camera_misalignment_sigma_deg = rd.number(child(coop, "camera_misalignment_sigma_deg"),
+                                                          "cooperative.camera_misalignment_sigma_deg", 0.0);
+  if (s.cooperative.camera_misalignment_sigma_deg < 0.0 || s.cooperative.camera_misalignment_sigma_deg > 5.0)
+    rd.fail("cooperative.camera_misalignment_sigma_deg", "must be in [0, 5] deg");
   s.cooperative.latency_s = rd.number(child(coop, "latency_s"), "cooperative.latency_s", 0.0);
-  if (s.cooperative.latency_s < 0.0 || s.cooperative.latency_s > 1.0) rd.fail("cooperative.latency_s", "must be in [0, 1] s");
+  if (s.cooperative.latency_s < 0.0 || s.cooperative.latency_s > 1.0)
+    rd.fail("cooperative.latency_s", "must be in [0, 1] s");
 
   const auto filter = child(root, "filter");
-  s.filter.inflate_correlated_cooperative_errors = rd.boolean(child(filter, "inflate_correlated_cooperative_errors"), "filter.inflate_correlated_cooperative_errors", false);
+  s.filter.inflate_correlated_cooperative_errors =
+      rd.boolean(child(filter, "inflate_correlated_cooperative_errors"),
+                 "filter.inflate_correlated_cooperative_errors", false);
 
   const auto vehicles = child(root, "vehicles");
-  if (!vehicles || !vehicles.IsSequence() || vehicles.size() == 0) rd.fail("vehicles", "expected a non-empty list");
+  if (!vehicles || !vehicles.IsSequence() || vehicles.size() == 0)
+    rd.fail("vehicles", "expected a non-empty list");
   std::map<std::string, std::shared_ptr<const Path>> known;
   double chief_heading0 = 0.0;
   int chiefs = 0;
@@ -199,10 +247,14 @@ Scenario load_scenario(const std::string& path) {
   if (chiefs != 1) rd.fail("vehicles", "expected exactly one vehicle with role chief");
 
   if (const auto ref = child(root, "paper_reference")) {
-    s.reference.acc_bias_rms_mps2 = rd.optional_vec3(child(ref, "acc_bias_rms_mps2"), "paper_reference.acc_bias_rms_mps2");
-    s.reference.acc_bias_max_mps2 = rd.optional_vec3(child(ref, "acc_bias_max_mps2"), "paper_reference.acc_bias_max_mps2");
-    s.reference.gyro_bias_rms_radps = rd.optional_vec3(child(ref, "gyro_bias_rms_radps"), "paper_reference.gyro_bias_rms_radps");
-    s.reference.gyro_bias_max_radps = rd.optional_vec3(child(ref, "gyro_bias_max_radps"), "paper_reference.gyro_bias_max_radps");
+    s.reference.acc_bias_rms_mps2 =
+        rd.optional_vec3(child(ref, "acc_bias_rms_mps2"), "paper_reference.acc_bias_rms_mps2");
+    s.reference.acc_bias_max_mps2 =
+        rd.optional_vec3(child(ref, "acc_bias_max_mps2"), "paper_reference.acc_bias_max_mps2");
+    s.reference.gyro_bias_rms_radps =
+        rd.optional_vec3(child(ref, "gyro_bias_rms_radps"), "paper_reference.gyro_bias_rms_radps");
+    s.reference.gyro_bias_max_radps =
+        rd.optional_vec3(child(ref, "gyro_bias_max_radps"), "paper_reference.gyro_bias_max_radps");
     s.reference.att_rms_deg = rd.optional_vec3(child(ref, "att_rms_deg"), "paper_reference.att_rms_deg");
     s.reference.att_max_deg = rd.optional_vec3(child(ref, "att_max_deg"), "paper_reference.att_max_deg");
     s.reference.figures = rd.text(child(ref, "figures"), "paper_reference.figures", "");

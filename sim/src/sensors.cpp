@@ -44,7 +44,9 @@ Eigen::Vector3d ecef_of(const TruthState& x) {
   return estimator::geodesy::geodetic_to_ecef(x.lat_rad, x.lon_rad, x.height_m);
 }
 
-Eigen::Matrix3d C_ecef_to_ned(double lat, double lon) { return estimator::geodesy::C_en(lat, lon).transpose(); }
+Eigen::Matrix3d C_ecef_to_ned(double lat, double lon) {
+  return estimator::geodesy::C_en(lat, lon).transpose();
+}
 
 double wrap_pi(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
 
@@ -147,7 +149,8 @@ SensorStreams simulate_chief_sensors(const Scenario& s, const gnss::NavigationDa
       p.r_sat_ecef_m = r_sat_tx;
       p.sat_clock_bias_m = sat_clock_s * kLight_mps;
       p.elevation_rad = elevation;
-      p.pseudorange_m = tau_s * kLight_mps + clock_m - p.sat_clock_bias_m + s.gnss.pseudorange_sigma_m * unit(rng);
+      p.pseudorange_m =
+          tau_s * kLight_mps + clock_m - p.sat_clock_bias_m + s.gnss.pseudorange_sigma_m * unit(rng);
       epoch.satellites.push_back(p);
     }
     out.gnss.push_back(std::move(epoch));
@@ -185,7 +188,8 @@ SensorStreams simulate_chief_sensors(const Scenario& s, const gnss::NavigationDa
   const double cam_corr_sigma = s.cooperative.camera_correlated_sigma_deg * kDeg;
   const double cam_phi = std::exp(-coop_dt / s.cooperative.camera_correlation_time_s);
   std::vector<Eigen::Vector2d> camera_correlated(deputies.size());
-  for (auto& c : camera_correlated) c = Eigen::Vector2d(cam_corr_sigma * unit(rng), cam_corr_sigma * unit(rng));
+  for (auto& c : camera_correlated)
+    c = Eigen::Vector2d(cam_corr_sigma * unit(rng), cam_corr_sigma * unit(rng));
   const double cam_var = cam_sigma * cam_sigma + cam_corr_sigma * cam_corr_sigma;
   for (double t = coop_dt; t <= s.duration_s + 1e-9; t += coop_dt) {
     const TruthState xs = truth_at(*chief.path, s.origin, t);

@@ -12,7 +12,8 @@ constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
 Eigen::Quaterniond q_nb_from_euler(const Eigen::Vector3d& e) {
   // C_b^n = Rz(psi) Ry(theta) Rx(phi) for the 3-2-1 sequence NED -> body.
-  return Eigen::AngleAxisd(e.x(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(e.y(), Eigen::Vector3d::UnitY()) *
+  return Eigen::AngleAxisd(e.x(), Eigen::Vector3d::UnitZ()) *
+         Eigen::AngleAxisd(e.y(), Eigen::Vector3d::UnitY()) *
          Eigen::AngleAxisd(e.z(), Eigen::Vector3d::UnitX());
 }
 
@@ -21,7 +22,8 @@ Eigen::Vector3d omega_nb_b(const Eigen::Vector3d& e, const Eigen::Vector3d& rate
   const double sphi = std::sin(e.z()), cphi = std::cos(e.z());
   const double sth = std::sin(e.y()), cth = std::cos(e.y());
   const double psi_dot = rate.x(), th_dot = rate.y(), phi_dot = rate.z();
-  return {phi_dot - psi_dot * sth, th_dot * cphi + psi_dot * cth * sphi, -th_dot * sphi + psi_dot * cth * cphi};
+  return {phi_dot - psi_dot * sth, th_dot * cphi + psi_dot * cth * sphi,
+          -th_dot * sphi + psi_dot * cth * cphi};
 }
 
 struct Geodetic {
@@ -53,7 +55,8 @@ class LinePath final : public Path {
     const Eigen::Vector3d across(-std::sin(p_.course_rad), std::cos(p_.course_rad), 0.0);
     const double wl = kTwoPi / p_.lateral_period_s;
     PathSample s;
-    s.r_ned_m = p_.r0_ned_m + along * (p_.speed_mps * t) + across * (p_.lateral_amplitude_m * std::sin(wl * t));
+    s.r_ned_m =
+        p_.r0_ned_m + along * (p_.speed_mps * t) + across * (p_.lateral_amplitude_m * std::sin(wl * t));
     s.v_ned_mps = along * p_.speed_mps + across * (p_.lateral_amplitude_m * wl * std::cos(wl * t));
     const double heading_rate = p_.heading_period_s > 0.0 ? kTwoPi / p_.heading_period_s : 0.0;
     const double wp = kTwoPi / p_.pitch_period_s, wr = kTwoPi / p_.roll_period_s;
@@ -92,7 +95,8 @@ class CirclePath final : public Path {
 
 class OffsetPath final : public Path {
  public:
-  OffsetPath(std::shared_ptr<const Path> base, const Eigen::Vector3d& offset) : base_(std::move(base)), offset_(offset) {}
+  OffsetPath(std::shared_ptr<const Path> base, const Eigen::Vector3d& offset)
+      : base_(std::move(base)), offset_(offset) {}
   PathSample at(double t) const override {
     PathSample s = base_->at(t);
     s.r_ned_m += offset_;

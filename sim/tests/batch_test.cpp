@@ -1,5 +1,7 @@
 // Short versions of every paper case through the batch runner (the full
 // reproduction is `coopnav paper`, a benchmark-sized run).
+#include "coopnav/sim/batch.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,7 +10,6 @@
 #include <sstream>
 
 #include "coopnav/gnss/navigation_data.hpp"
-#include "coopnav/sim/batch.hpp"
 #include "coopnav/sim/paper.hpp"
 #include "coopnav/sim/report.hpp"
 #include "coopnav/sim/sensors.hpp"
@@ -17,7 +18,9 @@
 namespace coopnav::sim {
 namespace {
 
-std::string case_file(const std::string& name) { return std::string(COOPNAV_SCENARIO_DIR) + "/paper/" + name + ".yaml"; }
+std::string case_file(const std::string& name) {
+  return std::string(COOPNAV_SCENARIO_DIR) + "/paper/" + name + ".yaml";
+}
 
 bool finite(const FilterErrors& e) {
   return e.acc_bias_mps2.rms.allFinite() && e.gyro_bias_radps.rms.allFinite() && e.att_deg.rms.allFinite() &&
@@ -37,7 +40,8 @@ TEST_P(PaperCaseTest, ShortRunFusesEveryDeputyAndStaysFinite) {
   EXPECT_TRUE(finite(r.coop));
   EXPECT_TRUE(finite(r.nocoop));
   // The case's rate per deputy for 15 s; the gate may reject a few.
-  const double expected = std::floor(s.cooperative.rate_hz * 15.0 + 1e-9) * static_cast<double>(s.deputies().size());
+  const double expected =
+      std::floor(s.cooperative.rate_hz * 15.0 + 1e-9) * static_cast<double>(s.deputies().size());
   EXPECT_GE(static_cast<double>(r.coop.cooperative_fused), 0.9 * expected);
   EXPECT_EQ(r.nocoop.cooperative_fused, 0u);
   EXPECT_GE(r.coop.pseudorange_fused, 10u);
@@ -91,8 +95,8 @@ TEST(Report, WritesSummaryCsvAndFigures) {
   std::stringstream text;
   text << in.rdbuf();
   const std::string json = text.str();
-  for (const char* key : {"\"scenario\": \"mu0_dchi70_r100\"", "\"runs\": 2", "\"coop\"", "\"nocoop\"", "\"acc_bias_mps2\"",
-                          "\"gyro_bias_radps\"", "\"att_deg\"", "\"paper\""}) {
+  for (const char* key : {"\"scenario\": \"mu0_dchi70_r100\"", "\"runs\": 2", "\"coop\"", "\"nocoop\"",
+                          "\"acc_bias_mps2\"", "\"gyro_bias_radps\"", "\"att_deg\"", "\"paper\""}) {
     EXPECT_NE(json.find(key), std::string::npos) << key;
   }
   EXPECT_TRUE(std::filesystem::exists(dir / "runs" / "run_1_coop.csv"));

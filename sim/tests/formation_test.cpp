@@ -1,9 +1,9 @@
+#include "coopnav/sim/formation.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
-
-#include "coopnav/sim/formation.hpp"
 
 namespace coopnav::sim {
 namespace {

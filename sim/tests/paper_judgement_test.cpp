@@ -64,8 +64,8 @@ CaseResult steady(double t_conv, double early, double late) {
   for (double t = 0.1; t <= 300.0; t += 0.1) {
     SeriesRow row;
     row.t_s = t;
-    for (Eigen::Vector3d* v : {&row.acc_bias_sigma, &row.gyro_bias_est, &row.gyro_bias_true, &row.gyro_bias_sigma,
-                               &row.att_err_deg, &row.att_sigma_deg}) {
+    for (Eigen::Vector3d* v : {&row.acc_bias_sigma, &row.gyro_bias_est, &row.gyro_bias_true,
+                               &row.gyro_bias_sigma, &row.att_err_deg, &row.att_sigma_deg}) {
       v->setZero();
     }
     row.acc_bias_true = Eigen::Vector3d::Zero();
@@ -83,7 +83,8 @@ TEST(PaperJudgement, SteadyDeputyIsJudgedOnConvergenceTime) {
   r["case3_steady_deputy_same_altitude"] = steady(100.0, 20e-3, 8e-3);
   const Verdict ok = find(judge_conclusions(r), claim);
   EXPECT_TRUE(ok.reproduced) << ok.evidence;
-  EXPECT_NE(ok.evidence.find("convergence time (horizontal b_a within 1.5x its final level) 200 s"), std::string::npos)
+  EXPECT_NE(ok.evidence.find("convergence time (horizontal b_a within 1.5x its final level) 200 s"),
+            std::string::npos)
       << ok.evidence;
   r["case3_steady_deputy"] = steady(40.0, 30e-3, 10e-3);  // converges early: not the paper's Fig. 18
   EXPECT_FALSE(find(judge_conclusions(r), claim).reproduced);
@@ -102,8 +103,9 @@ CaseResult settling(double start, double end) {
   for (double t = 0.1; t <= 300.0; t += 0.1) {
     SeriesRow row;
     row.t_s = t;
-    for (Eigen::Vector3d* v : {&row.acc_bias_sigma, &row.acc_bias_true, &row.gyro_bias_est, &row.gyro_bias_true,
-                               &row.gyro_bias_sigma, &row.att_err_deg, &row.att_sigma_deg}) {
+    for (Eigen::Vector3d* v :
+         {&row.acc_bias_sigma, &row.acc_bias_true, &row.gyro_bias_est, &row.gyro_bias_true,
+          &row.gyro_bias_sigma, &row.att_err_deg, &row.att_sigma_deg}) {
       v->setZero();
     }
     row.acc_bias_est = Eigen::Vector3d(4e-3, start + (end - start) * t / 300.0, 0.4e-3);

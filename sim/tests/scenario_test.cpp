@@ -1,10 +1,10 @@
+#include "coopnav/sim/scenario.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <numbers>
-
-#include "coopnav/sim/scenario.hpp"
 
 namespace coopnav::sim {
 namespace {
@@ -52,24 +52,29 @@ TEST(Scenario, ErrorsNameTheField) {
   EXPECT_NE(error_of("duration_s: 10\nvehicles: []\n").find("name: missing"), std::string::npos);
   EXPECT_NE(error_of("name: x\nduration_s: ten\nvehicles: []\n").find("duration_s: expected a number"),
             std::string::npos);
-  EXPECT_NE(error_of("name: x\nvehicles:\n  - {id: c, role: pilot, path: {kind: line}}\n").find("vehicles[0].role"),
-            std::string::npos);
-  EXPECT_NE(error_of("name: x\nvehicles:\n  - {id: c, role: chief, path: {kind: spiral}}\n").find("vehicles[0].path.kind"),
+  EXPECT_NE(
+      error_of("name: x\nvehicles:\n  - {id: c, role: pilot, path: {kind: line}}\n").find("vehicles[0].role"),
+      std::string::npos);
+  EXPECT_NE(error_of("name: x\nvehicles:\n  - {id: c, role: chief, path: {kind: spiral}}\n")
+                .find("vehicles[0].path.kind"),
             std::string::npos);
   EXPECT_NE(error_of("name: x\nvehicles:\n  - {id: c, role: chief, path: {kind: formation, of: z}}\n")
                 .find("unknown vehicle 'z'"),
             std::string::npos);
-  EXPECT_NE(error_of("name: x\ncooperative: {cdgnss_sigma_ned_m: [1, 2]}\nvehicles:\n  - {id: c, role: chief, path: {kind: line}}\n")
+  EXPECT_NE(error_of("name: x\ncooperative: {cdgnss_sigma_ned_m: [1, 2]}\nvehicles:\n  - {id: c, role: "
+                     "chief, path: {kind: line}}\n")
                 .find("cooperative.cdgnss_sigma_ned_m"),
             std::string::npos);
   EXPECT_NE(error_of("name: [unclosed\n").find("not valid YAML"), std::string::npos);
-  EXPECT_NE(error_of("name: x\nvehicles:\n  - {id: d, role: deputy, path: {kind: line}}\n").find("exactly one"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of("name: x\nvehicles:\n  - {id: d, role: deputy, path: {kind: line}}\n").find("exactly one"),
+      std::string::npos);
 }
 
 TEST(Scenario, FilterOptionsDefaultOffAndParse) {
   EXPECT_FALSE(load_scenario(write_temp("ok", kMinimal)).filter.inflate_correlated_cooperative_errors);
-  const Scenario on = load_scenario(write_temp("filter_on", std::string(kMinimal) + "filter: {inflate_correlated_cooperative_errors: true}\n"));
+  const Scenario on = load_scenario(write_temp(
+      "filter_on", std::string(kMinimal) + "filter: {inflate_correlated_cooperative_errors: true}\n"));
   EXPECT_TRUE(on.filter.inflate_correlated_cooperative_errors);
   EXPECT_NE(error_of(std::string(kMinimal) + "filter: {inflate_correlated_cooperative_errors: maybe}\n")
                 .find("filter.inflate_correlated_cooperative_errors: expected true or false"),

@@ -1,3 +1,5 @@
+#include "coopnav/sim/sensors.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,7 +12,6 @@
 
 #include "coopnav/gnss/navigation_data.hpp"
 #include "coopnav/sim/scenario.hpp"
-#include "coopnav/sim/sensors.hpp"
 #include "coopnav/testing/data.hpp"
 
 namespace coopnav::sim {
@@ -24,11 +25,16 @@ Scenario short_scenario(const std::string& extra_cooperative = "") {
 name: sensors
 duration_s: 6
 start: {gps_week: 1590, tow_s: 381600}
-cooperative: {rate_hz: 5, camera_lever_arm_b_m: [0, 0, 0])" + extra_cooperative + R"(}
+cooperative: {rate_hz: 5, camera_lever_arm_b_m: [0, 0, 0])" +
+                             extra_cooperative + R"(}
 vehicles:
   - {id: chief, role: chief, path: {kind: line, speed_mps: 5, course_deg: 90, altitude_m: 20}}
   - {id: ahead, role: deputy, path: {kind: offset, of: chief, offset_ned_m: [0, 100, 0]}}
-)" + (extra_cooperative.empty() ? "" : "  - {id: right, role: deputy, path: {kind: offset, of: chief, offset_ned_m: [-100, 0, 0]}}\n");
+)" +
+                             (extra_cooperative.empty()
+                                  ? ""
+                                  : "  - {id: right, role: deputy, path: {kind: offset, of: chief, "
+                                    "offset_ned_m: [-100, 0, 0]}}\n");
   return load_scenario(path.string());
 }
 
@@ -71,9 +77,9 @@ TEST(Sensors, DeputyStraightAheadIsOnTheBoresight) {
 }
 
 TEST(Sensors, CameraAzElFollowEquation9) {
-  EXPECT_NEAR(azel_from_crf({1, 1, 0}).x(), 45 * kDeg, 1e-12);                 // right is positive azimuth
-  EXPECT_NEAR(azel_from_crf({1, 0, -1}).y(), 45 * kDeg, 1e-12);                // up (negative axis 3) is positive elevation
-  EXPECT_NEAR(azel_from_crf({-1, 1e-9, 0}).x(), 180 * kDeg, 1e-6);             // behind: atan2 keeps the quadrant
+  EXPECT_NEAR(azel_from_crf({1, 1, 0}).x(), 45 * kDeg, 1e-12);   // right is positive azimuth
+  EXPECT_NEAR(azel_from_crf({1, 0, -1}).y(), 45 * kDeg, 1e-12);  // up (negative axis 3) is positive elevation
+  EXPECT_NEAR(azel_from_crf({-1, 1e-9, 0}).x(), 180 * kDeg, 1e-6);  // behind: atan2 keeps the quadrant
 }
 
 // Moving-base CDGNSS: with the whole error on the chief antenna both baselines of an epoch carry
@@ -83,8 +89,9 @@ TEST(Sensors, ChiefAntennaShareMakesBaselineErrorsCommon) {
   COOPNAV_REQUIRE_DATA(nav_path, "RTKLIB broadcast navigation file brdc1820.10n");
   const auto nav = gnss::NavigationData::from_rinex(nav_path->string());
   auto max_difference = [&](const std::string& share) {
-    const Scenario s = short_scenario(", cdgnss_chief_variance_share: " + share +
-                                      ", cdgnss_sigma_ned_m: [0.02, 0.02, 0.04], cdgnss_correlated_sigma_ned_m: [0.03, 0.03, 0.1]");
+    const Scenario s = short_scenario(
+        ", cdgnss_chief_variance_share: " + share +
+        ", cdgnss_sigma_ned_m: [0.02, 0.02, 0.04], cdgnss_correlated_sigma_ned_m: [0.03, 0.03, 0.1]");
     const SensorStreams a = simulate_chief_sensors(s, nav, 3);
     std::map<double, std::vector<Eigen::Vector3d>> errors;
     for (const auto& m : a.cooperative) errors[m.t_s].push_back(m.r_sd_ned_m - m.true_r_sd_ned_m);
@@ -108,7 +115,8 @@ TEST(Sensors, CameraMisalignmentRotatesTheLosByTheDrawnAngles) {
   const auto nav = gnss::NavigationData::from_rinex(nav_path->string());
   const Scenario nominal = short_scenario(", camera_misalignment_sigma_deg: 0");
   const Scenario misaligned = short_scenario(", camera_misalignment_sigma_deg: 0.05");
-  const SensorStreams a = simulate_chief_sensors(nominal, nav, 5), b = simulate_chief_sensors(misaligned, nav, 5);
+  const SensorStreams a = simulate_chief_sensors(nominal, nav, 5),
+                      b = simulate_chief_sensors(misaligned, nav, 5);
   EXPECT_EQ(a.true_camera_misalignment_c_rad, Eigen::Vector3d::Zero());
   EXPECT_TRUE(a.true_C_bc.isApprox(camera_C_bc(nominal.cooperative), 1e-15));
   const Eigen::Vector3d e = b.true_camera_misalignment_c_rad;
@@ -116,8 +124,10 @@ TEST(Sensors, CameraMisalignmentRotatesTheLosByTheDrawnAngles) {
     EXPECT_GT(std::abs(e[i]), 1e-7) << i;
     EXPECT_LT(std::abs(e[i]), 5 * 0.05 * kDeg) << i;
   }
-  EXPECT_EQ(b.true_camera_misalignment_c_rad, simulate_chief_sensors(misaligned, nav, 5).true_camera_misalignment_c_rad);
-  EXPECT_NE(b.true_camera_misalignment_c_rad, simulate_chief_sensors(misaligned, nav, 6).true_camera_misalignment_c_rad);
+  EXPECT_EQ(b.true_camera_misalignment_c_rad,
+            simulate_chief_sensors(misaligned, nav, 5).true_camera_misalignment_c_rad);
+  EXPECT_NE(b.true_camera_misalignment_c_rad,
+            simulate_chief_sensors(misaligned, nav, 6).true_camera_misalignment_c_rad);
   ASSERT_EQ(a.cooperative.size(), b.cooperative.size());
   ASSERT_EQ(a.cooperative.size(), 60u);
   constexpr double kSecondOrder_rad = 3e-6;  // |e|^2 of a 0.05 deg draw, and more

@@ -1,10 +1,11 @@
+#include "coopnav/sim/trajectory.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
 #include "coopnav/estimator/earth.hpp"
-#include "coopnav/sim/trajectory.hpp"
 
 namespace coopnav::sim {
 namespace {
@@ -66,7 +67,8 @@ TEST(Trajectory, FormationOffsetFollowsTheBase) {
   std::shared_ptr<const Path> chief = make_line(p);
   const auto deputy = make_offset(chief, {100.0, 0.0, 0.0});
   for (double t : {0.0, 100.0}) {
-    EXPECT_NEAR((deputy->at(t).r_ned_m - chief->at(t).r_ned_m - Eigen::Vector3d(100, 0, 0)).norm(), 0.0, 1e-12);
+    EXPECT_NEAR((deputy->at(t).r_ned_m - chief->at(t).r_ned_m - Eigen::Vector3d(100, 0, 0)).norm(), 0.0,
+                1e-12);
   }
 }
 

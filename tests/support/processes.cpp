@@ -31,7 +31,8 @@ bool enter_private_network_namespace(std::string* why) {
       const int s = socket(AF_INET, SOCK_DGRAM, 0);
       ifreq req{};
       std::strncpy(req.ifr_name, "lo", IFNAMSIZ - 1);
-      if (s < 0 || ioctl(s, SIOCGIFFLAGS, &req) != 0 || (req.ifr_flags |= IFF_UP, ioctl(s, SIOCSIFFLAGS, &req)) != 0) {
+      if (s < 0 || ioctl(s, SIOCGIFFLAGS, &req) != 0 ||
+          (req.ifr_flags |= IFF_UP, ioctl(s, SIOCSIFFLAGS, &req)) != 0) {
         reason = std::string("bringing lo up: ") + std::strerror(errno);
         state = -1;
       } else {
@@ -111,7 +112,8 @@ void ChildProcess::read_loop(int fd, bool is_stdout) {
   changed_.notify_all();
 }
 
-std::optional<std::string> ChildProcess::wait_for_line(const std::string& text, std::chrono::milliseconds timeout) {
+std::optional<std::string> ChildProcess::wait_for_line(const std::string& text,
+                                                       std::chrono::milliseconds timeout) {
   std::unique_lock lock(mutex_);
   std::optional<std::string> found;
   changed_.wait_for(lock, timeout, [&] {
@@ -224,7 +226,8 @@ ChildProcess& ProcessGroup::start(std::vector<std::string> argv, std::string nam
 bool ProcessGroup::wait_all_for(const std::string& text, std::chrono::milliseconds timeout) {
   const auto end = std::chrono::steady_clock::now() + timeout;
   for (auto& c : children_) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now());
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now());
     if (!c->wait_for_line(text, std::max(left, std::chrono::milliseconds(0)))) return false;
   }
   return true;

@@ -35,7 +35,8 @@ std::vector<int> assign_global(const Eigen::MatrixXd& cost, double miss_cost, do
       int j1 = 0;
       for (int j = 1; j <= cols; ++j) {
         if (used[static_cast<std::size_t>(j)]) continue;
-        const double cur = c(i0 - 1, j - 1) - u[static_cast<std::size_t>(i0)] - v[static_cast<std::size_t>(j)];
+        const double cur =
+            c(i0 - 1, j - 1) - u[static_cast<std::size_t>(i0)] - v[static_cast<std::size_t>(j)];
         if (cur < minv[static_cast<std::size_t>(j)]) {
           minv[static_cast<std::size_t>(j)] = cur;
           way[static_cast<std::size_t>(j)] = j0;

@@ -21,7 +21,8 @@ Eigen::Matrix<double, 2, 3> azel_jacobian_wrt_crf(const Eigen::Vector3d& u) {
 }
 
 Eigen::Vector3d crf_from_azel(const AzEl& a) {
-  return {std::cos(a.el_rad) * std::cos(a.az_rad), std::cos(a.el_rad) * std::sin(a.az_rad), -std::sin(a.el_rad)};
+  return {std::cos(a.el_rad) * std::cos(a.az_rad), std::cos(a.el_rad) * std::sin(a.az_rad),
+          -std::sin(a.el_rad)};
 }
 
 std::optional<Eigen::Matrix2d> azel_jacobian_wrt_pixel(const CameraModel& cam, const Eigen::Vector2d& pixel) {

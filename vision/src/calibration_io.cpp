@@ -71,13 +71,15 @@ class Fields {
   std::vector<double> numbers(const YAML::Node& n, const std::string& field) const {
     if (!n.IsSequence()) fail(field, "must be a list of numbers");
     std::vector<double> out;
-    for (std::size_t i = 0; i < n.size(); ++i) out.push_back(number(n[i], field + "[" + std::to_string(i) + "]"));
+    for (std::size_t i = 0; i < n.size(); ++i)
+      out.push_back(number(n[i], field + "[" + std::to_string(i) + "]"));
     return out;
   }
 
   std::vector<double> numbers_of_size(const YAML::Node& n, const std::string& field, std::size_t size) const {
     auto v = numbers(n, field);
-    if (v.size() != size) fail(field, "must have " + std::to_string(size) + " values, got " + std::to_string(v.size()));
+    if (v.size() != size)
+      fail(field, "must have " + std::to_string(size) + " values, got " + std::to_string(v.size()));
     return v;
   }
 
@@ -87,11 +89,12 @@ class Fields {
     const int r = positive_int(required(n, "rows", field + ".rows"), field + ".rows");
     const int c = positive_int(required(n, "cols", field + ".cols"), field + ".cols");
     if ((rows > 0 && r != rows) || (cols > 0 && c != cols))
-      fail(field, "must be " + std::to_string(rows) + "x" + std::to_string(cols) + ", got " + std::to_string(r) + "x" +
-                      std::to_string(c));
+      fail(field, "must be " + std::to_string(rows) + "x" + std::to_string(cols) + ", got " +
+                      std::to_string(r) + "x" + std::to_string(c));
     if (n["dt"] && text(n["dt"], field + ".dt") != "d" && n["dt"].Scalar() != "f")
       fail(field + ".dt", "must be 'd' or 'f'");
-    return numbers_of_size(required(n, "data", field + ".data"), field + ".data", static_cast<std::size_t>(r * c));
+    return numbers_of_size(required(n, "data", field + ".data"), field + ".data",
+                           static_cast<std::size_t>(r * c));
   }
 
   // A distortion vector stored either as a matrix (1xN or Nx1) or a plain list.
@@ -108,9 +111,11 @@ class Fields {
   std::string path_;
 };
 
-void set_intrinsics(const Fields& f, CameraModel& cam, const std::vector<double>& K, const std::string& field) {
+void set_intrinsics(const Fields& f, CameraModel& cam, const std::vector<double>& K,
+                    const std::string& field) {
   if (K[1] != 0.0) f.fail(field, "skew must be zero");
-  if (K[3] != 0.0 || K[6] != 0.0 || K[7] != 0.0 || K[8] != 1.0) f.fail(field, "must be [fx 0 cx; 0 fy cy; 0 0 1]");
+  if (K[3] != 0.0 || K[6] != 0.0 || K[7] != 0.0 || K[8] != 1.0)
+    f.fail(field, "must be [fx 0 cx; 0 fy cy; 0 0 1]");
   cam.fx_px = K[0];
   cam.cx_px = K[2];
   cam.fy_px = K[4];
@@ -120,9 +125,11 @@ void set_intrinsics(const Fields& f, CameraModel& cam, const std::vector<double>
 
 DistortionModel parse_model(const Fields& f, const std::string& name, const std::string& field) {
   if (name == "plumb_bob" || name == "radtan" || name == "radial-tangential") return DistortionModel::radtan;
-  if (name == "equidistant" || name == "fisheye" || name == "kannala_brandt") return DistortionModel::equidistant;
+  if (name == "equidistant" || name == "fisheye" || name == "kannala_brandt")
+    return DistortionModel::equidistant;
   if (name == "none") return DistortionModel::none;
-  f.fail(field, "unsupported distortion model '" + name + "' (plumb_bob, radtan, equidistant, fisheye, none)");
+  f.fail(field,
+         "unsupported distortion model '" + name + "' (plumb_bob, radtan, equidistant, fisheye, none)");
 }
 
 void set_distortion(const Fields& f, CameraModel& cam, DistortionModel model, const std::vector<double>& d,
@@ -151,7 +158,8 @@ void set_resolution(const Fields& f, CameraModel& cam, int w, int h, const std::
   cam.width_px = w;
   cam.height_px = h;
   if (cam.cx_px < 0.0 || cam.cx_px > w || cam.cy_px < 0.0 || cam.cy_px > h)
-    f.fail(field, "principal point lies outside the " + std::to_string(w) + "x" + std::to_string(h) + " image");
+    f.fail(field,
+           "principal point lies outside the " + std::to_string(w) + "x" + std::to_string(h) + " image");
 }
 
 Eigen::Matrix3d rotation(const Fields& f, const std::vector<double>& rm, const std::string& field) {
@@ -169,7 +177,8 @@ void finish(const Fields& f, const CameraModel& cam) {
 
 }  // namespace
 
-CalibrationError::CalibrationError(const std::string& path, const std::string& field, const std::string& problem)
+CalibrationError::CalibrationError(const std::string& path, const std::string& field,
+                                   const std::string& problem)
     : std::runtime_error(path + ": field '" + field + "' " + problem), field_(field) {}
 
 CameraModel read_opencv_calibration(const std::string& path) {
@@ -178,16 +187,17 @@ CameraModel read_opencv_calibration(const std::string& path) {
   CameraModel cam;
   set_intrinsics(f, cam, f.matrix(f.required(root, "camera_matrix", "camera_matrix"), "camera_matrix", 3, 3),
                  "camera_matrix");
-  const DistortionModel model = root["distortion_model"]
-                                    ? parse_model(f, f.text(root["distortion_model"], "distortion_model"),
-                                                  "distortion_model")
-                                    : DistortionModel::radtan;
+  const DistortionModel model =
+      root["distortion_model"]
+          ? parse_model(f, f.text(root["distortion_model"], "distortion_model"), "distortion_model")
+          : DistortionModel::radtan;
   set_distortion(f, cam, model,
                  f.vector_any(f.required(root, "distortion_coefficients", "distortion_coefficients"),
                               "distortion_coefficients"),
                  "distortion_coefficients");
   set_resolution(f, cam, f.positive_int(f.required(root, "image_width", "image_width"), "image_width"),
-                 f.positive_int(f.required(root, "image_height", "image_height"), "image_height"), "camera_matrix");
+                 f.positive_int(f.required(root, "image_height", "image_height"), "image_height"),
+                 "camera_matrix");
   if (root["C_bc"]) {
     cam.C_bc_cv = rotation(f, f.matrix(root["C_bc"], "C_bc", 3, 3), "C_bc");
     cam.extrinsics_from_file = true;
@@ -210,14 +220,16 @@ CameraModel read_ros_camera_info(const std::string& path) {
   CameraModel cam;
   set_intrinsics(f, cam, f.matrix(f.required(root, "camera_matrix", "camera_matrix"), "camera_matrix", 3, 3),
                  "camera_matrix");
-  const std::string model = f.text(f.required(root, "distortion_model", "distortion_model"), "distortion_model");
+  const std::string model =
+      f.text(f.required(root, "distortion_model", "distortion_model"), "distortion_model");
   if (model == "rational_polynomial") f.fail("distortion_model", "rational_polynomial is not supported");
   set_distortion(f, cam, parse_model(f, model, "distortion_model"),
                  f.vector_any(f.required(root, "distortion_coefficients", "distortion_coefficients"),
                               "distortion_coefficients"),
                  "distortion_coefficients");
   set_resolution(f, cam, f.positive_int(f.required(root, "image_width", "image_width"), "image_width"),
-                 f.positive_int(f.required(root, "image_height", "image_height"), "image_height"), "camera_matrix");
+                 f.positive_int(f.required(root, "image_height", "image_height"), "image_height"),
+                 "camera_matrix");
   finish(f, cam);
   return cam;
 }
@@ -228,7 +240,8 @@ CameraModel read_kalibr_camchain(const std::string& path, const std::string& cam
   const YAML::Node c = f.required(root, camera, camera);
   if (!c.IsMap()) f.fail(camera, "must be a mapping");
   const std::string p = camera + ".";
-  const std::string camera_model = f.text(f.required(c, "camera_model", p + "camera_model"), p + "camera_model");
+  const std::string camera_model =
+      f.text(f.required(c, "camera_model", p + "camera_model"), p + "camera_model");
   if (camera_model != "pinhole") f.fail(p + "camera_model", "must be pinhole, got '" + camera_model + "'");
   const auto in = f.numbers_of_size(f.required(c, "intrinsics", p + "intrinsics"), p + "intrinsics", 4);
   CameraModel cam;
@@ -237,10 +250,12 @@ CameraModel read_kalibr_camchain(const std::string& path, const std::string& cam
   cam.cx_px = in[2];
   cam.cy_px = in[3];
   if (cam.fx_px <= 0.0 || cam.fy_px <= 0.0) f.fail(p + "intrinsics", "focal lengths must be positive");
-  const std::string model = f.text(f.required(c, "distortion_model", p + "distortion_model"), p + "distortion_model");
-  set_distortion(f, cam, parse_model(f, model, p + "distortion_model"),
-                 f.numbers(f.required(c, "distortion_coeffs", p + "distortion_coeffs"), p + "distortion_coeffs"),
-                 p + "distortion_coeffs");
+  const std::string model =
+      f.text(f.required(c, "distortion_model", p + "distortion_model"), p + "distortion_model");
+  set_distortion(
+      f, cam, parse_model(f, model, p + "distortion_model"),
+      f.numbers(f.required(c, "distortion_coeffs", p + "distortion_coeffs"), p + "distortion_coeffs"),
+      p + "distortion_coeffs");
   const auto res = f.numbers_of_size(f.required(c, "resolution", p + "resolution"), p + "resolution", 2);
   if (res[0] < 1 || res[1] < 1 || std::floor(res[0]) != res[0] || std::floor(res[1]) != res[1])
     f.fail(p + "resolution", "must be two positive integers");
@@ -254,7 +269,8 @@ CameraModel read_kalibr_camchain(const std::string& path, const std::string& cam
       const auto row = f.numbers_of_size(T[i], field + "[" + std::to_string(i) + "]", 4);
       m.insert(m.end(), row.begin(), row.end());
     }
-    if (m[12] != 0.0 || m[13] != 0.0 || m[14] != 0.0 || m[15] != 1.0) f.fail(field, "last row must be [0 0 0 1]");
+    if (m[12] != 0.0 || m[13] != 0.0 || m[14] != 0.0 || m[15] != 1.0)
+      f.fail(field, "last row must be [0 0 0 1]");
     // p_cam = R p_imu + t: R is C_b^c; the camera origin in the body frame is -R^T t.
     cam.C_bc_cv = rotation(f, {m[0], m[1], m[2], m[4], m[5], m[6], m[8], m[9], m[10]}, field);
     cam.r_sc_b_m = -cam.C_bc_cv.transpose() * Eigen::Vector3d(m[3], m[7], m[11]);
@@ -272,16 +288,21 @@ CalibrationFormat detect_calibration_format(const std::string& path) {
     if (kv.second.IsMap() && kv.second["intrinsics"]) return CalibrationFormat::kalibr_camchain;
   const YAML::Node K = root["camera_matrix"];
   if (K && K.IsMap() && K["dt"]) return CalibrationFormat::opencv_yaml;
-  if (K && root["distortion_model"] && root["distortion_coefficients"]) return CalibrationFormat::ros_camera_info;
+  if (K && root["distortion_model"] && root["distortion_coefficients"])
+    return CalibrationFormat::ros_camera_info;
   if (K) return CalibrationFormat::opencv_yaml;
-  throw CalibrationError(path, "camera_matrix", "is missing and no Kalibr camera (camN.intrinsics) is present");
+  throw CalibrationError(path, "camera_matrix",
+                         "is missing and no Kalibr camera (camN.intrinsics) is present");
 }
 
 CameraModel read_calibration(const std::string& path) {
   switch (detect_calibration_format(path)) {
-    case CalibrationFormat::kalibr_camchain: return read_kalibr_camchain(path);
-    case CalibrationFormat::ros_camera_info: return read_ros_camera_info(path);
-    case CalibrationFormat::opencv_yaml: break;
+    case CalibrationFormat::kalibr_camchain:
+      return read_kalibr_camchain(path);
+    case CalibrationFormat::ros_camera_info:
+      return read_ros_camera_info(path);
+    case CalibrationFormat::opencv_yaml:
+      break;
   }
   return read_opencv_calibration(path);
 }

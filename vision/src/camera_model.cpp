@@ -10,7 +10,8 @@ namespace {
 
 bool finite(double v) { return std::isfinite(v); }
 
-Eigen::Vector2d distort_radtan(const std::array<double, 5>& d, const Eigen::Vector2d& xn, Eigen::Matrix2d* J) {
+Eigen::Vector2d distort_radtan(const std::array<double, 5>& d, const Eigen::Vector2d& xn,
+                               Eigen::Matrix2d* J) {
   const double k1 = d[0], k2 = d[1], p1 = d[2], p2 = d[3], k3 = d[4];
   const double x = xn.x(), y = xn.y();
   const double r2 = x * x + y * y;
@@ -53,9 +54,12 @@ Eigen::Vector2d distort_equidistant(const std::array<double, 5>& d, const Eigen:
 
 const char* to_string(DistortionModel model) {
   switch (model) {
-    case DistortionModel::none: return "none";
-    case DistortionModel::radtan: return "radtan";
-    case DistortionModel::equidistant: return "equidistant";
+    case DistortionModel::none:
+      return "none";
+    case DistortionModel::radtan:
+      return "radtan";
+    case DistortionModel::equidistant:
+      return "equidistant";
   }
   return "unknown";
 }
@@ -67,7 +71,8 @@ std::optional<std::string> validate(const CameraModel& c) {
   if (c.width_px <= 0 || c.height_px <= 0) return std::string("resolution must be positive");
   for (double k : c.distortion)
     if (!finite(k)) return std::string("distortion coefficients must be finite");
-  if (!c.C_bc_cv.allFinite() || (c.C_bc_cv * c.C_bc_cv.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
+  if (!c.C_bc_cv.allFinite() ||
+      (c.C_bc_cv * c.C_bc_cv.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
       c.C_bc_cv.determinant() < 0.0)
     return std::string("C_bc must be a rotation matrix");
   if (!c.r_sc_b_m.allFinite()) return std::string("lever arm r_sc_b must be finite");
@@ -76,9 +81,12 @@ std::optional<std::string> validate(const CameraModel& c) {
 
 Eigen::Vector2d distort_normalized(const CameraModel& cam, const Eigen::Vector2d& xn, Eigen::Matrix2d* J) {
   switch (cam.distortion_model) {
-    case DistortionModel::radtan: return distort_radtan(cam.distortion, xn, J);
-    case DistortionModel::equidistant: return distort_equidistant(cam.distortion, xn, J);
-    case DistortionModel::none: break;
+    case DistortionModel::radtan:
+      return distort_radtan(cam.distortion, xn, J);
+    case DistortionModel::equidistant:
+      return distort_equidistant(cam.distortion, xn, J);
+    case DistortionModel::none:
+      break;
   }
   if (J != nullptr) J->setIdentity();
   return xn;
@@ -92,7 +100,8 @@ std::optional<Eigen::Vector3d> los_from_pixel(const CameraModel& cam, const Eige
     // Wrap stack memory: no allocation per point.
     double in[2] = {pixel.x(), pixel.y()}, out[2] = {0.0, 0.0};
     double K[9] = {cam.fx_px, 0.0, cam.cx_px, 0.0, cam.fy_px, cam.cy_px, 0.0, 0.0, 1.0};
-    double D[5] = {cam.distortion[0], cam.distortion[1], cam.distortion[2], cam.distortion[3], cam.distortion[4]};
+    double D[5] = {cam.distortion[0], cam.distortion[1], cam.distortion[2], cam.distortion[3],
+                   cam.distortion[4]};
     const cv::Mat src(1, 1, CV_64FC2, in), K_mat(3, 3, CV_64F, K);
     cv::Mat dst(1, 1, CV_64FC2, out);
     // The default 5 iterations leave up to 0.03 px with strong distortion.
@@ -100,7 +109,8 @@ std::optional<Eigen::Vector3d> los_from_pixel(const CameraModel& cam, const Eige
     if (cam.distortion_model == DistortionModel::radtan) {
       cv::undistortPoints(src, dst, K_mat, cv::Mat(1, 5, CV_64F, D), cv::noArray(), cv::noArray(), tight);
     } else {
-      cv::fisheye::undistortPoints(src, dst, K_mat, cv::Mat(1, 4, CV_64F, D), cv::noArray(), cv::noArray(), tight);
+      cv::fisheye::undistortPoints(src, dst, K_mat, cv::Mat(1, 4, CV_64F, D), cv::noArray(), cv::noArray(),
+                                   tight);
     }
     if (std::isfinite(out[0]) && std::isfinite(out[1])) xn = {out[0], out[1]};
     // Newton on the forward model closes the residual OpenCV's fixed-point iteration leaves.

@@ -1,10 +1,10 @@
 #include "coopnav/vision/detector.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <array>
-#include <cstdint>
-#include <Eigen/Cholesky>
 #include <cmath>
+#include <cstdint>
 #include <opencv2/imgproc.hpp>
 
 #include "coopnav/vision/temporal_background.hpp"
@@ -15,17 +15,26 @@ namespace coopnav::vision {
 namespace {
 
 struct Moments {
-  double n = 0, w = 0, wx = 0, wy = 0;         // area and weighted sums (centroid)
+  double n = 0, w = 0, wx = 0, wy = 0;               // area and weighted sums (centroid)
   double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;  // unweighted sums (centroid noise)
   double peak = 0;
   int x_min = 0, y_min = 0, x_max = 0, y_max = 0;
   int fragments = 0;
   void add(const Moments& o) {
-    n += o.n; w += o.w; wx += o.wx; wy += o.wy;
-    sx += o.sx; sy += o.sy; sxx += o.sxx; syy += o.syy; sxy += o.sxy;
+    n += o.n;
+    w += o.w;
+    wx += o.wx;
+    wy += o.wy;
+    sx += o.sx;
+    sy += o.sy;
+    sxx += o.sxx;
+    syy += o.syy;
+    sxy += o.sxy;
     peak = std::max(peak, o.peak);
-    x_min = std::min(x_min, o.x_min); y_min = std::min(y_min, o.y_min);
-    x_max = std::max(x_max, o.x_max); y_max = std::max(y_max, o.y_max);
+    x_min = std::min(x_min, o.x_min);
+    y_min = std::min(y_min, o.y_min);
+    x_max = std::max(x_max, o.x_max);
+    y_max = std::max(y_max, o.y_max);
     fragments += o.fragments;
   }
   double cx() const { return wx / w; }
@@ -46,8 +55,8 @@ struct SmallTargetDetector::Impl {
   cv::Mat kernel;
   bool background_mode = false;
   double contrast_level = 0.0;  // background level of the unsmoothed contrast
-  cv::Mat contrast8, tophat8, morph_tmp8, morph_closed8, contrast, smooth, smooth_signed, centroid_source, centroid_buf,
-      background, diff, mask, labels, stats, centroids;
+  cv::Mat contrast8, tophat8, morph_tmp8, morph_closed8, contrast, smooth, smooth_signed, centroid_source,
+      centroid_buf, background, diff, mask, labels, stats, centroids;
   std::vector<float> samples;
   std::array<std::vector<float>, 2> in_bin;
   std::vector<std::uint32_t> bins;
@@ -76,8 +85,12 @@ struct SmallTargetDetector::Impl {
       cv::subtract(roi8, morph_closed8, out);
     };
     switch (params.polarity) {
-      case Polarity::dark: black_hat(contrast8); break;
-      case Polarity::bright: top_hat(contrast8); break;
+      case Polarity::dark:
+        black_hat(contrast8);
+        break;
+      case Polarity::bright:
+        top_hat(contrast8);
+        break;
       case Polarity::either:
         black_hat(contrast8);
         top_hat(tophat8);
@@ -164,7 +177,8 @@ struct SmallTargetDetector::Impl {
       const std::uint8_t* r = m.ptr<std::uint8_t>(y);
       const int x_first = (y / step) % step;
       if (horizontal_difference) {
-        for (int x = x_first; x + 1 < m.cols; x += step) ++hist[static_cast<std::size_t>(r[x + 1] - r[x] + kOffset)];
+        for (int x = x_first; x + 1 < m.cols; x += step)
+          ++hist[static_cast<std::size_t>(r[x + 1] - r[x] + kOffset)];
       } else {
         for (int x = x_first; x + 1 < m.cols; x += step) ++hist[static_cast<std::size_t>(r[x] + kOffset)];
       }
@@ -308,7 +322,8 @@ struct SmallTargetDetector::Impl {
     double n = 0, w = 0, wx = 0, wy = 0, dxx = 0, dyy = 0, dxy = 0, wpos = 0, mxx = 0, myy = 0, mxy = 0;
   };
 
-  ApertureSums aperture_sums(const cv::Mat& src, double cx, double cy, double radius, const Surface& q) const {
+  ApertureSums aperture_sums(const cv::Mat& src, double cx, double cy, double radius,
+                             const Surface& q) const {
     ApertureSums s;
     const double r2 = radius * radius;
     const int x0 = std::max(0, static_cast<int>(std::floor(cx - radius)));
@@ -361,7 +376,8 @@ struct SmallTargetDetector::Impl {
     a.cov_px2 << s.dxx, s.dxy, s.dxy, s.dyy;
     a.cov_px2 *= sigma * sigma / (s.w * s.w);
     // The score comes from the local contrast (what separates a target from sky structure).
-    const ApertureSums c = aperture_sums(contrast, cx, cy, radius, annulus_surface(contrast, cx, cy, radius + 1.0, radius + 4.0));
+    const ApertureSums c = aperture_sums(contrast, cx, cy, radius,
+                                         annulus_surface(contrast, cx, cy, radius + 1.0, radius + 4.0));
     a.snr = c.w / (sigma * std::sqrt(c.n));
     // Elongation: ratio of the principal second moments of the (positive) contrast.
     const double tr = (s.mxx + s.myy) / s.wpos, det = (s.mxx * s.myy - s.mxy * s.mxy) / (s.wpos * s.wpos);
@@ -514,7 +530,8 @@ struct SmallTargetDetector::Impl {
         maxima.push_back({v, x, y});
       }
     }
-    std::sort(maxima.begin(), maxima.end(), [](const Maximum& a, const Maximum& b) { return a.value > b.value; });
+    std::sort(maxima.begin(), maxima.end(),
+              [](const Maximum& a, const Maximum& b) { return a.value > b.value; });
     const double suppress = std::max(2.0, 0.5 * expected);
     int kept = 0;
     for (std::size_t i = 0; i < maxima.size() && kept < 8; ++i) {
@@ -564,20 +581,22 @@ std::string check_frame(const Image& frame, double expected) {
   if (!frame.consistent()) return "frame buffer does not match its size";
   if (frame.format != PixelFormat::mono8)
     return std::string("unsupported pixel format ") + to_string(frame.format) + " (mono8 expected)";
-  if (!std::isfinite(expected) || expected <= 0.0 || expected > 1000.0) return "expected target size is not finite and positive";
+  if (!std::isfinite(expected) || expected <= 0.0 || expected > 1000.0)
+    return "expected target size is not finite and positive";
   return {};
 }
 
 }  // namespace
 
-void SmallTargetDetector::detect(const Image& frame, const PixelWindow& window, double expected, DetectionResult& out,
-                                 const TemporalBackground* background) {
+void SmallTargetDetector::detect(const Image& frame, const PixelWindow& window, double expected,
+                                 DetectionResult& out, const TemporalBackground* background) {
   out.detections.clear();
   out.components = 0;
   out.noise_sigma_dn = 0.0;
   out.error = check_frame(frame, expected);
   if (!out.ok()) return;
-  const cv::Rect rect = cv::Rect(window.x0, window.y0, window.width, window.height) & cv::Rect(0, 0, frame.width, frame.height);
+  const cv::Rect rect =
+      cv::Rect(window.x0, window.y0, window.width, window.height) & cv::Rect(0, 0, frame.width, frame.height);
   out.window = {rect.x, rect.y, rect.width, rect.height};
   if (rect.width < 8 || rect.height < 8) {
     out.error = "window lies outside the frame or is smaller than 8x8 px";
@@ -588,8 +607,8 @@ void SmallTargetDetector::detect(const Image& frame, const PixelWindow& window, 
   double median = 0.0, sigma = 1.0, sigma_smooth = 1.0;
   if (background != nullptr) {
     const auto& bg = background->impl();
-    if (bg.frames.empty() || bg.frames.back().frame.data == nullptr || bg.frames.back().frame.cols != frame.width ||
-        bg.frames.back().frame.rows != frame.height) {
+    if (bg.frames.empty() || bg.frames.back().frame.data == nullptr ||
+        bg.frames.back().frame.cols != frame.width || bg.frames.back().frame.rows != frame.height) {
       out.error = "temporal background does not hold this frame";
       return;
     }

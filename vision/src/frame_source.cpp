@@ -117,8 +117,8 @@ class FolderSource final : public FrameSource {
     for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
       std::string ext = e.path().extension().string();
       std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-      if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".tif" || ext == ".tiff" || ext == ".pgm" ||
-          ext == ".bmp")
+      if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".tif" || ext == ".tiff" ||
+          ext == ".pgm" || ext == ".bmp")
         files_.push_back(e.path());
     }
     std::sort(files_.begin(), files_.end());
@@ -143,7 +143,10 @@ class FolderSource final : public FrameSource {
       f.t_gps_ns = (ec == std::errc() && p == stem.data() + stem.size()) ? t : t0_ + f.index * period_;
       return f;
     }
-    if (error_.empty()) error_ = rejected_ > 0 ? kEnd + " (" + std::to_string(rejected_) + " unreadable files, last " + last_rejected_ + ")" : kEnd;
+    if (error_.empty())
+      error_ = rejected_ > 0 ? kEnd + " (" + std::to_string(rejected_) + " unreadable files, last " +
+                                   last_rejected_ + ")"
+                             : kEnd;
     return std::nullopt;
   }
   const std::string& error() const override { return error_; }
@@ -157,16 +160,20 @@ class FolderSource final : public FrameSource {
 
 }  // namespace
 
-std::unique_ptr<FrameSource> make_renderer_source(FrameRenderer renderer, std::int64_t t0, std::int64_t period,
-                                                  std::int64_t count, std::function<RenderedScene(std::int64_t)> scene) {
+std::unique_ptr<FrameSource> make_renderer_source(FrameRenderer renderer, std::int64_t t0,
+                                                  std::int64_t period, std::int64_t count,
+                                                  std::function<RenderedScene(std::int64_t)> scene) {
   return std::make_unique<RendererSource>(std::move(renderer), t0, period, count, std::move(scene));
 }
 
-std::unique_ptr<FrameSource> make_video_source(const std::string& path, std::int64_t t0, std::int64_t period) {
-  return std::make_unique<CaptureSource>(std::make_unique<cv::VideoCapture>(path), "video " + path, t0, period, nullptr);
+std::unique_ptr<FrameSource> make_video_source(const std::string& path, std::int64_t t0,
+                                               std::int64_t period) {
+  return std::make_unique<CaptureSource>(std::make_unique<cv::VideoCapture>(path), "video " + path, t0,
+                                         period, nullptr);
 }
 
-std::unique_ptr<FrameSource> make_image_folder_source(const std::string& dir, std::int64_t t0, std::int64_t period) {
+std::unique_ptr<FrameSource> make_image_folder_source(const std::string& dir, std::int64_t t0,
+                                                      std::int64_t period) {
   return std::make_unique<FolderSource>(dir, t0, period);
 }
 
@@ -186,9 +193,11 @@ bool write_image(const std::string& path, const Image& image, std::string* error
 
 std::unique_ptr<FrameSource> make_camera_source(int device, std::function<std::int64_t()> clock) {
   auto cap = std::make_unique<cv::VideoCapture>();
-  if (device >= 0 && std::filesystem::exists("/dev/video" + std::to_string(device))) cap->open(device, cv::CAP_V4L2);
-  return std::make_unique<CaptureSource>(std::move(cap), "camera device " + std::to_string(device), 0, 0,
-                                         clock ? std::move(clock) : std::function<std::int64_t()>([] { return std::int64_t{0}; }));
+  if (device >= 0 && std::filesystem::exists("/dev/video" + std::to_string(device)))
+    cap->open(device, cv::CAP_V4L2);
+  return std::make_unique<CaptureSource>(
+      std::move(cap), "camera device " + std::to_string(device), 0, 0,
+      clock ? std::move(clock) : std::function<std::int64_t()>([] { return std::int64_t{0}; }));
 }
 
 }  // namespace coopnav::vision

@@ -105,8 +105,8 @@ cv::Point fixed(double x, double y) {
 
 // Multirotor seen from below or the side, supersampled coverage in [0, 1] of an n x n patch whose
 // top-left pixel is p0; the shape's centre of mass falls on `centre_px` exactly (4-fold symmetry).
-void draw_multirotor(cv::Mat& hires, cv::Mat& coverage, const Eigen::Vector2d& centre_px, const cv::Point& p0, int n,
-                     double size_px, double yaw_rad) {
+void draw_multirotor(cv::Mat& hires, cv::Mat& coverage, const Eigen::Vector2d& centre_px, const cv::Point& p0,
+                     int n, double size_px, double yaw_rad) {
   const int hs = n * kSupersample;
   hires.create(hs, hs, CV_8U);
   hires.setTo(0);
@@ -121,16 +121,15 @@ void draw_multirotor(cv::Mat& hires, cv::Mat& coverage, const Eigen::Vector2d& c
     // Spinning rotors blur to a partial disc.
     cv::circle(hires, fixed(ex, ey), static_cast<int>(std::lround(rotor_r * kShiftScale)), cv::Scalar(110),
                cv::FILLED, cv::LINE_AA, kShiftBits);
-    const cv::Point arm[4] = {fixed(hx - sa * arm_half_w, hy + ca * arm_half_w),
-                              fixed(ex - sa * arm_half_w, ey + ca * arm_half_w),
-                              fixed(ex + sa * arm_half_w, ey - ca * arm_half_w),
-                              fixed(hx + sa * arm_half_w, hy - ca * arm_half_w)};
+    const cv::Point arm[4] = {
+        fixed(hx - sa * arm_half_w, hy + ca * arm_half_w), fixed(ex - sa * arm_half_w, ey + ca * arm_half_w),
+        fixed(ex + sa * arm_half_w, ey - ca * arm_half_w), fixed(hx + sa * arm_half_w, hy - ca * arm_half_w)};
     cv::fillConvexPoly(hires, arm, 4, cv::Scalar(255), cv::LINE_AA, kShiftBits);
     cv::circle(hires, fixed(ex, ey), static_cast<int>(std::lround(std::max(0.6, 0.05 * s) * kShiftScale)),
                cv::Scalar(255), cv::FILLED, cv::LINE_AA, kShiftBits);
   }
-  cv::circle(hires, fixed(hx, hy), static_cast<int>(std::lround(0.13 * s * kShiftScale)), cv::Scalar(255), cv::FILLED,
-             cv::LINE_AA, kShiftBits);
+  cv::circle(hires, fixed(hx, hy), static_cast<int>(std::lround(0.13 * s * kShiftScale)), cv::Scalar(255),
+             cv::FILLED, cv::LINE_AA, kShiftBits);
   cv::Mat small;
   cv::resize(hires, small, cv::Size(n, n), 0, 0, cv::INTER_AREA);
   small.convertTo(coverage, CV_32F, 1.0 / 255.0);
@@ -145,7 +144,8 @@ struct FrameRenderer::Impl {
   mutable cv::Mat scene, sigma, noise, hires, coverage;
 };
 
-FrameRenderer::FrameRenderer(const CameraModel& camera, const RendererParams& params) : impl_(std::make_unique<Impl>()) {
+FrameRenderer::FrameRenderer(const CameraModel& camera, const RendererParams& params)
+    : impl_(std::make_unique<Impl>()) {
   impl_->camera = camera;
   impl_->params = params;
   cv::RNG rng(params.seed * 0x9E3779B97F4A7C15ULL + 17);
@@ -171,7 +171,8 @@ RenderedFrame FrameRenderer::render(std::int64_t frame_index, const std::vector<
   return out;
 }
 
-void FrameRenderer::render_into(RenderedFrame& out, std::int64_t frame_index, const std::vector<RenderDeputy>& deputies,
+void FrameRenderer::render_into(RenderedFrame& out, std::int64_t frame_index,
+                                const std::vector<RenderDeputy>& deputies,
                                 const Eigen::Vector2d& ground_offset_px) const {
   const Impl& I = *impl_;
   const RendererParams& p = I.params;
@@ -184,7 +185,8 @@ void FrameRenderer::render_into(RenderedFrame& out, std::int64_t frame_index, co
     const double ox = std::isfinite(ground_offset_px.x()) ? ground_offset_px.x() : 0.0;
     const double oy = std::isfinite(ground_offset_px.y()) ? ground_offset_px.y() : 0.0;
     const cv::Matx23d M(1, 0, m - ox, 0, 1, m - oy);  // scene(x) = texture(x + margin - offset)
-    cv::warpAffine(I.static_scene, I.scene, M, size, cv::INTER_CUBIC | cv::WARP_INVERSE_MAP, cv::BORDER_REFLECT);
+    cv::warpAffine(I.static_scene, I.scene, M, size, cv::INTER_CUBIC | cv::WARP_INVERSE_MAP,
+                   cv::BORDER_REFLECT);
   }
 
   out.truth.clear();
@@ -198,7 +200,8 @@ void FrameRenderer::render_into(RenderedFrame& out, std::int64_t frame_index, co
       t.size_px = d.span_m * cam.fx_px / range;
       t.in_view = in_image(cam, *px);
       const int half = static_cast<int>(std::ceil(0.5 * t.size_px + 3.0 * p.blur_sigma_px + 2.0));
-      const cv::Point p0(static_cast<int>(std::lround(px->x())) - half, static_cast<int>(std::lround(px->y())) - half);
+      const cv::Point p0(static_cast<int>(std::lround(px->x())) - half,
+                         static_cast<int>(std::lround(px->y())) - half);
       const int n = 2 * half + 1;
       const cv::Rect patch(p0, cv::Size(n, n));
       const cv::Rect visible = patch & cv::Rect(cv::Point(0, 0), size);
@@ -220,11 +223,12 @@ void FrameRenderer::render_into(RenderedFrame& out, std::int64_t frame_index, co
   I.sigma = I.sigma / std::max(1e-6, p.electrons_per_dn) + p.read_noise_dn * p.read_noise_dn;
   cv::sqrt(I.sigma, I.sigma);
   I.noise.create(size, CV_32F);
-  cv::RNG rng(p.seed * 0xD1B54A32D192ED03ULL + static_cast<std::uint64_t>(frame_index) * 0x9E3779B97F4A7C15ULL + 1);
+  cv::RNG rng(p.seed * 0xD1B54A32D192ED03ULL +
+              static_cast<std::uint64_t>(frame_index) * 0x9E3779B97F4A7C15ULL + 1);
   rng.fill(I.noise, cv::RNG::NORMAL, 0.0, 1.0);
   I.scene += I.noise.mul(I.sigma);
-  if (out.image.width != size.width || out.image.height != size.height || out.image.format != PixelFormat::mono8 ||
-      !out.image.consistent())
+  if (out.image.width != size.width || out.image.height != size.height ||
+      out.image.format != PixelFormat::mono8 || !out.image.consistent())
     out.image = Image(size.width, size.height, PixelFormat::mono8);
   cv::Mat dst = as_mat(out.image);
   I.scene.convertTo(dst, CV_8U);

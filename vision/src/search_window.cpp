@@ -58,8 +58,10 @@ SearchWindow predict_search_window(const CameraModel& cam, const DeputyPredictio
   w.cov_px2 = J_r * p.P_r_sd_ned_m2 * J_r.transpose() + J_rho * p.P_att_rad2 * J_rho.transpose();
   w.in_view = in_image(cam, w.predicted_px);
   const double margin = w.expected_size_px + 4.0;
-  const int hx = std::max(min_half_px, static_cast<int>(std::ceil(sigma_scale * std::sqrt(w.cov_px2(0, 0)) + margin)));
-  const int hy = std::max(min_half_px, static_cast<int>(std::ceil(sigma_scale * std::sqrt(w.cov_px2(1, 1)) + margin)));
+  const int hx =
+      std::max(min_half_px, static_cast<int>(std::ceil(sigma_scale * std::sqrt(w.cov_px2(0, 0)) + margin)));
+  const int hy =
+      std::max(min_half_px, static_cast<int>(std::ceil(sigma_scale * std::sqrt(w.cov_px2(1, 1)) + margin)));
   const int cx = static_cast<int>(std::lround(std::clamp(w.predicted_px.x(), -1e6, 1e6)));
   const int cy = static_cast<int>(std::lround(std::clamp(w.predicted_px.y(), -1e6, 1e6)));
   const int x0 = std::max(0, cx - hx), y0 = std::max(0, cy - hy);

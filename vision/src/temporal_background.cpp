@@ -9,7 +9,8 @@
 
 namespace coopnav::vision {
 
-TemporalBackground::TemporalBackground(const TemporalBackgroundParams& params) : impl_(std::make_unique<Impl>()) {
+TemporalBackground::TemporalBackground(const TemporalBackgroundParams& params)
+    : impl_(std::make_unique<Impl>()) {
   impl_->params = params;
   impl_->params.history_frames = std::clamp(params.history_frames, 1, 15);
 }
@@ -19,10 +20,12 @@ TemporalBackground& TemporalBackground::operator=(TemporalBackground&&) noexcept
 
 std::string TemporalBackground::push(const Image& frame, const Eigen::Vector2d& motion) {
   if (!frame.consistent()) return "empty or inconsistent frame";
-  if (frame.format != PixelFormat::mono8) return std::string("unsupported pixel format ") + to_string(frame.format);
+  if (frame.format != PixelFormat::mono8)
+    return std::string("unsupported pixel format ") + to_string(frame.format);
   if (!motion.allFinite()) return "non-finite predicted image motion";
   Impl& I = *impl_;
-  if (!I.frames.empty() && (I.frames.back().frame.cols != frame.width || I.frames.back().frame.rows != frame.height))
+  if (!I.frames.empty() &&
+      (I.frames.back().frame.cols != frame.width || I.frames.back().frame.rows != frame.height))
     I.frames.clear();
   for (auto& s : I.frames) s.offset_px += motion;
   Impl::Stored next;
@@ -36,17 +39,20 @@ std::string TemporalBackground::push(const Image& frame, const Eigen::Vector2d& 
   return {};
 }
 
-int TemporalBackground::earlier_frames() const { return std::max(0, static_cast<int>(impl_->frames.size()) - 1); }
+int TemporalBackground::earlier_frames() const {
+  return std::max(0, static_cast<int>(impl_->frames.size()) - 1);
+}
 bool TemporalBackground::ready() const { return earlier_frames() >= 3; }
 void TemporalBackground::clear() { impl_->frames.clear(); }
 
 namespace {
 
 // patch(x) = frame(x + window.tl() - shift), bicubic; the cost scales with the window only.
-void sample_shifted(const cv::Mat& frame, const cv::Rect& window, const Eigen::Vector2d& shift, cv::Mat& patch8,
-                    cv::Mat& patch) {
+void sample_shifted(const cv::Mat& frame, const cv::Rect& window, const Eigen::Vector2d& shift,
+                    cv::Mat& patch8, cv::Mat& patch) {
   const cv::Matx23d M(1, 0, window.x - shift.x(), 0, 1, window.y - shift.y());
-  cv::warpAffine(frame, patch8, M, window.size(), cv::INTER_CUBIC | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
+  cv::warpAffine(frame, patch8, M, window.size(), cv::INTER_CUBIC | cv::WARP_INVERSE_MAP,
+                 cv::BORDER_REPLICATE);
   patch8.convertTo(patch, CV_32F);
 }
 

@@ -10,11 +10,11 @@ namespace coopnav::vision {
 
 struct TemporalBackground::Impl {
   struct Stored {
-    cv::Mat frame;             // CV_8U copy
-    Eigen::Vector2d offset_px; // motion of the static scene from this frame to the newest one
+    cv::Mat frame;              // CV_8U copy
+    Eigen::Vector2d offset_px;  // motion of the static scene from this frame to the newest one
   };
   TemporalBackgroundParams params;
-  std::deque<Stored> frames;   // back() is the newest frame
+  std::deque<Stored> frames;  // back() is the newest frame
   mutable cv::Mat hann, current_f, patch, registered_stack, shift_probe;
   mutable std::vector<cv::Mat> registered;
 

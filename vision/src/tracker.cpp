@@ -10,10 +10,14 @@ namespace coopnav::vision {
 
 const char* to_string(TrackState s) {
   switch (s) {
-    case TrackState::tracking: return "tracking";
-    case TrackState::reacquired: return "reacquired";
-    case TrackState::coasting: return "coasting";
-    case TrackState::lost: return "lost";
+    case TrackState::tracking:
+      return "tracking";
+    case TrackState::reacquired:
+      return "reacquired";
+    case TrackState::coasting:
+      return "coasting";
+    case TrackState::lost:
+      return "lost";
   }
   return "unknown";
 }
@@ -40,8 +44,8 @@ FrameResult DeputyTracker::process(const Image& frame, std::int64_t t_frame_ns,
     return out;
   }
   if (frame.width != camera_.width_px || frame.height != camera_.height_px) {
-    out.error = "frame is " + std::to_string(frame.width) + "x" + std::to_string(frame.height) + ", the camera " +
-                std::to_string(camera_.width_px) + "x" + std::to_string(camera_.height_px);
+    out.error = "frame is " + std::to_string(frame.width) + "x" + std::to_string(frame.height) +
+                ", the camera " + std::to_string(camera_.width_px) + "x" + std::to_string(camera_.height_px);
     return out;
   }
   const std::int64_t t_ns = t_frame_ns + camera_.time_offset_ns;
@@ -54,7 +58,8 @@ FrameResult DeputyTracker::process(const Image& frame, std::int64_t t_frame_ns,
     const Track& t = tracks_[predictions[i].deputy_id];
     if (t.state == TrackState::lost && params_.lost_attitude_sigma_rad > 0.0) {
       DeputyPrediction widened = predictions[i];
-      widened.P_att_rad2.diagonal().array() += params_.lost_attitude_sigma_rad * params_.lost_attitude_sigma_rad;
+      widened.P_att_rad2.diagonal().array() +=
+          params_.lost_attitude_sigma_rad * params_.lost_attitude_sigma_rad;
       windows[i] = predict_search_window(camera_, widened, params_.window_sigma_scale);
     } else {
       windows[i] = predict_search_window(camera_, predictions[i], params_.window_sigma_scale);
@@ -70,8 +75,9 @@ FrameResult DeputyTracker::process(const Image& frame, std::int64_t t_frame_ns,
     if (!scratch_.ok()) continue;
     for (const Detection& d : scratch_.detections) {
       // Overlapping windows find the same blob twice.
-      const bool dup = std::any_of(pool.begin(), pool.end(),
-                                   [&](const Detection& q) { return (q.pixel_px - d.pixel_px).norm() < 1.0; });
+      const bool dup = std::any_of(pool.begin(), pool.end(), [&](const Detection& q) {
+        return (q.pixel_px - d.pixel_px).norm() < 1.0;
+      });
       if (!dup) pool.push_back(d);
     }
   }
@@ -80,14 +86,16 @@ FrameResult DeputyTracker::process(const Image& frame, std::int64_t t_frame_ns,
     detector_.detect_full_frame(frame, full_frame_size, scratch_);
     if (scratch_.ok())
       for (const Detection& d : scratch_.detections)
-        if (std::none_of(pool.begin(), pool.end(), [&](const Detection& q) { return (q.pixel_px - d.pixel_px).norm() < 1.0; }))
+        if (std::none_of(pool.begin(), pool.end(),
+                         [&](const Detection& q) { return (q.pixel_px - d.pixel_px).norm() < 1.0; }))
           pool.push_back(d);
   }
   out.detections = static_cast<int>(pool.size());
 
   // Global assignment over the deputies in view.
   const double infeasible = 1e12;
-  Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(pool.size()), infeasible);
+  Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(n),
+                                                   static_cast<Eigen::Index>(pool.size()), infeasible);
   for (std::size_t i = 0; i < n; ++i) {
     const SearchWindow& w = windows[i];
     if (!w.ok() || !w.in_view) continue;

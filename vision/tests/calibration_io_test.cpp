@@ -1,10 +1,10 @@
+#include "coopnav/vision/calibration_io.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-
-#include "coopnav/vision/calibration_io.hpp"
 
 namespace coopnav::vision {
 namespace {
@@ -137,26 +137,53 @@ TEST_F(Calibration, ReadsKalibrCamchainWithExtrinsicsAndTimeShift) {
 
 TEST_F(Calibration, MalformedFilesNameTheField) {
   std::string s = kOpenCv;
-  expect_field_error([&] { read_opencv_calibration(write("a.yaml", std::string(s).replace(s.find("1.9e+03"), 7, "abc"))); },
-                     "camera_matrix.data[0]");
-  expect_field_error([&] { read_opencv_calibration(write("b.yaml", std::string(s).replace(s.find("image_width"), 11, "imagewidth"))); },
-                     "image_width");
-  expect_field_error([&] { read_opencv_calibration(write("c.yaml", std::string(s).replace(s.find("cols: 5"), 7, "cols: 6"))); },
-                     "distortion_coefficients.data");
+  expect_field_error(
+      [&] { read_opencv_calibration(write("a.yaml", std::string(s).replace(s.find("1.9e+03"), 7, "abc"))); },
+      "camera_matrix.data[0]");
+  expect_field_error(
+      [&] {
+        read_opencv_calibration(
+            write("b.yaml", std::string(s).replace(s.find("image_width"), 11, "imagewidth")));
+      },
+      "image_width");
+  expect_field_error(
+      [&] {
+        read_opencv_calibration(write("c.yaml", std::string(s).replace(s.find("cols: 5"), 7, "cols: 6")));
+      },
+      "distortion_coefficients.data");
   std::string r = kRos;
-  expect_field_error([&] { read_ros_camera_info(write("d.yaml", std::string(r).replace(r.find("plumb_bob"), 9, "zernike"))); },
-                     "distortion_model");
-  expect_field_error([&] { read_ros_camera_info(write("e.yaml", std::string(r).replace(r.find("image_height: 2048"), 18, "image_height: -5"))); },
-                     "image_height");
+  expect_field_error(
+      [&] {
+        read_ros_camera_info(write("d.yaml", std::string(r).replace(r.find("plumb_bob"), 9, "zernike")));
+      },
+      "distortion_model");
+  expect_field_error(
+      [&] {
+        read_ros_camera_info(
+            write("e.yaml", std::string(r).replace(r.find("image_height: 2048"), 18, "image_height: -5")));
+      },
+      "image_height");
   std::string k = kKalibr;
-  expect_field_error([&] { read_kalibr_camchain(write("f.yaml", std::string(k).replace(k.find("[752, 480]"), 10, "[752]"))); },
-                     "cam0.resolution");
-  expect_field_error([&] { read_kalibr_camchain(write("g.yaml", std::string(k).replace(k.find("camera_model: pinhole"), 21, "camera_model: omni"))); },
-                     "cam0.camera_model");
-  expect_field_error([&] { read_kalibr_camchain(write("h.yaml", std::string(k).replace(k.find("[1.0, 0.0, 0.0, -0.15]"), 22, "[2.0, 0.0, 0.0, -0.15]"))); },
-                     "cam0.T_cam_imu");
-  expect_field_error([&] { read_kalibr_camchain(write("i.yaml", std::string(k).replace(k.find("0.0005]"), 7, "]"))); },
-                     "cam0.distortion_coeffs");
+  expect_field_error(
+      [&] {
+        read_kalibr_camchain(write("f.yaml", std::string(k).replace(k.find("[752, 480]"), 10, "[752]")));
+      },
+      "cam0.resolution");
+  expect_field_error(
+      [&] {
+        read_kalibr_camchain(write(
+            "g.yaml", std::string(k).replace(k.find("camera_model: pinhole"), 21, "camera_model: omni")));
+      },
+      "cam0.camera_model");
+  expect_field_error(
+      [&] {
+        read_kalibr_camchain(write("h.yaml", std::string(k).replace(k.find("[1.0, 0.0, 0.0, -0.15]"), 22,
+                                                                    "[2.0, 0.0, 0.0, -0.15]")));
+      },
+      "cam0.T_cam_imu");
+  expect_field_error(
+      [&] { read_kalibr_camchain(write("i.yaml", std::string(k).replace(k.find("0.0005]"), 7, "]"))); },
+      "cam0.distortion_coeffs");
   expect_field_error([&] { read_kalibr_camchain(write("j.yaml", kKalibr), "cam1"); }, "cam1");
   expect_field_error([&] { read_calibration(write("k.yaml", "foo: [1, 2\n")); }, "<yaml>");
   expect_field_error([&] { read_calibration((dir_ / "absent.yaml").string()); }, "<file>");

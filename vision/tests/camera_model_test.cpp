@@ -1,3 +1,5 @@
+#include "coopnav/vision/camera_model.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -5,7 +7,6 @@
 #include <random>
 
 #include "coopnav/vision/azel.hpp"
-#include "coopnav/vision/camera_model.hpp"
 
 namespace coopnav::vision {
 namespace {
@@ -52,7 +53,8 @@ TEST_P(EveryModel, PixelLosPixelRoundTripBelowMicropixel) {
   double worst = 0.0;
   for (int i = 0; i <= 20; ++i) {
     for (int j = 0; j <= 20; ++j) {
-      const Eigen::Vector2d px(c.width_px * (0.002 + 0.996 * i / 20.0), c.height_px * (0.002 + 0.996 * j / 20.0));
+      const Eigen::Vector2d px(c.width_px * (0.002 + 0.996 * i / 20.0),
+                               c.height_px * (0.002 + 0.996 * j / 20.0));
       const auto los = los_from_pixel(c, px);
       ASSERT_TRUE(los.has_value());
       EXPECT_NEAR(los->norm(), 1.0, 1e-12);
@@ -67,8 +69,9 @@ TEST_P(EveryModel, PixelLosPixelRoundTripBelowMicropixel) {
 
 TEST_P(EveryModel, AzElJacobianMatchesFiniteDifferences) {
   const CameraModel c = cam();
-  for (const Eigen::Vector2d& px : {Eigen::Vector2d(c.cx_px, c.cy_px), Eigen::Vector2d(30.0, 40.0),
-                                   Eigen::Vector2d(c.width_px - 20.0, 100.0), Eigen::Vector2d(500.0, c.height_px - 9.0)}) {
+  for (const Eigen::Vector2d& px :
+       {Eigen::Vector2d(c.cx_px, c.cy_px), Eigen::Vector2d(30.0, 40.0),
+        Eigen::Vector2d(c.width_px - 20.0, 100.0), Eigen::Vector2d(500.0, c.height_px - 9.0)}) {
     const auto J = azel_jacobian_wrt_pixel(c, px);
     ASSERT_TRUE(J.has_value());
     const double h = 1e-3;
@@ -108,8 +111,9 @@ TEST(CameraModel, ForwardModelMatchesOpenCvProjection) {
       cv::projectPoints(pts, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K,
                         std::vector<double>(c.distortion.begin(), c.distortion.end()), out);
     } else {
-      cv::fisheye::projectPoints(pts, out, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K,
-                                 cv::Vec4d(c.distortion[0], c.distortion[1], c.distortion[2], c.distortion[3]));
+      cv::fisheye::projectPoints(
+          pts, out, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K,
+          cv::Vec4d(c.distortion[0], c.distortion[1], c.distortion[2], c.distortion[3]));
     }
     for (std::size_t i = 0; i < pts.size(); ++i) {
       const auto px = pixel_from_los(c, {pts[i].x, pts[i].y, pts[i].z});

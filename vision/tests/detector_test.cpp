@@ -1,10 +1,11 @@
+#include "coopnav/vision/detector.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <random>
 
-#include "coopnav/vision/detector.hpp"
 #include "coopnav/vision/renderer.hpp"
 #include "coopnav/vision/temporal_background.hpp"
 #include "vision_test_support.hpp"
@@ -90,8 +91,8 @@ TEST(Detector, SkyFramesAtLeast99PercentCorrectAndSubPixel) {
     for (std::size_t k = 1; k < r.detections.size(); ++k)
       if ((r.detections[k].pixel_px - px).norm() > kCorrectRadiusPx) ++false_alarms;
   }
-  std::printf("[ sky ] %d/%d correct (%.1f %%), centroid RMS %.3f px, %d secondary detections\n", tally.correct,
-              tally.trials, 100.0 * tally.rate(), tally.rms(), false_alarms);
+  std::printf("[ sky ] %d/%d correct (%.1f %%), centroid RMS %.3f px, %d secondary detections\n",
+              tally.correct, tally.trials, 100.0 * tally.rate(), tally.rms(), false_alarms);
   EXPECT_GE(tally.rate(), 0.99);
   EXPECT_LE(tally.rms(), 0.3);
 }
@@ -113,7 +114,8 @@ TEST(Detector, TargetFreeSkyWindowsFalseAlarmsBounded) {
     alarms += static_cast<int>(r.detections.size());
     windows_with_alarm += r.detections.empty() ? 0 : 1;
   }
-  std::printf("[ sky, no target ] %d/200 windows with a false alarm, %d false alarms\n", windows_with_alarm, alarms);
+  std::printf("[ sky, no target ] %d/200 windows with a false alarm, %d false alarms\n", windows_with_alarm,
+              alarms);
   // Sky structure (cloud gaps and edges) of the target's size passes as a blob now and then; the
   // tracker's gating takes care of the rest. Bound: 15 % of the windows.
   EXPECT_LE(windows_with_alarm, 30);
@@ -160,7 +162,8 @@ GroundRun run_ground(int trials, bool with_target) {
       if (with_target) deputies.push_back({1, deputy_at(cam, p0 + k * w, size), 0.65, yaw, darkness});
       renderer.render_into(frame, i * 10 + k, deputies, o0 + k * v);
       // Predicted motion from the navigation state: right on average, 0.7 px noise per axis.
-      const Eigen::Vector2d predicted = k == 0 ? Eigen::Vector2d::Zero() : Eigen::Vector2d(v + 0.7 * Eigen::Vector2d(N(rng), N(rng)));
+      const Eigen::Vector2d predicted =
+          k == 0 ? Eigen::Vector2d::Zero() : Eigen::Vector2d(v + 0.7 * Eigen::Vector2d(N(rng), N(rng)));
       EXPECT_EQ(history.push(frame.image, predicted), "");
     }
     const DetectionResult r = detector.detect(frame.image, window, size, &history);
@@ -177,10 +180,11 @@ GroundRun run_ground(int trials, bool with_target) {
 
 TEST(Detector, GroundWithTemporalBackgroundAtLeast95PercentCorrect) {
   const GroundRun run = run_ground(100, true);
-  std::printf("[ ground ] temporal background %d/%d correct (%.1f %%), centroid RMS %.3f px; "
-              "single frame %.1f %% correct\n",
-              run.temporal.correct, run.temporal.trials, 100.0 * run.temporal.rate(), run.temporal.rms(),
-              100.0 * run.single.rate());
+  std::printf(
+      "[ ground ] temporal background %d/%d correct (%.1f %%), centroid RMS %.3f px; "
+      "single frame %.1f %% correct\n",
+      run.temporal.correct, run.temporal.trials, 100.0 * run.temporal.rate(), run.temporal.rms(),
+      100.0 * run.single.rate());
   EXPECT_GE(run.temporal.rate(), 0.95);
 }
 
@@ -194,7 +198,8 @@ TEST(Detector, TargetFreeGroundWindowsFalseAlarmsBounded) {
 TEST(Detector, FullFrameAcquisitionFindsTheDeputy) {
   const CameraModel cam = window_camera(1600, 1200);
   const FrameRenderer renderer(cam, RendererParams{});
-  const RenderedFrame frame = renderer.render(0, {{1, deputy_at(cam, {1234.4, 321.6}, 10.0), 0.65, 0.4, 0.5}});
+  const RenderedFrame frame =
+      renderer.render(0, {{1, deputy_at(cam, {1234.4, 321.6}, 10.0), 0.65, 0.4, 0.5}});
   SmallTargetDetector detector;
   DetectionResult r;
   detector.detect_full_frame(frame.image, 10.0, r);
@@ -216,7 +221,7 @@ TEST(Detector, CovarianceGrowsForFaintAndLargeBlobs) {
     return r.detections.empty() ? 0.0 : r.detections.front().cov_px2.trace();
   };
   EXPECT_GT(cov_of(10.0, 0.3), 1.5 * cov_of(10.0, 0.75));  // faint
-  EXPECT_GT(cov_of(20.0, 0.6), 1.2 * cov_of(8.0, 0.6));  // large
+  EXPECT_GT(cov_of(20.0, 0.6), 1.2 * cov_of(8.0, 0.6));    // large
 }
 
 TEST(Detector, BadInputIsAnErrorNotACrash) {

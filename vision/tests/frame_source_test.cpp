@@ -1,3 +1,5 @@
+#include "coopnav/vision/frame_source.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -5,7 +7,6 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "coopnav/vision/frame_source.hpp"
 #include "vision_test_support.hpp"
 
 namespace coopnav::vision {

@@ -1,3 +1,5 @@
+#include "coopnav/vision/tracker.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,7 +9,6 @@
 #include "coopnav/vision/association.hpp"
 #include "coopnav/vision/renderer.hpp"
 #include "coopnav/vision/search_window.hpp"
-#include "coopnav/vision/tracker.hpp"
 #include "vision_test_support.hpp"
 
 namespace coopnav::vision {
@@ -93,8 +94,8 @@ TEST(Tracker, TwoDeputiesCrossingKeepTheirIds) {
       EXPECT_GT(o.cov_azel_rad2(0, 0), 0.0);
     }
   }
-  std::printf("[ crossing ] measured %d and %d of %d frames, %d with the wrong ID\n", measured[0], measured[1],
-              frames, wrong);
+  std::printf("[ crossing ] measured %d and %d of %d frames, %d with the wrong ID\n", measured[0],
+              measured[1], frames, wrong);
   EXPECT_EQ(wrong, 0);
   EXPECT_GE(measured[0], frames - 4);  // the blobs merge for a frame or two at the crossing
   EXPECT_GE(measured[1], frames - 4);
@@ -125,7 +126,8 @@ TEST(Tracker, DeputyLeavingTheFieldOfViewIsLostAndReacquired) {
   EXPECT_EQ(tracker.state(7), TrackState::tracking);
   const auto back = std::find(states.begin() + 16, states.end(), TrackState::reacquired);
   ASSERT_NE(back, states.end()) << "never reacquired";
-  EXPECT_TRUE(full_frame[static_cast<std::size_t>(back - states.begin())]);  // acquisition over the whole frame
+  EXPECT_TRUE(
+      full_frame[static_cast<std::size_t>(back - states.begin())]);  // acquisition over the whole frame
   EXPECT_EQ(*(back + 1), TrackState::tracking);
 }
 

@@ -14,21 +14,30 @@ std::int64_t system_gps_now_ns() {
   // GPS epoch 1980-01-06 is 315964800 s after the Unix epoch; GPS is ahead of UTC by 18 s since 2017.
   constexpr std::int64_t kGpsEpochUnixNs = 315'964'800LL * 1'000'000'000LL;
   constexpr std::int64_t kLeapNs = 18LL * 1'000'000'000LL;
-  const auto unix_ns =
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  const auto unix_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                           std::chrono::system_clock::now().time_since_epoch())
+                           .count();
   return static_cast<std::int64_t>(unix_ns) - kGpsEpochUnixNs + kLeapNs;
 }
 
 std::string_view to_string(DropReason r) {
   switch (r) {
-    case DropReason::unparsable: return "unparsable";
-    case DropReason::wrong_type: return "wrong_type";
-    case DropReason::unsupported_schema: return "unsupported_schema";
-    case DropReason::inconsistent_envelope: return "inconsistent_envelope";
-    case DropReason::from_future: return "from_future";
-    case DropReason::too_old: return "too_old";
-    case DropReason::oversized: return "oversized";
-    case DropReason::queue_overflow: return "queue_overflow";
+    case DropReason::unparsable:
+      return "unparsable";
+    case DropReason::wrong_type:
+      return "wrong_type";
+    case DropReason::unsupported_schema:
+      return "unsupported_schema";
+    case DropReason::inconsistent_envelope:
+      return "inconsistent_envelope";
+    case DropReason::from_future:
+      return "from_future";
+    case DropReason::too_old:
+      return "too_old";
+    case DropReason::oversized:
+      return "oversized";
+    case DropReason::queue_overflow:
+      return "queue_overflow";
   }
   return "?";
 }
@@ -37,10 +46,14 @@ std::string_view to_string(PeerChange c) { return c == PeerChange::joined ? "joi
 
 std::string_view to_string(LeftReason r) {
   switch (r) {
-    case LeftReason::none: return "none";
-    case LeftReason::writer_gone: return "writer_gone";
-    case LeftReason::liveliness_lost: return "liveliness_lost";
-    case LeftReason::data_timeout: return "data_timeout";
+    case LeftReason::none:
+      return "none";
+    case LeftReason::writer_gone:
+      return "writer_gone";
+    case LeftReason::liveliness_lost:
+      return "liveliness_lost";
+    case LeftReason::data_timeout:
+      return "data_timeout";
   }
   return "?";
 }
@@ -49,14 +62,22 @@ namespace detail {
 
 std::atomic<std::uint64_t>& AtomicCounters::of(DropReason r) {
   switch (r) {
-    case DropReason::unparsable: return unparsable;
-    case DropReason::wrong_type: return wrong_type;
-    case DropReason::unsupported_schema: return unsupported_schema;
-    case DropReason::inconsistent_envelope: return inconsistent_envelope;
-    case DropReason::from_future: return from_future;
-    case DropReason::too_old: return too_old;
-    case DropReason::oversized: return oversized;
-    case DropReason::queue_overflow: return queue_overflow;
+    case DropReason::unparsable:
+      return unparsable;
+    case DropReason::wrong_type:
+      return wrong_type;
+    case DropReason::unsupported_schema:
+      return unsupported_schema;
+    case DropReason::inconsistent_envelope:
+      return inconsistent_envelope;
+    case DropReason::from_future:
+      return from_future;
+    case DropReason::too_old:
+      return too_old;
+    case DropReason::oversized:
+      return oversized;
+    case DropReason::queue_overflow:
+      return queue_overflow;
   }
   return unparsable;
 }
@@ -98,18 +119,24 @@ void RateLimitedLog::log(std::string_view topic, std::string_view what, std::str
   std::fprintf(stderr, "coopnav bus: %.*s: dropped sample (%.*s): %.*s", static_cast<int>(topic.size()),
                topic.data(), static_cast<int>(what.size()), what.data(), static_cast<int>(detail.size()),
                detail.data());
-  if (suppressed > 0) std::fprintf(stderr, " (%llu more not logged)", static_cast<unsigned long long>(suppressed));
+  if (suppressed > 0)
+    std::fprintf(stderr, " (%llu more not logged)", static_cast<unsigned long long>(suppressed));
   std::fprintf(stderr, "\n");
 }
 
 BusState::BusState(BusOptions o) : options(std::move(o)) {
   if (!options.now_gps_ns) options.now_gps_ns = system_gps_now_ns;
-  if (options.vehicle.empty()) throw BusError("BusOptions::vehicle is empty: every sample is keyed by its vehicle");
+  if (options.vehicle.empty())
+    throw BusError("BusOptions::vehicle is empty: every sample is keyed by its vehicle");
   if (options.domain < 0 || options.domain > 232) throw BusError("DDS domain id must be 0..232");
   const std::string xml = load_config_xml(options.vendor, options.config_path);
   switch (options.vendor) {
-    case Vendor::cyclone: participant = make_cyclone_participant(options.domain, xml); break;
-    case Vendor::fastdds: participant = make_fastdds_participant(options.domain, xml); break;
+    case Vendor::cyclone:
+      participant = make_cyclone_participant(options.domain, xml);
+      break;
+    case Vendor::fastdds:
+      participant = make_fastdds_participant(options.domain, xml);
+      break;
     case Vendor::inproc:
       // No liveliness to assert and no thread: a stepped swarm stays deterministic.
       participant = make_inproc_participant(options.domain, options.now_gps_ns);
@@ -152,16 +179,21 @@ Bus::~Bus() {
     if (c.dropped() == 0) continue;
     std::string reasons;
     const std::pair<DropReason, std::uint64_t> by_reason[] = {
-        {DropReason::unparsable, c.unparsable},       {DropReason::wrong_type, c.wrong_type},
-        {DropReason::unsupported_schema, c.unsupported_schema}, {DropReason::inconsistent_envelope, c.inconsistent_envelope},
-        {DropReason::from_future, c.from_future},     {DropReason::too_old, c.too_old},
-        {DropReason::oversized, c.oversized},         {DropReason::queue_overflow, c.queue_overflow}};
+        {DropReason::unparsable, c.unparsable},
+        {DropReason::wrong_type, c.wrong_type},
+        {DropReason::unsupported_schema, c.unsupported_schema},
+        {DropReason::inconsistent_envelope, c.inconsistent_envelope},
+        {DropReason::from_future, c.from_future},
+        {DropReason::too_old, c.too_old},
+        {DropReason::oversized, c.oversized},
+        {DropReason::queue_overflow, c.queue_overflow}};
     for (const auto& [r, n] : by_reason) {
       if (n == 0) continue;
       reasons += (reasons.empty() ? "" : ", ") + std::string(to_string(r)) + " " + std::to_string(n);
     }
-    std::fprintf(stderr, "coopnav bus: %s closing: %s accepted %llu dropped %llu (%s)\n", state_->options.vehicle.c_str(),
-                 c.topic.c_str(), static_cast<unsigned long long>(c.accepted), static_cast<unsigned long long>(c.dropped()),
+    std::fprintf(stderr, "coopnav bus: %s closing: %s accepted %llu dropped %llu (%s)\n",
+                 state_->options.vehicle.c_str(), c.topic.c_str(),
+                 static_cast<unsigned long long>(c.accepted), static_cast<unsigned long long>(c.dropped()),
                  reasons.c_str());
   }
 }

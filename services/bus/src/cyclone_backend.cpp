@@ -19,7 +19,9 @@ HandleId to_id(dds_instance_handle_t h) {
   return id;
 }
 
-std::string cyclone_error(const std::string& what, dds_return_t rc) { return what + ": " + dds_strretcode(rc); }
+std::string cyclone_error(const std::string& what, dds_return_t rc) {
+  return what + ": " + dds_strretcode(rc);
+}
 
 // A Cyclone domain can be configured once per process; two buses on one domain
 // id (tests, benchmarks) share it, and it is deleted with its last user.
@@ -62,7 +64,8 @@ dds_qos_t* endpoint_qos(const TopicSpec& spec) {
   dds_qos_t* q = dds_create_qos();
   const bool reliable = spec.qos != QosClass::sensor_stream;
   dds_qset_reliability(q, reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT, DDS_MSECS(100));
-  dds_qset_durability(q, spec.qos == QosClass::latched ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
+  dds_qset_durability(
+      q, spec.qos == QosClass::latched ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, spec.history_depth);
   dds_qset_liveliness(q, DDS_LIVELINESS_MANUAL_BY_TOPIC, kLivelinessLeaseNs);
   if (spec.deadline_ns > 0) dds_qset_deadline(q, spec.deadline_ns);
@@ -76,7 +79,8 @@ class CycloneParticipant;
 
 class CycloneWriter final : public EnvelopeWriter {
  public:
-  CycloneWriter(std::shared_ptr<Participant> owner, dds_entity_t writer) : owner_(std::move(owner)), writer_(writer) {}
+  CycloneWriter(std::shared_ptr<Participant> owner, dds_entity_t writer)
+      : owner_(std::move(owner)), writer_(writer) {}
   ~CycloneWriter() override { dds_delete(writer_); }
 
   bool write(const std::string& vehicle, const std::string& subject, std::uint64_t seq, std::int64_t stamp_ns,
@@ -124,7 +128,8 @@ class CycloneReader final : public EnvelopeReader {
     reader_ = dds_create_reader(participant, topic, q, l);
     dds_delete_listener(l);
     dds_delete_qos(q);
-    if (reader_ < 0) throw BusError(cyclone_error("dds_create_reader(" + std::string(spec.name) + ")", reader_));
+    if (reader_ < 0)
+      throw BusError(cyclone_error("dds_create_reader(" + std::string(spec.name) + ")", reader_));
   }
 
   std::size_t matched_writers() const override {
@@ -220,7 +225,8 @@ class CycloneParticipant final : public Participant, public std::enable_shared_f
     const std::string name(spec.name);
     auto it = topics_.find(name);
     if (it != topics_.end()) return it->second;
-    const dds_entity_t t = dds_create_topic(participant_, &coopnav_Envelope_desc, name.c_str(), nullptr, nullptr);
+    const dds_entity_t t =
+        dds_create_topic(participant_, &coopnav_Envelope_desc, name.c_str(), nullptr, nullptr);
     if (t < 0) throw BusError(cyclone_error("dds_create_topic(" + name + ")", t));
     topics_.emplace(name, t);
     return t;

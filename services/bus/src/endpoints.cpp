@@ -17,10 +17,14 @@ namespace coopnav::bus {
 
 std::string_view to_string(PublishResult r) {
   switch (r) {
-    case PublishResult::ok: return "ok";
-    case PublishResult::missing_stamp: return "missing_stamp";
-    case PublishResult::oversized: return "oversized";
-    case PublishResult::dds_error: return "dds_error";
+    case PublishResult::ok:
+      return "ok";
+    case PublishResult::missing_stamp:
+      return "missing_stamp";
+    case PublishResult::oversized:
+      return "oversized";
+    case PublishResult::dds_error:
+      return "dds_error";
   }
   return "?";
 }
@@ -33,8 +37,8 @@ constexpr std::int64_t kGoodbyeAckTimeoutNs = 200'000'000;
 const TopicSpec& checked_topic(std::string_view topic, std::string_view message_type) {
   const TopicSpec& spec = find_topic(topic);
   if (spec.message_type != message_type) {
-    throw std::invalid_argument("topic '" + std::string(topic) + "' carries " + std::string(spec.message_type) +
-                                ", not " + std::string(message_type));
+    throw std::invalid_argument("topic '" + std::string(topic) + "' carries " +
+                                std::string(spec.message_type) + ", not " + std::string(message_type));
   }
   return spec;
 }
@@ -64,7 +68,8 @@ PublisherCore::~PublisherCore() {
   impl_->bus->remove_writer(impl_->writer.get());
   // Goodbye, so that readers of every vendor report writer_gone at once.
   static const std::string kNoSubject;
-  if (impl_->writer->write(impl_->bus->options.vehicle, kNoSubject, kGoodbyeSeq, impl_->bus->now_gps_ns(), nullptr, 0)) {
+  if (impl_->writer->write(impl_->bus->options.vehicle, kNoSubject, kGoodbyeSeq, impl_->bus->now_gps_ns(),
+                           nullptr, 0)) {
     impl_->writer->wait_for_acks(kGoodbyeAckTimeoutNs);
   }
 }
@@ -158,8 +163,9 @@ struct SubscriptionCore::Impl final : ReaderListener {
     ++own.of(r);
     ++bus_counters->of(r);
     std::string what(to_string(r));
-    bus->log.log(spec->name, what, std::string("from '") + std::string(s.vehicle) + "' seq " + std::to_string(s.seq) +
-                                       ": " + std::string(detail));
+    bus->log.log(spec->name, what,
+                 std::string("from '") + std::string(s.vehicle) + "' seq " + std::to_string(s.seq) + ": " +
+                     std::string(detail));
   }
 
   // Called with the mutex held; the handler runs after it is released.
@@ -203,16 +209,20 @@ struct SubscriptionCore::Impl final : ReaderListener {
     const SampleMeta meta{s.vehicle, s.subject, s.seq, s.stamp_ns};
     const DecodeResult r = sink->deliver(meta, s.payload, s.size);
     switch (r) {
-      case DecodeResult::unparsable: return count(DropReason::unparsable, s, "not a " + std::string(spec->message_type));
-      case DecodeResult::wrong_type: return count(DropReason::wrong_type, s, "expected " + std::string(spec->message_type));
-      case DecodeResult::unsupported_schema: return count(DropReason::unsupported_schema, s, "schema version");
+      case DecodeResult::unparsable:
+        return count(DropReason::unparsable, s, "not a " + std::string(spec->message_type));
+      case DecodeResult::wrong_type:
+        return count(DropReason::wrong_type, s, "expected " + std::string(spec->message_type));
+      case DecodeResult::unsupported_schema:
+        return count(DropReason::unsupported_schema, s, "schema version");
       case DecodeResult::inconsistent_envelope:
         return count(DropReason::inconsistent_envelope, s, "header differs from envelope");
       case DecodeResult::queue_overflow:
         ++own.queue_overflow;
         ++bus_counters->queue_overflow;
         break;
-      case DecodeResult::accepted: break;
+      case DecodeResult::accepted:
+        break;
     }
     ++own.accepted;
     ++bus_counters->accepted;

@@ -1,4 +1,5 @@
 // Fast DDS 2.9 backend: coopnav::Envelope (fastddsgen) over the DDS C++ API.
+#include <cstring>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -11,16 +12,14 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-
-#include <cstring>
 #include <map>
 #include <mutex>
 #include <string>
 
 #include "backend.hpp"
 #include "coopnav.h"
-#include "coopnavPubSubTypes.h"
 #include "coopnav/bus/bus.hpp"
+#include "coopnavPubSubTypes.h"
 
 namespace coopnav::bus::detail {
 namespace {
@@ -40,14 +39,15 @@ HandleId to_id(const InstanceHandle_t& h) {
 
 eprosima::fastrtps::Duration_t to_duration(std::int64_t ns) {
   return eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(ns / 1'000'000'000),
-                          static_cast<std::uint32_t>(ns % 1'000'000'000));
+                                        static_cast<std::uint32_t>(ns % 1'000'000'000));
 }
 
 template <class Qos>
 void apply_common(Qos& q, const TopicSpec& spec) {
   const bool reliable = spec.qos != QosClass::sensor_stream;
   q.reliability().kind = reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
-  q.durability().kind = spec.qos == QosClass::latched ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  q.durability().kind =
+      spec.qos == QosClass::latched ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
   q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
   q.history().depth = spec.history_depth;
   q.resource_limits().max_instances = kMaxInstances;
@@ -78,7 +78,9 @@ class FastWriter final : public EnvelopeWriter {
     return writer_->write(&envelope_);
   }
   void assert_liveliness() override { (void)writer_->assert_liveliness(); }
-  void wait_for_acks(std::int64_t timeout_ns) override { (void)writer_->wait_for_acknowledgments(to_duration(timeout_ns)); }
+  void wait_for_acks(std::int64_t timeout_ns) override {
+    (void)writer_->wait_for_acknowledgments(to_duration(timeout_ns));
+  }
   std::size_t matched_readers() const override {
     fdds::PublicationMatchedStatus st;
     if (writer_->get_publication_matched_status(st) != ReturnCode_t::RETCODE_OK) return 0;
@@ -94,13 +96,15 @@ class FastWriter final : public EnvelopeWriter {
 
 class FastReader final : public EnvelopeReader, private fdds::DataReaderListener {
  public:
-  FastReader(std::shared_ptr<FastParticipant> owner, ReaderListener& listener) : owner_(std::move(owner)), listener_(listener) {}
+  FastReader(std::shared_ptr<FastParticipant> owner, ReaderListener& listener)
+      : owner_(std::move(owner)), listener_(listener) {}
   ~FastReader() override;
   void attach(fdds::Subscriber* subscriber, fdds::Topic* topic, const TopicSpec& spec) {
     fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
     apply_common(q, spec);
     reader_ = subscriber->create_datareader(topic, q, this, fdds::StatusMask::all());
-    if (reader_ == nullptr) throw BusError("Fast DDS create_datareader(" + std::string(spec.name) + ") failed");
+    if (reader_ == nullptr)
+      throw BusError("Fast DDS create_datareader(" + std::string(spec.name) + ") failed");
   }
   std::size_t matched_writers() const override {
     fdds::SubscriptionMatchedStatus st;
@@ -133,9 +137,11 @@ class FastReader final : public EnvelopeReader, private fdds::DataReaderListener
     }
   }
   void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& st) override {
-    if (st.current_count_change < 0) listener_.on_writer_lost(to_id(st.last_publication_handle), LeftReason::writer_gone);
+    if (st.current_count_change < 0)
+      listener_.on_writer_lost(to_id(st.last_publication_handle), LeftReason::writer_gone);
   }
-  void on_requested_deadline_missed(fdds::DataReader*, const fdds::RequestedDeadlineMissedStatus& st) override {
+  void on_requested_deadline_missed(fdds::DataReader*,
+                                    const fdds::RequestedDeadlineMissedStatus& st) override {
     listener_.on_deadline_missed(to_id(st.last_instance_handle));
   }
 
@@ -161,7 +167,8 @@ class FastParticipant final : public Participant, public std::enable_shared_from
         // Fast DDS log an error about a second transport of the same id.
         fdds::DomainParticipantQos existing;
         if (factory->get_participant_qos_from_profile(kProfile, existing) != ReturnCode_t::RETCODE_OK) {
-          xml_rejected_ = factory->load_XML_profiles_string(xml.c_str(), xml.size()) != ReturnCode_t::RETCODE_OK;
+          xml_rejected_ =
+              factory->load_XML_profiles_string(xml.c_str(), xml.size()) != ReturnCode_t::RETCODE_OK;
           if (!xml_rejected_) loaded = xml;
         }
       } else if (loaded != xml) {
@@ -170,9 +177,10 @@ class FastParticipant final : public Participant, public std::enable_shared_from
     }
     participant_ = factory->create_participant_with_profile(static_cast<fdds::DomainId_t>(domain), kProfile);
     if (participant_ == nullptr) {
-      throw BusError(xml_rejected_ ? "Fast DDS rejected the XML configuration (a participant profile named '" +
-                                         std::string(kProfile) + "' is expected)"
-                                   : std::string("Fast DDS create_participant_with_profile failed"));
+      throw BusError(xml_rejected_
+                         ? "Fast DDS rejected the XML configuration (a participant profile named '" +
+                               std::string(kProfile) + "' is expected)"
+                         : std::string("Fast DDS create_participant_with_profile failed"));
     }
     if (type_.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
       cleanup();

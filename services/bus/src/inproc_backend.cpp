@@ -97,8 +97,8 @@ class InprocDomain {
     // A killed writer was reported then; a deleted one is reported by its goodbye sample.
   }
 
-  std::shared_ptr<ReaderEntry> add_reader(std::uint64_t participant, const TopicSpec& spec, ReaderListener& listener,
-                                          std::function<std::int64_t()> now) {
+  std::shared_ptr<ReaderEntry> add_reader(std::uint64_t participant, const TopicSpec& spec,
+                                          ReaderListener& listener, std::function<std::int64_t()> now) {
     auto r = std::make_shared<ReaderEntry>();
     r->participant = participant;
     r->spec = &spec;
@@ -163,8 +163,8 @@ class InprocDomain {
 
   std::size_t matched_writers(const ReaderEntry& r) const {
     std::lock_guard lock(mutex_);
-    return static_cast<std::size_t>(std::count_if(writers_.begin(), writers_.end(),
-                                                  [&](const auto& w) { return w->spec == r.spec && !w->dead; }));
+    return static_cast<std::size_t>(std::count_if(
+        writers_.begin(), writers_.end(), [&](const auto& w) { return w->spec == r.spec && !w->dead; }));
   }
 
   // Marks every writer of the participant dead and tells the readers that heard them.
@@ -185,7 +185,8 @@ class InprocDomain {
       std::lock_guard call(r->call_mutex);
       if (!r->alive) continue;
       for (std::uint64_t id : killed) {
-        if (r->writers_heard.erase(id) > 0) r->listener->on_writer_lost(to_id(id), LeftReason::liveliness_lost);
+        if (r->writers_heard.erase(id) > 0)
+          r->listener->on_writer_lost(to_id(id), LeftReason::liveliness_lost);
       }
     }
   }

@@ -16,8 +16,10 @@ std::string probe_participant(int domain, const std::string& config_xml) {
       factory->create_participant_with_profile(static_cast<dds::DomainId_t>(domain), "coopnav_participant");
   if (participant == nullptr) return "create_participant_with_profile failed";
   std::string reason;
-  if (participant->get_domain_id() != static_cast<dds::DomainId_t>(domain)) reason = "participant on the wrong domain";
-  if (factory->delete_participant(participant) != ReturnCode_t::RETCODE_OK) reason = "delete_participant failed";
+  if (participant->get_domain_id() != static_cast<dds::DomainId_t>(domain))
+    reason = "participant on the wrong domain";
+  if (factory->delete_participant(participant) != ReturnCode_t::RETCODE_OK)
+    reason = "delete_participant failed";
   return reason;
 }
 

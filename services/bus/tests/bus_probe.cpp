@@ -54,21 +54,36 @@ Args parse(int argc, char** argv) {
   a.mode = argv[1];
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
-    if (k == "--dds") a.dds = v;
-    else if (k == "--domain") a.domain = std::stoi(v);
-    else if (k == "--vehicle") a.vehicle = v;
-    else if (k == "--topic") a.topic = v;
-    else if (k == "--subject") a.subject = v;
-    else if (k == "--from") a.from = v;
-    else if (k == "--count") a.count = std::stoi(v);
-    else if (k == "--period-ms") a.period_ms = std::stoi(v);
-    else if (k == "--wait-readers") a.wait_readers = std::stoi(v);
-    else if (k == "--linger-ms") a.linger_ms = std::stoi(v);
-    else if (k == "--expect") a.expect = std::stoi(v);
-    else if (k == "--expect-peers") a.expect_peers = std::stoi(v);
-    else if (k == "--timeout-ms") a.timeout_ms = std::stoi(v);
-    else if (k == "--dds-config") a.config = v;
-    else throw std::invalid_argument("unknown option " + k);
+    if (k == "--dds")
+      a.dds = v;
+    else if (k == "--domain")
+      a.domain = std::stoi(v);
+    else if (k == "--vehicle")
+      a.vehicle = v;
+    else if (k == "--topic")
+      a.topic = v;
+    else if (k == "--subject")
+      a.subject = v;
+    else if (k == "--from")
+      a.from = v;
+    else if (k == "--count")
+      a.count = std::stoi(v);
+    else if (k == "--period-ms")
+      a.period_ms = std::stoi(v);
+    else if (k == "--wait-readers")
+      a.wait_readers = std::stoi(v);
+    else if (k == "--linger-ms")
+      a.linger_ms = std::stoi(v);
+    else if (k == "--expect")
+      a.expect = std::stoi(v);
+    else if (k == "--expect-peers")
+      a.expect_peers = std::stoi(v);
+    else if (k == "--timeout-ms")
+      a.timeout_ms = std::stoi(v);
+    else if (k == "--dds-config")
+      a.config = v;
+    else
+      throw std::invalid_argument("unknown option " + k);
   }
   return a;
 }
@@ -83,18 +98,21 @@ int run_pub(Bus& bus, const Args& a) {
   Publisher<Msg> pub(bus, a.topic);
   say("READY");
   const auto deadline = Clock::now() + std::chrono::milliseconds(a.timeout_ms);
-  while (pub.matched_readers() < static_cast<std::size_t>(a.wait_readers) && Clock::now() < deadline && !g_stop) {
+  while (pub.matched_readers() < static_cast<std::size_t>(a.wait_readers) && Clock::now() < deadline &&
+         !g_stop) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   std::uint64_t published = 0;
   for (int i = 1; (a.count < 0 || i <= a.count) && !g_stop; ++i) {
-    auto m = coopnav::bus::testing::sample_for_topic(a.topic, static_cast<std::uint64_t>(i), bus.now_gps_ns());
+    auto m =
+        coopnav::bus::testing::sample_for_topic(a.topic, static_cast<std::uint64_t>(i), bus.now_gps_ns());
     if (pub.publish(static_cast<Msg&>(*m), a.subject) == PublishResult::ok) ++published;
     if (a.count < 0 || i < a.count) std::this_thread::sleep_for(std::chrono::milliseconds(a.period_ms));
   }
   say("PUBLISHED %llu", static_cast<unsigned long long>(published));
   const auto end = Clock::now() + std::chrono::milliseconds(a.linger_ms);
-  while (!g_stop && (a.linger_ms < 0 || Clock::now() < end)) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  while (!g_stop && (a.linger_ms < 0 || Clock::now() < end))
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   say("DONE");
   return 0;
 }
@@ -154,8 +172,10 @@ int run_swarm(Bus& bus, const Args& a) {
       [&](const PeerEvent& e) {
         if (e.vehicle == a.vehicle) return;
         std::lock_guard lock(m);
-        if (e.change == PeerChange::joined) others.insert(e.vehicle);
-        else others.erase(e.vehicle);
+        if (e.change == PeerChange::joined)
+          others.insert(e.vehicle);
+        else
+          others.erase(e.vehicle);
       });
   say("READY");
   coopnav::v1::VehicleStatus status;

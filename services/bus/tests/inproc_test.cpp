@@ -1,13 +1,14 @@
 // The in-process backend on a step clock: the QoS semantics the services rely on
 // (latched last value for late joiners, reliable and ordered delivery, deadlines,
 // writer gone, liveliness lost) without DDS, deterministically.
+#include "coopnav/bus/inproc.hpp"
+
 #include <gtest/gtest.h>
 
 #include <string>
 #include <vector>
 
 #include "coopnav/bus/bus.hpp"
-#include "coopnav/bus/inproc.hpp"
 #include "coopnav/bus/publisher.hpp"
 #include "coopnav/bus/step_clock.hpp"
 #include "coopnav/bus/subscription.hpp"

@@ -35,8 +35,9 @@ class MultiProcess : public ::testing::Test {
 
 std::vector<std::string> probe(const std::string& mode, Vendor v, int domain, const std::string& vehicle,
                                std::string_view topic, std::vector<std::string> extra = {}) {
-  std::vector<std::string> argv{kProbe, mode, "--dds", std::string(to_string(v)), "--domain", std::to_string(domain),
-                                "--vehicle", vehicle, "--topic", std::string(topic)};
+  std::vector<std::string> argv{
+      kProbe,      mode,    "--dds",   std::string(to_string(v)), "--domain", std::to_string(domain),
+      "--vehicle", vehicle, "--topic", std::string(topic)};
   argv.insert(argv.end(), extra.begin(), extra.end());
   return argv;
 }
@@ -50,14 +51,16 @@ void expect_transfer(Vendor writer, Vendor reader, int domain, std::string_view 
                      const std::string& writer_config = {}, const std::string& reader_config = {}) {
   const bool best_effort = find_topic(topic).qos == QosClass::sensor_stream;
   ProcessGroup group;
-  auto& sub = group.start(probe("sub", reader, domain, "chief", topic,
-                                {"--expect", std::to_string(count), "--timeout-ms", "15000", "--dds-config",
-                                 reader_config}), "sub");
+  auto& sub = group.start(
+      probe("sub", reader, domain, "chief", topic,
+            {"--expect", std::to_string(count), "--timeout-ms", "15000", "--dds-config", reader_config}),
+      "sub");
   ASSERT_TRUE(sub.wait_for_line("READY", 10s)) << group.report();
-  auto& pub = group.start(probe("pub", writer, domain, "deputy1", topic,
-                                {"--count", best_effort ? "-1" : std::to_string(count), "--period-ms", "20",
-                                 "--wait-readers", "1", "--linger-ms", best_effort ? "-1" : "500", "--dds-config",
-                                 writer_config}), "pub");
+  auto& pub = group.start(
+      probe("pub", writer, domain, "deputy1", topic,
+            {"--count", best_effort ? "-1" : std::to_string(count), "--period-ms", "20", "--wait-readers",
+             "1", "--linger-ms", best_effort ? "-1" : "500", "--dds-config", writer_config}),
+      "pub");
   ASSERT_TRUE(sub.wait_for_line("DONE", 20s)) << group.report();
   EXPECT_EQ(sub.wait_exit(5s), 0) << group.report();
   EXPECT_EQ(sub.count_lines(" ok"), static_cast<std::size_t>(count)) << topic << "\n" << group.report();
@@ -111,12 +114,14 @@ TEST_P(Interop, LatchedTopicReachesALateJoiner) {
   const int domain = 160 + pairing_index(GetParam());
   ProcessGroup group;
   auto& pub = group.start(probe("pub", GetParam().writer, domain, "deputy1", topic::gnss_ephemeris,
-                                {"--count", "3", "--period-ms", "5", "--wait-readers", "0", "--linger-ms", "-1",
-                                 "--subject", "G05"}), "pub");
+                                {"--count", "3", "--period-ms", "5", "--wait-readers", "0", "--linger-ms",
+                                 "-1", "--subject", "G05"}),
+                          "pub");
   ASSERT_TRUE(pub.wait_for_line("PUBLISHED 3", 10s)) << group.report();
   // The reader starts after every sample was written: transient-local history gives it the last one.
   auto& sub = group.start(probe("sub", GetParam().reader, domain, "chief", topic::gnss_ephemeris,
-                                {"--expect", "1", "--timeout-ms", "10000"}), "late-sub");
+                                {"--expect", "1", "--timeout-ms", "10000"}),
+                          "late-sub");
   ASSERT_TRUE(sub.wait_for_line("DONE", 15s)) << group.report();
   EXPECT_TRUE(sub.wait_for_line("MSG deputy1 3 ok", 1s)) << group.report();
   EXPECT_EQ(sub.wait_exit(5s), 0) << group.report();
@@ -133,11 +138,12 @@ bool parse_left(const std::string& line, std::string& reason, std::int64_t& mono
 TEST_P(Interop, KilledWriterIsReportedLeftWithinOneAndAHalfSeconds) {
   const int domain = 170 + pairing_index(GetParam());
   ProcessGroup group;
-  auto& sub = group.start(probe("sub", GetParam().reader, domain, "chief", topic::gnss_raw, {"--timeout-ms", "20000"}),
-                          "sub");
+  auto& sub = group.start(
+      probe("sub", GetParam().reader, domain, "chief", topic::gnss_raw, {"--timeout-ms", "20000"}), "sub");
   ASSERT_TRUE(sub.wait_for_line("READY", 10s)) << group.report();
   auto& pub = group.start(probe("pub", GetParam().writer, domain, "deputy1", topic::gnss_raw,
-                                {"--count", "-1", "--period-ms", "50"}), "pub");
+                                {"--count", "-1", "--period-ms", "50"}),
+                          "pub");
   ASSERT_TRUE(sub.wait_for_line("PEER joined deputy1", 10s)) << group.report();
   std::this_thread::sleep_for(300ms);
   const std::int64_t killed = coopnav::testing::monotonic_ns();
@@ -148,7 +154,8 @@ TEST_P(Interop, KilledWriterIsReportedLeftWithinOneAndAHalfSeconds) {
   std::int64_t noticed = 0;
   ASSERT_TRUE(parse_left(*line, reason, noticed)) << *line;
   const double delay_s = static_cast<double>(noticed - killed) * 1e-9;
-  std::printf("%s: SIGKILL noticed after %.3f s (%s)\n", pairing_name({GetParam(), 0}).c_str(), delay_s, reason.c_str());
+  std::printf("%s: SIGKILL noticed after %.3f s (%s)\n", pairing_name({GetParam(), 0}).c_str(), delay_s,
+              reason.c_str());
   EXPECT_EQ(reason, "liveliness_lost");
   EXPECT_LT(delay_s, 1.5);
 }
@@ -156,11 +163,12 @@ TEST_P(Interop, KilledWriterIsReportedLeftWithinOneAndAHalfSeconds) {
 TEST_P(Interop, CleanShutdownIsReportedAtOnce) {
   const int domain = 180 + pairing_index(GetParam());
   ProcessGroup group;
-  auto& sub = group.start(probe("sub", GetParam().reader, domain, "chief", topic::nav_state, {"--timeout-ms", "20000"}),
-                          "sub");
+  auto& sub = group.start(
+      probe("sub", GetParam().reader, domain, "chief", topic::nav_state, {"--timeout-ms", "20000"}), "sub");
   ASSERT_TRUE(sub.wait_for_line("READY", 10s)) << group.report();
   auto& pub = group.start(probe("pub", GetParam().writer, domain, "deputy1", topic::nav_state,
-                                {"--count", "-1", "--period-ms", "50"}), "pub");
+                                {"--count", "-1", "--period-ms", "50"}),
+                          "pub");
   ASSERT_TRUE(sub.wait_for_line("PEER joined deputy1", 10s)) << group.report();
   const std::int64_t stopped = coopnav::testing::monotonic_ns();
   pub.signal(SIGTERM);
@@ -184,7 +192,9 @@ INSTANTIATE_TEST_SUITE_P(Pairings, Interop,
                          pairing_name);
 
 // The swarm variants of deploy/dds/swarm/ (as shipped: loopback examples only).
-std::string swarm_config(const std::string& file) { return std::string(COOPNAV_SOURCE_DIR) + "/deploy/dds/swarm/" + file; }
+std::string swarm_config(const std::string& file) {
+  return std::string(COOPNAV_SOURCE_DIR) + "/deploy/dds/swarm/" + file;
+}
 
 TEST_F(MultiProcess, SwarmConfigsCarryDataAcrossVendors) {
   expect_transfer(Vendor::cyclone, Vendor::cyclone, 200, topic::nav_state, 3, swarm_config("cyclonedds.xml"),
@@ -199,7 +209,8 @@ TEST_F(MultiProcess, SwarmConfigsCarryDataAcrossVendors) {
 
 TEST_F(MultiProcess, FastddsDiscoveryServerConfigs) {
   std::string why;
-  if (!coopnav::testing::enter_private_network_namespace(&why)) GTEST_SKIP() << "needs its own port 11811: " << why;
+  if (!coopnav::testing::enter_private_network_namespace(&why))
+    GTEST_SKIP() << "needs its own port 11811: " << why;
   // The reader is the discovery server, the writer its client.
   expect_transfer(Vendor::fastdds, Vendor::fastdds, 204, topic::nav_state, 3,
                   swarm_config("fastdds-discovery-client.xml"), swarm_config("fastdds-discovery-server.xml"));
@@ -213,8 +224,9 @@ TEST_P(Swarm, TwentyParticipantsDiscoverEachOther) {
   const int domain = 190 + GetParam();
   ProcessGroup group;
   for (int i = 0; i < kParticipants; ++i) {
-    const Vendor v = GetParam() == 0 ? Vendor::cyclone : GetParam() == 1 ? Vendor::fastdds
-                                                       : (i % 2 == 0 ? Vendor::cyclone : Vendor::fastdds);
+    const Vendor v = GetParam() == 0   ? Vendor::cyclone
+                     : GetParam() == 1 ? Vendor::fastdds
+                                       : (i % 2 == 0 ? Vendor::cyclone : Vendor::fastdds);
     group.start(probe("swarm", v, domain, "vehicle" + std::to_string(i), topic::vehicle_status,
                       {"--expect-peers", std::to_string(kParticipants - 1), "--timeout-ms", "40000"}),
                 "vehicle" + std::to_string(i));

@@ -5,8 +5,8 @@
 #include <atomic>
 #include <chrono>
 #include <mutex>
-#include <vector>
 #include <string>
+#include <vector>
 
 #include "bus_test_util.hpp"
 #include "coopnav/bus/bus.hpp"
@@ -40,7 +40,8 @@ TEST_P(RoundTrip, EveryMessageTypeArrivesIntact) {
     testing::visit_topic(spec.name, [&]<class Msg>() {
       Subscription<Msg> sub(reader_bus, spec.name);
       Publisher<Msg> pub(writer_bus, spec.name);
-      ASSERT_TRUE(testing::eventually([&] { return pub.matched_readers() > 0 && sub.matched_writers() > 0; }, 10s))
+      ASSERT_TRUE(
+          testing::eventually([&] { return pub.matched_readers() > 0 && sub.matched_writers() > 0; }, 10s))
           << spec.name;
       auto sample = testing::sample_for_topic(spec.name, 42, writer_bus.now_gps_ns());
       Msg& sent = static_cast<Msg&>(*sample);
@@ -78,20 +79,23 @@ TEST_P(RoundTrip, OwnBusSubscriptionGetsItsMessagesIntact) {
   std::mutex mutex;
   std::vector<v1::NavState> handled;
   Subscription<v1::NavState> queued(bus, topic::nav_state);
-  Subscription<v1::NavState> with_handler(bus, topic::nav_state, [&](const v1::NavState& m, const SampleMeta& meta) {
-    std::lock_guard lock(mutex);
-    EXPECT_EQ(meta.vehicle, "deputy1");
-    handled.push_back(m);
-  });
+  Subscription<v1::NavState> with_handler(bus, topic::nav_state,
+                                          [&](const v1::NavState& m, const SampleMeta& meta) {
+                                            std::lock_guard lock(mutex);
+                                            EXPECT_EQ(meta.vehicle, "deputy1");
+                                            handled.push_back(m);
+                                          });
   Publisher<v1::NavState> pub(bus, topic::nav_state);
   ASSERT_TRUE(testing::eventually([&] { return pub.matched_readers() >= 2; }, 10s));
   auto sample = testing::sample_for_topic(topic::nav_state, 7, bus.now_gps_ns());
   auto& sent = static_cast<v1::NavState&>(*sample);
   for (int i = 0; i < 3; ++i) ASSERT_EQ(pub.publish(sent), PublishResult::ok);
-  ASSERT_TRUE(testing::eventually([&] {
-    std::lock_guard lock(mutex);
-    return handled.size() == 3;
-  }, 10s));
+  ASSERT_TRUE(testing::eventually(
+      [&] {
+        std::lock_guard lock(mutex);
+        return handled.size() == 3;
+      },
+      10s));
   for (std::uint64_t seq = 1; seq <= 3; ++seq) {
     ASSERT_TRUE(queued.wait(2s));
     auto got = queued.take();
@@ -151,10 +155,12 @@ TEST_P(RoundTrip, CleanShutdownIsReportedAtOnceAndStoppedDataTimesOut) {
     // The in-process backend has no thread of its own: deadlines are checked when asked.
     const auto deadline_wait = find_topic(topic::nav_state).deadline_ns * 2 / 1'000'000 * 1ms;
     if (GetParam() == Vendor::inproc) {
-      ASSERT_TRUE(testing::eventually([&] {
-        inproc::check_deadlines(domain(116));
-        return sub.wait_peer_event(1ms);
-      }, deadline_wait));
+      ASSERT_TRUE(testing::eventually(
+          [&] {
+            inproc::check_deadlines(domain(116));
+            return sub.wait_peer_event(1ms);
+          },
+          deadline_wait));
     } else {
       ASSERT_TRUE(sub.wait_peer_event(deadline_wait));
     }
@@ -182,7 +188,8 @@ TEST_P(RoundTrip, CleanShutdownIsReportedAtOnceAndStoppedDataTimesOut) {
   EXPECT_TRUE(sub.peers().empty());
 }
 
-INSTANTIATE_TEST_SUITE_P(Vendors, RoundTrip, ::testing::Values(Vendor::cyclone, Vendor::fastdds, Vendor::inproc),
+INSTANTIATE_TEST_SUITE_P(Vendors, RoundTrip,
+                         ::testing::Values(Vendor::cyclone, Vendor::fastdds, Vendor::inproc),
                          [](const auto& info) { return std::string(to_string(info.param)); });
 
 }  // namespace

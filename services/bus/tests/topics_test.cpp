@@ -1,13 +1,13 @@
-#include <gtest/gtest.h>
+#include "coopnav/bus/topics.hpp"
 
 #include <google/protobuf/descriptor.h>
+#include <gtest/gtest.h>
 
 #include <set>
 #include <stdexcept>
 #include <string>
 
 #include "coopnav/bus/subscription.hpp"
-#include "coopnav/bus/topics.hpp"
 #include "support/sample_messages.hpp"
 #include "support/typed_topics.hpp"
 
@@ -56,7 +56,8 @@ TEST(Topics, SampleMessagesFillEveryField) {
     for (int i = 0; i < d->field_count(); ++i) {
       const auto* f = d->field(i);
       if (f->containing_oneof() && f != f->containing_oneof()->field(0)) continue;
-      EXPECT_TRUE(f->is_repeated() ? r->FieldSize(*m, f) > 0 : r->HasField(*m, f) || f->cpp_type() != f->CPPTYPE_MESSAGE)
+      EXPECT_TRUE(f->is_repeated() ? r->FieldSize(*m, f) > 0
+                                   : r->HasField(*m, f) || f->cpp_type() != f->CPPTYPE_MESSAGE)
           << spec.name << "." << f->name();
     }
     auto same = testing::sample_for_topic(spec.name, 7, 1'000);
@@ -110,7 +111,8 @@ TEST(StatusCounters, EveryCounterTravelsInVehicleStatus) {
   // The fields are numbered in the order of TopicCounters: field k+1 holds k.
   const auto* d = out.GetDescriptor();
   for (int field = 2; field <= 14; ++field) {
-    EXPECT_EQ(out.GetReflection()->GetUInt64(out, d->FindFieldByNumber(field)), static_cast<std::uint64_t>(field - 1))
+    EXPECT_EQ(out.GetReflection()->GetUInt64(out, d->FindFieldByNumber(field)),
+              static_cast<std::uint64_t>(field - 1))
         << d->FindFieldByNumber(field)->name();
   }
 }

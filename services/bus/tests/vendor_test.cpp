@@ -1,9 +1,9 @@
+#include "coopnav/bus/vendor.hpp"
+
 #include <gtest/gtest.h>
 
 #include <stdexcept>
 #include <string>
-
-#include "coopnav/bus/vendor.hpp"
 
 namespace coopnav::bus {
 namespace {

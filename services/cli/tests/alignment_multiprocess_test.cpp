@@ -10,7 +10,6 @@
 //  - without any gnss/fix: the estimator says why it waits and gives up at --align-timeout.
 // All times below are simulated seconds since the scenario start.
 #include <gtest/gtest.h>
-
 #include <signal.h>
 
 #include <array>
@@ -62,7 +61,8 @@ std::optional<std::string> line_with(const ChildProcess& p, const std::string& t
 
 // The demo's swarm at kRate.
 struct Swarm : coopnav::testing::LiveSwarm {
-  Swarm(int domain_id, double duration, double lead_wall_s) : LiveSwarm(domain_id, kRate, duration, lead_wall_s) {}
+  Swarm(int domain_id, double duration, double lead_wall_s)
+      : LiveSwarm(domain_id, kRate, duration, lead_wall_s) {}
 };
 
 class SensorAlignment : public ::testing::Test {
@@ -81,7 +81,8 @@ struct SwarmRun {
   std::vector<std::string> estimator_lines;
   std::string report;
 };
-SwarmRun run_swarm(int domain, double duration_s, const std::string& align, std::vector<std::string> estimator_args = {}) {
+SwarmRun run_swarm(int domain, double duration_s, const std::string& align,
+                   std::vector<std::string> estimator_args = {}) {
   Swarm s(domain, duration_s, 6.0);
   auto& sensors = s.start("sensors", "chief");
   auto& gnss = s.start("gnss", "chief", {"--cdgnss"});
@@ -93,9 +94,11 @@ SwarmRun run_swarm(int domain, double duration_s, const std::string& align, std:
   for (ChildProcess* p : {&sensors, &gnss, &vision, &deputy1, &deputy2})
     EXPECT_EQ(p->wait_exit(s.wall_until_end(25)), 0) << p->name() << "\n" << s.group.report();
   EXPECT_EQ(estimator.wait_exit(20s), 0) << s.group.report();
-  SwarmRun r{summary_of(estimator, "coop"), summary_of(estimator, "nocoop"), estimator.lines(), estimator.output()};
+  SwarmRun r{summary_of(estimator, "coop"), summary_of(estimator, "nocoop"), estimator.lines(),
+             estimator.output()};
   for (const std::string& l : r.estimator_lines)
-    if (l.find("estimator: align") != std::string::npos || l.find("summary") != std::string::npos) std::printf("%s %s\n", align.c_str(), l.c_str());
+    if (l.find("estimator: align") != std::string::npos || l.find("summary") != std::string::npos)
+      std::printf("%s %s\n", align.c_str(), l.c_str());
   return r;
 }
 
@@ -135,7 +138,9 @@ TEST_F(SensorAlignment, CooperativeHeadingAndFinalErrorsCloseToTheTruthStart) {
   // Before the alignment the service said why it waited (the camera needs a first attitude).
   bool waited_for_pairs = false;
   for (const std::string& l : run.estimator_lines)
-    if (l.find("estimator: aligning from sensors: waiting: ") == 0 && l.find("vision/los") != std::string::npos) waited_for_pairs = true;
+    if (l.find("estimator: aligning from sensors: waiting: ") == 0 &&
+        l.find("vision/los") != std::string::npos)
+      waited_for_pairs = true;
   EXPECT_TRUE(waited_for_pairs) << run.report;
 
   const Rms& a = *run.coop;
@@ -145,7 +150,8 @@ TEST_F(SensorAlignment, CooperativeHeadingAndFinalErrorsCloseToTheTruthStart) {
     EXPECT_LT(a.acc[i], 1.5 * r.acc[i] + 1e-3) << "accelerometer bias axis " << i;
     EXPECT_LT(a.gyro[i], 1.5 * r.gyro[i] + 5e-6) << "gyro bias axis " << i;
   }
-  EXPECT_LT(a.att[0], 0.2 * run.nocoop->att[0]) << "heading: cooperation did not remove the magnetometer bias";
+  EXPECT_LT(a.att[0], 0.2 * run.nocoop->att[0])
+      << "heading: cooperation did not remove the magnetometer bias";
 }
 
 // A magnetometer start with deputies in view (--align-coop-wait 0: no wait for paired LOS): the
@@ -170,7 +176,8 @@ TEST_F(SensorAlignment, MagnetometerStartWithDeputiesIsCorrectedByTheCamera) {
   EXPECT_GT(fused[0], 40u) << run.report;  // about 80 cooperative epochs after the alignment
   EXPECT_GT(fused[1], 40u) << run.report;
   EXPECT_GT(run.nocoop->att[0], 0.5) << "the compass bias should remain without cooperation";
-  EXPECT_LT(run.coop->att[0], 0.2 * run.nocoop->att[0]) << "heading: the camera never corrected the magnetometer start";
+  EXPECT_LT(run.coop->att[0], 0.2 * run.nocoop->att[0])
+      << "heading: the camera never corrected the magnetometer start";
 }
 
 // Chief alone (no deputy, no camera): the heading comes from the magnetometer, within 3 of its
@@ -181,17 +188,20 @@ TEST_F(SensorAlignment, MagnetometerHeadingWithoutDeputies) {
   auto& sensors = s.start("sensors", "chief");
   auto& gnss = s.start("gnss", "chief");
   auto& estimator = s.start("estimator", "chief", {"--align", "sensors"});
-  for (ChildProcess* p : {&sensors, &gnss}) EXPECT_EQ(p->wait_exit(s.wall_until_end(20)), 0) << p->name() << "\n" << s.group.report();
+  for (ChildProcess* p : {&sensors, &gnss})
+    EXPECT_EQ(p->wait_exit(s.wall_until_end(20)), 0) << p->name() << "\n" << s.group.report();
   ASSERT_EQ(estimator.wait_exit(20s), 0) << s.group.report();
   const auto heading = line_with(estimator, "estimator: alignment heading ");
   const auto level = line_with(estimator, "estimator: alignment level ");
   const auto error = line_with(estimator, "evaluate: alignment error against sim/truth");
   ASSERT_TRUE(heading && level && error) << estimator.output();
   std::printf("%s\n%s\n%s\n", heading->c_str(), level->c_str(), error->c_str());
-  EXPECT_NE(heading->find("from magnetometer (") , std::string::npos) << *heading;
-  EXPECT_NE(heading->find("no paired cdgnss/baseline and vision/los epoch in the window"), std::string::npos) << *heading;
+  EXPECT_NE(heading->find("from magnetometer ("), std::string::npos) << *heading;
+  EXPECT_NE(heading->find("no paired cdgnss/baseline and vision/los epoch in the window"), std::string::npos)
+      << *heading;
   const auto sigma = number_after(*heading, "sigma"), tilt_sigma = number_after(*level, "sigma");
-  const auto herr = number_after(*error, "heading"), perr = number_after(*error, "pitch"), rerr = number_after(*error, "roll");
+  const auto herr = number_after(*error, "heading"), perr = number_after(*error, "pitch"),
+             rerr = number_after(*error, "roll");
   ASSERT_TRUE(sigma && tilt_sigma && herr && perr && rerr) << *heading << "\n" << *level << "\n" << *error;
   EXPECT_GT(*sigma, 1.0);  // a magnetometer heading: degrees, the compass bias sigma included
   EXPECT_LT(std::abs(*herr), 3.0 * *sigma) << *error;
@@ -209,7 +219,8 @@ TEST_F(SensorAlignment, NoFixWaitsWithTheReasonAndTimesOut) {
   auto& estimator = s.start("estimator", "chief", {"--align", "sensors", "--align-timeout", "20"});
   EXPECT_EQ(estimator.wait_exit(s.wall_until_end(20)), 3) << estimator.output();
   EXPECT_TRUE(line_with(estimator, "waiting: no gnss/fix of this vehicle yet")) << estimator.output();
-  EXPECT_NE(estimator.output().find("alignment from sensors timed out after 20 s: no gnss/fix"), std::string::npos)
+  EXPECT_NE(estimator.output().find("alignment from sensors timed out after 20 s: no gnss/fix"),
+            std::string::npos)
       << estimator.output();
   EXPECT_FALSE(line_with(estimator, "estimator: aligned at")) << estimator.output();
   sensors.signal(SIGTERM);

@@ -1,4 +1,6 @@
 // Reading a recorded IMU log for replay: layout, week, rotation, and every bad line counted.
+#include "imu_log.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,17 +9,17 @@
 
 #include "coopnav/gnss/time.hpp"
 #include "coopnav/testing/data.hpp"
-#include "imu_log.hpp"
 
 namespace coopnav::cli {
 namespace {
 
 TEST(ImuLog, ReadsStampsValuesAndWeekFromTheComment) {
-  const auto path = coopnav::testing::write_temp_file("coopnav_imu_log_good.csv",
-                               "# GPS week 2381; IMU sensor frame\n"
-                               "gpst_tow_s,ax_mps2,ay_mps2,az_mps2,gx_radps,gy_radps,gz_radps,imu_counter_ms\n"
-                               "408640.9610,-0.1667,-0.0686,9.9145,0.00066,-0.00279,0.00279,3326345\n"
-                               "408640.9680, 0.5, 0.25, 9.75, 0.001, 0.002, 0.003\r\n");
+  const auto path = coopnav::testing::write_temp_file(
+      "coopnav_imu_log_good.csv",
+      "# GPS week 2381; IMU sensor frame\n"
+      "gpst_tow_s,ax_mps2,ay_mps2,az_mps2,gx_radps,gy_radps,gz_radps,imu_counter_ms\n"
+      "408640.9610,-0.1667,-0.0686,9.9145,0.00066,-0.00279,0.00279,3326345\n"
+      "408640.9680, 0.5, 0.25, 9.75, 0.001, 0.002, 0.003\r\n");
   const ImuLog log = read_imu_log(path.string(), {});
   EXPECT_EQ(log.gps_week, 2381);
   ASSERT_EQ(log.samples.size(), 2u);
@@ -50,19 +52,19 @@ TEST(ImuLog, RotatesIntoTheBodyFrameAndShiftsTheStamps) {
 
 TEST(ImuLog, EveryBadLineIsCountedByReasonAndNothingGoodIsLost) {
   const auto path = coopnav::testing::write_temp_file("coopnav_imu_log_bad.csv",
-                               "tow,ax,ay,az,gx,gy,gz\n"
-                               "10.00,0,0,9.8,0,0,0\n"
-                               "garbage line\n"
-                               "10.01,0,0,9.8,0,0\n"              // six fields
-                               "10.02,0,0,9.8,0,0,0,1,2\n"        // nine fields
-                               "10.03,0,0,nan,0,0,0\n"            // NaN
-                               "10.04,0,0,9.8,inf,0,0\n"          // Inf
-                               "10.05,0,0,9.8,0,0,0x\n"           // trailing junk
-                               "10.06,0,0,9.8,0,0,0\n"
-                               "10.06,0,0,9.8,0,0,0\n"            // repeated stamp
-                               "10.02,0,0,9.8,0,0,0\n"            // backwards
-                               "\n"
-                               "10.07,0,0,9.8,0,0,0\n");
+                                                      "tow,ax,ay,az,gx,gy,gz\n"
+                                                      "10.00,0,0,9.8,0,0,0\n"
+                                                      "garbage line\n"
+                                                      "10.01,0,0,9.8,0,0\n"        // six fields
+                                                      "10.02,0,0,9.8,0,0,0,1,2\n"  // nine fields
+                                                      "10.03,0,0,nan,0,0,0\n"      // NaN
+                                                      "10.04,0,0,9.8,inf,0,0\n"    // Inf
+                                                      "10.05,0,0,9.8,0,0,0x\n"     // trailing junk
+                                                      "10.06,0,0,9.8,0,0,0\n"
+                                                      "10.06,0,0,9.8,0,0,0\n"  // repeated stamp
+                                                      "10.02,0,0,9.8,0,0,0\n"  // backwards
+                                                      "\n"
+                                                      "10.07,0,0,9.8,0,0,0\n");
   ImuLogOptions o;
   o.gps_week = 2000;
   const ImuLog log = read_imu_log(path.string(), o);
@@ -91,7 +93,8 @@ TEST(ImuLog, ReadsTheRealWalkRecording) {
   const auto dir = testing::shared_data_dir();
   COOPNAV_REQUIRE_DATA(dir, "../shared/data (imu_gnss/ublox_icm_walk)");
   const auto path = *dir / "imu_gnss/ublox_icm_walk/imu_1730_gpst.csv";
-  COOPNAV_REQUIRE_DATA(std::filesystem::exists(path) ? std::optional(path) : std::nullopt, "imu_1730_gpst.csv");
+  COOPNAV_REQUIRE_DATA(std::filesystem::exists(path) ? std::optional(path) : std::nullopt,
+                       "imu_1730_gpst.csv");
   const ImuLog log = read_imu_log(path.string(), {});
   EXPECT_EQ(log.gps_week, 2381);
   EXPECT_GT(log.samples.size(), 19000u);  // ~152 Hz for 134 s

@@ -19,7 +19,9 @@
 namespace coopnav::testing {
 
 inline std::int64_t unix_now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
 }
 
 // The RMS errors of an estimator summary line ("... acc bias RMS [a b c] m/s^2  gyro bias RMS
@@ -33,19 +35,22 @@ inline std::optional<std::array<double, 3>> triple_after(const std::string& line
   const auto p = line.find(label + " [");
   if (p == std::string::npos) return std::nullopt;
   std::array<double, 3> v{};
-  if (std::sscanf(line.c_str() + p + label.size() + 2, "%lf %lf %lf", &v[0], &v[1], &v[2]) != 3) return std::nullopt;
+  if (std::sscanf(line.c_str() + p + label.size() + 2, "%lf %lf %lf", &v[0], &v[1], &v[2]) != 3)
+    return std::nullopt;
   return v;
 }
 
 inline std::optional<Rms> rms_of(const std::string& line) {
-  const auto a = triple_after(line, "acc bias RMS"), g = triple_after(line, "gyro bias RMS"), t = triple_after(line, "att RMS");
+  const auto a = triple_after(line, "acc bias RMS"), g = triple_after(line, "gyro bias RMS"),
+             t = triple_after(line, "att RMS");
   if (!a || !g || !t) return std::nullopt;
   return Rms{*a, *g, *t};
 }
 
 struct LiveSwarm {
   inline static const std::string kCoopnav = COOPNAV_EXE;
-  inline static const std::string kScenario = std::string(COOPNAV_SOURCE_DIR) + "/sim/scenarios/paper/mu0_dchi70_r100.yaml";
+  inline static const std::string kScenario =
+      std::string(COOPNAV_SOURCE_DIR) + "/sim/scenarios/paper/mu0_dchi70_r100.yaml";
 
   ProcessGroup group;
   std::string clock;
@@ -63,23 +68,27 @@ struct LiveSwarm {
     std::snprintf(r, sizeof r, "%g", rate);
     clock = std::string("sim:scenario:") + r + ":" + std::to_string(anchor_ns);
   }
-  std::vector<std::string> service(const std::string& name, const std::string& vehicle, std::vector<std::string> extra = {}) const {
+  std::vector<std::string> service(const std::string& name, const std::string& vehicle,
+                                   std::vector<std::string> extra = {}) const {
     const std::string& dds = vehicle == "chief" ? chief_dds : deputy_dds;
-    std::vector<std::string> argv{kCoopnav, name, "--vehicle", vehicle, "--domain", std::to_string(domain), "--dds", dds,
-                                  "--scenario", kScenario, "--clock", clock, "--duration", std::to_string(duration_s)};
+    std::vector<std::string> argv{
+        kCoopnav,     name,      "--vehicle", vehicle, "--domain",   std::to_string(domain),    "--dds", dds,
+        "--scenario", kScenario, "--clock",   clock,   "--duration", std::to_string(duration_s)};
     // The estimator flies the cooperative filter only; the evaluator beside it scores it.
     if (name == "estimator") argv.push_back("--evaluate");
     argv.insert(argv.end(), extra.begin(), extra.end());
     return argv;
   }
-  ChildProcess& start(const std::string& name, const std::string& vehicle, std::vector<std::string> extra = {},
-                      const std::string& label = {}) {
-    return group.start(service(name, vehicle, std::move(extra)), label.empty() ? vehicle + "/" + name : label);
+  ChildProcess& start(const std::string& name, const std::string& vehicle,
+                      std::vector<std::string> extra = {}, const std::string& label = {}) {
+    return group.start(service(name, vehicle, std::move(extra)),
+                       label.empty() ? vehicle + "/" + name : label);
   }
   ChildProcess& start_monitor() {
-    return group.start({kCoopnav, "monitor", "--json", "--interval", "0.5", "--domain", std::to_string(domain), "--dds", chief_dds,
-                        "--scenario", kScenario, "--clock", clock, "--until", std::to_string(duration_s + 2)},
-                       "monitor");
+    return group.start(
+        {kCoopnav, "monitor", "--json", "--interval", "0.5", "--domain", std::to_string(domain), "--dds",
+         chief_dds, "--scenario", kScenario, "--clock", clock, "--until", std::to_string(duration_s + 2)},
+        "monitor");
   }
   // Sleeps until the shared clock reaches simulated time t_s.
   void wait_until_sim(double t_s) const {
@@ -89,7 +98,8 @@ struct LiveSwarm {
   }
   // Wall time from now until the scenario's end, plus slack_s.
   std::chrono::milliseconds wall_until_end(double slack_s) const {
-    const double left_s = (static_cast<double>(anchor_ns - unix_now_ns()) * 1e-9) + duration_s / rate + slack_s;
+    const double left_s =
+        (static_cast<double>(anchor_ns - unix_now_ns()) * 1e-9) + duration_s / rate + slack_s;
     return std::chrono::milliseconds(static_cast<long long>(std::max(1.0, left_s) * 1000));
   }
 };

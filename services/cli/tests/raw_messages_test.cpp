@@ -1,13 +1,14 @@
 // gnss/raw at the bus edge: an epoch survives the round trip through the message, and bad
 // satellites, signals and epochs from a sender are dropped and counted, never passed on; the
 // same for broadcast ephemerides on gnss/ephemeris.
+#include "coopnav/services/raw_messages.hpp"
+
 #include <gtest/gtest.h>
 
 #include <limits>
 
 #include "coopnav/gnss/observable_simulator.hpp"
 #include "coopnav/testing/data.hpp"
-#include "coopnav/services/raw_messages.hpp"
 
 namespace coopnav::services {
 namespace {
@@ -20,7 +21,8 @@ gnss::ObservationEpoch simulated_epoch() {
   o.second_frequency = true;
   gnss::ObservableSimulator sim(nav, o);
   const int rx = sim.add_receiver(3);
-  return sim.observe(rx, t0 + 60'000'000'000, Eigen::Vector3d(4157177.0658, 671230.4766, 4774767.0311), Eigen::Vector3d::Zero());
+  return sim.observe(rx, t0 + 60'000'000'000, Eigen::Vector3d(4157177.0658, 671230.4766, 4774767.0311),
+                     Eigen::Vector3d::Zero());
 }
 
 TEST(RawMessages, EpochRoundTripLosesNothing) {

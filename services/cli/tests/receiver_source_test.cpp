@@ -1,11 +1,12 @@
 // --source syntax, and the replay order of a RINEX source (RTKLIB's GEONET files).
+#include "receiver_source.hpp"
+
 #include <gtest/gtest.h>
 
 #include <limits>
 
 #include "coopnav/gnss/rinex.hpp"
 #include "coopnav/testing/data.hpp"
-#include "receiver_source.hpp"
 
 namespace coopnav::cli {
 namespace {
@@ -38,8 +39,8 @@ TEST(SourceSpec, ParsesEveryKind) {
 }
 
 TEST(SourceSpec, BadSyntaxIsAClearError) {
-  for (const char* bad : {"", "ubx", "ubx:", "nmea:/dev/x", "tcp:host", "tcp:host:0", "tcp:host:70000", "tcp:host:port",
-                          "serial:/dev/ttyS0@fast", "serial:@9600", "rinex:a.obs,,b.nav"}) {
+  for (const char* bad : {"", "ubx", "ubx:", "nmea:/dev/x", "tcp:host", "tcp:host:0", "tcp:host:70000",
+                          "tcp:host:port", "serial:/dev/ttyS0@fast", "serial:@9600", "rinex:a.obs,,b.nav"}) {
     EXPECT_THROW(parse_source(bad), std::invalid_argument) << bad;
   }
   try {

@@ -10,7 +10,6 @@
 // is a valid Header as field 1 (every coopnav message starts so), so no message type needs a
 // hand-written encoder; baselines and LOS carry a deputy and values so they look real.
 #include <CLI/CLI.hpp>
-
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -36,8 +35,8 @@ struct Identity {
   std::vector<std::unique_ptr<bus::detail::PublisherCore>> writers;  // topic_table() order
 };
 
-Identity make_identity(const cli::swarm::ServiceOptions& opt, const std::string& vendor, const cli::swarm::RunClock& clock,
-                       const std::string& vehicle) {
+Identity make_identity(const cli::swarm::ServiceOptions& opt, const std::string& vendor,
+                       const cli::swarm::RunClock& clock, const std::string& vehicle) {
   cli::swarm::ServiceOptions o = opt;
   o.dds = vendor;
   Identity id;
@@ -56,7 +55,8 @@ std::string payload(const bus::TopicSpec& spec, const v1::Header& header) {
     *b.mutable_header() = header;
     b.set_deputy("deputy1");
     b.mutable_r_sd_ned_m()->set_x(100.0);
-    for (int i = 0; i < 6; ++i) b.mutable_r_sd_cov_ned_m2()->add_upper(i == 0 || i == 3 || i == 5 ? 1e-4 : 0.0);
+    for (int i = 0; i < 6; ++i)
+      b.mutable_r_sd_cov_ned_m2()->add_upper(i == 0 || i == 3 || i == 5 ? 1e-4 : 0.0);
     b.set_status(v1::FIX_STATUS_FIXED);
     return b.SerializeAsString();
   }
@@ -95,7 +95,8 @@ int main(int argc, char** argv) {
   app.add_option("--dds", vendors)->check(CLI::IsMember({"cyclone", "fastdds", "both"}));
   app.add_option("--scenario", opt.scenario)->required()->check(CLI::ExistingFile);
   app.add_option("--clock", opt.clock);
-  app.add_option("--impersonate", impersonate, "the vehicle id the mismatched and time-shifted samples claim");
+  app.add_option("--impersonate", impersonate,
+                 "the vehicle id the mismatched and time-shifted samples claim");
   app.add_option("--from", from_s, "simulated second to start at");
   app.add_option("--until", until_s, "simulated second to stop at");
   app.add_option("--rate-hz", rate_hz, "bursts per wall second")->check(CLI::Range(0.1, 100.0));
@@ -104,14 +105,15 @@ int main(int argc, char** argv) {
   try {
     cli::swarm::install_stop_handlers();
     const cli::swarm::SimContext ctx = cli::swarm::load_sim(opt, false);
-    std::vector<std::string> vendor_list =
-        vendors == "both" ? std::vector<std::string>{"cyclone", "fastdds"} : std::vector<std::string>{vendors};
+    std::vector<std::string> vendor_list = vendors == "both" ? std::vector<std::string>{"cyclone", "fastdds"}
+                                                             : std::vector<std::string>{vendors};
     struct Pair {
       Identity rogue, impostor;
     };
     std::vector<Pair> ids;
     for (const auto& v : vendor_list)
-      ids.push_back(Pair{make_identity(opt, v, ctx.clock, "rogue"), make_identity(opt, v, ctx.clock, impersonate)});
+      ids.push_back(
+          Pair{make_identity(opt, v, ctx.clock, "rogue"), make_identity(opt, v, ctx.clock, impersonate)});
     std::printf("rogue: on %s domain %d as 'rogue' and '%s', t = %.0f..%.0f s\n", vendors.c_str(), opt.domain,
                 impersonate.c_str(), from_s, until_s);
     std::fflush(stdout);
@@ -132,8 +134,8 @@ int main(int argc, char** argv) {
           const bus::TopicSpec& spec = table[t];
           auto write = [&](Identity& id, const char* kind, std::int64_t stamp, const std::string& bytes) {
             if (id.writers[t]->write(spec.subject.empty() ? "" : "deputy1", seq, stamp,
-                                     reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()) ==
-                bus::PublishResult::ok)
+                                     reinterpret_cast<const std::uint8_t*>(bytes.data()),
+                                     bytes.size()) == bus::PublishResult::ok)
               ++sent[kind];
           };
           auto header = [&](const std::string& vehicle, std::int64_t stamp, std::string_view type) {
@@ -168,7 +170,8 @@ int main(int argc, char** argv) {
       cli::swarm::nap_ms(period_ms);
     }
     std::printf("rogue: sent");
-    for (const auto& [kind, count] : sent) std::printf(" %s %llu", kind.c_str(), static_cast<unsigned long long>(count));
+    for (const auto& [kind, count] : sent)
+      std::printf(" %s %llu", kind.c_str(), static_cast<unsigned long long>(count));
     std::printf("\n");
     std::fflush(stdout);
   } catch (const std::exception& e) {

@@ -11,7 +11,6 @@
 //   DONE raw N fix N eph N baseline N status N imu N
 // until --seconds of wall time pass or SIGINT/SIGTERM.
 #include <CLI/CLI.hpp>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -47,7 +46,8 @@ int main(int argc, char** argv) {
   bool print_imu = false;
   app.add_option("--domain", opt.domain, "DDS domain id");
   app.add_option("--dds", opt.dds, "cyclone or fastdds");
-  app.add_option("--clock", opt.clock, "system or sim:START_GPS_NS[:RATE[:ANCHOR_UNIX_NS]], as the publishers'");
+  app.add_option("--clock", opt.clock,
+                 "system or sim:START_GPS_NS[:RATE[:ANCHOR_UNIX_NS]], as the publishers'");
   app.add_option("--seconds", seconds, "wall seconds to listen");
   app.add_flag("--print-imu", print_imu, "print every imu sample (else they are only counted)");
   CLI11_PARSE(app, argc, argv);
@@ -57,49 +57,69 @@ int main(int argc, char** argv) {
   bus::Bus bus(b);
   std::mutex mutex;
   std::uint64_t raws = 0, fixes = 0, ephs = 0, baselines = 0, statuses = 0, imus = 0;
-  bus::Subscription<v1::GnssRawEpoch> raw(bus, bus::topic::gnss_raw, [&](const v1::GnssRawEpoch& m, const bus::SampleMeta& meta) {
-    std::lock_guard lock(mutex);
-    ++raws;
-    std::printf("RAW %s %lld %d\n", std::string(meta.vehicle).c_str(), static_cast<long long>(m.header().t_gps_ns()),
-                m.satellites_size());
-  }, {}, 4096);
-  bus::Subscription<v1::GnssFix> fix(bus, bus::topic::gnss_fix, [&](const v1::GnssFix& m, const bus::SampleMeta& meta) {
-    std::lock_guard lock(mutex);
-    ++fixes;
-    std::printf("FIX %s %lld %.9f %.9f %.3f %.3f %.3f %.3f %u\n", std::string(meta.vehicle).c_str(),
-                static_cast<long long>(m.header().t_gps_ns()), m.position().lat_rad(), m.position().lon_rad(),
-                m.position().height_m(), sigma(m.position_cov_ned_m2(), 0), sigma(m.position_cov_ned_m2(), 1),
-                sigma(m.position_cov_ned_m2(), 2), m.satellites_used());
-  }, {}, 4096);
-  bus::Subscription<v1::GnssEphemeris> eph(bus, bus::topic::gnss_ephemeris, [&](const v1::GnssEphemeris&, const bus::SampleMeta& meta) {
-    std::lock_guard lock(mutex);
-    ++ephs;
-    std::printf("EPH %s %s\n", std::string(meta.vehicle).c_str(), std::string(meta.subject).c_str());
-  }, {}, 4096);
-  bus::Subscription<v1::CdgnssBaseline> base(bus, bus::topic::cdgnss_baseline, [&](const v1::CdgnssBaseline& m, const bus::SampleMeta&) {
-    std::lock_guard lock(mutex);
-    ++baselines;
-    std::printf("BASELINE %s %lld %.6f %.6f %.6f %d %u\n", m.deputy().c_str(), static_cast<long long>(m.header().t_gps_ns()),
-                m.r_sd_ned_m().x(), m.r_sd_ned_m().y(), m.r_sd_ned_m().z(), static_cast<int>(m.status()), m.satellites_used());
-  }, {}, 4096);
-  bus::Subscription<v1::VehicleStatus> status(bus, bus::topic::vehicle_status, [&](const v1::VehicleStatus& m, const bus::SampleMeta& meta) {
-    std::lock_guard lock(mutex);
-    ++statuses;
-    std::string text;
-    for (const auto& s : m.messages()) text += " | " + s;
-    std::printf("STATUS %s %s %d%s\n", std::string(meta.vehicle).c_str(), m.service().c_str(), static_cast<int>(m.state()),
-                text.c_str());
-  }, {}, 4096);
-  bus::Subscription<v1::ImuSample> imu(bus, bus::topic::imu, [&](const v1::ImuSample& m, const bus::SampleMeta& meta) {
-    std::lock_guard lock(mutex);
-    ++imus;
-    if (!print_imu) return;
-    const auto& f = m.rates().specific_force_b_mps2();
-    const auto& w = m.rates().angular_rate_b_radps();
-    std::printf("IMU %s %lld %.9g %.9g %.9g %.9g %.9g %.9g %llu\n", std::string(meta.vehicle).c_str(),
-                static_cast<long long>(m.header().t_gps_ns()), f.x(), f.y(), f.z(), w.x(), w.y(), w.z(),
-                static_cast<unsigned long long>(m.sensor_counter()));
-  }, {}, 16384);
+  bus::Subscription<v1::GnssRawEpoch> raw(
+      bus, bus::topic::gnss_raw,
+      [&](const v1::GnssRawEpoch& m, const bus::SampleMeta& meta) {
+        std::lock_guard lock(mutex);
+        ++raws;
+        std::printf("RAW %s %lld %d\n", std::string(meta.vehicle).c_str(),
+                    static_cast<long long>(m.header().t_gps_ns()), m.satellites_size());
+      },
+      {}, 4096);
+  bus::Subscription<v1::GnssFix> fix(
+      bus, bus::topic::gnss_fix,
+      [&](const v1::GnssFix& m, const bus::SampleMeta& meta) {
+        std::lock_guard lock(mutex);
+        ++fixes;
+        std::printf("FIX %s %lld %.9f %.9f %.3f %.3f %.3f %.3f %u\n", std::string(meta.vehicle).c_str(),
+                    static_cast<long long>(m.header().t_gps_ns()), m.position().lat_rad(),
+                    m.position().lon_rad(), m.position().height_m(), sigma(m.position_cov_ned_m2(), 0),
+                    sigma(m.position_cov_ned_m2(), 1), sigma(m.position_cov_ned_m2(), 2),
+                    m.satellites_used());
+      },
+      {}, 4096);
+  bus::Subscription<v1::GnssEphemeris> eph(
+      bus, bus::topic::gnss_ephemeris,
+      [&](const v1::GnssEphemeris&, const bus::SampleMeta& meta) {
+        std::lock_guard lock(mutex);
+        ++ephs;
+        std::printf("EPH %s %s\n", std::string(meta.vehicle).c_str(), std::string(meta.subject).c_str());
+      },
+      {}, 4096);
+  bus::Subscription<v1::CdgnssBaseline> base(
+      bus, bus::topic::cdgnss_baseline,
+      [&](const v1::CdgnssBaseline& m, const bus::SampleMeta&) {
+        std::lock_guard lock(mutex);
+        ++baselines;
+        std::printf("BASELINE %s %lld %.6f %.6f %.6f %d %u\n", m.deputy().c_str(),
+                    static_cast<long long>(m.header().t_gps_ns()), m.r_sd_ned_m().x(), m.r_sd_ned_m().y(),
+                    m.r_sd_ned_m().z(), static_cast<int>(m.status()), m.satellites_used());
+      },
+      {}, 4096);
+  bus::Subscription<v1::VehicleStatus> status(
+      bus, bus::topic::vehicle_status,
+      [&](const v1::VehicleStatus& m, const bus::SampleMeta& meta) {
+        std::lock_guard lock(mutex);
+        ++statuses;
+        std::string text;
+        for (const auto& s : m.messages()) text += " | " + s;
+        std::printf("STATUS %s %s %d%s\n", std::string(meta.vehicle).c_str(), m.service().c_str(),
+                    static_cast<int>(m.state()), text.c_str());
+      },
+      {}, 4096);
+  bus::Subscription<v1::ImuSample> imu(
+      bus, bus::topic::imu,
+      [&](const v1::ImuSample& m, const bus::SampleMeta& meta) {
+        std::lock_guard lock(mutex);
+        ++imus;
+        if (!print_imu) return;
+        const auto& f = m.rates().specific_force_b_mps2();
+        const auto& w = m.rates().angular_rate_b_radps();
+        std::printf("IMU %s %lld %.9g %.9g %.9g %.9g %.9g %.9g %llu\n", std::string(meta.vehicle).c_str(),
+                    static_cast<long long>(m.header().t_gps_ns()), f.x(), f.y(), f.z(), w.x(), w.y(), w.z(),
+                    static_cast<unsigned long long>(m.sensor_counter()));
+      },
+      {}, 16384);
   std::printf("READY\n");
   std::fflush(stdout);
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
@@ -109,10 +129,10 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
   }
   std::lock_guard lock(mutex);
-  std::printf("DONE raw %llu fix %llu eph %llu baseline %llu status %llu imu %llu\n", static_cast<unsigned long long>(raws),
-              static_cast<unsigned long long>(fixes), static_cast<unsigned long long>(ephs),
-              static_cast<unsigned long long>(baselines), static_cast<unsigned long long>(statuses),
-              static_cast<unsigned long long>(imus));
+  std::printf("DONE raw %llu fix %llu eph %llu baseline %llu status %llu imu %llu\n",
+              static_cast<unsigned long long>(raws), static_cast<unsigned long long>(fixes),
+              static_cast<unsigned long long>(ephs), static_cast<unsigned long long>(baselines),
+              static_cast<unsigned long long>(statuses), static_cast<unsigned long long>(imus));
   std::fflush(stdout);
   return 0;
 }

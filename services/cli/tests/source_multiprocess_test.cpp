@@ -12,10 +12,9 @@
 //     rotated into the body frame by the mounting;
 //   - a log with bad lines: each counted by reason, every good sample still published.
 // Data replay on a shared simulated clock many times faster than real time.
-#include <gtest/gtest.h>
-
 #include <arpa/inet.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <signal.h>
 #include <sys/socket.h>
@@ -54,11 +53,14 @@ const std::string kCoopnav = COOPNAV_EXE;
 const std::string kListener = COOPNAV_LISTENER_EXE;
 
 std::int64_t unix_now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
 }
 
 // "sim:START:RATE:ANCHOR": the clock every process of a replay shares, starting lead_s from now.
-std::string shared_clock(std::int64_t start_gps_ns, double rate, double lead_s, std::int64_t* anchor_ns = nullptr) {
+std::string shared_clock(std::int64_t start_gps_ns, double rate, double lead_s,
+                         std::int64_t* anchor_ns = nullptr) {
   const std::int64_t anchor = unix_now_ns() + static_cast<std::int64_t>(lead_s * 1e9);
   if (anchor_ns) *anchor_ns = anchor;
   char r[32];
@@ -111,7 +113,8 @@ TEST_F(GnssSources, RinexPairChiefCdgnssMatchesTheBatchEngine) {
   const auto rover_obs = coopnav::testing::data_file(dir, "rinex/30400920.05o");
   COOPNAV_REQUIRE_DATA(base_obs, "RTKLIB GEONET RINEX (scripts/setup)");
   COOPNAV_REQUIRE_DATA(rover_obs, "RTKLIB GEONET RINEX (scripts/setup)");
-  const std::string base_nav = (*dir / "rinex/07590920.05n").string(), rover_nav = (*dir / "rinex/30400920.05n").string();
+  const std::string base_nav = (*dir / "rinex/07590920.05n").string(),
+                    rover_nav = (*dir / "rinex/30400920.05n").string();
   constexpr int kDomain = 165;
   constexpr double kRate = 400.0;  // 57 min of 30 s epochs in about 9 s
   const std::int64_t start = gnss::read_rinex_observations(base_obs->string(), 2).epochs.front().t_gps_ns;
@@ -119,15 +122,17 @@ TEST_F(GnssSources, RinexPairChiefCdgnssMatchesTheBatchEngine) {
   const std::string domain = std::to_string(kDomain);
 
   ProcessGroup group;
-  auto& listener = group.start({kListener, "--domain", domain, "--clock", clock, "--seconds", "60"}, "listener");
+  auto& listener =
+      group.start({kListener, "--domain", domain, "--clock", clock, "--seconds", "60"}, "listener");
   ASSERT_TRUE(listener.wait_for_line("READY", 10s)) << group.report();
-  auto& chief = group.start({kCoopnav, "gnss", "--vehicle", "chief", "--cdgnss", "--domain", domain, "--clock", clock,
-                             "--source", "rinex:" + base_obs->string() + "," + base_nav, "--systems", "G",
-                             "--engine-timeout", "300"},
-                            "chief/gnss");
-  auto& deputy = group.start({kCoopnav, "gnss", "--vehicle", "deputy3040", "--domain", domain, "--clock", clock, "--source",
-                              "rinex:" + rover_obs->string() + "," + rover_nav, "--systems", "G"},
-                             "deputy3040/gnss");
+  auto& chief = group.start(
+      {kCoopnav, "gnss", "--vehicle", "chief", "--cdgnss", "--domain", domain, "--clock", clock, "--source",
+       "rinex:" + base_obs->string() + "," + base_nav, "--systems", "G", "--engine-timeout", "300"},
+      "chief/gnss");
+  auto& deputy =
+      group.start({kCoopnav, "gnss", "--vehicle", "deputy3040", "--domain", domain, "--clock", clock,
+                   "--source", "rinex:" + rover_obs->string() + "," + rover_nav, "--systems", "G"},
+                  "deputy3040/gnss");
   EXPECT_EQ(deputy.wait_exit(40s), 0) << group.report();
   EXPECT_EQ(chief.wait_exit(20s), 0) << group.report();
   stop_listener(group, listener);
@@ -137,7 +142,8 @@ TEST_F(GnssSources, RinexPairChiefCdgnssMatchesTheBatchEngine) {
   options.mode = gnss::CdgnssMode::moving_base;
   options.gps = true;
   options.galileo = false;
-  const gnss::CdgnssRinexRun batch = gnss::run_cdgnss_rinex(base_obs->string(), rover_obs->string(), {base_nav, rover_nav}, options);
+  const gnss::CdgnssRinexRun batch =
+      gnss::run_cdgnss_rinex(base_obs->string(), rover_obs->string(), {base_nav, rover_nav}, options);
   std::map<std::int64_t, Eigen::Vector3d> expected;
   for (const auto& b : batch.baselines)
     if (b.status == gnss::FixStatus::fixed || b.status == gnss::FixStatus::float_ambiguities)
@@ -158,8 +164,9 @@ TEST_F(GnssSources, RinexPairChiefCdgnssMatchesTheBatchEngine) {
     const Eigen::Vector3d r(std::stod(f[3]), std::stod(f[4]), std::stod(f[5]));
     max_diff_m = std::max(max_diff_m, (r - it->second).cwiseAbs().maxCoeff());
   }
-  std::printf("GEONET pair live: %zu baselines on the bus, batch %zu, %zu matched, max |live - batch| %.2e m\n", live,
-              expected.size(), matched, max_diff_m);
+  std::printf(
+      "GEONET pair live: %zu baselines on the bus, batch %zu, %zu matched, max |live - batch| %.2e m\n", live,
+      expected.size(), matched, max_diff_m);
   // Every batch baseline was published live, at the same epochs, with the same values: the
   // same engine on the same epochs and navigation data (printed to 1e-6 m).
   EXPECT_EQ(live, expected.size()) << chief.output();
@@ -223,17 +230,19 @@ TEST_F(GnssSources, ChiefWithoutIonosphereModelTakesTheDeputys) {
   const std::string clock = shared_clock(start, 400.0, 4.0);
   const std::string domain = std::to_string(kDomain);
   ProcessGroup group;
-  auto& listener = group.start({kListener, "--domain", domain, "--clock", clock, "--seconds", "60"}, "listener");
+  auto& listener =
+      group.start({kListener, "--domain", domain, "--clock", clock, "--seconds", "60"}, "listener");
   ASSERT_TRUE(listener.wait_for_line("READY", 10s)) << group.report();
   // Ten minutes of data (1.5 s at 400x) are enough: the deputy's model is latched at its start.
-  auto& chief = group.start({kCoopnav, "gnss", "--vehicle", "chief", "--cdgnss", "--domain", domain, "--clock", clock,
-                             "--source", "rinex:" + base_obs->string() + "," + base_nav, "--systems", "G",
-                             "--engine-timeout", "300", "--duration", "600"},
+  auto& chief = group.start({kCoopnav, "gnss", "--vehicle", "chief", "--cdgnss", "--domain", domain,
+                             "--clock", clock, "--source", "rinex:" + base_obs->string() + "," + base_nav,
+                             "--systems", "G", "--engine-timeout", "300", "--duration", "600"},
                             "chief/gnss");
-  auto& deputy = group.start({kCoopnav, "gnss", "--vehicle", "deputy3040", "--domain", domain, "--clock", clock, "--source",
-                              "rinex:" + rover_obs->string() + "," + (*dir / "rinex/30400920.05n").string(), "--systems", "G",
-                              "--duration", "600"},
-                             "deputy3040/gnss");
+  auto& deputy =
+      group.start({kCoopnav, "gnss", "--vehicle", "deputy3040", "--domain", domain, "--clock", clock,
+                   "--source", "rinex:" + rover_obs->string() + "," + (*dir / "rinex/30400920.05n").string(),
+                   "--systems", "G", "--duration", "600"},
+                  "deputy3040/gnss");
   EXPECT_EQ(deputy.wait_exit(30s), 0) << group.report();
   EXPECT_EQ(chief.wait_exit(20s), 0) << group.report();
   stop_listener(group, listener);
@@ -250,7 +259,8 @@ TEST_F(GnssSources, ChiefWithoutIonosphereModelTakesTheDeputys) {
 
 // A real u-blox ZED-F9P log (Spirent-simulated GPS + Galileo, static, 1 Hz, RXM-RAWX + RXM-SFRBX).
 std::optional<std::filesystem::path> ubx_path() {
-  return coopnav::testing::data_file(coopnav::testing::shared_data_dir(), "gnss/instinct_ublox_f9p/Spirent_F9P_static_15min_GE.ubx");
+  return coopnav::testing::data_file(coopnav::testing::shared_data_dir(),
+                                     "gnss/instinct_ublox_f9p/Spirent_F9P_static_15min_GE.ubx");
 }
 
 // A UBX log, its epochs, and when each byte is due: bytes up to an RXM-RAWX epoch go out when
@@ -299,7 +309,8 @@ bool write_all(int fd, const std::uint8_t* data, std::size_t n) {
 }
 
 // Writes bytes [from, to) of the log to fd, each piece when the clock (anchor, rate) reaches it.
-bool send_paced(int fd, const UbxLog& log, std::size_t from, std::size_t to, std::int64_t anchor_ns, double rate) {
+bool send_paced(int fd, const UbxLog& log, std::size_t from, std::size_t to, std::int64_t anchor_ns,
+                double rate) {
   std::size_t at = from;
   for (const auto& [end, due] : log.schedule) {
     if (end <= at) continue;
@@ -342,7 +353,7 @@ Heard heard_from(const ChildProcess& listener, const std::string& vehicle) {
   return h;
 }
 
-constexpr double kUbxRate = 60.0;         // data seconds per wall second
+constexpr double kUbxRate = 60.0;           // data seconds per wall second
 constexpr std::size_t kUbxBytes = 900'000;  // the first 5 minutes of the log: 5 s at kUbxRate
 
 TEST_F(GnssSources, UbxOverTcpReconnectsAndPublishesEpochsAndFixes) {
@@ -363,23 +374,28 @@ TEST_F(GnssSources, UbxOverTcpReconnectsAndPublishesEpochsAndFixes) {
   const std::string clock = shared_clock(log->first_ns, kUbxRate, 4.0, &anchor);
 
   ProcessGroup group;
-  auto& listener = group.start({kListener, "--domain", std::to_string(kDomain), "--clock", clock, "--seconds", "60"}, "listener");
+  auto& listener = group.start(
+      {kListener, "--domain", std::to_string(kDomain), "--clock", clock, "--seconds", "60"}, "listener");
   ASSERT_TRUE(listener.wait_for_line("READY", 10s)) << group.report();
-  auto& rover = group.start({kCoopnav, "gnss", "--vehicle", "rover1", "--domain", std::to_string(kDomain), "--clock", clock,
-                             "--source", "tcp:127.0.0.1:" + port, "--format", "ubx", "--status-period", "0.5"},
-                            "rover1/gnss");
+  auto& rover =
+      group.start({kCoopnav, "gnss", "--vehicle", "rover1", "--domain", std::to_string(kDomain), "--clock",
+                   clock, "--source", "tcp:127.0.0.1:" + port, "--format", "ubx", "--status-period", "0.5"},
+                  "rover1/gnss");
   // Two connections: the first half of the log, then (after the service reconnects) the rest.
   const std::size_t half = log->bytes.size() / 2;
   bool sent = true;
   for (int connection = 0; connection < 2; ++connection) {
     const int client = ::accept(server, nullptr, nullptr);
     ASSERT_GE(client, 0);
-    sent = sent && send_paced(client, *log, connection == 0 ? 0 : half, connection == 0 ? half : log->bytes.size(), anchor, kUbxRate);
+    sent = sent && send_paced(client, *log, connection == 0 ? 0 : half,
+                              connection == 0 ? half : log->bytes.size(), anchor, kUbxRate);
     ::close(client);
   }
   ::close(server);
   EXPECT_TRUE(sent);
-  ASSERT_TRUE(rover.wait_for_line("gnss: status decoder: " + std::to_string(log->bytes.size()) + " bytes", 15s)) << group.report();
+  ASSERT_TRUE(
+      rover.wait_for_line("gnss: status decoder: " + std::to_string(log->bytes.size()) + " bytes", 15s))
+      << group.report();
   rover.signal(SIGTERM);
   EXPECT_EQ(rover.wait_exit(10s), 0) << group.report();
   stop_listener(group, listener);
@@ -395,9 +411,11 @@ TEST_F(GnssSources, UbxOverTcpReconnectsAndPublishesEpochsAndFixes) {
   EXPECT_GE(count_before(*summary, "disconnects"), 1) << *summary;
   EXPECT_GE(rover.count_lines("gnss: source lost tcp:127.0.0.1:" + port), 1u) << rover.output();
   const Heard h = heard_from(listener, "rover1");
-  std::printf("UBX over TCP: %llu epochs in the log, %zu raw epochs and %zu fixes heard (largest horizontal sigma %.1f m), "
-              "%zu ephemerides\n",
-              static_cast<unsigned long long>(log->epochs), h.raw, h.fixes, h.max_horizontal_sigma_m, h.eph);
+  std::printf(
+      "UBX over TCP: %llu epochs in the log, %zu raw epochs and %zu fixes heard (largest horizontal sigma "
+      "%.1f m), "
+      "%zu ephemerides\n",
+      static_cast<unsigned long long>(log->epochs), h.raw, h.fixes, h.max_horizontal_sigma_m, h.eph);
   EXPECT_EQ(h.raw, static_cast<std::size_t>(epochs));
   EXPECT_GT(h.fixes, h.raw / 2);
   EXPECT_GT(h.max_horizontal_sigma_m, 0.0);
@@ -424,14 +442,19 @@ TEST_F(GnssSources, UbxOverPseudoTerminalAsSerialDevice) {
   const std::string clock = shared_clock(log->first_ns, kUbxRate, 4.0, &anchor);
 
   ProcessGroup group;
-  auto& listener = group.start({kListener, "--domain", std::to_string(kDomain), "--clock", clock, "--seconds", "60"}, "listener");
+  auto& listener = group.start(
+      {kListener, "--domain", std::to_string(kDomain), "--clock", clock, "--seconds", "60"}, "listener");
   ASSERT_TRUE(listener.wait_for_line("READY", 10s)) << group.report();
-  auto& rover = group.start({kCoopnav, "gnss", "--vehicle", "rover1", "--domain", std::to_string(kDomain), "--clock", clock,
-                             "--source", "serial:" + slave + "@460800", "--status-period", "0.5"},
-                            "rover1/gnss");
-  ASSERT_TRUE(rover.wait_for_line("gnss: source connected to serial:" + slave + "@460800", 10s)) << group.report();
+  auto& rover =
+      group.start({kCoopnav, "gnss", "--vehicle", "rover1", "--domain", std::to_string(kDomain), "--clock",
+                   clock, "--source", "serial:" + slave + "@460800", "--status-period", "0.5"},
+                  "rover1/gnss");
+  ASSERT_TRUE(rover.wait_for_line("gnss: source connected to serial:" + slave + "@460800", 10s))
+      << group.report();
   EXPECT_TRUE(send_paced(master, *log, 0, log->bytes.size(), anchor, kUbxRate));
-  ASSERT_TRUE(rover.wait_for_line("gnss: status decoder: " + std::to_string(log->bytes.size()) + " bytes", 15s)) << group.report();
+  ASSERT_TRUE(
+      rover.wait_for_line("gnss: status decoder: " + std::to_string(log->bytes.size()) + " bytes", 15s))
+      << group.report();
   rover.signal(SIGTERM);
   EXPECT_EQ(rover.wait_exit(10s), 0) << group.report();
   ::close(master);
@@ -442,7 +465,8 @@ TEST_F(GnssSources, UbxOverPseudoTerminalAsSerialDevice) {
   EXPECT_EQ(count_before(*summary, "epochs, "), static_cast<long long>(log->epochs)) << *summary;
   EXPECT_EQ(count_before(*summary, "decode errors"), 0) << *summary;
   const Heard h = heard_from(listener, "rover1");
-  std::printf("UBX over a pseudo-terminal: %zu raw epochs and %zu fixes heard, %zu ephemerides\n", h.raw, h.fixes, h.eph);
+  std::printf("UBX over a pseudo-terminal: %zu raw epochs and %zu fixes heard, %zu ephemerides\n", h.raw,
+              h.fixes, h.eph);
   EXPECT_EQ(h.raw, log->epochs);
   EXPECT_GT(h.fixes, h.raw / 2);
   EXPECT_LT(h.max_lat_spread_rad, 1e-5);
@@ -451,7 +475,8 @@ TEST_F(GnssSources, UbxOverPseudoTerminalAsSerialDevice) {
 
 // Garbage between the frames of a receiver log: bursts of random bytes, some starting with a
 // frame's sync characters and a bogus length. The replay goes on, the decoder counts.
-void expect_corrupt_stream_counted(const std::string& format, const std::filesystem::path& clean, std::vector<std::string> extra) {
+void expect_corrupt_stream_counted(const std::string& format, const std::filesystem::path& clean,
+                                   std::vector<std::string> extra) {
   std::ifstream in(clean, std::ios::binary);
   const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
   std::mt19937 rng(7);
@@ -459,11 +484,15 @@ void expect_corrupt_stream_counted(const std::string& format, const std::filesys
   std::size_t bursts = 0;
   for (std::size_t at = 0; at < bytes.size();) {
     const std::size_t n = std::min<std::size_t>(bytes.size() - at, 1500 + rng() % 3000);
-    corrupt.insert(corrupt.end(), bytes.begin() + static_cast<long>(at), bytes.begin() + static_cast<long>(at + n));
+    corrupt.insert(corrupt.end(), bytes.begin() + static_cast<long>(at),
+                   bytes.begin() + static_cast<long>(at + n));
     at += n;
-    if (format == "ubx") corrupt.insert(corrupt.end(), {0xB5, 0x62, 0x02, 0x15, 0x10, 0x00});
-    else corrupt.insert(corrupt.end(), {0xD3, 0x00, 0x13});
-    for (int i = 0, k = 5 + static_cast<int>(rng() % 60); i < k; ++i) corrupt.push_back(static_cast<std::uint8_t>(rng()));
+    if (format == "ubx")
+      corrupt.insert(corrupt.end(), {0xB5, 0x62, 0x02, 0x15, 0x10, 0x00});
+    else
+      corrupt.insert(corrupt.end(), {0xD3, 0x00, 0x13});
+    for (int i = 0, k = 5 + static_cast<int>(rng() % 60); i < k; ++i)
+      corrupt.push_back(static_cast<std::uint8_t>(rng()));
     ++bursts;
   }
   const std::string path = ::testing::TempDir() + "/corrupt_" + std::to_string(::getpid()) + "." + format;
@@ -475,8 +504,8 @@ void expect_corrupt_stream_counted(const std::string& format, const std::filesys
   if (format == "rtcm3") reference.set_approximate_time(gnss::gps_time_from_week_tow(1709, 3.5 * 86400.0));
   reference.feed(bytes);
   ProcessGroup group;
-  std::vector<std::string> argv{kCoopnav, "gnss", "--vehicle", "corrupt", "--domain", "168", "--source", format + ":" + path,
-                                "--replay-speed", "0"};
+  std::vector<std::string> argv{kCoopnav, "gnss",     "--vehicle",         "corrupt",        "--domain",
+                                "168",    "--source", format + ":" + path, "--replay-speed", "0"};
   argv.insert(argv.end(), extra.begin(), extra.end());
   auto& p = group.start(argv, "corrupt/gnss");
   EXPECT_EQ(p.wait_exit(60s), 0) << group.report();
@@ -503,7 +532,8 @@ TEST_F(GnssSources, CorruptUbxStreamIsCountedNotFatal) {
 }
 
 TEST_F(GnssSources, CorruptRtcm3StreamIsCountedNotFatal) {
-  const auto path = coopnav::testing::data_file(coopnav::testing::rtklib_test_data_dir(), "rcvraw/GMSD7_20121014.rtcm3");
+  const auto path =
+      coopnav::testing::data_file(coopnav::testing::rtklib_test_data_dir(), "rcvraw/GMSD7_20121014.rtcm3");
   COOPNAV_REQUIRE_DATA(path, "RTKLIB RTCM 3 log (scripts/setup)");
   expect_corrupt_stream_counted("rtcm3", *path, {"--week", "1709"});
 }
@@ -524,7 +554,8 @@ std::map<std::int64_t, ImuRow> read_imu_rows(const std::filesystem::path& path, 
     std::istringstream ss(line);
     double tow = 0.0;
     ImuRow r{};
-    if (ss >> tow >> r.f[0] >> r.f[1] >> r.f[2] >> r.w[0] >> r.w[1] >> r.w[2]) rows[gnss::gps_time_from_week_tow(week, tow)] = r;
+    if (ss >> tow >> r.f[0] >> r.f[1] >> r.f[2] >> r.w[0] >> r.w[1] >> r.w[2])
+      rows[gnss::gps_time_from_week_tow(week, tow)] = r;
   }
   return rows;
 }
@@ -537,8 +568,8 @@ struct HeardImu {
 // Compares every IMU line of the listener with the row of the same stamp; `to_body` maps a row
 // (sensor frame) to the values expected on the bus.
 template <class ToBody>
-HeardImu heard_imu(const ChildProcess& listener, const std::string& vehicle, const std::map<std::int64_t, ImuRow>& rows,
-                   ToBody to_body) {
+HeardImu heard_imu(const ChildProcess& listener, const std::string& vehicle,
+                   const std::map<std::int64_t, ImuRow>& rows, ToBody to_body) {
   HeardImu h;
   long long last = 0;
   for (const std::string& l : listener.lines()) {
@@ -573,14 +604,16 @@ TEST_F(GnssSources, ImuLogWalkRecordingArrivesIntactOnTheBus) {
   const std::string clock = shared_clock(rows.begin()->first, kRate, 3.0);
 
   ProcessGroup group;
-  auto& listener = group.start({kListener, "--domain", std::to_string(kDomain), "--clock", clock, "--seconds", "60",
-                                "--print-imu"}, "listener");
+  auto& listener = group.start(
+      {kListener, "--domain", std::to_string(kDomain), "--clock", clock, "--seconds", "60", "--print-imu"},
+      "listener");
   ASSERT_TRUE(listener.wait_for_line("READY", 10s)) << group.report();
   // The recording's mounting (README): roll 180 deg, yaw -90 deg.
-  auto& sensors = group.start({kCoopnav, "sensors", "--vehicle", "walker", "--domain", std::to_string(kDomain), "--clock", clock,
-                               "--source", "imu-csv:" + path->string(), "--imu-mounting-rpy-deg", "180,0,-90",
-                               "--status-period", "0.5"},
-                              "walker/sensors");
+  auto& sensors =
+      group.start({kCoopnav, "sensors", "--vehicle", "walker", "--domain", std::to_string(kDomain), "--clock",
+                   clock, "--source", "imu-csv:" + path->string(), "--imu-mounting-rpy-deg", "180,0,-90",
+                   "--status-period", "0.5"},
+                  "walker/sensors");
   EXPECT_EQ(sensors.wait_exit(30s), 0) << group.report();
   stop_listener(group, listener);
 
@@ -592,8 +625,10 @@ TEST_F(GnssSources, ImuLogWalkRecordingArrivesIntactOnTheBus) {
   const HeardImu h = heard_imu(listener, "walker", rows, [](const ImuRow& r) {
     return ImuRow{{-r.f[1], -r.f[0], -r.f[2]}, {-r.w[1], -r.w[0], -r.w[2]}};
   });
-  std::printf("IMU log replay: %zu samples in the log, %zu heard (%zu unknown stamps, %zu backwards), largest value "
-              "error %.3g\n", rows.size(), h.samples, h.unknown_stamps, h.backwards, h.max_error);
+  std::printf(
+      "IMU log replay: %zu samples in the log, %zu heard (%zu unknown stamps, %zu backwards), largest value "
+      "error %.3g\n",
+      rows.size(), h.samples, h.unknown_stamps, h.backwards, h.max_error);
   // imu is a best-effort stream: allow a few losses on a loaded machine, nothing else.
   EXPECT_GE(h.samples, rows.size() * 99 / 100);
   EXPECT_LE(h.samples, rows.size());
@@ -609,28 +644,31 @@ TEST_F(GnssSources, ImuLogBadLinesAreCountedAndGoodSamplesPublished) {
   std::map<std::int64_t, ImuRow> rows;
   {
     std::ofstream out(path);
-    out << "# GPS week 2300; synthetic\n" << "gpst_tow_s,ax_mps2,ay_mps2,az_mps2,gx_radps,gy_radps,gz_radps\n";
+    out << "# GPS week 2300; synthetic\n"
+        << "gpst_tow_s,ax_mps2,ay_mps2,az_mps2,gx_radps,gy_radps,gz_radps\n";
     for (int i = 0; i < 400; ++i) {
       const double tow = 100000.0 + 0.01 * i;
       const ImuRow r{{0.01 * i, -0.2, 9.8}, {1e-4 * i, 0.0, -0.01}};
       char line[160];
-      std::snprintf(line, sizeof line, "%.2f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n", tow, r.f[0], r.f[1], r.f[2], r.w[0], r.w[1], r.w[2]);
+      std::snprintf(line, sizeof line, "%.2f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n", tow, r.f[0], r.f[1], r.f[2],
+                    r.w[0], r.w[1], r.w[2]);
       out << line;
       rows[gnss::gps_time_from_week_tow(2300, tow)] = r;
-      if (i % 50 == 10) out << "####garbage" << i << ",x\n";                 // comment: not counted
-      if (i % 50 == 20) out << "100000.5,1,2\n";                             // malformed
+      if (i % 50 == 10) out << "####garbage" << i << ",x\n";                     // comment: not counted
+      if (i % 50 == 20) out << "100000.5,1,2\n";                                 // malformed
       if (i % 50 == 30) out << std::fixed << tow + 0.005 << ",0,0,nan,0,0,0\n";  // non-finite
-      if (i % 50 == 40) out << "99999.0,0,0,9.8,0,0,0\n";                    // backwards
+      if (i % 50 == 40) out << "99999.0,0,0,9.8,0,0,0\n";                        // backwards
     }
   }
   constexpr int kDomain = 177;
   const std::string clock = shared_clock(rows.begin()->first, 2.0, 3.0);
   ProcessGroup group;
-  auto& listener = group.start({kListener, "--domain", std::to_string(kDomain), "--clock", clock, "--seconds", "60",
-                                "--print-imu"}, "listener");
+  auto& listener = group.start(
+      {kListener, "--domain", std::to_string(kDomain), "--clock", clock, "--seconds", "60", "--print-imu"},
+      "listener");
   ASSERT_TRUE(listener.wait_for_line("READY", 10s)) << group.report();
-  auto& sensors = group.start({kCoopnav, "sensors", "--vehicle", "bench", "--domain", std::to_string(kDomain), "--clock", clock,
-                               "--source", "imu-csv:" + path},
+  auto& sensors = group.start({kCoopnav, "sensors", "--vehicle", "bench", "--domain", std::to_string(kDomain),
+                               "--clock", clock, "--source", "imu-csv:" + path},
                               "bench/sensors");
   EXPECT_EQ(sensors.wait_exit(30s), 0) << group.report();
   stop_listener(group, listener);
@@ -649,8 +687,9 @@ TEST_F(GnssSources, ImuLogBadLinesAreCountedAndGoodSamplesPublished) {
   EXPECT_EQ(h.backwards, 0u);
   EXPECT_LT(h.max_error, 1e-9);
   // A missing file is a clear error, not a crash.
-  auto& missing = group.start({kCoopnav, "sensors", "--vehicle", "bench", "--domain", std::to_string(kDomain), "--source",
-                               "imu-csv:/nonexistent/imu.csv"}, "missing");
+  auto& missing = group.start({kCoopnav, "sensors", "--vehicle", "bench", "--domain", std::to_string(kDomain),
+                               "--source", "imu-csv:/nonexistent/imu.csv"},
+                              "missing");
   EXPECT_EQ(missing.wait_exit(20s), 2) << group.report();
   EXPECT_NE(missing.output().find("cannot be read"), std::string::npos) << missing.output();
 }

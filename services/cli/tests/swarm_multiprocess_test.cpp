@@ -5,10 +5,9 @@
 // use 1, 2, 1, 2 deputies in those phases, the CDGNSS engine of deputy2 must be created,
 // dropped and recreated, and every other process must end cleanly.
 #include <gtest/gtest.h>
-
-#include <chrono>
 #include <signal.h>
 
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <string>
@@ -25,11 +24,13 @@ using coopnav::testing::ProcessGroup;
 
 const std::string kCoopnav = COOPNAV_EXE;
 const std::string kScenario = std::string(COOPNAV_SOURCE_DIR) + "/sim/scenarios/paper/mu0_dchi70_r100.yaml";
-constexpr double kRate = 3.0;        // simulated seconds per wall second
+constexpr double kRate = 3.0;  // simulated seconds per wall second
 constexpr double kDuration_s = 90.0;
 
 std::int64_t unix_now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
 }
 
 double number_after(const std::string& line, const std::string& key) {
@@ -50,10 +51,11 @@ struct Swarm {
     std::snprintf(rate, sizeof rate, "%g", kRate);
     clock = std::string("sim:scenario:") + rate + ":" + std::to_string(anchor_ns);
   }
-  std::vector<std::string> service(const std::string& name, const std::string& vehicle, const std::string& dds,
-                                   std::vector<std::string> extra = {}) const {
-    std::vector<std::string> argv{kCoopnav, name, "--vehicle", vehicle, "--domain", std::to_string(domain), "--dds", dds,
-                                  "--scenario", kScenario, "--clock", clock, "--duration", std::to_string(kDuration_s)};
+  std::vector<std::string> service(const std::string& name, const std::string& vehicle,
+                                   const std::string& dds, std::vector<std::string> extra = {}) const {
+    std::vector<std::string> argv{
+        kCoopnav,     name,      "--vehicle", vehicle, "--domain",   std::to_string(domain),     "--dds", dds,
+        "--scenario", kScenario, "--clock",   clock,   "--duration", std::to_string(kDuration_s)};
     // The estimator flies the cooperative filter only; the evaluator beside it scores it.
     if (name == "estimator") argv.push_back("--evaluate");
     argv.insert(argv.end(), extra.begin(), extra.end());
@@ -79,9 +81,10 @@ class SwarmMultiProcess : public ::testing::Test {
 
 void run_join_leave(int domain, const std::string& chief_dds, const std::string& deputy_dds) {
   Swarm s(domain, 4.0);
-  auto& monitor = s.group.start({kCoopnav, "monitor", "--json", "--domain", std::to_string(domain), "--dds", chief_dds,
-                                 "--scenario", kScenario, "--clock", s.clock, "--until", std::to_string(kDuration_s + 2)},
-                                "monitor");
+  auto& monitor =
+      s.group.start({kCoopnav, "monitor", "--json", "--domain", std::to_string(domain), "--dds", chief_dds,
+                     "--scenario", kScenario, "--clock", s.clock, "--until", std::to_string(kDuration_s + 2)},
+                    "monitor");
   auto& sensors = s.group.start(s.service("sensors", "chief", chief_dds), "chief/sensors");
   auto& gnss = s.group.start(s.service("gnss", "chief", chief_dds, {"--cdgnss"}), "chief/gnss");
   auto& vision = s.group.start(s.service("vision", "chief", chief_dds), "chief/vision");
@@ -118,8 +121,8 @@ void run_join_leave(int domain, const std::string& chief_dds, const std::string&
       if (number_after(l, "n_deputies") == static_cast<double>(ph.deputies)) ++matching;
     }
     EXPECT_GE(lines, 8) << "phase " << ph.from_s << "-" << ph.to_s << " s\n" << s.group.report();
-    EXPECT_EQ(matching, lines) << "phase " << ph.from_s << "-" << ph.to_s << " s: " << matching << " of " << lines
-                               << " nav/state with " << ph.deputies << " deputies\n"
+    EXPECT_EQ(matching, lines) << "phase " << ph.from_s << "-" << ph.to_s << " s: " << matching << " of "
+                               << lines << " nav/state with " << ph.deputies << " deputies\n"
                                << s.group.report();
   }
   // The engine of deputy2 was created, dropped and created again; deputy1's never dropped.
@@ -130,7 +133,9 @@ void run_join_leave(int domain, const std::string& chief_dds, const std::string&
   // The monitor saw deputy2 leave (liveliness lost after SIGKILL) and come back.
   std::size_t d2_left = 0, d2_joined = 0;
   for (const std::string& l : monitor.lines()) {
-    if (l.find("\"vehicle\":\"deputy2\"") == std::string::npos || l.find("\"event\":\"peer\"") == std::string::npos) continue;
+    if (l.find("\"vehicle\":\"deputy2\"") == std::string::npos ||
+        l.find("\"event\":\"peer\"") == std::string::npos)
+      continue;
     if (l.find("\"change\":\"left\"") != std::string::npos) ++d2_left;
     if (l.find("\"change\":\"joined\"") != std::string::npos) ++d2_joined;
   }
@@ -155,8 +160,10 @@ TEST_F(SwarmMultiProcess, LauncherRestartsKilledServiceAndStopsOnSigterm) {
     std::FILE* f = std::fopen(manifest.c_str(), "w");
     ASSERT_NE(f, nullptr);
     std::fprintf(f,
-                 "name: launcher-test\nscenario: %s\ndomain: 182\nclock_rate: 3\nduration_s: 200\nrestart: on-failure\n"
-                 "max_restarts: 2\nrestart_delay_s: 3\nmonitor: true\nvehicles:\n  - {id: chief, role: chief, dds: cyclone}\n"
+                 "name: launcher-test\nscenario: %s\ndomain: 182\nclock_rate: 3\nduration_s: 200\nrestart: "
+                 "on-failure\n"
+                 "max_restarts: 2\nrestart_delay_s: 3\nmonitor: true\nvehicles:\n  - {id: chief, role: "
+                 "chief, dds: cyclone}\n"
                  "  - {id: deputy1, role: deputy, dds: fastdds}\n",
                  kScenario.c_str());
     std::fclose(f);
@@ -172,7 +179,8 @@ TEST_F(SwarmMultiProcess, LauncherRestartsKilledServiceAndStopsOnSigterm) {
   ASSERT_TRUE(launcher.wait_for_line("deputy1/gnss ended: killed", 10s)) << group.report();
   // Restarted by policy; the chief drops the engine and recreates it from the new data.
   const auto deadline = std::chrono::steady_clock::now() + 40s;
-  while (std::chrono::steady_clock::now() < deadline && launcher.count_lines("engine created for deputy1") < 2)
+  while (std::chrono::steady_clock::now() < deadline &&
+         launcher.count_lines("engine created for deputy1") < 2)
     std::this_thread::sleep_for(100ms);
   EXPECT_EQ(launcher.count_lines("started deputy1/gnss"), 2u) << group.report();
   EXPECT_EQ(launcher.count_lines("engine dropped for deputy1"), 1u) << group.report();
@@ -181,8 +189,10 @@ TEST_F(SwarmMultiProcess, LauncherRestartsKilledServiceAndStopsOnSigterm) {
   EXPECT_EQ(launcher.wait_exit(20s), 0) << group.report();
   EXPECT_EQ(launcher.count_lines("launch: summary of launcher-test"), 1u) << group.report();
   EXPECT_EQ(launcher.count_lines("deputy1/gnss           starts 2 crashes 1"), 1u) << group.report();
-  for (const char* service : {"chief/sensors", "chief/gnss", "chief/vision", "chief/estimator", "ground/monitor"}) {
-    EXPECT_EQ(launcher.count_lines(std::string(service) + " ended: exit 0"), 1u) << service << "\n" << group.report();
+  for (const char* service :
+       {"chief/sensors", "chief/gnss", "chief/vision", "chief/estimator", "ground/monitor"}) {
+    EXPECT_EQ(launcher.count_lines(std::string(service) + " ended: exit 0"), 1u) << service << "\n"
+                                                                                 << group.report();
   }
   std::remove(manifest.c_str());
 }
@@ -200,26 +210,31 @@ TEST_F(SwarmMultiProcess, EightDeputiesAllFusedFromTheEngine) {
   const std::int64_t anchor_ns = unix_now_ns() + 5'000'000'000;
   const std::string clock = "sim:scenario:4:" + std::to_string(anchor_ns);
   ProcessGroup group;
-  auto service = [&](const std::string& name, const std::string& vehicle, std::vector<std::string> extra = {}) {
-    std::vector<std::string> argv{kCoopnav, name, "--vehicle", vehicle, "--domain", std::to_string(kDomain), "--scenario", scenario,
-                                  "--clock", clock, "--duration", std::to_string(kDuration8_s)};
+  auto service = [&](const std::string& name, const std::string& vehicle,
+                     std::vector<std::string> extra = {}) {
+    std::vector<std::string> argv{
+        kCoopnav,     name,     "--vehicle", vehicle, "--domain",   std::to_string(kDomain),
+        "--scenario", scenario, "--clock",   clock,   "--duration", std::to_string(kDuration8_s)};
     argv.insert(argv.end(), extra.begin(), extra.end());
     return argv;
   };
-  auto& monitor = group.start({kCoopnav, "monitor", "--json", "--domain", std::to_string(kDomain), "--scenario", scenario, "--clock",
-                               clock, "--until", std::to_string(kDuration8_s + 2)},
-                              "monitor");
+  auto& monitor =
+      group.start({kCoopnav, "monitor", "--json", "--domain", std::to_string(kDomain), "--scenario", scenario,
+                   "--clock", clock, "--until", std::to_string(kDuration8_s + 2)},
+                  "monitor");
   auto& sensors = group.start(service("sensors", "chief"), "chief/sensors");
   auto& gnss = group.start(service("gnss", "chief", {"--cdgnss"}), "chief/gnss");
   auto& vision = group.start(service("vision", "chief"), "chief/vision");
   auto& estimator = group.start(service("estimator", "chief"), "chief/estimator");
   std::vector<ChildProcess*> deputies;
   for (int j = 1; j <= 8; ++j)
-    deputies.push_back(&group.start(service("gnss", "deputy" + std::to_string(j)), "deputy" + std::to_string(j) + "/gnss"));
+    deputies.push_back(
+        &group.start(service("gnss", "deputy" + std::to_string(j)), "deputy" + std::to_string(j) + "/gnss"));
 
   const auto wall = std::chrono::seconds(static_cast<int>(kDuration8_s / kRate8) + 40);
   for (ChildProcess* p : deputies) EXPECT_EQ(p->wait_exit(wall), 0) << p->name() << "\n" << group.report();
-  for (ChildProcess* p : {&sensors, &gnss, &vision, &monitor}) EXPECT_EQ(p->wait_exit(wall), 0) << p->name() << "\n" << group.report();
+  for (ChildProcess* p : {&sensors, &gnss, &vision, &monitor})
+    EXPECT_EQ(p->wait_exit(wall), 0) << p->name() << "\n" << group.report();
   EXPECT_EQ(estimator.wait_exit(20s), 0) << group.report();
 
   for (int j = 1; j <= 8; ++j) {
@@ -238,7 +253,8 @@ TEST_F(SwarmMultiProcess, EightDeputiesAllFusedFromTheEngine) {
     // The estimator fused this deputy.
     std::size_t fused = 0;
     for (const std::string& l : estimator.lines())
-      if (l.find("estimator: deputy " + d + " fused ") == 0) fused = std::stoul(l.substr(l.find(" fused ") + 7));
+      if (l.find("estimator: deputy " + d + " fused ") == 0)
+        fused = std::stoul(l.substr(l.find(" fused ") + 7));
     EXPECT_GE(fused, 20u) << d << "\n" << estimator.output();
   }
   // Every nav/state well into the run has all eight deputies in the filter.
@@ -262,11 +278,12 @@ TEST_F(SwarmMultiProcess, LauncherAddsAndRemovesAVehicleWhileRunning) {
   {
     std::FILE* f = std::fopen(manifest.c_str(), "w");
     ASSERT_NE(f, nullptr);
-    std::fprintf(f,
-                 "name: add-test\nscenario: %s\ndomain: 185\nclock_rate: 3\nduration_s: 200\nrestart: on-failure\n"
-                 "monitor: false\nvehicles:\n  - {id: chief, role: chief, dds: cyclone}\n"
-                 "  - {id: deputy1, role: deputy, dds: cyclone}\n",
-                 kScenario.c_str());
+    std::fprintf(
+        f,
+        "name: add-test\nscenario: %s\ndomain: 185\nclock_rate: 3\nduration_s: 200\nrestart: on-failure\n"
+        "monitor: false\nvehicles:\n  - {id: chief, role: chief, dds: cyclone}\n"
+        "  - {id: deputy1, role: deputy, dds: cyclone}\n",
+        kScenario.c_str());
     std::fclose(f);
   }
   ProcessGroup group;
@@ -278,7 +295,8 @@ TEST_F(SwarmMultiProcess, LauncherAddsAndRemovesAVehicleWhileRunning) {
     auto& p = group.start(argv, name);
     return p.wait_exit(10s);
   };
-  EXPECT_EQ(control_cmd({"--add", "deputy2", "--vehicle-dds", "fastdds"}, "add deputy2"), 0) << group.report();
+  EXPECT_EQ(control_cmd({"--add", "deputy2", "--vehicle-dds", "fastdds"}, "add deputy2"), 0)
+      << group.report();
   ASSERT_TRUE(launcher.wait_for_line("engine created for deputy2", 30s)) << group.report();
   EXPECT_EQ(launcher.count_lines("deputy2 joins at t="), 1u) << group.report();
   // Bad requests are rejected with the reason and change nothing.
@@ -293,7 +311,8 @@ TEST_F(SwarmMultiProcess, LauncherAddsAndRemovesAVehicleWhileRunning) {
   EXPECT_EQ(launcher.count_lines("engine dropped for deputy1"), 0u) << group.report();
   launcher.signal(SIGTERM);
   EXPECT_EQ(launcher.wait_exit(20s), 0) << group.report();
-  EXPECT_EQ(launcher.count_lines("launch:   deputy2/gnss           starts 1 crashes 0 last exit 0"), 1u) << group.report();
+  EXPECT_EQ(launcher.count_lines("launch:   deputy2/gnss           starts 1 crashes 0 last exit 0"), 1u)
+      << group.report();
   EXPECT_EQ(launcher.count_lines("2 control requests rejected"), 1u) << group.report();
   // No launcher listening any more: the request fails with the reason.
   EXPECT_EQ(control_cmd({"--add", "deputy2"}, "add without launcher"), 1) << group.report();

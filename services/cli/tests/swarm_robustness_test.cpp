@@ -9,7 +9,6 @@
 //  - the live run's closing errors are close to the batch simulator's on the same scenario.
 // All times below are simulated seconds since the scenario start.
 #include <gtest/gtest.h>
-
 #include <signal.h>
 
 #include <algorithm>
@@ -38,7 +37,8 @@ const std::string kScenario = coopnav::testing::LiveSwarm::kScenario;
 
 using coopnav::testing::unix_now_ns;
 
-// The number after "key": in a JSON line (or after "key " in a log line when `json` is false); nullopt when absent.
+// The number after "key": in a JSON line (or after "key " in a log line when `json` is false); nullopt when
+// absent.
 std::optional<double> number_after(const std::string& line, const std::string& key, bool json = true) {
   const std::string k = json ? "\"" + key + "\":" : key + " ";
   const auto p = line.find(k);
@@ -61,7 +61,9 @@ struct Nav {
 std::vector<Nav> chief_navs(const ChildProcess& monitor) {
   std::vector<Nav> out;
   for (const std::string& l : monitor.lines()) {
-    if (l.find("\"event\":\"nav\"") == std::string::npos || l.find("\"vehicle\":\"chief\"") == std::string::npos) continue;
+    if (l.find("\"event\":\"nav\"") == std::string::npos ||
+        l.find("\"vehicle\":\"chief\"") == std::string::npos)
+      continue;
     Nav n;
     n.t_s = number_or(l, "t_s", -1);
     n.n_deputies = static_cast<int>(number_or(l, "n_deputies", -1));
@@ -87,10 +89,11 @@ struct Traffic {
 std::vector<Traffic> traffic_of(const ChildProcess& monitor, const std::string& vehicle) {
   std::vector<Traffic> out;
   for (const std::string& l : monitor.lines()) {
-    if (l.find("\"event\":\"traffic\"") == std::string::npos || l.find("\"vehicle\":\"" + vehicle + "\"") == std::string::npos)
+    if (l.find("\"event\":\"traffic\"") == std::string::npos ||
+        l.find("\"vehicle\":\"" + vehicle + "\"") == std::string::npos)
       continue;
-    out.push_back({number_or(l, "t_s", -1), number_or(l, "baselines", 0), number_or(l, "los", 0), number_or(l, "fixes", 0),
-                   number_or(l, "nav_states", 0)});
+    out.push_back({number_or(l, "t_s", -1), number_or(l, "baselines", 0), number_or(l, "los", 0),
+                   number_or(l, "fixes", 0), number_or(l, "nav_states", 0)});
   }
   return out;
 }
@@ -127,7 +130,8 @@ TEST_F(SwarmRobustness, VisionAndEstimatorRestartMixedVendors) {
   auto& deputy1 = s.start("gnss", "deputy1");
   auto& deputy2 = s.start("gnss", "deputy2");
   auto others_running = [&](const char* when, std::vector<ChildProcess*> list) {
-    for (ChildProcess* p : list) EXPECT_TRUE(p->running()) << p->name() << " not running " << when << "\n" << s.group.report();
+    for (ChildProcess* p : list)
+      EXPECT_TRUE(p->running()) << p->name() << " not running " << when << "\n" << s.group.report();
   };
 
   s.wait_until_sim(25.0);
@@ -171,9 +175,13 @@ TEST_F(SwarmRobustness, VisionAndEstimatorRestartMixedVendors) {
 
   // Estimator down (45-50 s): no nav/state, while baselines and LOS keep flowing.
   EXPECT_TRUE(in(46.0, 50.0).empty()) << monitor.output();
-  EXPECT_GE(traffic_at(chief_traffic, 50.0).baselines - traffic_at(chief_traffic, 46.0).baselines, 2 * 2.0) << monitor.output();
-  EXPECT_GE(traffic_at(chief_traffic, 50.0).los - traffic_at(chief_traffic, 46.0).los, 2 * 2.0) << monitor.output();
-  EXPECT_GE(traffic_at(traffic_of(monitor, "deputy1"), 50.0).fixes - traffic_at(traffic_of(monitor, "deputy1"), 46.0).fixes, 3.0);
+  EXPECT_GE(traffic_at(chief_traffic, 50.0).baselines - traffic_at(chief_traffic, 46.0).baselines, 2 * 2.0)
+      << monitor.output();
+  EXPECT_GE(traffic_at(chief_traffic, 50.0).los - traffic_at(chief_traffic, 46.0).los, 2 * 2.0)
+      << monitor.output();
+  EXPECT_GE(traffic_at(traffic_of(monitor, "deputy1"), 50.0).fixes -
+                traffic_at(traffic_of(monitor, "deputy1"), 46.0).fixes,
+            3.0);
 
   // The restarted estimator aligned afresh (from the truth at its start, covariance reset)
   // and converged again: sigmas back up at the restart, down again at the end, and the
@@ -185,10 +193,15 @@ TEST_F(SwarmRobustness, VisionAndEstimatorRestartMixedVendors) {
   ASSERT_FALSE(before.empty());
   ASSERT_FALSE(after.empty());
   ASSERT_GE(end.size(), 10u) << monitor.output();
-  for (const Nav* n : {&before.back(), &after.front(), &end.front(), &end.back()}) std::printf("%s\n", n->line.c_str());
-  EXPECT_LT(after.front().imu_samples, before.back().imu_samples) << "a fresh filter counts from 0\n" << after.front().line;
-  EXPECT_GT(after.front().heading_sigma_deg, 3.0 * before.back().heading_sigma_deg) << after.front().line << "\n" << before.back().line;
-  EXPECT_GT(after.front().acc_sigma, 3.0 * before.back().acc_sigma) << after.front().line << "\n" << before.back().line;
+  for (const Nav* n : {&before.back(), &after.front(), &end.front(), &end.back()})
+    std::printf("%s\n", n->line.c_str());
+  EXPECT_LT(after.front().imu_samples, before.back().imu_samples) << "a fresh filter counts from 0\n"
+                                                                  << after.front().line;
+  EXPECT_GT(after.front().heading_sigma_deg, 3.0 * before.back().heading_sigma_deg)
+      << after.front().line << "\n"
+      << before.back().line;
+  EXPECT_GT(after.front().acc_sigma, 3.0 * before.back().acc_sigma) << after.front().line << "\n"
+                                                                    << before.back().line;
   for (const Nav& n : end) {
     EXPECT_EQ(n.n_deputies, 2) << n.line;
     EXPECT_LT(n.heading_sigma_deg, 0.3 * after.front().heading_sigma_deg) << n.line;
@@ -202,8 +215,8 @@ TEST_F(SwarmRobustness, VisionAndEstimatorRestartMixedVendors) {
 
 // The estimator's process stopped (SIGSTOP) for 2 s of wall time at 10x: 20 s of IMU samples
 // pass and are lost (best effort, a DDS history of 64 samples, the bus's 10 s age limit), and
-// the gap exceeds the filter's 5 s limit. Before, the filter refused every later sample and its state froze; now it aligns
-// again, from sim/truth here as at its start, and navigates on.
+// the gap exceeds the filter's 5 s limit. Before, the filter refused every later sample and its state froze;
+// now it aligns again, from sim/truth here as at its start, and navigates on.
 TEST_F(SwarmRobustness, EstimatorStalledBeyondTheImuLimitAlignsAgain) {
   Swarm s(174, 10.0, 90.0, 3.0);
   auto& sensors = s.start("sensors", "chief");
@@ -214,7 +227,8 @@ TEST_F(SwarmRobustness, EstimatorStalledBeyondTheImuLimitAlignsAgain) {
   estimator.signal(SIGSTOP);
   std::this_thread::sleep_for(2s);
   estimator.signal(SIGCONT);
-  for (ChildProcess* p : {&sensors, &gnss}) EXPECT_EQ(p->wait_exit(s.wall_until_end(20)), 0) << p->name() << "\n" << s.group.report();
+  for (ChildProcess* p : {&sensors, &gnss})
+    EXPECT_EQ(p->wait_exit(s.wall_until_end(20)), 0) << p->name() << "\n" << s.group.report();
   EXPECT_EQ(estimator.wait_exit(20s), 0) << s.group.report();
 
   const auto gap = estimator.wait_for_line("estimator: IMU gap of ", 1ms);
@@ -223,7 +237,8 @@ TEST_F(SwarmRobustness, EstimatorStalledBeyondTheImuLimitAlignsAgain) {
   EXPECT_GT(std::stod(gap->substr(gap->find("gap of ") + 7)), 5.0) << *gap;
   std::vector<double> aligned_at;
   for (const std::string& l : estimator.lines())
-    if (l.rfind("estimator: aligned at t=", 0) == 0) aligned_at.push_back(std::stod(l.substr(l.find("t=") + 2)));
+    if (l.rfind("estimator: aligned at t=", 0) == 0)
+      aligned_at.push_back(std::stod(l.substr(l.find("t=") + 2)));
   ASSERT_EQ(aligned_at.size(), 2u) << estimator.output();
   EXPECT_GT(aligned_at[1], 25.0);
   EXPECT_LT(aligned_at[1], 60.0);
@@ -264,9 +279,10 @@ TEST_F(SwarmRobustness, RoguePublisherIsCountedAndRejectedMixedVendors) {
   auto& deputy1 = s.start("gnss", "deputy1");
   auto& deputy2 = s.start("gnss", "deputy2");
   // On both vendors; the mismatched and time-shifted samples claim to be the chief.
-  auto& rogue = s.group.start({kRogue, "--domain", std::to_string(s.domain), "--dds", "both", "--scenario", kScenario, "--clock",
-                               s.clock, "--from", "20", "--until", "40", "--impersonate", "chief"},
-                              "rogue");
+  auto& rogue =
+      s.group.start({kRogue, "--domain", std::to_string(s.domain), "--dds", "both", "--scenario", kScenario,
+                     "--clock", s.clock, "--from", "20", "--until", "40", "--impersonate", "chief"},
+                    "rogue");
 
   EXPECT_EQ(rogue.wait_exit(s.wall_until_end(10)), 0) << rogue.output();
   for (ChildProcess* p : {&sensors, &gnss, &vision, &deputy1, &deputy2, &monitor})
@@ -283,20 +299,28 @@ TEST_F(SwarmRobustness, RoguePublisherIsCountedAndRejectedMixedVendors) {
     ChildProcess* p;
     std::vector<std::string> topics;
   };
-  const std::vector<Reads> reads = {
-      {&estimator, {"coopnav/imu", "coopnav/mag", "coopnav/gnss/raw", "coopnav/cdgnss/baseline", "coopnav/vision/los", "coopnav/sim/truth"}},
-      {&vision, {"coopnav/cdgnss/baseline"}},
-      {&monitor, {"coopnav/gnss/fix", "coopnav/cdgnss/baseline", "coopnav/vision/los", "coopnav/nav/state", "coopnav/sim/truth"}}};
+  const std::vector<Reads> reads = {{&estimator,
+                                     {"coopnav/imu", "coopnav/mag", "coopnav/gnss/raw",
+                                      "coopnav/cdgnss/baseline", "coopnav/vision/los", "coopnav/sim/truth"}},
+                                    {&vision, {"coopnav/cdgnss/baseline"}},
+                                    {&monitor,
+                                     {"coopnav/gnss/fix", "coopnav/cdgnss/baseline", "coopnav/vision/los",
+                                      "coopnav/nav/state", "coopnav/sim/truth"}}};
   for (const Reads& r : reads) {
     for (const std::string& topic : r.topics) {
-      for (const char* reason : {"unparsable", "wrong_type", "inconsistent_envelope", "from_future", "too_old"})
-        EXPECT_GT(closing_count(*r.p, topic, reason), 0) << r.p->name() << " " << topic << " " << reason << "\n" << r.p->output();
+      for (const char* reason :
+           {"unparsable", "wrong_type", "inconsistent_envelope", "from_future", "too_old"})
+        EXPECT_GT(closing_count(*r.p, topic, reason), 0)
+            << r.p->name() << " " << topic << " " << reason << "\n"
+            << r.p->output();
     }
   }
   // The chief's CDGNSS side reads the deputies' GNSS data (gnss/fix or gnss/raw).
   for (const char* reason : {"unparsable", "wrong_type", "inconsistent_envelope", "from_future", "too_old"})
-    EXPECT_GT(closing_count(gnss, "coopnav/gnss/fix", reason) + closing_count(gnss, "coopnav/gnss/raw", reason), 0)
-        << reason << "\n" << gnss.output();
+    EXPECT_GT(
+        closing_count(gnss, "coopnav/gnss/fix", reason) + closing_count(gnss, "coopnav/gnss/raw", reason), 0)
+        << reason << "\n"
+        << gnss.output();
 
   // In nav/state: nothing rejected before the rogue; afterwards every reason counted, and
   // the rogue's well-formed samples refused as another vehicle's.
@@ -308,13 +332,15 @@ TEST_F(SwarmRobustness, RoguePublisherIsCountedAndRejectedMixedVendors) {
     if (n.t_s < 19.0) quiet = &n;
   ASSERT_NE(quiet, nullptr) << monitor.output();
   std::printf("last chief nav/state: %s\n", last->line.c_str());
-  for (const char* key : {"bus/unparsable", "bus/wrong_type", "bus/inconsistent_envelope", "bus/from_future", "bus/too_old",
-                          "input/wrong_vehicle"}) {
+  for (const char* key : {"bus/unparsable", "bus/wrong_type", "bus/inconsistent_envelope", "bus/from_future",
+                          "bus/too_old", "input/wrong_vehicle"}) {
     EXPECT_FALSE(number_after(quiet->line, key)) << key << ": " << quiet->line;
     EXPECT_GT(number_after(last->line, key).value_or(0), 0) << key << ": " << last->line;
   }
-  EXPECT_EQ(number_after(last->line, "input/stale_imu").value_or(0), number_after(quiet->line, "input/stale_imu").value_or(0))
-      << "the rogue made good IMU samples look stale\n" << last->line;
+  EXPECT_EQ(number_after(last->line, "input/stale_imu").value_or(0),
+            number_after(quiet->line, "input/stale_imu").value_or(0))
+      << "the rogue made good IMU samples look stale\n"
+      << last->line;
 
   // No good data lost under the flood (22-40 s): both deputies in every nav/state, each
   // fused at the cooperative rate (1 Hz; at most one epoch short to the chi-square gate or
@@ -332,12 +358,16 @@ TEST_F(SwarmRobustness, RoguePublisherIsCountedAndRejectedMixedVendors) {
   const double span_s = b->t_s - a->t_s;
   for (const char* d : {"deputy1", "deputy2"}) {
     const double fused = number_or(b->line, d, 0) - number_or(a->line, d, 0);
-    EXPECT_GE(fused, std::floor(span_s) - 1.0) << d << " over " << span_s << " s\n" << a->line << "\n" << b->line;
+    EXPECT_GE(fused, std::floor(span_s) - 1.0) << d << " over " << span_s << " s\n"
+                                               << a->line << "\n"
+                                               << b->line;
   }
   EXPECT_GE(b->imu_samples - a->imu_samples, span_s * 200.0 - 2.0) << a->line << "\n" << b->line;
   // Nobody good was reported leaving.
   for (const std::string& l : monitor.lines()) {
-    if (l.find("\"event\":\"peer\"") == std::string::npos || l.find("\"change\":\"left\"") == std::string::npos) continue;
+    if (l.find("\"event\":\"peer\"") == std::string::npos ||
+        l.find("\"change\":\"left\"") == std::string::npos)
+      continue;
     const double t = number_or(l, "t_s", -1);
     if (l.find("\"vehicle\":\"rogue\"") == std::string::npos && t < s.duration_s - 1.0) ADD_FAILURE() << l;
   }
@@ -366,8 +396,8 @@ TEST_F(SwarmRobustness, LiveMatchesBatchMixedVendors) {
   // The batch run first (one realisation, the scenario's seed), so that it does not take
   // the live run's CPU.
   const std::string out_dir = ::testing::TempDir() + "/swarm_accuracy_batch";
-  ChildProcess batch({kCoopnav, "sim", "--scenario", kScenario, "--fidelity", "full", "--runs", "1", "--threads", "1", "--duration",
-                      std::to_string(kAccuracyDuration_s), "--out", out_dir},
+  ChildProcess batch({kCoopnav, "sim", "--scenario", kScenario, "--fidelity", "full", "--runs", "1",
+                      "--threads", "1", "--duration", std::to_string(kAccuracyDuration_s), "--out", out_dir},
                      "batch");
   ASSERT_EQ(batch.wait_exit(60s), 0) << batch.output();
   Swarm s(194, 10.0, kAccuracyDuration_s, 6.0);
@@ -391,10 +421,12 @@ TEST_F(SwarmRobustness, LiveMatchesBatchMixedVendors) {
   const auto ref_nocoop = summary(batch, "  nocoop ");
   ASSERT_TRUE(live && live_nocoop) << estimator.output();
   ASSERT_TRUE(ref && ref_nocoop) << batch.output();
-  std::printf("live  coop acc %.2e %.2e %.2e gyro %.2e %.2e %.2e att %.3f %.3f %.3f\n", live->acc[0], live->acc[1], live->acc[2],
-              live->gyro[0], live->gyro[1], live->gyro[2], live->att[0], live->att[1], live->att[2]);
-  std::printf("batch coop acc %.2e %.2e %.2e gyro %.2e %.2e %.2e att %.3f %.3f %.3f\n", ref->acc[0], ref->acc[1], ref->acc[2],
-              ref->gyro[0], ref->gyro[1], ref->gyro[2], ref->att[0], ref->att[1], ref->att[2]);
+  std::printf("live  coop acc %.2e %.2e %.2e gyro %.2e %.2e %.2e att %.3f %.3f %.3f\n", live->acc[0],
+              live->acc[1], live->acc[2], live->gyro[0], live->gyro[1], live->gyro[2], live->att[0],
+              live->att[1], live->att[2]);
+  std::printf("batch coop acc %.2e %.2e %.2e gyro %.2e %.2e %.2e att %.3f %.3f %.3f\n", ref->acc[0],
+              ref->acc[1], ref->acc[2], ref->gyro[0], ref->gyro[1], ref->gyro[2], ref->att[0], ref->att[1],
+              ref->att[2]);
   for (const char* what : {"estimator: aligned at", "estimator: deputy", "evaluate: summary"}) {
     for (const std::string& l : estimator.lines())
       if (l.find(what) != std::string::npos) std::printf("%s\n", l.c_str());
@@ -407,10 +439,13 @@ TEST_F(SwarmRobustness, LiveMatchesBatchMixedVendors) {
     EXPECT_NEAR(live->att[i], ref->att[i], 0.25 * ref->att[i] + 0.005) << "attitude axis " << i;
     EXPECT_NEAR(live->acc[i], ref->acc[i], 0.25 * ref->acc[i] + 2e-4) << "accelerometer bias axis " << i;
     EXPECT_NEAR(live->gyro[i], ref->gyro[i], 0.25 * ref->gyro[i] + 2e-6) << "gyro bias axis " << i;
-    EXPECT_NEAR(live_nocoop->att[i], ref_nocoop->att[i], 0.25 * ref_nocoop->att[i] + 0.005) << "no cooperation, attitude axis " << i;
+    EXPECT_NEAR(live_nocoop->att[i], ref_nocoop->att[i], 0.25 * ref_nocoop->att[i] + 0.005)
+        << "no cooperation, attitude axis " << i;
   }
-  EXPECT_LT(live->att[0], 0.2 * live_nocoop->att[0]) << "heading: cooperation did not remove the magnetometer bias live";
-  EXPECT_LT(ref->att[0], 0.2 * ref_nocoop->att[0]) << "heading: cooperation did not remove the magnetometer bias in batch";
+  EXPECT_LT(live->att[0], 0.2 * live_nocoop->att[0])
+      << "heading: cooperation did not remove the magnetometer bias live";
+  EXPECT_LT(ref->att[0], 0.2 * ref_nocoop->att[0])
+      << "heading: cooperation did not remove the magnetometer bias in batch";
 }
 
 }  // namespace

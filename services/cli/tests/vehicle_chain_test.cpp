@@ -10,16 +10,16 @@
 
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <csignal>
-#include <thread>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
-#include <iterator>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "coopnav/gnss/time.hpp"
@@ -87,7 +87,10 @@ std::vector<TrajectoryRow> read_trajectory(const std::filesystem::path& path) {
   while (std::getline(in, line)) {
     const auto f = split(line, ',');
     if (f.size() < 15) continue;
-    out.push_back({std::stoll(f[0]), f[1], {std::stod(f[2]), std::stod(f[3]), std::stod(f[4])}, std::stod(f[11]),
+    out.push_back({std::stoll(f[0]),
+                   f[1],
+                   {std::stod(f[2]), std::stod(f[3]), std::stod(f[4])},
+                   std::stod(f[11]),
                    std::stod(f[12])});
   }
   return out;
@@ -95,11 +98,13 @@ std::vector<TrajectoryRow> read_trajectory(const std::filesystem::path& path) {
 
 // "sim:START:RATE:ANCHOR": the clock every process of the replay shares, starting lead_s from now.
 std::string shared_clock(std::int64_t start_gps_ns, double rate, double lead_s) {
-  const std::int64_t now_ns =
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  const std::int64_t now_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                  std::chrono::system_clock::now().time_since_epoch())
+                                  .count();
   char r[32];
   std::snprintf(r, sizeof r, "%g", rate);
-  return "sim:" + std::to_string(start_gps_ns) + ":" + r + ":" + std::to_string(now_ns + static_cast<std::int64_t>(lead_s * 1e9));
+  return "sim:" + std::to_string(start_gps_ns) + ":" + r + ":" +
+         std::to_string(now_ns + static_cast<std::int64_t>(lead_s * 1e9));
 }
 
 // The integer after `key` in `line`, -1 when absent.
@@ -117,15 +122,15 @@ double first_imu_tow_s(const std::filesystem::path& path) {
 }
 
 TEST_F(RealVehicle, WalkRecordingThroughTheBusAgainstRtk) {
-  const auto dir = coopnav::testing::data_file(coopnav::testing::shared_data_dir(), "imu_gnss/ublox_icm_walk");
+  const auto dir =
+      coopnav::testing::data_file(coopnav::testing::shared_data_dir(), "imu_gnss/ublox_icm_walk");
   COOPNAV_REQUIRE_DATA(dir, "walk recording (../shared/data/imu_gnss/ublox_icm_walk)");
   const auto rtk = read_rtk(*dir / "gnss_1730_navpvt.csv");
   ASSERT_GT(rtk.size(), 500u);
   const double t0_tow_s = first_imu_tow_s(*dir / "imu_1730_gpst.csv");
   ASSERT_GT(t0_tow_s, 408000.0);
   constexpr double kRate = 8.0;  // 134 s of data in 17 s
-  const std::string clock =
-      shared_clock(gnss::gps_time_from_week_tow(kWeek, t0_tow_s - 1.5), kRate, 4.0);
+  const std::string clock = shared_clock(gnss::gps_time_from_week_tow(kWeek, t0_tow_s - 1.5), kRate, 4.0);
   const std::string domain = "179";
   const auto trajectory = std::filesystem::temp_directory_path() / "coopnav_walk_trajectory.csv";
   std::filesystem::remove(trajectory);
@@ -136,25 +141,45 @@ TEST_F(RealVehicle, WalkRecordingThroughTheBusAgainstRtk) {
   const auto work = std::filesystem::temp_directory_path() / "coopnav_walk_nav";
   std::filesystem::remove_all(work);
   std::filesystem::create_directories(work);
-  const std::string convbin = "convbin -r ubx -n " + (work / "walk.nav").string() + " -d " + work.string() + " " +
-                              (*dir / "gnss_1730.ubx").string() + " >/dev/null 2>&1";
-  if (std::system("command -v convbin >/dev/null 2>&1") != 0) GTEST_SKIP() << "RTKLIB's convbin not installed (apt-get install rtklib)";
+  const std::string convbin = "convbin -r ubx -n " + (work / "walk.nav").string() + " -d " + work.string() +
+                              " " + (*dir / "gnss_1730.ubx").string() + " >/dev/null 2>&1";
+  if (std::system("command -v convbin >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "RTKLIB's convbin not installed (apt-get install rtklib)";
   ASSERT_EQ(std::system(convbin.c_str()), 0) << convbin;
   ASSERT_TRUE(std::filesystem::exists(work / "walk.nav"));
 
   ProcessGroup group;
-  auto& estimator = group.start({kCoopnav, "estimator", "--vehicle", "walker", "--domain", domain, "--clock", clock,
-                                 "--vehicle-config", kSource + "/deploy/vehicles/ublox-icm-walk.yaml", "--align", "sensors",
-                                 "--align-window", "6", "--align-max-spread", "0.5", "--rate", "4", "--trajectory", trajectory.string()},
+  auto& estimator = group.start({kCoopnav,
+                                 "estimator",
+                                 "--vehicle",
+                                 "walker",
+                                 "--domain",
+                                 domain,
+                                 "--clock",
+                                 clock,
+                                 "--vehicle-config",
+                                 kSource + "/deploy/vehicles/ublox-icm-walk.yaml",
+                                 "--align",
+                                 "sensors",
+                                 "--align-window",
+                                 "6",
+                                 "--align-max-spread",
+                                 "0.5",
+                                 "--rate",
+                                 "4",
+                                 "--trajectory",
+                                 trajectory.string()},
                                 "walker/estimator");
   ASSERT_TRUE(estimator.wait_for_line("estimator: walker on", 10s)) << group.report();
-  auto& receiver = group.start({kCoopnav, "gnss", "--vehicle", "walker", "--domain", domain, "--clock", clock, "--source",
-                                "ubx:" + (*dir / "gnss_1730.ubx").string(), "--nav", (work / "walk.nav").string(), "--systems", "GC"},
-                               "walker/gnss");
+  auto& receiver = group.start(
+      {kCoopnav, "gnss", "--vehicle", "walker", "--domain", domain, "--clock", clock, "--source",
+       "ubx:" + (*dir / "gnss_1730.ubx").string(), "--nav", (work / "walk.nav").string(), "--systems", "GC"},
+      "walker/gnss");
   // The recording's IMU mounting (README): roll 180 deg, yaw -90 deg.
-  auto& sensors = group.start({kCoopnav, "sensors", "--vehicle", "walker", "--domain", domain, "--clock", clock, "--source",
-                               "imu-csv:" + (*dir / "imu_1730_gpst.csv").string(), "--imu-mounting-rpy-deg", "180,0,-90"},
-                              "walker/sensors");
+  auto& sensors = group.start(
+      {kCoopnav, "sensors", "--vehicle", "walker", "--domain", domain, "--clock", clock, "--source",
+       "imu-csv:" + (*dir / "imu_1730_gpst.csv").string(), "--imu-mounting-rpy-deg", "180,0,-90"},
+      "walker/sensors");
   EXPECT_EQ(sensors.wait_exit(60s), 0) << group.report();
   EXPECT_EQ(receiver.wait_exit(20s), 0) << group.report();
   std::this_thread::sleep_for(1s);  // the last epochs in flight
@@ -181,7 +206,8 @@ TEST_F(RealVehicle, WalkRecordingThroughTheBusAgainstRtk) {
     if (after == rtk.end() || after == rtk.begin()) continue;
     const auto before = std::prev(after);
     if (after->first - before->first > 300) continue;  // a gap in the reference
-    const double w = static_cast<double>(r.t_gps_ns - before->first * 1'000'000) / 1e6 / static_cast<double>(after->first - before->first);
+    const double w = static_cast<double>(r.t_gps_ns - before->first * 1'000'000) / 1e6 /
+                     static_cast<double>(after->first - before->first);
     const Position ref{before->second.lat_deg + w * (after->second.lat_deg - before->second.lat_deg),
                        before->second.lon_deg + w * (after->second.lon_deg - before->second.lon_deg),
                        before->second.h_m + w * (after->second.h_m - before->second.h_m)};
@@ -197,9 +223,11 @@ TEST_F(RealVehicle, WalkRecordingThroughTheBusAgainstRtk) {
   ASSERT_GT(scored, 200) << rows.size() << " trajectory rows\n" << estimator.output();
   const double rms_h = std::sqrt(sum_h2 / scored), rms_v = std::sqrt(sum_v2 / scored);
   const double sigma_h = std::sqrt(sum_sigma_h2 / scored);
-  std::printf("walk over the bus: %zu nav/state rows (%d aligning), %d scored against RTK: horizontal RMS %.2f m (filter's "
-              "sigma RMS %.2f m), vertical RMS %.2f m\n%s\n%s\n",
-              rows.size(), aligning, scored, rms_h, sigma_h, rms_v, course->c_str(), gnss_line->c_str());
+  std::printf(
+      "walk over the bus: %zu nav/state rows (%d aligning), %d scored against RTK: horizontal RMS %.2f m "
+      "(filter's "
+      "sigma RMS %.2f m), vertical RMS %.2f m\n%s\n%s\n",
+      rows.size(), aligning, scored, rms_h, sigma_h, rms_v, course->c_str(), gnss_line->c_str());
   // The batch tight coupling of the same data (estimator realdata_walk_test): 7.9 m / 4.1 m.
   EXPECT_LT(rms_h, 10.0);
   EXPECT_LT(rms_v, 8.0);
@@ -211,18 +239,21 @@ TEST_F(RealVehicle, MalformedVehicleFileIsRefusedWithTheField) {
   const auto path = std::filesystem::temp_directory_path() / "coopnav_bad_vehicle.yaml";
   std::ofstream(path) << "vehicle: walker\nimu:\n  velocity_random_walk: 1e-3\n";
   ProcessGroup group;
-  auto& estimator = group.start({kCoopnav, "estimator", "--vehicle", "walker", "--domain", "179", "--vehicle-config",
-                                 path.string(), "--align", "sensors"},
+  auto& estimator = group.start({kCoopnav, "estimator", "--vehicle", "walker", "--domain", "179",
+                                 "--vehicle-config", path.string(), "--align", "sensors"},
                                 "estimator");
   EXPECT_EQ(estimator.wait_exit(10s), 2) << group.report();
-  EXPECT_NE(estimator.output().find("imu.velocity_random_walk: unknown field"), std::string::npos) << estimator.output();
-  auto& truth = group.start({kCoopnav, "estimator", "--vehicle", "walker", "--domain", "179", "--vehicle-config",
-                             kSource + "/deploy/vehicles/ublox-icm-walk.yaml", "--align", "truth"},
-                            "estimator-truth");
+  EXPECT_NE(estimator.output().find("imu.velocity_random_walk: unknown field"), std::string::npos)
+      << estimator.output();
+  auto& truth =
+      group.start({kCoopnav, "estimator", "--vehicle", "walker", "--domain", "179", "--vehicle-config",
+                   kSource + "/deploy/vehicles/ublox-icm-walk.yaml", "--align", "truth"},
+                  "estimator-truth");
   EXPECT_EQ(truth.wait_exit(10s), 2) << group.report();
   EXPECT_NE(truth.output().find("needs --align sensors"), std::string::npos) << truth.output();
   // An assisted start from a navigation file that is not there: refused with the reason.
-  const auto ubx = coopnav::testing::data_file(coopnav::testing::shared_data_dir(), "imu_gnss/ublox_icm_walk/gnss_1730.ubx");
+  const auto ubx = coopnav::testing::data_file(coopnav::testing::shared_data_dir(),
+                                               "imu_gnss/ublox_icm_walk/gnss_1730.ubx");
   if (!ubx) GTEST_SKIP() << "the rest needs the walk recording (../shared/data/imu_gnss/ublox_icm_walk)";
   auto& receiver = group.start({kCoopnav, "gnss", "--vehicle", "walker", "--domain", "179", "--source",
                                 "ubx:" + ubx->string(), "--nav", "/nonexistent/brdc.nav"},

@@ -1,5 +1,7 @@
 // A real vehicle's configuration file: the shipped walk vehicle reads into the filter's
 // fields, and every malformed file is refused with the field named.
+#include "vehicle_config.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,7 +11,6 @@
 #include <string>
 
 #include "coopnav/testing/data.hpp"
-#include "vehicle_config.hpp"
 
 namespace coopnav::cli {
 namespace {
@@ -34,7 +35,8 @@ std::string refusal(const std::string& text) {
 }
 
 TEST(VehicleConfig, TheShippedWalkVehicleReadsIntoTheFilter) {
-  const VehicleConfig v = load_vehicle_config(std::string(COOPNAV_SOURCE_DIR) + "/deploy/vehicles/ublox-icm-walk.yaml");
+  const VehicleConfig v =
+      load_vehicle_config(std::string(COOPNAV_SOURCE_DIR) + "/deploy/vehicles/ublox-icm-walk.yaml");
   EXPECT_EQ(v.vehicle, "walker");
   EXPECT_DOUBLE_EQ(v.imu_rate_hz, 152.0);
   EXPECT_DOUBLE_EQ(v.filter.imu.velocity_random_walk_mps_per_sqrt_s, 2.0e-3);
@@ -82,15 +84,22 @@ TEST(VehicleConfig, DefaultsWhereTheFileIsSilent) {
 }
 
 TEST(VehicleConfig, MalformedFilesAreRefusedWithTheField) {
-  EXPECT_NE(refusal(kMinimal + "gnss:\n  elevation_mask: 10\n").find("gnss.elevation_mask: unknown field"), std::string::npos);
-  EXPECT_NE(refusal(kMinimal + "colour: red\n").find("colour: unknown field"), std::string::npos);
-  EXPECT_NE(refusal(kMinimal + "gnss:\n  constellations: [gps, galileo]\n").find("one receiver clock"), std::string::npos);
-  EXPECT_NE(refusal(kMinimal + "gnss:\n  constellations: [glonass]\n").find("gnss.constellations[0]"), std::string::npos);
-  EXPECT_NE(refusal(kMinimal + "alignment:\n  heading: stars\n").find("alignment.heading"), std::string::npos);
-  EXPECT_NE(refusal(kMinimal + "gnss:\n  elevation_mask_deg: 95\n").find("gnss.elevation_mask_deg"), std::string::npos);
-  EXPECT_NE(refusal(kMinimal + "magnetometer:\n  use: false\nalignment:\n  heading: magnetometer\n").find("magnetometer.use is false"),
+  EXPECT_NE(refusal(kMinimal + "gnss:\n  elevation_mask: 10\n").find("gnss.elevation_mask: unknown field"),
             std::string::npos);
-  EXPECT_NE(refusal(kMinimal + "camera:\n  lever_arm_b_m: [1, 2]\n").find("camera.lever_arm_b_m"), std::string::npos);
+  EXPECT_NE(refusal(kMinimal + "colour: red\n").find("colour: unknown field"), std::string::npos);
+  EXPECT_NE(refusal(kMinimal + "gnss:\n  constellations: [gps, galileo]\n").find("one receiver clock"),
+            std::string::npos);
+  EXPECT_NE(refusal(kMinimal + "gnss:\n  constellations: [glonass]\n").find("gnss.constellations[0]"),
+            std::string::npos);
+  EXPECT_NE(refusal(kMinimal + "alignment:\n  heading: stars\n").find("alignment.heading"),
+            std::string::npos);
+  EXPECT_NE(refusal(kMinimal + "gnss:\n  elevation_mask_deg: 95\n").find("gnss.elevation_mask_deg"),
+            std::string::npos);
+  EXPECT_NE(refusal(kMinimal + "magnetometer:\n  use: false\nalignment:\n  heading: magnetometer\n")
+                .find("magnetometer.use is false"),
+            std::string::npos);
+  EXPECT_NE(refusal(kMinimal + "camera:\n  lever_arm_b_m: [1, 2]\n").find("camera.lever_arm_b_m"),
+            std::string::npos);
   EXPECT_NE(refusal("vehicle: v1\n").find("imu: missing"), std::string::npos);
   EXPECT_NE(refusal("imu: {}\n").find("vehicle: missing"), std::string::npos);
   std::string nan = kMinimal;

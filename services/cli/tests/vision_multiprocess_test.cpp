@@ -3,19 +3,17 @@
 // from detections in rendered frames: the vision service searches each frame where the deputy's
 // cdgnss/baseline and the chief's nav/state put it, and the estimator fuses what it publishes.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 #include <regex>
 #include <string>
 #include <thread>
-
-#include <unistd.h>
-
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/videoio.hpp>
 
 #include "coopnav/testing/processes.hpp"
 
@@ -35,13 +33,19 @@ TEST(VisionMultiProcess, LosComesFromDetectionsAndIsFused) {
   if (!coopnav::testing::enter_private_network_namespace(&why))
     std::printf("no private network namespace (%s): isolation by domain id only\n", why.c_str());
   const int domain = 191;
-  const std::int64_t anchor_ns =
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count() +
-      3'000'000'000;
+  const std::int64_t anchor_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                     std::chrono::system_clock::now().time_since_epoch())
+                                     .count() +
+                                 3'000'000'000;
   const std::string clock = "sim:scenario:4:" + std::to_string(anchor_ns);
-  auto service = [&](const std::string& name, const std::string& vehicle, std::vector<std::string> extra = {}) {
-    std::vector<std::string> argv{kCoopnav, name, "--vehicle", vehicle, "--domain", std::to_string(domain),
-                                  "--dds", "cyclone", "--scenario", kScenario, "--clock", clock,
+  auto service = [&](const std::string& name, const std::string& vehicle,
+                     std::vector<std::string> extra = {}) {
+    std::vector<std::string> argv{kCoopnav,     name,
+                                  "--vehicle",  vehicle,
+                                  "--domain",   std::to_string(domain),
+                                  "--dds",      "cyclone",
+                                  "--scenario", kScenario,
+                                  "--clock",    clock,
                                   "--duration", std::to_string(kDuration_s)};
     argv.insert(argv.end(), extra.begin(), extra.end());
     return argv;
@@ -53,21 +57,23 @@ TEST(VisionMultiProcess, LosComesFromDetectionsAndIsFused) {
   auto& estimator = group.start(service("estimator", "chief"), "chief/estimator");
   auto& deputy = group.start(service("gnss", "deputy1"), "deputy1/gnss");
   const auto wall_left = std::chrono::seconds(static_cast<int>(kDuration_s / kRate) + 40);
-  for (ChildProcess* p : {&sensors, &gnss, &vision, &deputy}) EXPECT_EQ(p->wait_exit(wall_left), 0) << group.report();
+  for (ChildProcess* p : {&sensors, &gnss, &vision, &deputy})
+    EXPECT_EQ(p->wait_exit(wall_left), 0) << group.report();
   EXPECT_EQ(estimator.wait_exit(20s), 0) << group.report();
 
   ASSERT_TRUE(vision.wait_for_line("LOS from rendered frames (detector)", 1s)) << vision.output();
   // "vision: chief done: deputy1 N LOS ...; camera: F frames, D detected, pixel error RMS R px"
-  const std::regex done(R"(deputy1 (\d+) LOS.*camera: (\d+) frames, (\d+) detected, pixel error RMS ([0-9.]+) px)");
+  const std::regex done(
+      R"(deputy1 (\d+) LOS.*camera: (\d+) frames, (\d+) detected, pixel error RMS ([0-9.]+) px)");
   std::smatch m;
   const std::string out = vision.output();
   ASSERT_TRUE(std::regex_search(out, m, done)) << out;
   const int published = std::stoi(m[1]), frames = std::stoi(m[2]), detected = std::stoi(m[3]);
   const double rms_px = std::stod(m[4]);
-  EXPECT_GE(frames, 20) << out;              // 1 Hz epochs with a baseline and a nav/state
-  EXPECT_GE(detected, frames - 2) << out;    // the deputy is found in (nearly) every frame
-  EXPECT_EQ(published, detected) << out;     // what is published is what was detected
-  EXPECT_LT(rms_px, 1.0) << out;             // against the rendered truth
+  EXPECT_GE(frames, 20) << out;            // 1 Hz epochs with a baseline and a nav/state
+  EXPECT_GE(detected, frames - 2) << out;  // the deputy is found in (nearly) every frame
+  EXPECT_EQ(published, detected) << out;   // what is published is what was detected
+  EXPECT_LT(rms_px, 1.0) << out;           // against the rendered truth
   // The estimator fused the detections.
   const std::regex fused(R"(estimator: deputy deputy1 fused (\d+))");
   const std::string est = estimator.output();
@@ -77,15 +83,22 @@ TEST(VisionMultiProcess, LosComesFromDetectionsAndIsFused) {
 
 // One short live chain (chief sensors, GNSS + CDGNSS engine, vision, estimator; one deputy's GNSS),
 // each its own process on `domain`; returns the vision and estimator outputs.
-std::pair<std::string, std::string> run_short_chain(int domain, const std::vector<std::string>& vision_extra) {
+std::pair<std::string, std::string> run_short_chain(int domain,
+                                                    const std::vector<std::string>& vision_extra) {
   constexpr double kShort_s = 20.0;
-  const std::int64_t anchor_ns =
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count() +
-      2'000'000'000;
+  const std::int64_t anchor_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                     std::chrono::system_clock::now().time_since_epoch())
+                                     .count() +
+                                 2'000'000'000;
   const std::string clock = "sim:scenario:4:" + std::to_string(anchor_ns);
-  auto service = [&](const std::string& name, const std::string& vehicle, std::vector<std::string> extra = {}) {
-    std::vector<std::string> argv{kCoopnav, name, "--vehicle", vehicle, "--domain", std::to_string(domain),
-                                  "--dds", "cyclone", "--scenario", kScenario, "--clock", clock,
+  auto service = [&](const std::string& name, const std::string& vehicle,
+                     std::vector<std::string> extra = {}) {
+    std::vector<std::string> argv{kCoopnav,     name,
+                                  "--vehicle",  vehicle,
+                                  "--domain",   std::to_string(domain),
+                                  "--dds",      "cyclone",
+                                  "--scenario", kScenario,
+                                  "--clock",    clock,
                                   "--duration", std::to_string(kShort_s)};
     argv.insert(argv.end(), extra.begin(), extra.end());
     return argv;
@@ -97,7 +110,8 @@ std::pair<std::string, std::string> run_short_chain(int domain, const std::vecto
   auto& estimator = group.start(service("estimator", "chief"), "chief/estimator");
   auto& deputy = group.start(service("gnss", "deputy1"), "deputy1/gnss");
   const auto wall_left = std::chrono::seconds(static_cast<int>(kShort_s / kRate) + 30);
-  for (ChildProcess* p : {&sensors, &gnss, &vision, &deputy}) EXPECT_EQ(p->wait_exit(wall_left), 0) << group.report();
+  for (ChildProcess* p : {&sensors, &gnss, &vision, &deputy})
+    EXPECT_EQ(p->wait_exit(wall_left), 0) << group.report();
   EXPECT_EQ(estimator.wait_exit(20s), 0) << group.report();
   return std::make_pair(vision.output(), estimator.output());
 }
@@ -110,7 +124,8 @@ TEST(VisionMultiProcess, ImageFolderFramesGiveLosAndBadFilesAreCounted) {
   std::string why;
   if (!coopnav::testing::enter_private_network_namespace(&why))
     std::printf("no private network namespace (%s): isolation by domain id only\n", why.c_str());
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("coopnav_vision_frames_" + std::to_string(::getpid()));
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("coopnav_vision_frames_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   // 1. Record the rendered views.
   const auto [rec_out, rec_est] = run_short_chain(195, {"--record", dir.string()});
@@ -129,15 +144,16 @@ TEST(VisionMultiProcess, ImageFolderFramesGiveLosAndBadFilesAreCounted) {
   const std::regex done(
       R"(deputy1 (\d+) LOS.*camera: (\d+) frames, (\d+) detected; frames images:\S+ (\d+) read, (\d+) bad .*frame is 4x4.*source: end of stream \(1 unreadable files.*pixel error RMS ([0-9.]+) px against frames.csv truth)");
   ASSERT_TRUE(std::regex_search(out, m, done)) << out;
-  const int published = std::stoi(m[1]), frames = std::stoi(m[2]), detected = std::stoi(m[3]), read = std::stoi(m[4]),
-            bad = std::stoi(m[5]);
+  const int published = std::stoi(m[1]), frames = std::stoi(m[2]), detected = std::stoi(m[3]),
+            read = std::stoi(m[4]), bad = std::stoi(m[5]);
   const double rms_px = std::stod(m[6]);
-  EXPECT_EQ(read, recorded + 1) << out;  // every recorded frame and the small one; the corrupt file is skipped
-  EXPECT_EQ(bad, 1) << out;              // the 4x4 frame
+  EXPECT_EQ(read, recorded + 1)
+      << out;                // every recorded frame and the small one; the corrupt file is skipped
+  EXPECT_EQ(bad, 1) << out;  // the 4x4 frame
   EXPECT_GE(frames, recorded - 2) << out;
   EXPECT_GE(detected, frames - 3) << out;
   EXPECT_EQ(published, detected) << out;
-  EXPECT_LT(rms_px, 1.0) << out;         // against the truth the recording run rendered
+  EXPECT_LT(rms_px, 1.0) << out;  // against the truth the recording run rendered
   ASSERT_TRUE(std::regex_search(est, m, std::regex(R"(estimator: deputy deputy1 fused (\d+))"))) << est;
   EXPECT_GE(std::stoi(m[1]), published / 2) << est;
 }
@@ -149,7 +165,8 @@ TEST(VisionMultiProcess, VideoFileFramesGiveLos) {
   std::string why;
   if (!coopnav::testing::enter_private_network_namespace(&why))
     std::printf("no private network namespace (%s): isolation by domain id only\n", why.c_str());
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("coopnav_vision_video_" + std::to_string(::getpid()));
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("coopnav_vision_video_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   const auto [rec_out, rec_est] = run_short_chain(197, {"--record", (dir / "frames").string()});
   std::smatch m;
@@ -166,7 +183,8 @@ TEST(VisionMultiProcess, VideoFileFramesGiveLos) {
     while (std::getline(index, line)) {
       if (line.empty() || line[0] == '#') continue;
       const auto comma = line.find(',');
-      const cv::Mat gray = cv::imread((dir / "frames" / line.substr(0, comma)).string(), cv::IMREAD_GRAYSCALE);
+      const cv::Mat gray =
+          cv::imread((dir / "frames" / line.substr(0, comma)).string(), cv::IMREAD_GRAYSCALE);
       ASSERT_FALSE(gray.empty()) << line;
       if (!writer.isOpened()) {
         writer.open(video, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 1.0, gray.size(), false);
@@ -183,10 +201,12 @@ TEST(VisionMultiProcess, VideoFileFramesGiveLos) {
   const std::regex done(
       R"(deputy1 (\d+) LOS.*camera: (\d+) frames, (\d+) detected; frames video:\S+ (\d+) read, (\d+) bad.*source: end of stream.*pixel error RMS ([0-9.]+) px against frames.csv truth)");
   ASSERT_TRUE(std::regex_search(out, m, done)) << out;
-  const int published = std::stoi(m[1]), frames = std::stoi(m[2]), detected = std::stoi(m[3]), read = std::stoi(m[4]),
-            bad = std::stoi(m[5]);
-  std::printf("video of %d recorded views (Motion-JPEG): %d frames searched, %d detected, %d LOS, pixel error RMS %s px\n",
-              recorded, frames, detected, published, m[6].str().c_str());
+  const int published = std::stoi(m[1]), frames = std::stoi(m[2]), detected = std::stoi(m[3]),
+            read = std::stoi(m[4]), bad = std::stoi(m[5]);
+  std::printf(
+      "video of %d recorded views (Motion-JPEG): %d frames searched, %d detected, %d LOS, pixel error RMS %s "
+      "px\n",
+      recorded, frames, detected, published, m[6].str().c_str());
   EXPECT_EQ(read, recorded) << out;
   EXPECT_EQ(bad, 0) << out;
   EXPECT_GE(frames, recorded - 2) << out;

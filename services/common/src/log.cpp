@@ -15,9 +15,12 @@ std::mutex g_mutex;  // one line at a time from every thread
 
 const char* to_string(LogLevel l) {
   switch (l) {
-    case LogLevel::info: return "info";
-    case LogLevel::warning: return "warning";
-    case LogLevel::error: return "error";
+    case LogLevel::info:
+      return "info";
+    case LogLevel::warning:
+      return "warning";
+    case LogLevel::error:
+      return "error";
   }
   return "info";
 }
@@ -72,11 +75,21 @@ std::string json_string(std::string_view text) {
       continue;
     }
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
           char buf[8];
@@ -95,14 +108,16 @@ void log(LogLevel level, std::string_view service, std::string_view message) {
   std::FILE* to = level == LogLevel::info ? stdout : stderr;
   std::lock_guard lock(g_mutex);
   if (g_format.load() == LogFormat::json) {
-    const auto unix_ns =
-        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
-    const std::string line = "{\"unix_ns\":" + std::to_string(unix_ns) + ",\"service\":" + json_string(service) +
-                             ",\"level\":\"" + to_string(level) + "\",\"msg\":" + json_string(message) + "}\n";
+    const auto unix_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                             std::chrono::system_clock::now().time_since_epoch())
+                             .count();
+    const std::string line = "{\"unix_ns\":" + std::to_string(unix_ns) +
+                             ",\"service\":" + json_string(service) + ",\"level\":\"" + to_string(level) +
+                             "\",\"msg\":" + json_string(message) + "}\n";
     std::fwrite(line.data(), 1, line.size(), to);
   } else {
-    std::fprintf(to, "%.*s: %.*s\n", static_cast<int>(service.size()), service.data(), static_cast<int>(message.size()),
-                 message.data());
+    std::fprintf(to, "%.*s: %.*s\n", static_cast<int>(service.size()), service.data(),
+                 static_cast<int>(message.size()), message.data());
   }
   std::fflush(to);
 }

@@ -11,27 +11,42 @@ namespace {
 
 v1::Constellation to_v1(gnss::Constellation c) {
   switch (c) {
-    case gnss::Constellation::gps: return v1::CONSTELLATION_GPS;
-    case gnss::Constellation::glonass: return v1::CONSTELLATION_GLONASS;
-    case gnss::Constellation::galileo: return v1::CONSTELLATION_GALILEO;
-    case gnss::Constellation::beidou: return v1::CONSTELLATION_BEIDOU;
-    case gnss::Constellation::qzss: return v1::CONSTELLATION_QZSS;
-    case gnss::Constellation::sbas: return v1::CONSTELLATION_SBAS;
-    case gnss::Constellation::irnss: return v1::CONSTELLATION_IRNSS;
+    case gnss::Constellation::gps:
+      return v1::CONSTELLATION_GPS;
+    case gnss::Constellation::glonass:
+      return v1::CONSTELLATION_GLONASS;
+    case gnss::Constellation::galileo:
+      return v1::CONSTELLATION_GALILEO;
+    case gnss::Constellation::beidou:
+      return v1::CONSTELLATION_BEIDOU;
+    case gnss::Constellation::qzss:
+      return v1::CONSTELLATION_QZSS;
+    case gnss::Constellation::sbas:
+      return v1::CONSTELLATION_SBAS;
+    case gnss::Constellation::irnss:
+      return v1::CONSTELLATION_IRNSS;
   }
   return v1::CONSTELLATION_UNSPECIFIED;
 }
 
 std::optional<gnss::Constellation> from_v1(v1::Constellation c) {
   switch (c) {
-    case v1::CONSTELLATION_GPS: return gnss::Constellation::gps;
-    case v1::CONSTELLATION_GLONASS: return gnss::Constellation::glonass;
-    case v1::CONSTELLATION_GALILEO: return gnss::Constellation::galileo;
-    case v1::CONSTELLATION_BEIDOU: return gnss::Constellation::beidou;
-    case v1::CONSTELLATION_QZSS: return gnss::Constellation::qzss;
-    case v1::CONSTELLATION_SBAS: return gnss::Constellation::sbas;
-    case v1::CONSTELLATION_IRNSS: return gnss::Constellation::irnss;
-    default: return std::nullopt;
+    case v1::CONSTELLATION_GPS:
+      return gnss::Constellation::gps;
+    case v1::CONSTELLATION_GLONASS:
+      return gnss::Constellation::glonass;
+    case v1::CONSTELLATION_GALILEO:
+      return gnss::Constellation::galileo;
+    case v1::CONSTELLATION_BEIDOU:
+      return gnss::Constellation::beidou;
+    case v1::CONSTELLATION_QZSS:
+      return gnss::Constellation::qzss;
+    case v1::CONSTELLATION_SBAS:
+      return gnss::Constellation::sbas;
+    case v1::CONSTELLATION_IRNSS:
+      return gnss::Constellation::irnss;
+    default:
+      return std::nullopt;
   }
 }
 
@@ -70,7 +85,8 @@ void to_message(const gnss::ObservationEpoch& e, v1::GnssRawEpoch& out) {
   }
 }
 
-std::optional<gnss::ObservationEpoch> from_message(const v1::GnssRawEpoch& m, RawRejects& rejects, std::string* why) {
+std::optional<gnss::ObservationEpoch> from_message(const v1::GnssRawEpoch& m, RawRejects& rejects,
+                                                   std::string* why) {
   auto fail = [&](const char* what) -> std::optional<gnss::ObservationEpoch> {
     if (why) *why = what;
     return std::nullopt;
@@ -92,8 +108,8 @@ std::optional<gnss::ObservationEpoch> from_message(const v1::GnssRawEpoch& m, Ra
     s.satellite = {*system, prn};
     bool any = false;
     for (const auto& o : so.signals()) {
-      if (o.frequency_slot() >= static_cast<std::uint32_t>(gnss::kSignalSlots) || o.rtklib_code() == 0 || o.rtklib_code() > 255 ||
-          !s.signals[o.frequency_slot()].empty()) {
+      if (o.frequency_slot() >= static_cast<std::uint32_t>(gnss::kSignalSlots) || o.rtklib_code() == 0 ||
+          o.rtklib_code() > 255 || !s.signals[o.frequency_slot()].empty()) {
         ++rejects.signals;
         continue;
       }
@@ -103,13 +119,17 @@ std::optional<gnss::ObservationEpoch> from_message(const v1::GnssRawEpoch& m, Ra
       sig.carrier_phase_cycles = o.carrier_phase_cycles();
       sig.doppler_hz = static_cast<float>(o.doppler_hz());
       const double cn0 = o.cn0_dbhz();
-      sig.cn0_millidbhz = std::isfinite(cn0) && cn0 > 0.0 && cn0 < 65.0 ? static_cast<std::uint16_t>(std::lround(cn0 * 1000.0)) : 0;
+      sig.cn0_millidbhz = std::isfinite(cn0) && cn0 > 0.0 && cn0 < 65.0
+                              ? static_cast<std::uint16_t>(std::lround(cn0 * 1000.0))
+                              : 0;
       sig.loss_of_lock = static_cast<std::uint8_t>(o.loss_of_lock() & 0x3u);
       sig.lock_time_s = std::isfinite(o.lock_time_s()) ? o.lock_time_s() : 0.0;
       any = true;
     }
-    if (any) e.satellites.push_back(s);
-    else ++rejects.satellites;
+    if (any)
+      e.satellites.push_back(s);
+    else
+      ++rejects.satellites;
   }
   return e;
 }
@@ -201,13 +221,20 @@ void to_message(const gnss::IonosphereUtc& p, v1::GnssEphemeris& out) {
 
 std::string ionosphere_utc_key(gnss::Constellation c) {
   switch (c) {
-    case gnss::Constellation::gps: return "iono/GPS";
-    case gnss::Constellation::galileo: return "iono/GAL";
-    case gnss::Constellation::qzss: return "iono/QZS";
-    case gnss::Constellation::beidou: return "iono/BDS";
-    case gnss::Constellation::irnss: return "iono/IRN";
-    case gnss::Constellation::glonass: return "iono/GLO";
-    case gnss::Constellation::sbas: return "iono/SBS";
+    case gnss::Constellation::gps:
+      return "iono/GPS";
+    case gnss::Constellation::galileo:
+      return "iono/GAL";
+    case gnss::Constellation::qzss:
+      return "iono/QZS";
+    case gnss::Constellation::beidou:
+      return "iono/BDS";
+    case gnss::Constellation::irnss:
+      return "iono/IRN";
+    case gnss::Constellation::glonass:
+      return "iono/GLO";
+    case gnss::Constellation::sbas:
+      return "iono/SBS";
   }
   return "iono/?";
 }
@@ -220,7 +247,8 @@ std::optional<gnss::IonosphereUtc> ionosphere_utc_from_message(const v1::GnssEph
   if (!m.has_iono_utc()) return fail("not ionosphere/UTC parameters");
   const auto& o = m.iono_utc();
   const auto system = from_v1(o.constellation());
-  if (!system || gnss::ionosphere_parameter_count(*system) == 0) return fail("constellation without ionosphere/UTC parameters");
+  if (!system || gnss::ionosphere_parameter_count(*system) == 0)
+    return fail("constellation without ionosphere/UTC parameters");
   gnss::IonosphereUtc p;
   p.constellation = *system;
   if (static_cast<std::size_t>(o.ionosphere_size()) > gnss::ionosphere_parameter_count(*system) ||
@@ -254,16 +282,35 @@ std::optional<gnss::Ephemeris> from_message(const v1::GnssEphemeris& m, std::str
   if (m.has_kepler()) {
     const auto& o = m.kepler();
     if (*system == gnss::Constellation::glonass) return fail("Keplerian orbit for a GLONASS satellite");
-    if (!finite({o.semi_major_axis_m(), o.eccentricity(), o.inclination_rad(), o.right_ascension_rad(),
-                 o.argument_of_perigee_rad(), o.mean_anomaly_rad(), o.mean_motion_correction_radps(),
-                 o.right_ascension_rate_radps(), o.inclination_rate_radps(), o.crc_m(), o.crs_m(), o.cuc_rad(), o.cus_rad(),
-                 o.cic_rad(), o.cis_rad(), o.toe_of_week_s(), o.fit_interval_h(), o.clock_bias_s(), o.clock_drift_sps(),
-                 o.clock_drift_rate_sps2(), o.semi_major_axis_rate_mps(), o.mean_motion_rate_radps2()}))
+    if (!finite({o.semi_major_axis_m(),
+                 o.eccentricity(),
+                 o.inclination_rad(),
+                 o.right_ascension_rad(),
+                 o.argument_of_perigee_rad(),
+                 o.mean_anomaly_rad(),
+                 o.mean_motion_correction_radps(),
+                 o.right_ascension_rate_radps(),
+                 o.inclination_rate_radps(),
+                 o.crc_m(),
+                 o.crs_m(),
+                 o.cuc_rad(),
+                 o.cus_rad(),
+                 o.cic_rad(),
+                 o.cis_rad(),
+                 o.toe_of_week_s(),
+                 o.fit_interval_h(),
+                 o.clock_bias_s(),
+                 o.clock_drift_sps(),
+                 o.clock_drift_rate_sps2(),
+                 o.semi_major_axis_rate_mps(),
+                 o.mean_motion_rate_radps2()}))
       return fail("non-finite orbital element");
     // Navigation satellites orbit between 20 000 and 45 000 km from the Earth's centre.
-    if (o.semi_major_axis_m() < 2.0e7 || o.semi_major_axis_m() > 4.5e7 || o.eccentricity() < 0.0 || o.eccentricity() >= 0.1)
+    if (o.semi_major_axis_m() < 2.0e7 || o.semi_major_axis_m() > 4.5e7 || o.eccentricity() < 0.0 ||
+        o.eccentricity() >= 0.1)
       return fail("orbit outside the navigation constellations");
-    if (o.toe_gps_ns() <= 0 || o.toc_gps_ns() <= 0 || o.group_delay_s_size() > 6) return fail("no reference time");
+    if (o.toe_gps_ns() <= 0 || o.toc_gps_ns() <= 0 || o.group_delay_s_size() > 6)
+      return fail("no reference time");
     gnss::KeplerEphemeris k;
     k.satellite = {*system, prn};
     k.iode = o.iode();
@@ -306,7 +353,8 @@ std::optional<gnss::Ephemeris> from_message(const v1::GnssEphemeris& m, std::str
   }
   const auto& o = m.glonass();
   if (*system != gnss::Constellation::glonass) return fail("state-vector orbit for a non-GLONASS satellite");
-  if (o.frequency_channel() < -7 || o.frequency_channel() > 6) return fail("GLONASS frequency channel out of range");
+  if (o.frequency_channel() < -7 || o.frequency_channel() > 6)
+    return fail("GLONASS frequency channel out of range");
   auto get3 = [](const v1::Vector3& v) { return std::array<double, 3>{v.x(), v.y(), v.z()}; };
   gnss::GlonassEphemeris g;
   g.satellite = {*system, prn};
@@ -324,8 +372,9 @@ std::optional<gnss::Ephemeris> from_message(const v1::GnssEphemeris& m, std::str
   g.relative_frequency_bias = o.relative_frequency_bias();
   g.l1_l2_delay_s = o.l1_l2_delay_s();
   const double r = std::hypot(g.r_ecef_m[0], g.r_ecef_m[1], g.r_ecef_m[2]);
-  if (!finite({g.r_ecef_m[0], g.r_ecef_m[1], g.r_ecef_m[2], g.v_ecef_mps[0], g.v_ecef_mps[1], g.v_ecef_mps[2], g.a_ecef_mps2[0],
-               g.a_ecef_mps2[1], g.a_ecef_mps2[2], g.clock_bias_s, g.relative_frequency_bias, g.l1_l2_delay_s}) ||
+  if (!finite({g.r_ecef_m[0], g.r_ecef_m[1], g.r_ecef_m[2], g.v_ecef_mps[0], g.v_ecef_mps[1], g.v_ecef_mps[2],
+               g.a_ecef_mps2[0], g.a_ecef_mps2[1], g.a_ecef_mps2[2], g.clock_bias_s,
+               g.relative_frequency_bias, g.l1_l2_delay_s}) ||
       r < 2.0e7 || r > 3.0e7 || g.toe_gps_ns <= 0)
     return fail("GLONASS state outside the constellation");
   return g;

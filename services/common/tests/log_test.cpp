@@ -1,7 +1,7 @@
 // The services' log: text as operators read it, JSON lines that a parser accepts whatever the text.
-#include <gtest/gtest.h>
-
 #include "coopnav/services/log.hpp"
+
+#include <gtest/gtest.h>
 
 namespace coopnav::services {
 namespace {
@@ -29,8 +29,9 @@ TEST(ServiceLog, JsonLineCarriesServiceLevelAndMessage) {
   const std::string line = ::testing::internal::GetCapturedStdout();
   set_log_format(LogFormat::text);
   EXPECT_EQ(line.rfind("{\"unix_ns\":", 0), 0u) << line;
-  EXPECT_NE(line.find(",\"service\":\"estimator\",\"level\":\"info\",\"msg\":\"aligned at t=\\\"1.0\\\" s\"}\n"),
-            std::string::npos)
+  EXPECT_NE(
+      line.find(",\"service\":\"estimator\",\"level\":\"info\",\"msg\":\"aligned at t=\\\"1.0\\\" s\"}\n"),
+      std::string::npos)
       << line;
   ::testing::internal::CaptureStdout();
   log_info("estimator", "aligned");

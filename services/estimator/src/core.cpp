@@ -42,9 +42,9 @@ estimator::InitialSigmas sigmas_of(const estimator::NavState& x, const estimator
   auto sd = [&P](int i) { return std::sqrt(std::max(0.0, P(i, i))); };
   const auto r = estimator::earth::radii_of_curvature(x.lat_rad);
   estimator::InitialSigmas s;
-  s.position_ned_m = Eigen::Vector3d(sd(ei::kPosition) * (r.meridian_m + x.height_m),
-                                     sd(ei::kPosition + 1) * (r.transverse_m + x.height_m) * std::cos(x.lat_rad),
-                                     sd(ei::kPosition + 2));
+  s.position_ned_m = Eigen::Vector3d(
+      sd(ei::kPosition) * (r.meridian_m + x.height_m),
+      sd(ei::kPosition + 1) * (r.transverse_m + x.height_m) * std::cos(x.lat_rad), sd(ei::kPosition + 2));
   for (int i = 0; i < 3; ++i) {
     s.velocity_ned_mps[i] = sd(ei::kVelocity + i);
     s.attitude_rad[i] = sd(ei::kAttitude + i);
@@ -76,21 +76,30 @@ struct CoopPartial {
 
 std::string_view to_string(Phase p) {
   switch (p) {
-    case Phase::waiting_for_imu: return "waiting_for_imu";
-    case Phase::levelling: return "levelling";
-    case Phase::aligning: return "aligning";
-    case Phase::navigating: return "navigating";
-    case Phase::stalled: return "stalled";
+    case Phase::waiting_for_imu:
+      return "waiting_for_imu";
+    case Phase::levelling:
+      return "levelling";
+    case Phase::aligning:
+      return "aligning";
+    case Phase::navigating:
+      return "navigating";
+    case Phase::stalled:
+      return "stalled";
   }
   return "?";
 }
 
 const char* to_string(HeadingSource h) {
   switch (h) {
-    case HeadingSource::automatic: return "auto";
-    case HeadingSource::cooperative: return "cooperative";
-    case HeadingSource::magnetometer: return "magnetometer";
-    case HeadingSource::course: return "course";
+    case HeadingSource::automatic:
+      return "auto";
+    case HeadingSource::cooperative:
+      return "cooperative";
+    case HeadingSource::magnetometer:
+      return "magnetometer";
+    case HeadingSource::course:
+      return "course";
   }
   return "?";
 }
@@ -168,7 +177,8 @@ struct EstimatorCore::Impl {
 
   void set_phase(Phase p, std::int64_t t_ns) {
     if (p == phase) return;
-    events.push_back(std::string("phase ") + std::string(to_string(phase)) + " -> " + std::string(to_string(p)));
+    events.push_back(std::string("phase ") + std::string(to_string(phase)) + " -> " +
+                     std::string(to_string(p)));
     phase = p;
     phase_since_ns = t_ns;
   }
@@ -181,9 +191,9 @@ struct EstimatorCore::Impl {
     rejected.add("estimator.invalid_sample");
     int& n = invalid_notes[topic];
     if (++n > 5) return;
-    events.push_back(printf_string("aligning: %s sample at t=%.3f s %s, left out (counted as invalid_sample)%s",
-                                   topic.c_str(), since_start_s(t_ns), what,
-                                   n == 5 ? "; no more of these are printed" : ""));
+    events.push_back(printf_string(
+        "aligning: %s sample at t=%.3f s %s, left out (counted as invalid_sample)%s", topic.c_str(),
+        since_start_s(t_ns), what, n == 5 ? "; no more of these are printed" : ""));
   }
 
   void complete(const std::pair<std::int64_t, std::string>& key) {
@@ -204,7 +214,8 @@ struct EstimatorCore::Impl {
   }
 
   // Satellite positions at transmission for a receiver near r_rx (light time and Sagnac).
-  std::vector<estimator::PseudorangeObs> simulated_pseudoranges(const SimulatedEpoch& e, const Eigen::Vector3d& r_rx) {
+  std::vector<estimator::PseudorangeObs> simulated_pseudoranges(const SimulatedEpoch& e,
+                                                                const Eigen::Vector3d& r_rx) {
     std::vector<estimator::PseudorangeObs> out;
     constexpr double kNominalTau_s = 0.075;
     for (const SimulatedPseudorange& s : e.satellites) {
@@ -222,7 +233,8 @@ struct EstimatorCore::Impl {
       Eigen::Vector3d r_tx = sat->r_ecef_m;
       for (int it = 0; it < 3; ++it) {
         r_tx = sat->r_ecef_m + sat->v_ecef_mps * (kNominalTau_s - tau_s);
-        const Eigen::Vector3d r_rot = Eigen::AngleAxisd(-kOmegaEarth_radps * tau_s, Eigen::Vector3d::UnitZ()) * r_tx;
+        const Eigen::Vector3d r_rot =
+            Eigen::AngleAxisd(-kOmegaEarth_radps * tau_s, Eigen::Vector3d::UnitZ()) * r_tx;
         tau_s = (r_rot - r_rx).norm() / kLight_mps;
       }
       estimator::PseudorangeObs o;
@@ -242,7 +254,8 @@ struct EstimatorCore::Impl {
                                                                const Eigen::Vector3d& r_rx_ecef_m) {
     std::vector<estimator::PseudorangeObs> out;
     const gnss::CodeObservableRejects before = code_rejects;
-    for (const gnss::CodeObservable& c : gnss::code_observables(e, bus_nav, r_rx_ecef_m, config.code, code_rejects)) {
+    for (const gnss::CodeObservable& c :
+         gnss::code_observables(e, bus_nav, r_rx_ecef_m, config.code, code_rejects)) {
       estimator::PseudorangeObs o;
       o.sat_id = static_cast<int>(c.satellite.system) * 100 + c.satellite.prn;
       o.r_sat_ecef_m = c.r_sat_ecef_m;
@@ -308,22 +321,27 @@ std::optional<std::vector<estimator::ImuSample>> EstimatorCore::Impl::align(std:
     while (!fixes.empty() && fixes.front().t_gps_ns < from_ns) fixes.pop_front();
     while (!epochs.empty() && epochs.front().t_gps_ns < from_ns) epochs.pop_front();
     while (!simulated.empty() && simulated.front().t_gps_ns < from_ns) simulated.pop_front();
-    std::sort(coop_ready.begin(), coop_ready.end(), [](const auto& a, const auto& b) { return a.t_gps_ns < b.t_gps_ns; });
+    std::sort(coop_ready.begin(), coop_ready.end(),
+              [](const auto& a, const auto& b) { return a.t_gps_ns < b.t_gps_ns; });
     while (!coop_ready.empty() && coop_ready.front().t_gps_ns < from_ns) coop_ready.pop_front();
     std::deque<MagInput> kept;
     for (auto& g : mags) {
       if (g.t_gps_ns < from_ns) continue;
       const bool finite = g.has_heading ? std::isfinite(g.heading_rad) && std::isfinite(g.heading_sigma_rad)
                                         : g.field_b_nt.allFinite();
-      if (!finite) note_invalid("mag", g.t_gps_ns, "non-finite");
-      else kept.push_back(g);
+      if (!finite)
+        note_invalid("mag", g.t_gps_ns, "non-finite");
+      else
+        kept.push_back(g);
     }
     mags.swap(kept);
   }
   // After a stall the phase stays `stalled` (vehicle/status: degraded) until the filter runs again.
   if (phase != Phase::stalled) {
-    if (imu_window.empty()) set_phase(Phase::waiting_for_imu, now_ns);
-    else if (!alignment.coarse) set_phase(Phase::levelling, now_ns);
+    if (imu_window.empty())
+      set_phase(Phase::waiting_for_imu, now_ns);
+    else if (!alignment.coarse)
+      set_phase(Phase::levelling, now_ns);
   }
   if (last_imu_ns >= next_attempt_ns || imu_window.empty()) {
     next_attempt_ns = last_imu_ns + 500'000'000;  // every 0.5 s of sample time
@@ -346,7 +364,8 @@ std::optional<std::vector<estimator::ImuSample>> EstimatorCore::Impl::align(std:
         config.align.coop_wait_s > 0.0 &&
         (coarse_since_ns == 0 || seconds(now_ns - coarse_since_ns) < config.align.coop_wait_s);
     alignment = detail::align_from_sensors(
-        config, detail::AlignmentInputs{imu_window, fixes, any_fix, mags, coop_ready, pairs_missing && within_coop_wait});
+        config, detail::AlignmentInputs{imu_window, fixes, any_fix, mags, coop_ready,
+                                        pairs_missing && within_coop_wait});
     if (alignment.coarse && coarse_since_ns == 0) coarse_since_ns = now_ns;
   }
   if (alignment.coarse && phase != Phase::stalled) set_phase(Phase::aligning, now_ns);
@@ -365,11 +384,11 @@ std::optional<std::vector<estimator::ImuSample>> EstimatorCore::Impl::align(std:
       last_wait_log_ns = now_ns;
       events.push_back("aligning from sensors: waiting: " + alignment.waiting);
     }
-    if (config.align.timeout_s > 0 && align_started_ns > 0 && seconds(now_ns - align_started_ns) > config.align.timeout_s &&
-        !timed_out) {
+    if (config.align.timeout_s > 0 && align_started_ns > 0 &&
+        seconds(now_ns - align_started_ns) > config.align.timeout_s && !timed_out) {
       timed_out = true;
-      events.push_back(printf_string("alignment from sensors timed out after %.0f s: %s", config.align.timeout_s,
-                                     alignment.waiting.c_str()));
+      events.push_back(printf_string("alignment from sensors timed out after %.0f s: %s",
+                                     config.align.timeout_s, alignment.waiting.c_str()));
     }
     return std::nullopt;
   }
@@ -379,12 +398,14 @@ std::optional<std::vector<estimator::ImuSample>> EstimatorCore::Impl::align(std:
   // The window after the alignment epoch is propagated now; before it, it never reaches the filter.
   std::vector<estimator::ImuSample> after;
   for (const auto& x : imu_window) {
-    if (x.t_gps_ns > init_ns) after.push_back(x);
-    else rejected.add("estimator.stale_imu");
+    if (x.t_gps_ns > init_ns)
+      after.push_back(x);
+    else
+      rejected.add("estimator.stale_imu");
   }
   imu_window.clear();
-  events.push_back(printf_string("aligned at t=%.2f s from sensors after %.1f s of waiting", since_start_s(init_ns),
-                                 seconds(now_ns - align_started_ns)));
+  events.push_back(printf_string("aligned at t=%.2f s from sensors after %.1f s of waiting",
+                                 since_start_s(init_ns), seconds(now_ns - align_started_ns)));
   for (const auto& l : alignment.report) events.push_back(l);
   set_phase(course_pending ? Phase::aligning : Phase::navigating, now_ns);
   return after;
@@ -396,16 +417,18 @@ NavOutput EstimatorCore::Impl::nav_output(std::int64_t t_ns) const {
   o.aligning = course_pending;
   o.x = filter.state();
   o.error_variances = filter.covariance().diagonal();
-  const double interval_s = config.filter.cooperative_interval_s > 0 ? config.filter.cooperative_interval_s : 1.0;
+  const double interval_s =
+      config.filter.cooperative_interval_s > 0 ? config.filter.cooperative_interval_s : 1.0;
   for (const auto& d : filter.deputies()) {
-    if (d.last_fused_t_gps_ns > 0 && seconds(t_ns - d.last_fused_t_gps_ns) <= config.deputy_window_s + interval_s)
+    if (d.last_fused_t_gps_ns > 0 &&
+        seconds(t_ns - d.last_fused_t_gps_ns) <= config.deputy_window_s + interval_s)
       o.deputies_used.push_back(d.deputy_id);
   }
   return o;
 }
 
-void EstimatorCore::Impl::propagate_and_update(const std::vector<estimator::ImuSample>& samples, std::int64_t now_ns,
-                                               std::vector<NavOutput>& out) {
+void EstimatorCore::Impl::propagate_and_update(const std::vector<estimator::ImuSample>& samples,
+                                               std::int64_t now_ns, std::vector<NavOutput>& out) {
   for (std::size_t k = 0; k < samples.size(); ++k) {
     const estimator::ImuSample& sample = samples[k];
     const std::int64_t t_ns = sample.t_gps_ns;
@@ -419,10 +442,11 @@ void EstimatorCore::Impl::propagate_and_update(const std::vector<estimator::ImuS
       // the IMU stream stopped, and the samples in between are gone. Propagating over it would be
       // a guess; the filter aligns again as at the start.
       ++realignments;
-      events.push_back(printf_string("IMU gap of %.1f s at t=%.2f s, beyond the filter's %.1f s: aligning again (%s)",
-                                     seconds(t_ns - filter.state().t_gps_ns), since_start_s(t_ns),
-                                     seconds(config.filter.max_imu_interval_ns),
-                                     config.initial_state ? "from the given initial state" : "from sensors"));
+      events.push_back(
+          printf_string("IMU gap of %.1f s at t=%.2f s, beyond the filter's %.1f s: aligning again (%s)",
+                        seconds(t_ns - filter.state().t_gps_ns), since_start_s(t_ns),
+                        seconds(config.filter.max_imu_interval_ns),
+                        config.initial_state ? "from the given initial state" : "from sensors"));
       set_phase(Phase::stalled, now_ns);
       initialized = false;
       course_pending = false;
@@ -454,8 +478,10 @@ void EstimatorCore::Impl::propagate_and_update(const std::vector<estimator::ImuS
     if (course_pending) {
       // The heading from where the vehicle goes, once its speed has held for a second.
       const estimator::NavState& s = filter.state();
-      if (s.v_ned_mps.head<2>().norm() < config.course_min_speed_mps) moving_since_ns = 0;
-      else if (moving_since_ns == 0) moving_since_ns = t_ns;
+      if (s.v_ned_mps.head<2>().norm() < config.course_min_speed_mps)
+        moving_since_ns = 0;
+      else if (moving_since_ns == 0)
+        moving_since_ns = t_ns;
       if (moving_since_ns > 0 && t_ns - moving_since_ns >= 1'000'000'000) {
         const estimator::ErrorCovariance& P = filter.covariance();
         const estimator::CourseHeading ch =
@@ -470,21 +496,23 @@ void EstimatorCore::Impl::propagate_and_update(const std::vector<estimator::ImuS
           filter.initialize(x, sg);
           init_ns = x.t_gps_ns;  // measurements stamped before it are outside the new filter's history
           course_pending = false;
-          events.push_back(printf_string("heading from the course over ground at t=%.2f s: %.2f deg, sigma %.2f deg "
-                                         "(speed %.2f m/s, the filter's heading was %.2f deg)",
-                                         since_start_s(t_ns), ch.heading_rad / kDeg, ch.sigma_rad / kDeg, ch.speed_mps,
-                                         e.x() / kDeg));
+          events.push_back(printf_string(
+              "heading from the course over ground at t=%.2f s: %.2f deg, sigma %.2f deg "
+              "(speed %.2f m/s, the filter's heading was %.2f deg)",
+              since_start_s(t_ns), ch.heading_rad / kDeg, ch.sigma_rad / kDeg, ch.speed_mps, e.x() / kDeg));
           set_phase(Phase::navigating, now_ns);
         }
       }
     }
     while (!mags.empty() && mags.front().t_gps_ns <= t_ns) {
       const MagInput& g = mags.front();
-      if (g.has_heading && g.t_gps_ns > init_ns) filter.update_magnetometer_heading(g.t_gps_ns, g.heading_rad, g.heading_sigma_rad);
+      if (g.has_heading && g.t_gps_ns > init_ns)
+        filter.update_magnetometer_heading(g.t_gps_ns, g.heading_rad, g.heading_sigma_rad);
       mags.pop_front();
     }
     // Cooperative pairs are older than the IMU by the pairing waits: applied at their own stamp.
-    std::sort(coop_ready.begin(), coop_ready.end(), [](const auto& a, const auto& b) { return a.t_gps_ns < b.t_gps_ns; });
+    std::sort(coop_ready.begin(), coop_ready.end(),
+              [](const auto& a, const auto& b) { return a.t_gps_ns < b.t_gps_ns; });
     while (!coop_ready.empty() && coop_ready.front().t_gps_ns <= t_ns) {
       if (coop_ready.front().t_gps_ns > init_ns) {
         const auto outcome = filter.update_cooperative(coop_ready.front());
@@ -580,7 +608,8 @@ std::vector<NavOutput> EstimatorCore::Impl::step_once(std::int64_t now_gps_ns) {
   // Halves that found no partner within the filter's history are counted and dropped.
   // (on the run clock until the first IMU sample, so that a vehicle without IMU keeps no backlog)
   const std::int64_t pairing_ref_ns = s.last_imu_ns > 0 ? s.last_imu_ns : now_gps_ns;
-  while (!s.partial.empty() && s.partial.begin()->first.first * 1'000'000 < pairing_ref_ns - s.config.pairing_horizon_ns) {
+  while (!s.partial.empty() &&
+         s.partial.begin()->first.first * 1'000'000 < pairing_ref_ns - s.config.pairing_horizon_ns) {
     s.rejected.add("estimator.unpaired_cooperative");
     s.partial.erase(s.partial.begin());
   }
@@ -609,7 +638,8 @@ std::vector<NavOutput> EstimatorCore::Impl::step_once(std::int64_t now_gps_ns) {
         return out;
       }
       s.initialize(given->first, given->second);
-      s.events.push_back(printf_string("aligned at t=%.2f s from the given initial state", s.since_start_s(s.init_ns)));
+      s.events.push_back(
+          printf_string("aligned at t=%.2f s from the given initial state", s.since_start_s(s.init_ns)));
       s.set_phase(Phase::navigating, now_gps_ns);
       samples.swap(s.imu_batch);
     } else {

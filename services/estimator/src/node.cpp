@@ -22,8 +22,8 @@ namespace coopnav::estimator_service {
 namespace {
 
 // nav/state's covariance labels, in the error-state order.
-constexpr const char* kErrorStateLabels[] = {"dlat",  "dlon",  "dh",    "dvn",   "dve",   "dvd",
-                                             "rho_n", "rho_e", "rho_d", "dba_x", "dba_y", "dba_z",
+constexpr const char* kErrorStateLabels[] = {"dlat",  "dlon",  "dh",    "dvn",        "dve",        "dvd",
+                                             "rho_n", "rho_e", "rho_d", "dba_x",      "dba_y",      "dba_z",
                                              "dbg_x", "dbg_y", "dbg_z", "clock_bias", "clock_drift"};
 static_assert(std::size(kErrorStateLabels) == estimator::kErrorStateDim);
 
@@ -84,7 +84,8 @@ FixInput to_core(const v1::GnssFix& m) {
   for (const auto& c : m.clocks()) {
     if (c.constellation() != v1::CONSTELLATION_GPS || !std::isfinite(c.bias_m())) continue;
     f.gps_clock_bias_m = c.bias_m();
-    if (c.bias_sigma_m() > 0.0 && std::isfinite(c.bias_sigma_m())) f.gps_clock_bias_sigma_m = c.bias_sigma_m();
+    if (c.bias_sigma_m() > 0.0 && std::isfinite(c.bias_sigma_m()))
+      f.gps_clock_bias_sigma_m = c.bias_sigma_m();
   }
   f.clock_drift_mps = m.clock_drift_mps();
   return f;
@@ -98,7 +99,8 @@ SimulatedEpoch to_simulated(const v1::GnssRawEpoch& e) {
       ++out.unusable;
       continue;
     }
-    out.satellites.push_back(SimulatedPseudorange{static_cast<int>(s.satellite().prn()), s.signals(0).pseudorange_m(),
+    out.satellites.push_back(SimulatedPseudorange{static_cast<int>(s.satellite().prn()),
+                                                  s.signals(0).pseudorange_m(),
                                                   s.signals(0).pseudorange_sigma_m()});
   }
   return out;
@@ -139,14 +141,22 @@ constexpr std::pair<bus::DropReason, const char*> kBusReasons[] = {
 
 std::uint64_t count_of(const bus::TopicCounters& c, bus::DropReason r) {
   switch (r) {
-    case bus::DropReason::unparsable: return c.unparsable;
-    case bus::DropReason::wrong_type: return c.wrong_type;
-    case bus::DropReason::unsupported_schema: return c.unsupported_schema;
-    case bus::DropReason::inconsistent_envelope: return c.inconsistent_envelope;
-    case bus::DropReason::from_future: return c.from_future;
-    case bus::DropReason::too_old: return c.too_old;
-    case bus::DropReason::oversized: return c.oversized;
-    case bus::DropReason::queue_overflow: return c.queue_overflow;
+    case bus::DropReason::unparsable:
+      return c.unparsable;
+    case bus::DropReason::wrong_type:
+      return c.wrong_type;
+    case bus::DropReason::unsupported_schema:
+      return c.unsupported_schema;
+    case bus::DropReason::inconsistent_envelope:
+      return c.inconsistent_envelope;
+    case bus::DropReason::from_future:
+      return c.from_future;
+    case bus::DropReason::too_old:
+      return c.too_old;
+    case bus::DropReason::oversized:
+      return c.oversized;
+    case bus::DropReason::queue_overflow:
+      return c.queue_overflow;
   }
   return 0;
 }
@@ -219,8 +229,10 @@ struct EstimatorNode::Impl {
       nav_pub = std::make_unique<bus::Publisher<v1::NavState>>(b, bus::topic::nav_state);
       status_pub = std::make_unique<bus::Publisher<v1::VehicleStatus>>(b, bus::topic::vehicle_status);
     }
-    if (!c.config().initial_state) fix = std::make_unique<bus::Subscription<v1::GnssFix>>(b, bus::topic::gnss_fix);
-    if (!simulated) ephemeris = std::make_unique<bus::Subscription<v1::GnssEphemeris>>(b, bus::topic::gnss_ephemeris);
+    if (!c.config().initial_state)
+      fix = std::make_unique<bus::Subscription<v1::GnssFix>>(b, bus::topic::gnss_fix);
+    if (!simulated)
+      ephemeris = std::make_unique<bus::Subscription<v1::GnssEphemeris>>(b, bus::topic::gnss_ephemeris);
   }
 
   void drain() {
@@ -228,8 +240,10 @@ struct EstimatorNode::Impl {
       while (auto m = ephemeris->take()) {
         std::string why;
         if (m->subject.rfind("iono/", 0) == 0) {
-          if (const auto p = services::ionosphere_utc_from_message(m->message, &why)) core.add_ionosphere(*p);
-          else core.refuse("estimator.bad_ephemeris");
+          if (const auto p = services::ionosphere_utc_from_message(m->message, &why))
+            core.add_ionosphere(*p);
+          else
+            core.refuse("estimator.bad_ephemeris");
         } else if (const auto e = services::from_message(m->message, &why)) {
           core.add_ephemeris(*e);
         } else {
@@ -247,8 +261,10 @@ struct EstimatorNode::Impl {
       std::string why;
       const auto epoch = services::from_message(r->message, rejects, &why);
       core.refuse("estimator.unusable_satellite", rejects.satellites);
-      if (epoch) core.add_gnss_epoch(r->vehicle, *epoch);
-      else core.refuse("estimator.bad_raw_epoch");
+      if (epoch)
+        core.add_gnss_epoch(r->vehicle, *epoch);
+      else
+        core.refuse("estimator.bad_raw_epoch");
     }
     while (auto m = mag.take()) core.add_mag(m->vehicle, to_core(m->message));
     while (auto b = baseline.take()) core.add_baseline(b->vehicle, to_core(b->message));
@@ -363,7 +379,8 @@ const std::vector<v1::NavState>& EstimatorNode::poll(std::int64_t now_gps_ns) {
     if (s.nav_pub && s.nav_pub->publish(m) == bus::PublishResult::ok) ++s.published;
     s.published_now.push_back(std::move(m));
   }
-  if (s.status_pub && (!s.status_sent || s.core.phase() != s.status_phase || now_gps_ns >= s.next_status_ns)) {
+  if (s.status_pub &&
+      (!s.status_sent || s.core.phase() != s.status_phase || now_gps_ns >= s.next_status_ns)) {
     s.publish_status(now_gps_ns);
     s.next_status_ns = now_gps_ns + static_cast<std::int64_t>(s.options.status_interval_s * 1e9);
   }
@@ -372,8 +389,8 @@ const std::vector<v1::NavState>& EstimatorNode::poll(std::int64_t now_gps_ns) {
 
 std::vector<std::string> EstimatorNode::subscribed_topics() const {
   std::vector<std::string> t;
-  for (const bus::TopicSpec* spec : {&impl_->imu.spec(), &impl_->mag.spec(), &impl_->raw.spec(), &impl_->baseline.spec(),
-                                     &impl_->los.spec()})
+  for (const bus::TopicSpec* spec : {&impl_->imu.spec(), &impl_->mag.spec(), &impl_->raw.spec(),
+                                     &impl_->baseline.spec(), &impl_->los.spec()})
     t.emplace_back(spec->name);
   if (impl_->fix) t.emplace_back(impl_->fix->spec().name);
   if (impl_->ephemeris) t.emplace_back(impl_->ephemeris->spec().name);

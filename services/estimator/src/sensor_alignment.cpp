@@ -58,16 +58,18 @@ SensorAlignment align_from_sensors(const CoreConfig& cfg, const AlignmentInputs&
   const std::vector<estimator::ImuSample> window(imu.begin(), imu.end());
   const estimator::StaticWindow w = estimator::assess_static_window(window, limits);
   if (!w.ok) {
-    std::snprintf(buf, sizeof buf,
-                  "not quasi-static over the last %.1f s: %.*s (|f| - g %.3f m/s^2, limit %.2f; spread %.3f m/s^2, "
-                  "limit %.2f; mean rate %.2f deg/s, limit %.1f)",
-                  span_s, static_cast<int>(w.reason.size()), w.reason.data(), w.force_error_mps2,
-                  limits.max_force_error_mps2, w.force_spread_mps2, limits.max_force_spread_mps2,
-                  w.mean_angular_rate_b_radps.norm() / kDeg, opt.max_rate_deg_s);
+    std::snprintf(
+        buf, sizeof buf,
+        "not quasi-static over the last %.1f s: %.*s (|f| - g %.3f m/s^2, limit %.2f; spread %.3f m/s^2, "
+        "limit %.2f; mean rate %.2f deg/s, limit %.1f)",
+        span_s, static_cast<int>(w.reason.size()), w.reason.data(), w.force_error_mps2,
+        limits.max_force_error_mps2, w.force_spread_mps2, limits.max_force_spread_mps2,
+        w.mean_angular_rate_b_radps.norm() / kDeg, opt.max_rate_deg_s);
     return wait("static", buf);
   }
   const estimator::Levelling level = *estimator::level_from_specific_force(w.mean_specific_force_b_mps2);
-  const double accel_noise_mps2 = config.imu.velocity_random_walk_mps_per_sqrt_s / std::sqrt(std::max(dt_s, 1e-6));
+  const double accel_noise_mps2 =
+      config.imu.velocity_random_walk_mps_per_sqrt_s / std::sqrt(std::max(dt_s, 1e-6));
   const double tilt_sigma_rad = estimator::levelling_sigma_rad(w, config.imu.accel_bias_repeatability_mps2,
                                                                accel_noise_mps2, limits.gravity_mps2);
 
@@ -91,12 +93,13 @@ SensorAlignment align_from_sensors(const CoreConfig& cfg, const AlignmentInputs&
   const HeadingSource choice = cfg.heading;
   const bool try_cooperative = choice == HeadingSource::automatic || choice == HeadingSource::cooperative;
   // A magnetometer the vehicle file switches off (magnetometer.use: false) gives no heading either.
-  const bool try_magnetometer =
-      config.use_magnetometer && (choice == HeadingSource::automatic || choice == HeadingSource::magnetometer);
+  const bool try_magnetometer = config.use_magnetometer &&
+                                (choice == HeadingSource::automatic || choice == HeadingSource::magnetometer);
   if (choice == HeadingSource::cooperative && coop_obs.empty())
     return wait("heading", "no heading: " + coop_refusal + " (alignment.heading cooperative)");
   if (try_cooperative && !coop_obs.empty()) {
-    const estimator::HeadingFit fit = estimator::heading_from_cooperative(coop_obs, level, config.C_bc, config.r_sc_b_m);
+    const estimator::HeadingFit fit =
+        estimator::heading_from_cooperative(coop_obs, level, config.C_bc, config.r_sc_b_m);
     if (fit.ok) {
       // Consecutive epochs of a deputy share its correlated errors (multipath, centroid bias,
       // boresight): credit the window with one epoch per deputy, not with all of them.
@@ -124,7 +127,8 @@ SensorAlignment align_from_sensors(const CoreConfig& cfg, const AlignmentInputs&
     heading_rad = 0.0;
     heading_sigma_rad = std::numbers::pi;
     a.course_pending = true;
-    heading_source = "none yet: the course over ground once moving (" + coop_refusal + "; no mag sample in the window)";
+    heading_source =
+        "none yet: the course over ground once moving (" + coop_refusal + "; no mag sample in the window)";
   }
   if (heading_source.empty() && try_magnetometer) {
     estimator::MagneticHeadingOptions mo;
@@ -148,23 +152,27 @@ SensorAlignment align_from_sensors(const CoreConfig& cfg, const AlignmentInputs&
     estimator::MagneticHeading mh;
     const char* kind = "";
     if (compass.size() >= field.size() && !compass.empty()) {
-      mh = estimator::heading_from_compass(compass, compass_sigma_sum / static_cast<double>(compass.size()), mo);
+      mh = estimator::heading_from_compass(compass, compass_sigma_sum / static_cast<double>(compass.size()),
+                                           mo);
       kind = "compass headings";
     } else if (!field.empty()) {
-      mh = estimator::heading_from_magnetometer(field, field_sigma_sum / static_cast<double>(field.size()), level, mo);
+      mh = estimator::heading_from_magnetometer(field, field_sigma_sum / static_cast<double>(field.size()),
+                                                level, mo);
       kind = "field vectors";
     } else {
       mh.reason = "no mag sample in the window";
     }
-    if (!mh.ok) return wait("heading", "no heading: " + coop_refusal + "; magnetometer: " + std::string(mh.reason));
+    if (!mh.ok)
+      return wait("heading", "no heading: " + coop_refusal + "; magnetometer: " + std::string(mh.reason));
     heading_rad = mh.heading_rad;
     heading_sigma_rad = mh.sigma_rad;
-    std::snprintf(buf, sizeof buf, "magnetometer (%d %s, spread %.2f deg, bias sigma %.1f deg; %s)", mh.samples, kind,
-                  mh.spread_rad / kDeg, opt.mag_bias_sigma_deg, coop_refusal.c_str());
+    std::snprintf(buf, sizeof buf, "magnetometer (%d %s, spread %.2f deg, bias sigma %.1f deg; %s)",
+                  mh.samples, kind, mh.spread_rad / kDeg, opt.mag_bias_sigma_deg, coop_refusal.c_str());
     heading_source = buf;
   }
   if (heading_source.empty())  // e.g. alignment.heading cooperative and the fit refused
-    return wait("heading", "no heading: " + coop_refusal + (try_magnetometer ? "" : "; the magnetometer is not used"));
+    return wait("heading",
+                "no heading: " + coop_refusal + (try_magnetometer ? "" : "; the magnetometer is not used"));
   const auto attitude = estimator::align_static(window, lat, heading_rad);
   if (!attitude) return wait("static", "levelling failed on the window");
 
@@ -196,7 +204,8 @@ SensorAlignment align_from_sensors(const CoreConfig& cfg, const AlignmentInputs&
       if (n > 1) spread = spread.cwiseMax((sq / n - (sum / n).cwiseAbs2()).cwiseMax(0.0).cwiseSqrt());
     }
     sig.velocity_ned_mps = fix->velocity_sigma_ned_mps.value_or(spread);
-    velocity_source = fix->velocity_sigma_ned_mps ? "fix" : "fix (no covariance: 0.1 m/s or the window's spread)";
+    velocity_source =
+        fix->velocity_sigma_ned_mps ? "fix" : "fix (no covariance: 0.1 m/s or the window's spread)";
   } else {
     x.v_ned_mps.setZero();
     sig.velocity_ned_mps.setConstant(opt.speed_sigma_mps);
@@ -212,20 +221,22 @@ SensorAlignment align_from_sensors(const CoreConfig& cfg, const AlignmentInputs&
   std::snprintf(buf, sizeof buf, "alignment heading %.3f deg sigma %.4f deg from %s", e.x() / kDeg,
                 heading_sigma_rad / kDeg, heading_source.c_str());
   a.report.emplace_back(buf);
-  std::snprintf(buf, sizeof buf,
-                "alignment level pitch %.3f roll %.3f deg sigma %.3f deg from %d imu samples over %.1f s (|f| - g %.4f "
-                "m/s^2, spread %.4f m/s^2, %d non-finite left out)",
-                e.y() / kDeg, e.z() / kDeg, tilt_sigma_rad / kDeg, w.samples, span_s, w.force_error_mps2,
-                w.force_spread_mps2, w.non_finite);
+  std::snprintf(
+      buf, sizeof buf,
+      "alignment level pitch %.3f roll %.3f deg sigma %.3f deg from %d imu samples over %.1f s (|f| - g %.4f "
+      "m/s^2, spread %.4f m/s^2, %d non-finite left out)",
+      e.y() / kDeg, e.z() / kDeg, tilt_sigma_rad / kDeg, w.samples, span_s, w.force_error_mps2,
+      w.force_spread_mps2, w.non_finite);
   a.report.emplace_back(buf);
-  std::snprintf(buf, sizeof buf,
-                "alignment fix %s at t_gps %.3f s: position sigma [%.2f %.2f %.2f] m%s, velocity [%.3f %.3f %.3f] m/s "
-                "sigma [%.3f %.3f %.3f] from %s",
-                fix->solver.c_str(), static_cast<double>(x.t_gps_ns % 604'800'000'000'000LL) * 1e-9,
-                sig.position_ned_m.x(), sig.position_ned_m.y(), sig.position_ned_m.z(),
-                fix->position_sigma_ned_m ? "" : " (no covariance in the fix: 10 m)", x.v_ned_mps.x(), x.v_ned_mps.y(),
-                x.v_ned_mps.z(), sig.velocity_ned_mps.x(), sig.velocity_ned_mps.y(), sig.velocity_ned_mps.z(),
-                velocity_source.c_str());
+  std::snprintf(
+      buf, sizeof buf,
+      "alignment fix %s at t_gps %.3f s: position sigma [%.2f %.2f %.2f] m%s, velocity [%.3f %.3f %.3f] m/s "
+      "sigma [%.3f %.3f %.3f] from %s",
+      fix->solver.c_str(), static_cast<double>(x.t_gps_ns % 604'800'000'000'000LL) * 1e-9,
+      sig.position_ned_m.x(), sig.position_ned_m.y(), sig.position_ned_m.z(),
+      fix->position_sigma_ned_m ? "" : " (no covariance in the fix: 10 m)", x.v_ned_mps.x(), x.v_ned_mps.y(),
+      x.v_ned_mps.z(), sig.velocity_ned_mps.x(), sig.velocity_ned_mps.y(), sig.velocity_ned_mps.z(),
+      velocity_source.c_str());
   a.report.emplace_back(buf);
   if (in.wait_for_cooperation) {
     // A deputy's baselines arrive but no LOS is paired with them yet: the camera searches where
@@ -234,8 +245,10 @@ SensorAlignment align_from_sensors(const CoreConfig& cfg, const AlignmentInputs&
     a.coarse = true;
     a.category = coop_obs.empty() ? "cooperative" : "cooperative-partial";
     a.waiting = std::string("cdgnss/baseline of ") + (coop_obs.empty() ? "deputies" : "a deputy") +
-                " arrives without a paired vision/los yet; the " + (coop_obs.empty() ? "magnetometer" : "cooperative") +
-                " alignment so far is published as nav/state (mode aligning) for the camera's search (--align-coop-wait)";
+                " arrives without a paired vision/los yet; the " +
+                (coop_obs.empty() ? "magnetometer" : "cooperative") +
+                " alignment so far is published as nav/state (mode aligning) for the camera's search "
+                "(--align-coop-wait)";
     return a;
   }
   a.ok = true;

@@ -1,11 +1,12 @@
 // The estimator core on simulated time (GIVEN/WHEN/THEN): the start-up state machine, and what it
 // does with stale, late, out-of-order, duplicated, non-finite and foreign inputs.
+#include "coopnav/services/estimator/core.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <limits>
 
-#include "coopnav/services/estimator/core.hpp"
 #include "static_chief.hpp"
 
 namespace coopnav::estimator_service {
@@ -17,8 +18,8 @@ using testing::kStart_ns;
 
 // Feeds the chief's IMU (and a compass and fix at 10 Hz) from t0 for `seconds`, stepping the core
 // every 100 ms of sample time. Returns the nav outputs.
-std::vector<NavOutput> run(EstimatorCore& core, const testing::StaticChief& chief, std::int64_t& t_ns, double seconds,
-                           bool with_fix = true, bool with_mag = true) {
+std::vector<NavOutput> run(EstimatorCore& core, const testing::StaticChief& chief, std::int64_t& t_ns,
+                           double seconds, bool with_fix = true, bool with_mag = true) {
   std::vector<NavOutput> out;
   const std::int64_t end_ns = t_ns + static_cast<std::int64_t>(seconds * 1e9);
   for (; t_ns < end_ns; t_ns += kImuDt_ns) {
@@ -36,7 +37,8 @@ std::vector<NavOutput> run(EstimatorCore& core, const testing::StaticChief& chie
 }
 
 bool has_event(const std::vector<std::string>& events, const std::string& text) {
-  return std::any_of(events.begin(), events.end(), [&](const auto& e) { return e.find(text) != std::string::npos; });
+  return std::any_of(events.begin(), events.end(),
+                     [&](const auto& e) { return e.find(text) != std::string::npos; });
 }
 
 TEST(EstimatorCore, WaitsForImuThenLevelsThenNavigatesFromItsOwnSensors) {
@@ -208,7 +210,10 @@ TEST(EstimatorCore, NonFiniteSamplesAreLeftOutBeforeAndRejectedAfterTheAlignment
   bad.t_gps_ns = t;
   core.add_imu("chief", bad);
   core.step(t);
-  EXPECT_GE(core.filter().counters(estimator::Source::imu).rejected[static_cast<int>(estimator::Reason::non_finite_input)], 1u);
+  EXPECT_GE(core.filter()
+                .counters(estimator::Source::imu)
+                .rejected[static_cast<int>(estimator::Reason::non_finite_input)],
+            1u);
   EXPECT_TRUE(core.filter().state().q_nb.coeffs().allFinite());
 }
 
@@ -260,7 +265,8 @@ TEST(EstimatorCore, FloodingDeputyIsBoundedByThePairingHorizon) {
   std::int64_t t = kStart_ns;
   run(core, chief, t, 3.0);
   // WHEN a deputy floods 20000 LOS on distinct milliseconds without any baseline
-  for (int i = 0; i < 20000; ++i) core.add_los("chief", chief.los(1, t - 1'000'000'000 + i * 100'000, core.config().filter));
+  for (int i = 0; i < 20000; ++i)
+    core.add_los("chief", chief.los(1, t - 1'000'000'000 + i * 100'000, core.config().filter));
   run(core, chief, t, 5.0);
   // THEN every epoch is counted unpaired once the history horizon passes, none reaches the filter
   // (the 20000 LOS fall on 2001 epoch milliseconds; a newer LOS of an epoch replaces the older)

@@ -1,5 +1,7 @@
 // The estimator service on the in-process bus and a step clock (GIVEN/WHEN/THEN): what it
 // subscribes, what it publishes, and what it does with bad traffic, joins, leaves and restarts.
+#include "coopnav/services/estimator/node.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,7 +13,6 @@
 #include "coopnav/bus/step_clock.hpp"
 #include "coopnav/bus/subscription.hpp"
 #include "coopnav/bus/topics.hpp"
-#include "coopnav/services/estimator/node.hpp"
 #include "coopnav/v1/cdgnss_baseline.pb.h"
 #include "coopnav/v1/gnss_fix.pb.h"
 #include "coopnav/v1/imu.pb.h"
@@ -43,7 +44,8 @@ bus::BusOptions inproc(const std::string& vehicle, const bus::StepClock& clock, 
 
 // The chief's sensors as another participant: imu at 100 Hz, compass and fix at 10 Hz.
 struct ChiefSensors {
-  explicit ChiefSensors(bus::Bus& bus) : imu(bus, bus::topic::imu), mag(bus, bus::topic::mag), fix(bus, bus::topic::gnss_fix) {}
+  explicit ChiefSensors(bus::Bus& bus)
+      : imu(bus, bus::topic::imu), mag(bus, bus::topic::mag), fix(bus, bus::topic::gnss_fix) {}
   void publish(const testing::StaticChief& chief, std::int64_t t_ns) {
     const auto s = chief.imu(t_ns);
     v1::ImuSample m;
@@ -64,7 +66,8 @@ struct ChiefSensors {
     f.mutable_position()->set_lat_rad(chief.lat_rad);
     f.mutable_position()->set_lon_rad(chief.lon_rad);
     f.mutable_position()->set_height_m(chief.height_m);
-    for (int i = 0; i < 6; ++i) f.mutable_position_cov_ned_m2()->add_upper(i == 0 || i == 3 || i == 5 ? 4.0 : 0.0);
+    for (int i = 0; i < 6; ++i)
+      f.mutable_position_cov_ned_m2()->add_upper(i == 0 || i == 3 || i == 5 ? 4.0 : 0.0);
     set(f.mutable_v_ned_mps(), Eigen::Vector3d::Zero());
     fix.publish(f);
   }
@@ -151,7 +154,8 @@ TEST_F(EstimatorOnTheBus, MalformedAndForeignMessagesAreCountedByReasonInTheStat
   auto raw = rogue.state()->participant->create_writer(bus::find_topic(bus::topic::imu));
   const std::string garbage = "\x08\x96\x01 not a protobuf";
   for (std::uint64_t seq = 1; seq <= 3; ++seq)
-    raw->write("rogue", "", seq, clock.now_gps_ns(), reinterpret_cast<const std::uint8_t*>(garbage.data()), garbage.size());
+    raw->write("rogue", "", seq, clock.now_gps_ns(), reinterpret_cast<const std::uint8_t*>(garbage.data()),
+               garbage.size());
   bus::Bus deputy(inproc("deputy1", clock));
   ChiefSensors deputy_sensors(deputy);
   deputy_sensors.publish(chief, clock.now_gps_ns());  // imu and mag of another vehicle

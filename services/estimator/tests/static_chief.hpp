@@ -20,7 +20,9 @@ struct StaticChief {
   double lat_rad = 40.0 * kDeg, lon_rad = 14.0 * kDeg, height_m = 100.0;
   double heading_rad = 30.0 * kDeg;
 
-  Eigen::Quaterniond q_nb() const { return Eigen::Quaterniond(Eigen::AngleAxisd(heading_rad, Eigen::Vector3d::UnitZ())); }
+  Eigen::Quaterniond q_nb() const {
+    return Eigen::Quaterniond(Eigen::AngleAxisd(heading_rad, Eigen::Vector3d::UnitZ()));
+  }
 
   estimator::ImuSample imu(std::int64_t t_ns) const {
     const Eigen::Matrix3d C_bn = q_nb().toRotationMatrix().transpose();
@@ -65,7 +67,8 @@ struct StaticChief {
     return Eigen::Vector3d(100.0 * std::cos(az), 100.0 * std::sin(az), -15.0 * k);
   }
   BaselineInput baseline(int k, std::int64_t t_ns) const {
-    return BaselineInput{"deputy" + std::to_string(k), t_ns, r_sd_ned_m(k), Eigen::Matrix3d::Identity() * 1e-4};
+    return BaselineInput{"deputy" + std::to_string(k), t_ns, r_sd_ned_m(k),
+                         Eigen::Matrix3d::Identity() * 1e-4};
   }
   // The LOS the camera sees of the same deputy (eqs. 8-9 on the true state).
   LosInput los(int k, std::int64_t t_ns, const estimator::FilterConfig& config) const {

@@ -22,7 +22,7 @@ namespace {
 namespace ei = estimator::error_index;
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr std::int64_t kMatch_ns = 60'000'000;  // a nav/state is scored on the truth within this
-constexpr std::size_t kMaxPending = 20'000;      // estimates waiting for their truth (sim/truth stopped)
+constexpr std::size_t kMaxPending = 20'000;     // estimates waiting for their truth (sim/truth stopped)
 
 Eigen::Vector3d vec(const v1::Vector3& v) { return {v.x(), v.y(), v.z()}; }
 
@@ -63,7 +63,8 @@ Eigen::Vector3d attitude_error_deg(const estimator::NavState& est, const estimat
 }
 
 struct Accumulator {
-  Eigen::Vector3d sq_acc = Eigen::Vector3d::Zero(), sq_gyro = Eigen::Vector3d::Zero(), sq_att = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sq_acc = Eigen::Vector3d::Zero(), sq_gyro = Eigen::Vector3d::Zero(),
+                  sq_att = Eigen::Vector3d::Zero();
   int n = 0;
   void add(const estimator::NavState& est, const estimator::NavState& truth) {
     sq_acc += (est.accel_bias_b_mps2 - truth.accel_bias_b_mps2).cwiseAbs2();
@@ -89,10 +90,11 @@ std::string summary_line(const char* label, const ErrorSummary& s) {
     return buf;
   }
   const Eigen::Vector3d &a = s.acc_bias_rms_mps2, &g = s.gyro_bias_rms_radps, &t = s.att_rms_deg;
-  std::snprintf(buf, sizeof buf,
-                "summary %-6s acc bias RMS [%.2e %.2e %.2e] m/s^2  gyro bias RMS [%.2e %.2e %.2e] rad/s  att RMS "
-                "[%.3f %.3f %.3f] deg  (%d samples)",
-                label, a.x(), a.y(), a.z(), g.x(), g.y(), g.z(), t.x(), t.y(), t.z(), s.samples);
+  std::snprintf(
+      buf, sizeof buf,
+      "summary %-6s acc bias RMS [%.2e %.2e %.2e] m/s^2  gyro bias RMS [%.2e %.2e %.2e] rad/s  att RMS "
+      "[%.3f %.3f %.3f] deg  (%d samples)",
+      label, a.x(), a.y(), a.z(), g.x(), g.y(), g.z(), t.x(), t.y(), t.z(), s.samples);
   return buf;
 }
 
@@ -104,7 +106,7 @@ struct Evaluator::Impl {
   bus::Subscription<v1::NavState> nav_sub;
   std::unique_ptr<estimator_service::EstimatorCore> nocoop_core;
   std::unique_ptr<estimator_service::EstimatorNode> nocoop_node;
-  std::map<std::int64_t, estimator::NavState> truth;  // by stamp
+  std::map<std::int64_t, estimator::NavState> truth;                              // by stamp
   std::deque<std::pair<estimator::NavState, bool>> coop_pending, nocoop_pending;  // (estimate, navigating)
   Accumulator coop, nocoop;
   bool chief_navigating = false;
@@ -129,8 +131,8 @@ struct Evaluator::Impl {
   }
 
   // Scores what has its truth; drops what never will (the truth has moved past it, or `final`).
-  void score(std::deque<std::pair<estimator::NavState, bool>>& pending, Accumulator& acc, bool report_alignment,
-             bool final = false) {
+  void score(std::deque<std::pair<estimator::NavState, bool>>& pending, Accumulator& acc,
+             bool report_alignment, bool final = false) {
     const std::int64_t latest = truth.empty() ? 0 : truth.rbegin()->first;
     while (pending.size() > kMaxPending) {
       pending.pop_front();
@@ -157,15 +159,17 @@ struct Evaluator::Impl {
                              (x.lon_rad - t.lon_rad) * (r.transverse_m + t.height_m) * std::cos(t.lat_rad),
                              t.height_m - x.height_m);
     char buf[512];
-    std::snprintf(buf, sizeof buf,
-                  "alignment error against sim/truth (not used to align), at the first navigating nav/state: heading "
-                  "%.4f deg, pitch %.4f deg, roll %.4f deg, position %.2f m, velocity %.3f m/s",
-                  d.x(), d.y(), d.z(), dp.norm(), (t.v_ned_mps - x.v_ned_mps).norm());
+    std::snprintf(
+        buf, sizeof buf,
+        "alignment error against sim/truth (not used to align), at the first navigating nav/state: heading "
+        "%.4f deg, pitch %.4f deg, roll %.4f deg, position %.2f m, velocity %.3f m/s",
+        d.x(), d.y(), d.z(), dp.norm(), (t.v_ned_mps - x.v_ned_mps).norm());
     events.emplace_back(buf);
   }
 };
 
-Evaluator::Evaluator(bus::Bus& bus, EvaluatorConfig config) : impl_(std::make_unique<Impl>(bus, std::move(config))) {}
+Evaluator::Evaluator(bus::Bus& bus, EvaluatorConfig config)
+    : impl_(std::make_unique<Impl>(bus, std::move(config))) {}
 Evaluator::~Evaluator() = default;
 
 void Evaluator::poll(std::int64_t now_gps_ns) {

@@ -6,9 +6,12 @@ namespace coopnav::sensors_service {
 
 std::string_view to_string(Phase p) {
   switch (p) {
-    case Phase::waiting: return "waiting";
-    case Phase::streaming: return "streaming";
-    case Phase::done: return "done";
+    case Phase::waiting:
+      return "waiting";
+    case Phase::streaming:
+      return "streaming";
+    case Phase::done:
+      return "done";
   }
   return "?";
 }
@@ -49,7 +52,8 @@ Due SensorsCore::step(std::int64_t now_gps_ns) {
   }
   const std::int64_t until = config_.end_gps_ns > 0 ? std::min(now_gps_ns, config_.end_gps_ns) : now_gps_ns;
   // Each stream: due samples in order; one that does not move time forward is refused.
-  auto take = [&](auto& v, std::size_t& i, std::int64_t& last, auto& out, std::uint64_t& handed, std::size_t cap) {
+  auto take = [&](auto& v, std::size_t& i, std::int64_t& last, auto& out, std::uint64_t& handed,
+                  std::size_t cap) {
     for (; i < v.size() && v[i].t_gps_ns <= until && out.size() < cap; ++i) {
       if (last != 0 && v[i].t_gps_ns <= last) {
         ++rejections_[0].second;
@@ -63,9 +67,12 @@ Due SensorsCore::step(std::int64_t now_gps_ns) {
   take(streams_.imu, i_imu_, last_imu_ns_, due.imu, handed_imu_, config_.max_per_step);
   take(streams_.mag, i_mag_, last_mag_ns_, due.mag, handed_mag_, config_.max_per_step);
   take(streams_.truth, i_truth_, last_truth_ns_, due.truth, handed_truth_, config_.max_per_step);
-  const bool exhausted = next_due_gps_ns() == 0 || (config_.end_gps_ns > 0 && next_due_gps_ns() > config_.end_gps_ns);
-  if (exhausted && now_gps_ns >= until) set_phase(Phase::done, now_gps_ns);
-  else if (!due.empty() || handed_imu_ + handed_mag_ + handed_truth_ > 0) set_phase(Phase::streaming, now_gps_ns);
+  const bool exhausted =
+      next_due_gps_ns() == 0 || (config_.end_gps_ns > 0 && next_due_gps_ns() > config_.end_gps_ns);
+  if (exhausted && now_gps_ns >= until)
+    set_phase(Phase::done, now_gps_ns);
+  else if (!due.empty() || handed_imu_ + handed_mag_ + handed_truth_ > 0)
+    set_phase(Phase::streaming, now_gps_ns);
   return due;
 }
 

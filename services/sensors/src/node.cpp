@@ -46,8 +46,10 @@ struct SensorsNode::Impl {
         status_pub(b, bus::topic::vehicle_status) {}
 
   void count(bus::PublishResult r) {
-    if (r == bus::PublishResult::ok) ++published;
-    else ++refused;
+    if (r == bus::PublishResult::ok)
+      ++published;
+    else
+      ++refused;
   }
 
   void publish(const ImuOut& s) {
@@ -127,7 +129,7 @@ void SensorsNode::publish_status(std::int64_t now_gps_ns, bool stopping) {
   status.mutable_header()->set_source("sensors");
   status.set_service("sensors");
   const Phase p = s.core.phase();
-  status.set_state(stopping ? v1::SERVICE_STATE_STOPPING
+  status.set_state(stopping                ? v1::SERVICE_STATE_STOPPING
                    : p == Phase::streaming ? v1::SERVICE_STATE_RUNNING
                                            : v1::SERVICE_STATE_STARTING);
   status.set_software_version(s.options.software_version);
@@ -144,8 +146,8 @@ void SensorsNode::publish_status(std::int64_t now_gps_ns, bool stopping) {
   }
   for (const std::string& line : s.options.status_messages) status.add_messages(line);
   status.add_messages("published: " + std::to_string(s.core.handed_out_imu()) + " imu, " +
-                      std::to_string(s.core.handed_out_mag()) + " mag, " + std::to_string(s.core.handed_out_truth()) +
-                      " truth samples");
+                      std::to_string(s.core.handed_out_mag()) + " mag, " +
+                      std::to_string(s.core.handed_out_truth()) + " truth samples");
   s.status_pub.publish(status, "sensors");
   s.status_phase = p;
   s.next_status_ns = now_gps_ns + static_cast<std::int64_t>(s.options.status_interval_s * 1e9);

@@ -21,7 +21,9 @@ constexpr std::int64_t kMs = 1'000'000;
 // 10 s of a 100 Hz IMU, a 10 Hz compass and 10 Hz truth from kStart_ns.
 Streams ten_seconds() {
   Streams s;
-  for (int i = 0; i < 1000; ++i) s.imu.push_back({kStart_ns + i * 10 * kMs, Eigen::Vector3d(0, 0, -9.8), Eigen::Vector3d::Zero(), 10'000'000, static_cast<std::uint64_t>(i)});
+  for (int i = 0; i < 1000; ++i)
+    s.imu.push_back({kStart_ns + i * 10 * kMs, Eigen::Vector3d(0, 0, -9.8), Eigen::Vector3d::Zero(),
+                     10'000'000, static_cast<std::uint64_t>(i)});
   for (int i = 0; i < 100; ++i) {
     s.mag.push_back({kStart_ns + i * 100 * kMs, 0.5, 0.01, static_cast<std::uint64_t>(i)});
     TruthOut t;
@@ -43,7 +45,8 @@ bus::BusOptions inproc(const std::string& vehicle, const bus::StepClock& clock) 
 }
 
 struct Ground {
-  explicit Ground(bus::Bus& b) : imu(b, bus::topic::imu, {}, {}, 4096), mag(b, bus::topic::mag), truth(b, bus::topic::sim_truth) {}
+  explicit Ground(bus::Bus& b)
+      : imu(b, bus::topic::imu, {}, {}, 4096), mag(b, bus::topic::mag), truth(b, bus::topic::sim_truth) {}
   bus::Subscription<v1::ImuSample> imu;
   bus::Subscription<v1::MagSample> mag;
   bus::Subscription<v1::SimTruth> truth;

@@ -38,10 +38,14 @@ std::int64_t abs_diff(std::int64_t a, std::int64_t b) { return a > b ? a - b : b
 
 const char* to_string(Phase p) {
   switch (p) {
-    case Phase::waiting_for_attitude: return "waiting_for_attitude";
-    case Phase::waiting_for_baseline: return "waiting_for_baseline";
-    case Phase::searching: return "searching";
-    case Phase::tracking: return "tracking";
+    case Phase::waiting_for_attitude:
+      return "waiting_for_attitude";
+    case Phase::waiting_for_baseline:
+      return "waiting_for_baseline";
+    case Phase::searching:
+      return "searching";
+    case Phase::tracking:
+      return "tracking";
   }
   return "?";
 }
@@ -51,7 +55,8 @@ AttitudeOrReason attitude_from(const NavStateInput& n) {
   a.t_gps_ns = n.t_gps_ns;
   const auto& q = n.q_nb_wxyz;
   a.q_nb = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
-  if (!a.q_nb.coeffs().allFinite() || !(std::abs(a.q_nb.norm() - 1.0) < 1e-3)) return {std::nullopt, reason::attitude_invalid};
+  if (!a.q_nb.coeffs().allFinite() || !(std::abs(a.q_nb.norm() - 1.0) < 1e-3))
+    return {std::nullopt, reason::attitude_invalid};
   a.q_nb.normalize();
   a.P_att_rad2.setZero();
   // Full matrix (rows = cols = labels) or diagonal (one value per label); indices in 64 bits so that
@@ -67,7 +72,8 @@ AttitudeOrReason attitude_from(const NavStateInput& n) {
     const int k = l == "rho_n" ? 0 : l == "rho_e" ? 1 : l == "rho_d" ? 2 : -1;
     if (k < 0) continue;
     const double v = n.cov_values[full ? i * n_labels + i : i];
-    if (!std::isfinite(v) || v <= 0.0 || a.P_att_rad2(k, k) != 0.0) return {std::nullopt, reason::attitude_covariance_invalid};
+    if (!std::isfinite(v) || v <= 0.0 || a.P_att_rad2(k, k) != 0.0)
+      return {std::nullopt, reason::attitude_covariance_invalid};
     a.P_att_rad2(k, k) = v;
     ++found;
   }
@@ -92,7 +98,8 @@ Core::~Core() = default;
 void Core::count(const char* why, const std::string& deputy) {
   ++rejections_[why];
   // Per deputy too, for a bounded number of names (a flood of invented ones stays in the totals).
-  if (!deputy.empty() && (deputy_rejections_.count(deputy) > 0 || deputy_rejections_.size() < 2 * config_.max_deputies))
+  if (!deputy.empty() &&
+      (deputy_rejections_.count(deputy) > 0 || deputy_rejections_.size() < 2 * config_.max_deputies))
     ++deputy_rejections_[deputy][why];
 }
 
@@ -123,7 +130,8 @@ const char* Core::on_baseline(const BaselineInput& b) {
     if (next != d->baselines.end() && next->first == b.t_gps_ns) {
       why = reason::baseline_duplicate;
     } else if ((next != d->baselines.end() && next->first - b.t_gps_ns < config_.min_baseline_spacing_ns) ||
-               (next != d->baselines.begin() && b.t_gps_ns - std::prev(next)->first < config_.min_baseline_spacing_ns)) {
+               (next != d->baselines.begin() &&
+                b.t_gps_ns - std::prev(next)->first < config_.min_baseline_spacing_ns)) {
       why = reason::baseline_flood;
     } else {
       d->baselines.emplace_hint(next, b.t_gps_ns, Deputy::Baseline{b.r_sd_ned_m, cov});
@@ -139,10 +147,14 @@ const char* Core::on_nav_state(const NavStateInput& n) {
   const std::int64_t now = now_();
   const char* why = nullptr;
   AttitudeOrReason a = attitude_from(n);
-  if (!a.attitude) why = a.reason;
-  else if (n.t_gps_ns > now + config_.max_future_ns) why = reason::from_future;
-  else if (n.t_gps_ns < now - config_.attitude_keep_ns) why = reason::attitude_stale;
-  else if (attitudes_.count(n.t_gps_ns)) why = reason::attitude_duplicate;
+  if (!a.attitude)
+    why = a.reason;
+  else if (n.t_gps_ns > now + config_.max_future_ns)
+    why = reason::from_future;
+  else if (n.t_gps_ns < now - config_.attitude_keep_ns)
+    why = reason::attitude_stale;
+  else if (attitudes_.count(n.t_gps_ns))
+    why = reason::attitude_duplicate;
   if (why != nullptr) {
     count(why);
   } else {
@@ -174,7 +186,9 @@ void Core::expire() {
   std::erase_if(attitudes_, [&](const auto& kv) { return kv.first > now + config_.max_future_ns; });
   // The newest attitude stays (extrapolated up to attitude_max_age_ns), the older ones go.
   const std::int64_t newest = attitudes_.empty() ? INT64_MIN : attitudes_.rbegin()->first;
-  std::erase_if(attitudes_, [&](const auto& kv) { return kv.first < now - config_.attitude_keep_ns && kv.first != newest; });
+  std::erase_if(attitudes_, [&](const auto& kv) {
+    return kv.first < now - config_.attitude_keep_ns && kv.first != newest;
+  });
   if (newest_frame_ns_ > now + config_.max_future_ns) newest_frame_ns_ = INT64_MIN;
 }
 
@@ -188,7 +202,8 @@ void Core::update_phase() {
   } else {
     p = Phase::searching;
     for (const auto& [id, d] : deputies_)
-      if (d->last_state == vision::TrackState::tracking || d->last_state == vision::TrackState::reacquired) p = Phase::tracking;
+      if (d->last_state == vision::TrackState::tracking || d->last_state == vision::TrackState::reacquired)
+        p = Phase::tracking;
   }
   if (p != phase_) {
     phase_ = p;
@@ -210,7 +225,8 @@ std::optional<Attitude> Core::attitude_at(std::int64_t t_ns) const {
   if (hi == attitudes_.end()) {
     Attitude a = std::prev(hi)->second;
     if (t_ns - a.t_gps_ns > config_.attitude_max_age_ns) return std::nullopt;
-    const double grown_rad = config_.attitude_rate_bound_radps * static_cast<double>(t_ns - a.t_gps_ns) * 1e-9;
+    const double grown_rad =
+        config_.attitude_rate_bound_radps * static_cast<double>(t_ns - a.t_gps_ns) * 1e-9;
     a.P_att_rad2.diagonal().array() += grown_rad * grown_rad;
     return a;
   }
@@ -276,8 +292,8 @@ FrameOutcome Core::process(const FrameInput& frame) {
   if (!im.consistent() || im.format != vision::PixelFormat::mono8 || im.width != config_.camera.width_px ||
       im.height != config_.camera.height_px) {
     out.bad_frame = name + ": frame is " + std::to_string(im.width) + "x" + std::to_string(im.height) + " " +
-                    vision::to_string(im.format) + ", the camera " + std::to_string(config_.camera.width_px) + "x" +
-                    std::to_string(config_.camera.height_px) + " mono8";
+                    vision::to_string(im.format) + ", the camera " + std::to_string(config_.camera.width_px) +
+                    "x" + std::to_string(config_.camera.height_px) + " mono8";
     ++stats_.bad_frames;
     count(reason::bad_frame);
     return out;
@@ -346,7 +362,9 @@ FrameOutcome Core::process(const FrameInput& frame) {
       continue;
     }
     // Head CRF -> chief CRF: Az/El and the Jacobian of that rotation (central differences).
-    const auto chief_azel = [&](const Eigen::Vector2d& ae) { return azel_vec(R_head * vision::crf_from_azel({ae.x(), ae.y()})); };
+    const auto chief_azel = [&](const Eigen::Vector2d& ae) {
+      return azel_vec(R_head * vision::crf_from_azel({ae.x(), ae.y()}));
+    };
     const Eigen::Vector2d ae_head(o->azel.az_rad, o->azel.el_rad);
     Eigen::Matrix2d J;
     const double h = 1e-7;

@@ -30,7 +30,8 @@ std::map<std::string, SidecarEntry> read_sidecar(const std::string& csv_path, st
       e.deputy = deputy;
       e.head_azel_rad = {std::stod(az), std::stod(el)};
       if (!e.head_azel_rad.allFinite()) throw std::invalid_argument(az);
-      if (std::getline(ss, tu, ',') && std::getline(ss, tv)) e.truth_pixel_px = Eigen::Vector2d(std::stod(tu), std::stod(tv));
+      if (std::getline(ss, tu, ',') && std::getline(ss, tv))
+        e.truth_pixel_px = Eigen::Vector2d(std::stod(tu), std::stod(tv));
       out[file] = e;
     } catch (const std::exception&) {
       ++bad_lines;
@@ -41,17 +42,20 @@ std::map<std::string, SidecarEntry> read_sidecar(const std::string& csv_path, st
 
 FrameFeed::FrameFeed(const FeedOptions& o) {
   const auto colon = o.spec.find(':');
-  const std::string kind = o.spec.substr(0, colon), arg = colon == std::string::npos ? "" : o.spec.substr(colon + 1);
+  const std::string kind = o.spec.substr(0, colon),
+                    arg = colon == std::string::npos ? "" : o.spec.substr(colon + 1);
   if (kind == "images" && !arg.empty()) {
     source_ = vision::make_image_folder_source(arg, o.t0_gps_ns, o.period_ns);
     sidecar_ = read_sidecar((std::filesystem::path(arg) / "frames.csv").string(), bad_sidecar_lines_);
   } else if (kind == "video" && !arg.empty()) {
     source_ = vision::make_video_source(arg, o.t0_gps_ns, o.period_ns);
     sidecar_ = read_sidecar(arg + ".csv", bad_sidecar_lines_);
-  } else if (kind == "camera" && !arg.empty() && arg.size() < 4 && arg.find_first_not_of("0123456789") == std::string::npos) {
+  } else if (kind == "camera" && !arg.empty() && arg.size() < 4 &&
+             arg.find_first_not_of("0123456789") == std::string::npos) {
     source_ = vision::make_camera_source(std::stoi(arg), o.clock);
   } else {
-    throw std::invalid_argument("--frames '" + o.spec + "': expected render, images:DIR, video:FILE or camera:N");
+    throw std::invalid_argument("--frames '" + o.spec +
+                                "': expected render, images:DIR, video:FILE or camera:N");
   }
   if (!source_->error().empty() && source_->error() != "end of stream")
     throw std::invalid_argument("--frames " + o.spec + ": " + source_->error());
@@ -78,8 +82,8 @@ std::optional<FedFrame> FrameFeed::next() {
   return out;
 }
 
-FeedResult run_feed(Node& node, FrameFeed& feed, std::int64_t end_gps_ns, const std::function<bool()>& keep_going,
-                    const std::function<void()>& wait) {
+FeedResult run_feed(Node& node, FrameFeed& feed, std::int64_t end_gps_ns,
+                    const std::function<bool()>& keep_going, const std::function<void()>& wait) {
   FeedResult r;
   std::optional<FedFrame> pending;
   while (keep_going()) {
@@ -110,21 +114,27 @@ FeedResult run_feed(Node& node, FrameFeed& feed, std::int64_t end_gps_ns, const 
   return r;
 }
 
-std::string feed_summary(const Core& core, const FrameFeed& feed, const FeedResult& r, const std::string& spec) {
+std::string feed_summary(const Core& core, const FrameFeed& feed, const FeedResult& r,
+                         const std::string& spec) {
   const CoreStats& st = core.stats();
   char buf[600];
-  std::snprintf(buf, sizeof buf, "; camera: %llu frames, %llu detected; frames %s: %llu read, %llu bad%s%s%s, source: %s",
-                static_cast<unsigned long long>(st.frames_searched), static_cast<unsigned long long>(st.detected), spec.c_str(),
+  std::snprintf(buf, sizeof buf,
+                "; camera: %llu frames, %llu detected; frames %s: %llu read, %llu bad%s%s%s, source: %s",
+                static_cast<unsigned long long>(st.frames_searched),
+                static_cast<unsigned long long>(st.detected), spec.c_str(),
                 static_cast<unsigned long long>(feed.read()), static_cast<unsigned long long>(st.bad_frames),
-                r.last_bad_frame.empty() ? "" : " (last ", r.last_bad_frame.c_str(), r.last_bad_frame.empty() ? "" : ")",
+                r.last_bad_frame.empty() ? "" : " (last ", r.last_bad_frame.c_str(),
+                r.last_bad_frame.empty() ? "" : ")",
                 r.source_done ? feed.source_error().c_str() : "stopped before its end");
   std::string out = buf;
   if (r.with_truth > 0) {
     std::snprintf(buf, sizeof buf, ", pixel error RMS %.3f px against frames.csv truth (%llu)",
-                  std::sqrt(r.sum_sq_truth_err_px2 / static_cast<double>(r.with_truth)), static_cast<unsigned long long>(r.with_truth));
+                  std::sqrt(r.sum_sq_truth_err_px2 / static_cast<double>(r.with_truth)),
+                  static_cast<unsigned long long>(r.with_truth));
     out += buf;
   }
-  if (feed.bad_sidecar_lines() > 0) out += ", " + std::to_string(feed.bad_sidecar_lines()) + " malformed frames.csv lines";
+  if (feed.bad_sidecar_lines() > 0)
+    out += ", " + std::to_string(feed.bad_sidecar_lines()) + " malformed frames.csv lines";
   return out;
 }
 
@@ -141,7 +151,8 @@ std::string los_summary(const Node& node) {
                                   std::pair{reason::no_detection, "frames without a detection"}}) {
     for (const auto& [id, counts] : per_deputy) {
       if (const auto it = counts.find(why); it != counts.end()) {
-        std::snprintf(buf, sizeof buf, " (%s %llu %s)", id.c_str(), static_cast<unsigned long long>(it->second), text);
+        std::snprintf(buf, sizeof buf, " (%s %llu %s)", id.c_str(),
+                      static_cast<unsigned long long>(it->second), text);
         s += buf;
       }
     }

@@ -18,10 +18,14 @@ namespace {
 
 v1::TrackState to_proto(vision::TrackState s) {
   switch (s) {
-    case vision::TrackState::tracking: return v1::TRACK_STATE_TRACKED;
-    case vision::TrackState::reacquired: return v1::TRACK_STATE_REACQUIRED;
-    case vision::TrackState::coasting: return v1::TRACK_STATE_COASTING;
-    case vision::TrackState::lost: return v1::TRACK_STATE_LOST;
+    case vision::TrackState::tracking:
+      return v1::TRACK_STATE_TRACKED;
+    case vision::TrackState::reacquired:
+      return v1::TRACK_STATE_REACQUIRED;
+    case vision::TrackState::coasting:
+      return v1::TRACK_STATE_COASTING;
+    case vision::TrackState::lost:
+      return v1::TRACK_STATE_LOST;
   }
   return v1::TRACK_STATE_UNSPECIFIED;
 }
@@ -65,13 +69,18 @@ struct Inbox {
 
 struct Node::Impl {
   Impl(const bus::Bus& b, Core& c, NodeConfig cfg)
-      : bus(b), core(c), config(std::move(cfg)), los_pub(bus, bus::topic::vision_los), status_pub(bus, bus::topic::vehicle_status),
+      : bus(b),
+        core(c),
+        config(std::move(cfg)),
+        los_pub(bus, bus::topic::vision_los),
+        status_pub(bus, bus::topic::vehicle_status),
         baseline_sub(
             bus, bus::topic::cdgnss_baseline,
             [this](const v1::CdgnssBaseline& m, const bus::SampleMeta& meta) { receive(baselines, m, meta); },
             [this](const bus::PeerEvent& e) { peer(baselines, e); }),
         nav_sub(
-            bus, bus::topic::nav_state, [this](const v1::NavState& m, const bus::SampleMeta& meta) { receive(navs, m, meta); },
+            bus, bus::topic::nav_state,
+            [this](const v1::NavState& m, const bus::SampleMeta& meta) { receive(navs, m, meta); },
             [this](const bus::PeerEvent& e) { peer(navs, e); }),
         started_ns(bus.now_gps_ns()) {}
 
@@ -124,7 +133,8 @@ struct Node::Impl {
     if (camera_fields) {
       m.set_pixel_u_px(o.pixel_px.x());
       m.set_pixel_v_px(o.pixel_px.y());
-      for (const double v : {o.cov_px2(0, 0), o.cov_px2(0, 1), o.cov_px2(1, 1)}) m.mutable_pixel_cov_px2()->add_upper(v);
+      for (const double v : {o.cov_px2(0, 0), o.cov_px2(0, 1), o.cov_px2(1, 1)})
+        m.mutable_pixel_cov_px2()->add_upper(v);
       m.set_blob_size_px(o.blob_size_px);
     }
     m.mutable_u_los_c()->set_x(o.u_los_crf.x());
@@ -132,7 +142,8 @@ struct Node::Impl {
     m.mutable_u_los_c()->set_z(o.u_los_crf.z());
     m.set_azimuth_rad(o.az_rad);
     m.set_elevation_rad(o.el_rad);
-    for (const double v : {o.cov_azel_rad2(0, 0), o.cov_azel_rad2(0, 1), o.cov_azel_rad2(1, 1)}) m.mutable_azel_cov_rad2()->add_upper(v);
+    for (const double v : {o.cov_azel_rad2(0, 0), o.cov_azel_rad2(0, 1), o.cov_azel_rad2(1, 1)})
+      m.mutable_azel_cov_rad2()->add_upper(v);
     m.set_score(o.score);
     m.set_track_state(to_proto(o.state));
     m.set_frame_index(o.frame_index);
@@ -195,7 +206,9 @@ FrameOutcome Node::process(const FrameInput& frame) {
   return out;
 }
 
-bool Node::publish(const LosOutput& los, const std::string& source) { return impl_->publish(los, source, false); }
+bool Node::publish(const LosOutput& los, const std::string& source) {
+  return impl_->publish(los, source, false);
+}
 
 void Node::publish_status(bool stopping) {
   v1::VehicleStatus& s = impl_->status_msg;
@@ -206,9 +219,10 @@ void Node::publish_status(bool stopping) {
   s.set_service(impl_->config.service);
   s.set_role(v1::VEHICLE_ROLE_CHIEF);
   const Phase phase = core_.phase();
-  s.set_state(stopping                                ? v1::SERVICE_STATE_STOPPING
-              : phase == Phase::waiting_for_attitude || phase == Phase::waiting_for_baseline ? v1::SERVICE_STATE_STARTING
-                                                                                           : v1::SERVICE_STATE_RUNNING);
+  s.set_state(stopping ? v1::SERVICE_STATE_STOPPING
+              : phase == Phase::waiting_for_attitude || phase == Phase::waiting_for_baseline
+                  ? v1::SERVICE_STATE_STARTING
+                  : v1::SERVICE_STATE_RUNNING);
   s.set_software_version(impl_->config.software_version);
   s.set_dds_vendor(std::string(bus::to_string(impl_->bus.vendor())));
   s.set_uptime_ns(now - impl_->started_ns);
@@ -221,8 +235,8 @@ void Node::publish_status(bool stopping) {
     r->set_count(n);
   }
   const CoreStats& st = core_.stats();
-  s.add_messages("frames searched " + std::to_string(st.frames_searched) + ", detected " + std::to_string(st.detected) +
-                 ", bad " + std::to_string(st.bad_frames));
+  s.add_messages("frames searched " + std::to_string(st.frames_searched) + ", detected " +
+                 std::to_string(st.detected) + ", bad " + std::to_string(st.bad_frames));
   impl_->status_pub.publish(s, impl_->config.service);
 }
 

@@ -25,7 +25,8 @@ int main(int argc, char** argv) {
     d.r_cd_cv_m = {1.0, -0.5, 60.0};
     for (int k = 0; k < std::stoi(argv[3]); ++k) {
       std::string err;
-      const std::string path = (std::filesystem::path(argv[2]) / ("frame_" + std::to_string(k) + ".png")).string();
+      const std::string path =
+          (std::filesystem::path(argv[2]) / ("frame_" + std::to_string(k) + ".png")).string();
       if (!write_image(path, renderer.render(k, {d}).image, &err)) throw std::runtime_error(err);
     }
   } catch (const std::exception& e) {

@@ -50,9 +50,11 @@ class VisionService : public ::testing::Test {
     gnss_bus = std::make_unique<bus::Bus>(options("chief"));
     ground_bus = std::make_unique<bus::Bus>(options("ground"));
     nav_pub = std::make_unique<bus::Publisher<v1::NavState>>(*estimator_bus, bus::topic::nav_state);
-    baseline_pub = std::make_unique<bus::Publisher<v1::CdgnssBaseline>>(*gnss_bus, bus::topic::cdgnss_baseline);
+    baseline_pub =
+        std::make_unique<bus::Publisher<v1::CdgnssBaseline>>(*gnss_bus, bus::topic::cdgnss_baseline);
     los_sub = std::make_unique<bus::Subscription<v1::VisionLos>>(*ground_bus, bus::topic::vision_los);
-    status_sub = std::make_unique<bus::Subscription<v1::VehicleStatus>>(*ground_bus, bus::topic::vehicle_status);
+    status_sub =
+        std::make_unique<bus::Subscription<v1::VehicleStatus>>(*ground_bus, bus::topic::vehicle_status);
     start_service();
   }
   ~VisionService() override { stop_service(); }
@@ -76,7 +78,8 @@ class VisionService : public ::testing::Test {
     vision_bus.reset();
   }
 
-  static v1::NavState nav_state(std::int64_t t_ns, const Eigen::Quaterniond& q = Eigen::Quaterniond::Identity(),
+  static v1::NavState nav_state(std::int64_t t_ns,
+                                const Eigen::Quaterniond& q = Eigen::Quaterniond::Identity(),
                                 double var_rad2 = 1e-6) {
     v1::NavState n;
     n.mutable_header()->set_t_gps_ns(t_ns);
@@ -87,10 +90,12 @@ class VisionService : public ::testing::Test {
     for (const char* l : {"dlat", "dlon", "dh", "rho_n", "rho_e", "rho_d"}) n.add_error_state_labels(l);
     n.mutable_error_covariance()->set_rows(6);
     n.mutable_error_covariance()->set_cols(1);
-    for (double v : {1e-12, 1e-12, 1.0, var_rad2, var_rad2, var_rad2}) n.mutable_error_covariance()->add_values(v);
+    for (double v : {1e-12, 1e-12, 1.0, var_rad2, var_rad2, var_rad2})
+      n.mutable_error_covariance()->add_values(v);
     return n;
   }
-  static v1::CdgnssBaseline baseline(const std::string& deputy, std::int64_t t_ns, const Eigen::Vector3d& r_m) {
+  static v1::CdgnssBaseline baseline(const std::string& deputy, std::int64_t t_ns,
+                                     const Eigen::Vector3d& r_m) {
     v1::CdgnssBaseline b;
     b.mutable_header()->set_t_gps_ns(t_ns);
     b.set_deputy(deputy);

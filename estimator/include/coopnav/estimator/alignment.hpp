@@ -60,10 +60,10 @@ struct HeadingFitOptions {
 
 struct HeadingFit {
   bool ok = false;
-  std::string_view reason;  // why it was refused (empty when ok)
-  double heading_rad = 0.0;        // true heading, (-pi, pi]
-  double sigma_rad = 0.0;          // 1 / sqrt(sum of the weights): first-order sigma of the fit
-  double rms_misfit_rad = 0.0;     // weighted RMS of the per-deputy angles about the fit (chord)
+  std::string_view reason;      // why it was refused (empty when ok)
+  double heading_rad = 0.0;     // true heading, (-pi, pi]
+  double sigma_rad = 0.0;       // 1 / sqrt(sum of the weights): first-order sigma of the fit
+  double rms_misfit_rad = 0.0;  // weighted RMS of the per-deputy angles about the fit (chord)
   int deputies_used = 0;
 };
 
@@ -89,11 +89,11 @@ struct StaticWindow {
   std::string_view reason;  // why it was refused (empty when ok)
   Eigen::Vector3d mean_specific_force_b_mps2 = Eigen::Vector3d::Zero();
   Eigen::Vector3d mean_angular_rate_b_radps = Eigen::Vector3d::Zero();
-  double force_error_mps2 = 0.0;        // |mean f| - g
-  double force_spread_mps2 = 0.0;       // RMS of |f_i - mean f|
-  double tilt_spread_mps2 = 0.0;        // RMS of the part of f_i - mean f across mean f (tilt changes)
+  double force_error_mps2 = 0.0;   // |mean f| - g
+  double force_spread_mps2 = 0.0;  // RMS of |f_i - mean f|
+  double tilt_spread_mps2 = 0.0;   // RMS of the part of f_i - mean f across mean f (tilt changes)
   int samples = 0;
-  int non_finite = 0;                   // samples left out
+  int non_finite = 0;  // samples left out
 };
 
 StaticWindow assess_static_window(std::span<const ImuSample> samples, const StaticWindowLimits& limits = {});
@@ -102,8 +102,8 @@ StaticWindow assess_static_window(std::span<const ImuSample> samples, const Stat
 // accelerometer bias over g, the white noise of the mean (accel_noise_sigma_mps2 per sample),
 // and the tilt the vehicle went through in the window (the across-f spread in excess of the
 // noise): the mean is the window's mean attitude, not the attitude at any one instant in it.
-double levelling_sigma_rad(const StaticWindow& window, double accel_bias_sigma_mps2, double accel_noise_sigma_mps2,
-                           double gravity_mps2 = kStandardGravity_mps2);
+double levelling_sigma_rad(const StaticWindow& window, double accel_bias_sigma_mps2,
+                           double accel_noise_sigma_mps2, double gravity_mps2 = kStandardGravity_mps2);
 
 // Heading from the magnetometer after levelling. The filter's magnetometer model (eq. 3,
 // magnetometer_model.hpp) knows the field only through the declination (true = magnetic +
@@ -112,19 +112,19 @@ double levelling_sigma_rad(const StaticWindow& window, double accel_bias_sigma_m
 // The magnetometer's own bias (hard and soft iron) is not in the samples' noise: it enters as a
 // floor bias_sigma_rad; the levelling error adds tan(inclination) times the tilt sigma.
 struct MagneticHeadingOptions {
-  double declination_rad = 0.0;           // FilterConfig::magnetic_declination_rad
-  double bias_sigma_rad = 0.0524;         // magnetometer heading bias, 1 sigma (3 deg)
-  double tilt_sigma_rad = 0.0;            // levelling_sigma_rad of the window
+  double declination_rad = 0.0;             // FilterConfig::magnetic_declination_rad
+  double bias_sigma_rad = 0.0524;           // magnetometer heading bias, 1 sigma (3 deg)
+  double tilt_sigma_rad = 0.0;              // levelling_sigma_rad of the window
   double min_horizontal_field_nt = 1000.0;  // Earth's is 20000-40000 nT away from the poles
-  double max_spread_rad = 0.175;          // compass headings spread beyond 10 deg: turning or disturbed
+  double max_spread_rad = 0.175;            // compass headings spread beyond 10 deg: turning or disturbed
 };
 
 struct MagneticHeading {
   bool ok = false;
-  std::string_view reason;        // why it was refused (empty when ok)
-  double heading_rad = 0.0;       // true heading, (-pi, pi]
+  std::string_view reason;   // why it was refused (empty when ok)
+  double heading_rad = 0.0;  // true heading, (-pi, pi]
   double sigma_rad = 0.0;
-  double spread_rad = 0.0;        // RMS chord of the samples about their mean (compass) or 0
+  double spread_rad = 0.0;  // RMS chord of the samples about their mean (compass) or 0
   int samples = 0;
 };
 
@@ -144,7 +144,7 @@ struct CourseHeading {
   std::string_view reason;   // why it was refused (empty when ok)
   double heading_rad = 0.0;  // (-pi, pi]
   double sigma_rad = 0.0;
-  double speed_mps = 0.0;    // horizontal
+  double speed_mps = 0.0;  // horizontal
 };
 
 CourseHeading heading_from_course(const Eigen::Vector3d& v_ned_mps, const Eigen::Matrix2d& cov_v_ne_m2ps2,

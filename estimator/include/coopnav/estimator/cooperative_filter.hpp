@@ -49,12 +49,14 @@ class CooperativeFilter {
   UpdateOutcome propagate(const ImuIncrement& increment);
 
   UpdateOutcome update_pseudoranges(std::int64_t t_gps_ns, std::span<const PseudorangeObs> obs);
-  UpdateOutcome update_magnetometer_heading(std::int64_t t_gps_ns, double magnetic_heading_rad, double sigma_rad);
+  UpdateOutcome update_magnetometer_heading(std::int64_t t_gps_ns, double magnetic_heading_rad,
+                                            double sigma_rad);
   UpdateOutcome update_cooperative(const CooperativeObs& obs);  // eqs. (8)-(11)
   UpdateOutcome update_position_velocity(const PositionVelocityObs& obs);
   UpdateOutcome update_zero_velocity(std::int64_t t_gps_ns, double sigma_mps);
   // Ground vehicles: zero lateral and vertical body velocity (non_holonomic_model.hpp).
-  UpdateOutcome update_non_holonomic(std::int64_t t_gps_ns, double sigma_lateral_mps, double sigma_vertical_mps);
+  UpdateOutcome update_non_holonomic(std::int64_t t_gps_ns, double sigma_lateral_mps,
+                                     double sigma_vertical_mps);
 
   const NavState& state() const;
   const ErrorCovariance& covariance() const;  // error_state.hpp layout

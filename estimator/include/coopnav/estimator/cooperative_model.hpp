@@ -19,7 +19,7 @@ struct CooperativeObs {
   std::int64_t t_gps_ns = 0;
   double az_rad = 0.0, el_rad = 0.0;  // camera LOS, eq. (9), paper CRF
   Eigen::Matrix2d cov_azel_rad2 = Eigen::Matrix2d::Zero();
-  Eigen::Vector3d r_sd_ned_m = Eigen::Vector3d::Zero();         // CDGNSS baseline chief -> deputy
+  Eigen::Vector3d r_sd_ned_m = Eigen::Vector3d::Zero();  // CDGNSS baseline chief -> deputy
   Eigen::Matrix3d cov_r_sd_ned_m2 = Eigen::Matrix3d::Zero();
   // Parts of the two covariances above that are first-order Gauss-Markov with these correlation
   // times (zero: all white); used only with FilterConfig::inflate_correlated_cooperative_errors.

@@ -12,7 +12,8 @@ namespace coopnav::estimator {
 
 // Continuous-time F at the estimate, with bias-corrected sensor values.
 ErrorCovariance error_dynamics_jacobian(const NavState& x, const Eigen::Vector3d& specific_force_b_mps2,
-                                        const Eigen::Vector3d& angular_rate_b_radps, const FilterConfig& config);
+                                        const Eigen::Vector3d& angular_rate_b_radps,
+                                        const FilterConfig& config);
 
 // The non-zero terms of the discrete process noise over dt (diagonal blocks, the position-velocity
 // cross terms of integrated white acceleration, and the clock's 2x2 block).

@@ -76,8 +76,8 @@ struct FilterConfig {
   // A measurement stamped after the latest IMU sample by at most this much is applied after
   // propagating to its stamp with that sample held; later ones are rejected (ahead_of_state).
   std::int64_t max_extrapolation_ns = 20'000'000;
-  int history_capacity = 1024;        // IMU epochs kept (at most history_horizon_ns of them)
-  int measurement_log_capacity = 512; // fused measurements kept for re-application
+  int history_capacity = 1024;         // IMU epochs kept (at most history_horizon_ns of them)
+  int measurement_log_capacity = 512;  // fused measurements kept for re-application
 
   // IMU input limits: a larger interval is an IMU gap (propagated in sub-steps, counted);
   // larger than max_imu_interval_ns is rejected.

@@ -18,7 +18,7 @@ struct ImuGradeSi {
   double velocity_random_walk_mps_per_sqrt_s = 0.0;  // accelerometer white noise density
   double accel_bias_stability_mps2 = 0.0;
   double accel_bias_repeatability_mps2 = 0.0;
-  double angular_random_walk_rad_per_sqrt_s = 0.0;   // gyro white noise density
+  double angular_random_walk_rad_per_sqrt_s = 0.0;  // gyro white noise density
   double gyro_bias_stability_radps = 0.0;
   double gyro_bias_repeatability_radps = 0.0;
 };

@@ -11,6 +11,7 @@ namespace coopnav::estimator {
 using NonHolonomicMeasurement = LinearizedMeasurement<2>;
 
 // Residual 0 - [v_b_y, v_b_z] with v_b = C_n^b v_ned; H in velocity and attitude.
-NonHolonomicMeasurement linearize_non_holonomic(const NavState& x, double sigma_lateral_mps, double sigma_vertical_mps);
+NonHolonomicMeasurement linearize_non_holonomic(const NavState& x, double sigma_lateral_mps,
+                                                double sigma_vertical_mps);
 
 }  // namespace coopnav::estimator

@@ -15,14 +15,14 @@ inline constexpr int kMaxSatellites = 40;
 inline constexpr int kMaxPseudorangeRows = 2 * kMaxSatellites;  // pseudorange + Doppler each
 
 struct PseudorangeObs {
-  int sat_id = 0;                       // any stable number (e.g. RTKLIB's satellite number)
+  int sat_id = 0;  // any stable number (e.g. RTKLIB's satellite number)
   Eigen::Vector3d r_sat_ecef_m = Eigen::Vector3d::Zero();  // at transmission time, ECEF at transmission
-  double sat_clock_bias_m = 0.0;        // c * dt_sat (relativity and group delay included)
+  double sat_clock_bias_m = 0.0;                           // c * dt_sat (relativity and group delay included)
   double pseudorange_m = 0.0;
-  double sigma_m = 0.0;                 // <= 0: the filter's elevation-dependent model
-  double iono_delay_m = 0.0;            // model ionospheric delay to subtract (e.g. Klobuchar)
+  double sigma_m = 0.0;       // <= 0: the filter's elevation-dependent model
+  double iono_delay_m = 0.0;  // model ionospheric delay to subtract (e.g. Klobuchar)
   bool has_doppler = false;
-  double range_rate_mps = 0.0;          // -lambda * Doppler
+  double range_rate_mps = 0.0;  // -lambda * Doppler
   Eigen::Vector3d v_sat_ecef_mps = Eigen::Vector3d::Zero();
   double sat_clock_drift_mps = 0.0;
   double range_rate_sigma_mps = 0.1;
@@ -31,7 +31,7 @@ struct PseudorangeObs {
 using PseudorangeMeasurement = LinearizedMeasurement<Eigen::Dynamic, kMaxPseudorangeRows>;
 
 struct PseudorangeRowInfo {
-  int obs_index = 0;      // index in the input span
+  int obs_index = 0;  // index in the input span
   bool is_doppler = false;
   double elevation_rad = 0.0;
 };

@@ -23,18 +23,18 @@ enum class IonosphereCorrection : std::uint8_t {
 
 struct CodeObservable {
   SatelliteId satellite;
-  double pseudorange_m = 0.0;       // corrected as `ionosphere` says
+  double pseudorange_m = 0.0;  // corrected as `ionosphere` says
   IonosphereCorrection ionosphere = IonosphereCorrection::none;
   double ionosphere_delay_m = 0.0;  // removed from pseudorange_m (broadcast_model), else 0
   double frequency_hz = 0.0;        // of the first band (its Doppler gives range_rate_mps)
   double cn0_dbhz = 0.0;            // of the first band
   Eigen::Vector3d r_sat_ecef_m = Eigen::Vector3d::Zero();  // at transmission, ECEF of transmission time
   Eigen::Vector3d v_sat_ecef_mps = Eigen::Vector3d::Zero();
-  double sat_clock_bias_m = 0.0;    // c * dt_sat, relativity included
+  double sat_clock_bias_m = 0.0;  // c * dt_sat, relativity included
   double sat_clock_drift_mps = 0.0;
   double ephemeris_variance_m2 = 0.0;
   bool has_doppler = false;
-  double range_rate_mps = 0.0;      // -lambda * Doppler of the first band
+  double range_rate_mps = 0.0;  // -lambda * Doppler of the first band
 };
 
 struct CodeObservableOptions {
@@ -56,7 +56,8 @@ struct CodeObservableRejects {
 // r_rx_ecef_m: the receiver's approximate position (the filter's), for the Klobuchar model's
 // pierce point; a zero vector skips the model (single-band observables then come as `none`).
 std::vector<CodeObservable> code_observables(const ObservationEpoch& epoch, const NavigationData& nav,
-                                             const Eigen::Vector3d& r_rx_ecef_m, const CodeObservableOptions& options,
+                                             const Eigen::Vector3d& r_rx_ecef_m,
+                                             const CodeObservableOptions& options,
                                              CodeObservableRejects& rejects);
 
 // Carrier frequency of an RTKLIB tracking code for a constellation, 0 when unknown.

@@ -15,11 +15,11 @@ namespace coopnav::gnss {
 struct KeplerEphemeris {
   SatelliteId satellite;
   int iode = 0, iodc = 0;
-  int accuracy_index = 0;   // URA index (GPS) / SISA index (Galileo)
-  int health = 0;           // 0: healthy
-  int week = 0;             // GPS week (Galileo: Galileo week, BeiDou: BDT week), as RTKLIB stores it
-  int code = 0;             // GPS: codes on L2; Galileo: data source bits (RINEX 3.03: 1 I/NAV E1-B, 2 F/NAV, ...)
-  int flag = 0;             // GPS: L2 P data flag; BeiDou: 1 IGSO/MEO, 2 GEO
+  int accuracy_index = 0;  // URA index (GPS) / SISA index (Galileo)
+  int health = 0;          // 0: healthy
+  int week = 0;            // GPS week (Galileo: Galileo week, BeiDou: BDT week), as RTKLIB stores it
+  int code = 0;  // GPS: codes on L2; Galileo: data source bits (RINEX 3.03: 1 I/NAV E1-B, 2 F/NAV, ...)
+  int flag = 0;  // GPS: L2 P data flag; BeiDou: 1 IGSO/MEO, 2 GEO
   GpsTimeNs toe_gps_ns = 0, toc_gps_ns = 0, transmission_gps_ns = 0;
   double semi_major_axis_m = 0.0, eccentricity = 0.0, inclination_rad = 0.0;
   double right_ascension_rad = 0.0, argument_of_perigee_rad = 0.0, mean_anomaly_rad = 0.0;
@@ -40,9 +40,9 @@ struct GlonassEphemeris {
   int health = 0, accuracy_index = 0, age_days = 0;
   GpsTimeNs toe_gps_ns = 0, frame_time_gps_ns = 0;
   std::array<double, 3> r_ecef_m{}, v_ecef_mps{}, a_ecef_mps2{};
-  double clock_bias_s = 0.0;            // tau_n
-  double relative_frequency_bias = 0.0; // gamma_n
-  double l1_l2_delay_s = 0.0;           // delta tau_n
+  double clock_bias_s = 0.0;             // tau_n
+  double relative_frequency_bias = 0.0;  // gamma_n
+  double l1_l2_delay_s = 0.0;            // delta tau_n
 };
 
 using Ephemeris = std::variant<KeplerEphemeris, GlonassEphemeris>;

@@ -10,19 +10,18 @@
 #include <vector>
 
 #include "coopnav/gnss/ephemeris.hpp"
-
 #include "coopnav/gnss/satellite.hpp"
 #include "coopnav/gnss/time.hpp"
 
 namespace coopnav::gnss {
 
 struct SatelliteState {
-  Eigen::Vector3d r_ecef_m = Eigen::Vector3d::Zero();     // antenna phase centre, ECEF at transmission
+  Eigen::Vector3d r_ecef_m = Eigen::Vector3d::Zero();  // antenna phase centre, ECEF at transmission
   Eigen::Vector3d v_ecef_mps = Eigen::Vector3d::Zero();
-  double clock_bias_s = 0.0;                              // satellite clock offset, relativity included
+  double clock_bias_s = 0.0;  // satellite clock offset, relativity included
   double clock_drift_sps = 0.0;
-  double variance_m2 = 0.0;                               // ephemeris error variance (URA)
-  int health = 0;                                         // the record's broadcast health (svh); 0: healthy
+  double variance_m2 = 0.0;  // ephemeris error variance (URA)
+  int health = 0;            // the record's broadcast health (svh); 0: healthy
 };
 
 // The broadcast ionosphere and UTC parameters of one constellation, as RTKLIB stores them.

@@ -23,17 +23,17 @@ namespace coopnav::gnss {
 struct ObservableSimOptions {
   std::uint64_t seed = 1;
   bool gps = true, galileo = true;
-  bool second_frequency = false;           // GPS L2 (P(Y), code W) and Galileo E5b
+  bool second_frequency = false;  // GPS L2 (P(Y), code W) and Galileo E5b
   double elevation_mask_deg = 10.0;
-  double code_noise_zenith_m = 0.25;       // 1 sigma, grows as 1/sin(elevation)
+  double code_noise_zenith_m = 0.25;  // 1 sigma, grows as 1/sin(elevation)
   double phase_noise_zenith_m = 0.002;
-  double multipath_code_m = 0.4;           // Gauss-Markov, at 10 deg elevation; less higher up
+  double multipath_code_m = 0.4;  // Gauss-Markov, at 10 deg elevation; less higher up
   double multipath_phase_m = 0.003;
   double multipath_correlation_s = 20.0;
-  double atmosphere_residual_m = 0.05;     // shared residual of the iono + tropo models
-  double orbit_clock_error_m = 0.3;        // shared broadcast orbit + clock error along the line of sight
+  double atmosphere_residual_m = 0.05;  // shared residual of the iono + tropo models
+  double orbit_clock_error_m = 0.3;     // shared broadcast orbit + clock error along the line of sight
   double shared_error_correlation_s = 300.0;
-  double clock_drift_sps = 1.0e-8;         // receiver clock drift (s/s); bias starts at +-100 us
+  double clock_drift_sps = 1.0e-8;  // receiver clock drift (s/s); bias starts at +-100 us
   // > 0: the shared errors (atmosphere residual, orbit + clock) are a function of (seed,
   // satellite, time) on a 1 s grid from this epoch, so that separate simulators with the same
   // seed (one per vehicle, in separate processes, started at any time) draw the same ones.

@@ -22,9 +22,9 @@ struct SignalObservation {
   double pseudorange_m = 0.0;         // 0: not measured
   double carrier_phase_cycles = 0.0;  // 0: not measured
   float doppler_hz = 0.0f;
-  std::uint16_t cn0_millidbhz = 0;    // carrier-to-noise density in 0.001 dB-Hz
-  std::uint8_t loss_of_lock = 0;      // RINEX LLI bits: 1 slip, 2 half-cycle ambiguity
-  double lock_time_s = 0.0;           // continuous tracking time when the receiver reports it, else 0
+  std::uint16_t cn0_millidbhz = 0;  // carrier-to-noise density in 0.001 dB-Hz
+  std::uint8_t loss_of_lock = 0;    // RINEX LLI bits: 1 slip, 2 half-cycle ambiguity
+  double lock_time_s = 0.0;         // continuous tracking time when the receiver reports it, else 0
 
   bool empty() const { return rtklib_code == 0 && pseudorange_m == 0.0 && carrier_phase_cycles == 0.0; }
   double cn0_dbhz() const { return cn0_millidbhz * 1e-3; }
@@ -36,8 +36,8 @@ struct SatelliteObservation {
 };
 
 struct ObservationEpoch {
-  GpsTimeNs t_gps_ns = 0;      // receiver sampling time (GPST)
-  std::uint8_t receiver = 1;   // RTKLIB receiver number: 1 rover / deputy, 2 base / chief
+  GpsTimeNs t_gps_ns = 0;     // receiver sampling time (GPST)
+  std::uint8_t receiver = 1;  // RTKLIB receiver number: 1 rover / deputy, 2 base / chief
   std::vector<SatelliteObservation> satellites;
 };
 

@@ -23,13 +23,13 @@ enum class ReceiverFormat : std::uint8_t { ubx, rtcm3 };
 
 struct DecoderCounters {
   std::uint64_t bytes = 0;
-  std::uint64_t epochs = 0;             // observation epochs delivered
-  std::uint64_t ephemerides = 0;        // ephemerides delivered
+  std::uint64_t epochs = 0;       // observation epochs delivered
+  std::uint64_t ephemerides = 0;  // ephemerides delivered
   std::uint64_t ionosphere_updates = 0;
-  std::uint64_t decode_errors = 0;      // messages RTKLIB rejected (checksum, length, content)
-  std::uint64_t backwards_epochs = 0;   // epochs not newer than the previous one: dropped
-  std::uint64_t rejected_signals = 0;   // NaN/Inf or absurd observables removed
-  std::uint64_t empty_epochs = 0;       // epochs left without a usable satellite: dropped
+  std::uint64_t decode_errors = 0;     // messages RTKLIB rejected (checksum, length, content)
+  std::uint64_t backwards_epochs = 0;  // epochs not newer than the previous one: dropped
+  std::uint64_t rejected_signals = 0;  // NaN/Inf or absurd observables removed
+  std::uint64_t empty_epochs = 0;      // epochs left without a usable satellite: dropped
 };
 
 class ReceiverDecoder {

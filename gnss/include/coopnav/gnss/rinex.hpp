@@ -13,7 +13,8 @@ namespace coopnav::gnss {
 
 struct RinexObservations {
   std::vector<ObservationEpoch> epochs;  // in time order
-  Eigen::Vector3d approx_position_ecef_m = Eigen::Vector3d::Zero();  // header APPROX POSITION XYZ (0 if absent)
+  Eigen::Vector3d approx_position_ecef_m =
+      Eigen::Vector3d::Zero();  // header APPROX POSITION XYZ (0 if absent)
   std::string marker_name;
 };
 

@@ -16,7 +16,7 @@ struct SppFix {
   GpsTimeNs t_gps_ns = 0;
   Eigen::Vector3d r_ecef_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d v_ecef_mps = Eigen::Vector3d::Zero();  // from Doppler when every satellite has one
-  double lat_rad = 0.0, lon_rad = 0.0, height_m = 0.0;  // WGS84 ellipsoidal
+  double lat_rad = 0.0, lon_rad = 0.0, height_m = 0.0;   // WGS84 ellipsoidal
   Eigen::Matrix3d cov_ecef_m2 = Eigen::Matrix3d::Zero();
   double receiver_clock_bias_m = 0.0;  // GPS receiver clock times c
   int satellites_used = 0;

@@ -43,7 +43,8 @@ void fill(google::protobuf::Message& m, std::uint64_t& state, int repeat, int de
           f->is_repeated() ? r->AddDouble(&m, f, x) : r->SetDouble(&m, f, x);
           break;
         case FieldDescriptor::CPPTYPE_FLOAT:
-          f->is_repeated() ? r->AddFloat(&m, f, static_cast<float>(x)) : r->SetFloat(&m, f, static_cast<float>(x));
+          f->is_repeated() ? r->AddFloat(&m, f, static_cast<float>(x))
+                           : r->SetFloat(&m, f, static_cast<float>(x));
           break;
         case FieldDescriptor::CPPTYPE_INT32:
           f->is_repeated() ? r->AddInt32(&m, f, static_cast<std::int32_t>(v % 200) - 100)
@@ -65,7 +66,8 @@ void fill(google::protobuf::Message& m, std::uint64_t& state, int repeat, int de
           break;
         case FieldDescriptor::CPPTYPE_ENUM: {
           const auto* e = f->enum_type();
-          const int value = e->value(1 + static_cast<int>(v % static_cast<std::uint64_t>(e->value_count() - 1)))->number();
+          const int value =
+              e->value(1 + static_cast<int>(v % static_cast<std::uint64_t>(e->value_count() - 1)))->number();
           f->is_repeated() ? r->AddEnumValue(&m, f, value) : r->SetEnumValue(&m, f, value);
           break;
         }
@@ -75,7 +77,9 @@ void fill(google::protobuf::Message& m, std::uint64_t& state, int repeat, int de
           break;
         }
         case FieldDescriptor::CPPTYPE_MESSAGE:
-          if (depth < 6) fill(f->is_repeated() ? *r->AddMessage(&m, f) : *r->MutableMessage(&m, f), state, repeat, depth + 1);
+          if (depth < 6)
+            fill(f->is_repeated() ? *r->AddMessage(&m, f) : *r->MutableMessage(&m, f), state, repeat,
+                 depth + 1);
           break;
       }
     }
@@ -94,11 +98,11 @@ std::unique_ptr<google::protobuf::Message> sample_for_topic(std::string_view top
   const TopicSpec& spec = find_topic(topic);
   // Reference every generated type so that the generated pool holds them.
   static const google::protobuf::Message* const kPrototypes[] = {
-      &v1::ImuSample::default_instance(),      &v1::MagSample::default_instance(),
-      &v1::GnssRawEpoch::default_instance(),   &v1::GnssEphemeris::default_instance(),
-      &v1::GnssFix::default_instance(),        &v1::CdgnssBaseline::default_instance(),
-      &v1::VisionLos::default_instance(),      &v1::NavState::default_instance(),
-      &v1::VehicleStatus::default_instance(),  &v1::SimTruth::default_instance()};
+      &v1::ImuSample::default_instance(),     &v1::MagSample::default_instance(),
+      &v1::GnssRawEpoch::default_instance(),  &v1::GnssEphemeris::default_instance(),
+      &v1::GnssFix::default_instance(),       &v1::CdgnssBaseline::default_instance(),
+      &v1::VisionLos::default_instance(),     &v1::NavState::default_instance(),
+      &v1::VehicleStatus::default_instance(), &v1::SimTruth::default_instance()};
   for (const google::protobuf::Message* p : kPrototypes) {
     if (p->GetDescriptor()->full_name() != spec.message_type) continue;
     std::unique_ptr<google::protobuf::Message> m(p->New());
@@ -119,7 +123,8 @@ void fill_raw_epoch(google::protobuf::Message& message, int satellites, int sign
   epoch.set_receiver_model("u-blox ZED-F9P");
   for (int s = 0; s < satellites; ++s) {
     auto* sat = epoch.add_satellites();
-    sat->mutable_satellite()->set_constellation(s % 2 == 0 ? v1::CONSTELLATION_GPS : v1::CONSTELLATION_GALILEO);
+    sat->mutable_satellite()->set_constellation(s % 2 == 0 ? v1::CONSTELLATION_GPS
+                                                           : v1::CONSTELLATION_GALILEO);
     sat->mutable_satellite()->set_prn(static_cast<std::uint32_t>(1 + s));
     for (int k = 0; k < signals; ++k) {
       auto* sig = sat->add_signals();

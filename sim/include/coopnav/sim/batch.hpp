@@ -41,7 +41,7 @@ struct ErrorStats {
 struct FilterErrors {
   ErrorStats acc_bias_mps2;
   ErrorStats gyro_bias_radps;
-  ErrorStats att_deg;            // heading, pitch, roll
+  ErrorStats att_deg;  // heading, pitch, roll
   std::uint64_t cooperative_fused = 0, cooperative_rejected = 0;
   std::uint64_t pseudorange_fused = 0, pseudorange_rejected = 0;
   std::uint64_t magnetometer_fused = 0, magnetometer_rejected = 0;
@@ -50,7 +50,7 @@ struct FilterErrors {
   // rendered truth (RMS px and mean pixel NEES, 2 when consistent) and LOS error (RMS deg, per axis).
   std::uint64_t camera_frames = 0, camera_measured = 0, camera_missed = 0;
   double camera_pixel_rms_px = 0.0, camera_pixel_nees = 0.0, camera_los_rms_deg = 0.0;
-  double final_nees = 0.0;       // normalised estimation error squared over the biases and attitude
+  double final_nees = 0.0;  // normalised estimation error squared over the biases and attitude
   std::map<std::string, std::uint64_t> rejected_by_reason;  // "source/reason" -> count
 };
 
@@ -74,7 +74,8 @@ struct RunOptions {
   double duration_s = 0.0;       // > 0 shortens the scenario (tests)
 };
 
-RunResult run_once(const Scenario& s, const gnss::NavigationData& nav, std::uint64_t seed, const RunOptions& opt);
+RunResult run_once(const Scenario& s, const gnss::NavigationData& nav, std::uint64_t seed,
+                   const RunOptions& opt);
 
 struct Aggregate {  // mean and standard deviation over runs
   FilterErrors mean, spread;
@@ -88,7 +89,8 @@ struct MonteCarloResult {
 
 // Runs seeds s.seed .. s.seed + runs - 1 on `threads` threads (0: all cores).
 // `progress(done, total)` is called from worker threads after each run.
-MonteCarloResult run_monte_carlo(const Scenario& s, const gnss::NavigationData& nav, int runs, const RunOptions& opt,
-                                 int threads = 0, const std::function<void(int, int)>& progress = {});
+MonteCarloResult run_monte_carlo(const Scenario& s, const gnss::NavigationData& nav, int runs,
+                                 const RunOptions& opt, int threads = 0,
+                                 const std::function<void(int, int)>& progress = {});
 
 }  // namespace coopnav::sim

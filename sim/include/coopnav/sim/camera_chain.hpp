@@ -15,8 +15,8 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <map>
-#include <optional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "coopnav/sim/scenario.hpp"
@@ -55,14 +55,16 @@ class CameraChain {
   // Replaces m.az_rad/el_rad/cov_azel_rad2 by the detection in the rendered frame. q_nb_est and
   // P_att_rad2: the filter's attitude and its error covariance (rho, NED). False when the
   // deputy was not measured (the measurement is then not fused).
-  bool measure(CooperativeMeasurement& m, const Eigen::Quaterniond& q_nb_est, const Eigen::Matrix3d& P_att_rad2);
+  bool measure(CooperativeMeasurement& m, const Eigen::Quaterniond& q_nb_est,
+               const Eigen::Matrix3d& P_att_rad2);
 
   // The same detection in a frame that was not rendered here (camera device, video, image
   // folder), taken with the head's boresight at head_azel_rad (Az/El in the chief's CRF, as the
   // head reports it). Uses m's deputy_id, t_s, r_sd_ned_m and cov_r_sd_ned_m2 only; no truth
   // statistics. A frame of the wrong size or type is not measured (last().reason says why).
-  bool measure_frame(CooperativeMeasurement& m, const Eigen::Quaterniond& q_nb_est, const Eigen::Matrix3d& P_att_rad2,
-                     const vision::Image& frame, std::int64_t t_frame_ns, const Eigen::Vector2d& head_azel_rad);
+  bool measure_frame(CooperativeMeasurement& m, const Eigen::Quaterniond& q_nb_est,
+                     const Eigen::Matrix3d& P_att_rad2, const vision::Image& frame, std::int64_t t_frame_ns,
+                     const Eigen::Vector2d& head_azel_rad);
 
   // The frame behind the last measure() call and the head's boresight it was taken with (for
   // recording frames that measure_frame() can replay).
@@ -74,8 +76,9 @@ class CameraChain {
   const CameraObservation& last() const { return last_; }
 
  private:
-  bool detect(CooperativeMeasurement& m, const Eigen::Quaterniond& q_nb_est, const Eigen::Matrix3d& P_att_rad2,
-              const vision::Image& frame, std::int64_t t_ns, const Eigen::Matrix3d& R_head);
+  bool detect(CooperativeMeasurement& m, const Eigen::Quaterniond& q_nb_est,
+              const Eigen::Matrix3d& P_att_rad2, const vision::Image& frame, std::int64_t t_ns,
+              const Eigen::Matrix3d& R_head);
   struct Impl;
   std::unique_ptr<Impl> impl_;
   CameraChainStats stats_;

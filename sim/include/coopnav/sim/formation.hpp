@@ -8,10 +8,10 @@
 namespace coopnav::sim {
 
 struct FormationGeometry {
-  double range_m = 100.0;          // r_j, chief -> deputy
-  double elevation_rad = 0.0;      // mu_j, deputy above the chief for mu > 0
-  double centre_angle_rad = 0.0;   // chi, from the chief's forward axis, clockwise seen from above
-  double separation_rad = 0.0;     // delta-chi between two deputies (0 for one deputy)
+  double range_m = 100.0;         // r_j, chief -> deputy
+  double elevation_rad = 0.0;     // mu_j, deputy above the chief for mu > 0
+  double centre_angle_rad = 0.0;  // chi, from the chief's forward axis, clockwise seen from above
+  double separation_rad = 0.0;    // delta-chi between two deputies (0 for one deputy)
 };
 
 // NED offsets r_sd^n of the deputies for a chief heading psi. With two deputies,

@@ -36,7 +36,7 @@ std::vector<Verdict> judge_conclusions(const std::map<std::string, CaseResult>& 
 Verdict judge_table2(const std::map<std::string, CaseResult>& results, double factor = 2.0);
 
 // report.md: our Table 2 beside the paper's, the figure of each case, the verdicts.
-std::string paper_report_markdown(const std::map<std::string, CaseResult>& results, const std::vector<Verdict>& verdicts,
-                                  int runs, const std::string& command);
+std::string paper_report_markdown(const std::map<std::string, CaseResult>& results,
+                                  const std::vector<Verdict>& verdicts, int runs, const std::string& command);
 
 }  // namespace coopnav::sim

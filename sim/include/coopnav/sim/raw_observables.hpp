@@ -30,7 +30,8 @@ gnss::GpsTimeNs cooperative_epoch_gps_ns(const Scenario& s, long k);
 class VehicleReceiver {
  public:
   // Throws std::invalid_argument when the vehicle is not in the scenario.
-  VehicleReceiver(const Scenario& s, const gnss::NavigationData& nav, std::uint64_t seed, const std::string& vehicle_id);
+  VehicleReceiver(const Scenario& s, const gnss::NavigationData& nav, std::uint64_t seed,
+                  const std::string& vehicle_id);
   ~VehicleReceiver();
   VehicleReceiver(const VehicleReceiver&) = delete;
   VehicleReceiver& operator=(const VehicleReceiver&) = delete;

@@ -12,7 +12,8 @@ namespace coopnav::sim {
 
 // Writes DIR/summary.json, DIR/runs/run_<seed>_{coop,nocoop}.csv and DIR/figures/*.png.
 // Throws std::runtime_error naming the path when DIR cannot be written.
-void write_batch_outputs(const Scenario& s, const MonteCarloResult& mc, const RunOptions& opt, const std::string& dir);
+void write_batch_outputs(const Scenario& s, const MonteCarloResult& mc, const RunOptions& opt,
+                         const std::string& dir);
 
 // The summary as JSON text (what summary.json holds).
 std::string summary_json(const Scenario& s, const MonteCarloResult& mc, const RunOptions& opt);

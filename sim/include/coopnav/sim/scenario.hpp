@@ -25,9 +25,9 @@ struct VehicleSpec {
 };
 
 struct ImuSetup {
-  estimator::ImuGradeDatasheet grade;     // Table 1 by default
+  estimator::ImuGradeDatasheet grade;  // Table 1 by default
   double rate_hz = 200.0;
-  double bias_correlation_time_s = 600.0; // first-order Gauss-Markov in-run bias
+  double bias_correlation_time_s = 600.0;  // first-order Gauss-Markov in-run bias
 };
 
 struct MagnetometerSetup {
@@ -38,7 +38,7 @@ struct MagnetometerSetup {
 };
 
 struct GnssSetup {
-  std::string nav_file;           // RINEX nav; "rtklib:NAME": RTKLIB's test data (data_dir.hpp)
+  std::string nav_file;  // RINEX nav; "rtklib:NAME": RTKLIB's test data (data_dir.hpp)
   double rate_hz = 1.0;
   double pseudorange_sigma_m = 2.0;
   double elevation_mask_deg = 10.0;
@@ -47,7 +47,7 @@ struct GnssSetup {
 
 struct CooperativeSetup {
   double rate_hz = 5.0;
-  Eigen::Vector3d cdgnss_sigma_ned_m{0.01, 0.01, 0.02};          // white part of the baseline error
+  Eigen::Vector3d cdgnss_sigma_ned_m{0.01, 0.01, 0.02};  // white part of the baseline error
   // Time-correlated part (multipath, residual atmosphere): first-order Gauss-Markov per axis.
   Eigen::Vector3d cdgnss_correlated_sigma_ned_m{0.0, 0.0, 0.0};
   double cdgnss_correlation_time_s = 60.0;
@@ -56,18 +56,18 @@ struct CooperativeSetup {
   // each baseline's error variance (white and correlated alike) owned by the chief antenna, so
   // common to all baselines; 0 draws the baselines independently.
   double cdgnss_chief_variance_share = 0.0;
-  double camera_sigma_deg = 0.030;          // IFOV of the paper's chief camera (white part)
+  double camera_sigma_deg = 0.030;  // IFOV of the paper's chief camera (white part)
   // Time-correlated part of the LOS error (centroid bias as the target's aspect changes,
   // residual calibration): first-order Gauss-Markov on az and el.
   double camera_correlated_sigma_deg = 0.0;
   double camera_correlation_time_s = 60.0;
-  Eigen::Vector3d r_sc_b_m{0.10, 0.0, 0.05};   // camera lever arm in body
+  Eigen::Vector3d r_sc_b_m{0.10, 0.0, 0.05};            // camera lever arm in body
   Eigen::Vector3d camera_euler_321_deg{0.0, 0.0, 0.0};  // C_b^c as heading/pitch/roll of the camera
   // Boresight calibration error: the true camera frame is the nominal C_b^c rotated by small
   // angles about the camera axes, drawn once per run with this sigma per axis. The filter, like
   // eq. (6), uses the nominal C_b^c, so the error is constant and unknown to it.
   double camera_misalignment_sigma_deg = 0.0;
-  double latency_s = 0.0;                   // measurements delivered this late
+  double latency_s = 0.0;  // measurements delivered this late
 };
 
 // Options of the estimator that a scenario may change (defaults: the library's).

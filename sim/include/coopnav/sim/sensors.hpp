@@ -32,9 +32,9 @@ struct HeadingMeasurement {
 };
 
 struct Pseudorange {
-  int prn = 0;                                   // GPS PRN
+  int prn = 0;                                             // GPS PRN
   Eigen::Vector3d r_sat_ecef_m = Eigen::Vector3d::Zero();  // at transmission, not Earth-rotated
-  double sat_clock_bias_m = 0.0;                 // satellite clock offset times c
+  double sat_clock_bias_m = 0.0;                           // satellite clock offset times c
   double pseudorange_m = 0.0;
   double elevation_rad = 0.0;
 };
@@ -45,12 +45,12 @@ struct PseudorangeEpoch {
 };
 
 struct CooperativeMeasurement {
-  double t_s = 0.0;           // measurement time (both CDGNSS and camera, synchronised)
-  double delivered_t_s = 0.0; // when the chief receives it (t_s + latency)
+  double t_s = 0.0;            // measurement time (both CDGNSS and camera, synchronised)
+  double delivered_t_s = 0.0;  // when the chief receives it (t_s + latency)
   std::string deputy_id;
-  double az_rad = 0.0, el_rad = 0.0;      // camera LOS, eq. (9), paper CRF
+  double az_rad = 0.0, el_rad = 0.0;  // camera LOS, eq. (9), paper CRF
   Eigen::Matrix2d cov_azel_rad2 = Eigen::Matrix2d::Identity();
-  Eigen::Vector3d r_sd_ned_m = Eigen::Vector3d::Zero();   // CDGNSS baseline chief -> deputy
+  Eigen::Vector3d r_sd_ned_m = Eigen::Vector3d::Zero();  // CDGNSS baseline chief -> deputy
   Eigen::Matrix3d cov_r_sd_ned_m2 = Eigen::Matrix3d::Identity();
   // Gauss-Markov parts of the two covariances above and their correlation times (zero: white).
   Eigen::Matrix2d cov_azel_correlated_rad2 = Eigen::Matrix2d::Zero();

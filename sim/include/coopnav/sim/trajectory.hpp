@@ -15,8 +15,8 @@ namespace coopnav::sim {
 
 struct PathSample {
   Eigen::Vector3d r_ned_m = Eigen::Vector3d::Zero();
-  Eigen::Vector3d v_ned_mps = Eigen::Vector3d::Zero();  // d(r_ned)/dt
-  Eigen::Vector3d euler_321_rad = Eigen::Vector3d::Zero();       // heading, pitch, roll
+  Eigen::Vector3d v_ned_mps = Eigen::Vector3d::Zero();      // d(r_ned)/dt
+  Eigen::Vector3d euler_321_rad = Eigen::Vector3d::Zero();  // heading, pitch, roll
   Eigen::Vector3d euler_rate_321_radps = Eigen::Vector3d::Zero();
 };
 
@@ -43,12 +43,12 @@ TruthState truth_at(const Path& path, const GeodeticOrigin& origin, double t_s);
 // constant or rotates at a constant rate, and small pitch/roll sinusoids.
 struct LineParams {
   Eigen::Vector3d r0_ned_m = Eigen::Vector3d::Zero();
-  double course_rad = 0.0;            // direction of travel, from north, clockwise
+  double course_rad = 0.0;  // direction of travel, from north, clockwise
   double speed_mps = 0.0;
-  double lateral_amplitude_m = 0.0;   // sinusoidal deviation across the course
+  double lateral_amplitude_m = 0.0;  // sinusoidal deviation across the course
   double lateral_period_s = 60.0;
   double heading0_rad = 0.0;
-  double heading_period_s = 0.0;      // 0: constant heading; else one full turn per period
+  double heading_period_s = 0.0;  // 0: constant heading; else one full turn per period
   double pitch_amplitude_rad = 0.0, pitch_period_s = 50.0;
   double roll_amplitude_rad = 0.0, roll_period_s = 35.0;
 };

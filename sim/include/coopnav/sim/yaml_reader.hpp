@@ -21,7 +21,8 @@ inline YAML::Node load_yaml_file(const std::string& path) {
   } catch (const YAML::BadFile&) {
     throw std::runtime_error(path + ": cannot read the file");
   } catch (const YAML::Exception& e) {
-    throw std::runtime_error(path + ": not valid YAML (" + e.msg + " at line " + std::to_string(e.mark.line + 1) + ")");
+    throw std::runtime_error(path + ": not valid YAML (" + e.msg + " at line " +
+                             std::to_string(e.mark.line + 1) + ")");
   }
 }
 
@@ -63,7 +64,8 @@ class YamlReader {
   bool boolean(const YAML::Node& n, const std::string& field, bool fallback) const {
     if (!n || n.IsNull()) return fallback;
     bool v = false;
-    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v)) fail(field, "expected true or false, got '" + scalar_text(n) + "'");
+    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v))
+      fail(field, "expected true or false, got '" + scalar_text(n) + "'");
     return v;
   }
 
@@ -92,7 +94,8 @@ class YamlReader {
 
   // Refuses a key of map `n` that is not in `allowed` (a misspelt field would otherwise be
   // silently replaced by its default).
-  void only_keys(const YAML::Node& n, const std::string& field, std::initializer_list<const char*> allowed) const {
+  void only_keys(const YAML::Node& n, const std::string& field,
+                 std::initializer_list<const char*> allowed) const {
     if (!n || n.IsNull()) return;
     if (!n.IsMap()) fail(field.empty() ? "(top level)" : field, "expected a map of fields");
     for (const auto& kv : n) {

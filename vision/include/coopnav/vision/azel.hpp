@@ -33,7 +33,8 @@ Eigen::Matrix<double, 2, 3> azel_jacobian_wrt_crf(const Eigen::Vector3d& u_crf);
 Eigen::Vector3d crf_from_azel(const AzEl& azel);
 
 // d(Az, El)/d(pixel) of the full model (pixel -> undistort -> LOS -> eq. 9).
-std::optional<Eigen::Matrix2d> azel_jacobian_wrt_pixel(const CameraModel& cam, const Eigen::Vector2d& pixel_px);
+std::optional<Eigen::Matrix2d> azel_jacobian_wrt_pixel(const CameraModel& cam,
+                                                       const Eigen::Vector2d& pixel_px);
 
 struct AzElMeasurement {
   AzEl azel;

@@ -15,7 +15,7 @@
 namespace coopnav::vision {
 
 struct Frame {
-  Image image;            // mono8
+  Image image;  // mono8
   std::int64_t t_gps_ns = 0;
   std::int64_t index = 0;
   std::vector<RenderedDeputy> truth;  // rendered frames only

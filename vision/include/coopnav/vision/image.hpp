@@ -23,7 +23,9 @@ struct Image {
 
   Image() = default;
   Image(int w, int h, PixelFormat f)
-      : width(w), height(h), format(f),
+      : width(w),
+        height(h),
+        format(f),
         data(static_cast<std::size_t>(w > 0 && h > 0 ? w : 0) * static_cast<std::size_t>(h > 0 ? h : 0) *
              bytes_per_pixel(f)) {}
 
@@ -31,9 +33,12 @@ struct Image {
   // Size and buffer agree.
   bool consistent() const {
     return width > 0 && height > 0 &&
-           data.size() == static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * bytes_per_pixel(format);
+           data.size() ==
+               static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * bytes_per_pixel(format);
   }
-  std::uint8_t* row(int y) { return data.data() + static_cast<std::size_t>(y) * width * bytes_per_pixel(format); }
+  std::uint8_t* row(int y) {
+    return data.data() + static_cast<std::size_t>(y) * width * bytes_per_pixel(format);
+  }
   const std::uint8_t* row(int y) const {
     return data.data() + static_cast<std::size_t>(y) * width * bytes_per_pixel(format);
   }

@@ -14,11 +14,11 @@ namespace coopnav::vision {
 
 struct DeputyPrediction {
   int deputy_id = 0;
-  Eigen::Vector3d r_sd_ned_m = Eigen::Vector3d::Zero();       // CDGNSS baseline chief -> deputy
+  Eigen::Vector3d r_sd_ned_m = Eigen::Vector3d::Zero();  // CDGNSS baseline chief -> deputy
   Eigen::Matrix3d P_r_sd_ned_m2 = Eigen::Matrix3d::Identity() * 1e-4;
-  Eigen::Quaterniond q_nb = Eigen::Quaterniond::Identity();    // v_ned = q_nb * v_body (the paper's C_b^n)
+  Eigen::Quaterniond q_nb = Eigen::Quaterniond::Identity();  // v_ned = q_nb * v_body (the paper's C_b^n)
   Eigen::Matrix3d P_att_rad2 = Eigen::Matrix3d::Identity() * 1e-6;  // attitude error rho (NED), eq. 6
-  double span_m = 0.65;                                        // deputy size, rotor tip to tip
+  double span_m = 0.65;                                             // deputy size, rotor tip to tip
 };
 
 struct SearchWindow {

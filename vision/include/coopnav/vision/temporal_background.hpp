@@ -14,9 +14,9 @@
 namespace coopnav::vision {
 
 struct TemporalBackgroundParams {
-  int history_frames = 5;         // earlier frames kept (odd: a clean median)
-  bool refine = true;             // phase-correlation refinement of the predicted motion
-  double max_refinement_px = 6.0; // a larger correction is ignored (texture-less window)
+  int history_frames = 5;          // earlier frames kept (odd: a clean median)
+  bool refine = true;              // phase-correlation refinement of the predicted motion
+  double max_refinement_px = 6.0;  // a larger correction is ignored (texture-less window)
 };
 
 class TemporalBackground {

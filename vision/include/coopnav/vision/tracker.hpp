@@ -33,7 +33,7 @@ struct DeputyObservation {
   int deputy_id = 0;
   std::int64_t t_gps_ns = 0;  // frame time (camera stamp + calibration time offset)
   TrackState state = TrackState::lost;
-  bool measured = false;      // the fields below hold a measurement
+  bool measured = false;  // the fields below hold a measurement
   Eigen::Vector2d pixel_px = Eigen::Vector2d::Zero();
   Eigen::Matrix2d cov_px2 = Eigen::Matrix2d::Zero();
   AzEl azel;
@@ -43,7 +43,7 @@ struct DeputyObservation {
 };
 
 struct FrameResult {
-  std::string error;  // the whole frame was unusable (empty, wrong size or type)
+  std::string error;                            // the whole frame was unusable (empty, wrong size or type)
   std::vector<DeputyObservation> observations;  // one per prediction, in prediction order
   int detections = 0;                           // candidates found over all windows
   bool full_frame_search = false;
@@ -69,7 +69,8 @@ class DeputyTracker {
 
   // t_frame_ns: the frame's camera stamp in GPS time. background: the temporal history for
   // ground clutter (its newest frame must be `frame`), or null for the sky.
-  FrameResult process(const Image& frame, std::int64_t t_frame_ns, const std::vector<DeputyPrediction>& predictions,
+  FrameResult process(const Image& frame, std::int64_t t_frame_ns,
+                      const std::vector<DeputyPrediction>& predictions,
                       const TemporalBackground* background = nullptr);
 
   TrackState state(int deputy_id) const;  // lost for an unknown deputy

@@ -22,8 +22,8 @@ class BusError : public std::runtime_error {
 struct BusOptions {
   Vendor vendor = Vendor::cyclone;
   int domain = 0;
-  std::string vehicle;       // this vehicle's id (envelope key and header.vehicle)
-  std::string config_path;   // vendor XML (--dds-config); empty: the built-in loopback config
+  std::string vehicle;      // this vehicle's id (envelope key and header.vehicle)
+  std::string config_path;  // vendor XML (--dds-config); empty: the built-in loopback config
   // GPS time now, ns since 1980-01-06; empty: the system clock (UTC + 18 s leap seconds).
   std::function<std::int64_t()> now_gps_ns;
   std::int64_t max_future_ns = 2'000'000'000;  // samples stamped later than now + this are dropped

@@ -26,7 +26,9 @@ const LocalWrite*& current_local_write();  // thread-local
 
 class LocalWriteScope {
  public:
-  explicit LocalWriteScope(const LocalWrite& w) : previous_(current_local_write()) { current_local_write() = &w; }
+  explicit LocalWriteScope(const LocalWrite& w) : previous_(current_local_write()) {
+    current_local_write() = &w;
+  }
   ~LocalWriteScope() { current_local_write() = previous_; }
   LocalWriteScope(const LocalWriteScope&) = delete;
   LocalWriteScope& operator=(const LocalWriteScope&) = delete;

@@ -56,7 +56,8 @@ class Publisher {
     if (header->t_gps_ns() == 0) return core_.refuse(PublishResult::missing_stamp);
     header->set_schema(v1::SCHEMA_VERSION_1);
     if (header->vehicle() != core_.vehicle()) header->set_vehicle(core_.vehicle());
-    if (header->message_type() != Msg::descriptor()->full_name()) header->set_message_type(Msg::descriptor()->full_name());
+    if (header->message_type() != Msg::descriptor()->full_name())
+      header->set_message_type(Msg::descriptor()->full_name());
     header->set_seq(++seq_);
     const std::size_t size = msg.ByteSizeLong();
     if (size > core_.spec().max_payload_bytes) return core_.refuse(PublishResult::oversized);

@@ -12,7 +12,8 @@ namespace coopnav::bus {
 
 class StepClock {
  public:
-  explicit StepClock(std::int64_t start_gps_ns) : now_(std::make_shared<std::atomic<std::int64_t>>(start_gps_ns)) {}
+  explicit StepClock(std::int64_t start_gps_ns)
+      : now_(std::make_shared<std::atomic<std::int64_t>>(start_gps_ns)) {}
 
   std::int64_t now_gps_ns() const { return now_->load(std::memory_order_acquire); }
   void advance_by(std::int64_t dt_ns) { now_->fetch_add(dt_ns, std::memory_order_acq_rel); }

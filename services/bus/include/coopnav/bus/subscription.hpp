@@ -3,13 +3,13 @@
 #pragma once
 
 #include <chrono>
+#include <condition_variable>
 #include <cstdint>
+#include <cstring>
 #include <deque>
 #include <functional>
 #include <memory>
 #include <mutex>
-#include <condition_variable>
-#include <cstring>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -45,7 +45,14 @@ using PeerHandler = std::function<void(const PeerEvent&)>;
 
 namespace detail {
 
-enum class DecodeResult { accepted, unparsable, wrong_type, unsupported_schema, inconsistent_envelope, queue_overflow };
+enum class DecodeResult {
+  accepted,
+  unparsable,
+  wrong_type,
+  unsupported_schema,
+  inconsistent_envelope,
+  queue_overflow
+};
 
 // Implemented by Subscription<Msg>: parses, checks and delivers one payload.
 class PayloadSink {
@@ -119,10 +126,12 @@ class Subscription final : private detail::PayloadSink {
   const TopicSpec& spec() const { return core_.spec(); }
 
  private:
-  detail::DecodeResult deliver(const SampleMeta& meta, const std::uint8_t* payload, std::size_t size) override {
+  detail::DecodeResult deliver(const SampleMeta& meta, const std::uint8_t* payload,
+                               std::size_t size) override {
     const Msg* msg = local_message(payload, size);
     if (msg == nullptr) {
-      if (size > static_cast<std::size_t>(INT32_MAX) || !scratch_.ParseFromArray(payload, static_cast<int>(size))) {
+      if (size > static_cast<std::size_t>(INT32_MAX) ||
+          !scratch_.ParseFromArray(payload, static_cast<int>(size))) {
         return detail::DecodeResult::unparsable;
       }
       msg = &scratch_;

@@ -19,9 +19,15 @@ LogFormat log_format();
 
 // info goes to stdout, warning and error to stderr; each line is flushed.
 void log(LogLevel level, std::string_view service, std::string_view message);
-inline void log_info(std::string_view service, std::string_view message) { log(LogLevel::info, service, message); }
-inline void log_warning(std::string_view service, std::string_view message) { log(LogLevel::warning, service, message); }
-inline void log_error(std::string_view service, std::string_view message) { log(LogLevel::error, service, message); }
+inline void log_info(std::string_view service, std::string_view message) {
+  log(LogLevel::info, service, message);
+}
+inline void log_warning(std::string_view service, std::string_view message) {
+  log(LogLevel::warning, service, message);
+}
+inline void log_error(std::string_view service, std::string_view message) {
+  log(LogLevel::error, service, message);
+}
 
 // printf into a std::string (for log messages with numbers).
 std::string printf_string(const char* format, ...) __attribute__((format(printf, 1, 2)));

@@ -24,7 +24,8 @@ struct RawRejects {
 
 // nullopt (and *why set) when the epoch as a whole is unusable: no time tag, too many
 // satellites for one receiver. Bad satellites and signals are dropped and counted.
-std::optional<gnss::ObservationEpoch> from_message(const v1::GnssRawEpoch& m, RawRejects& rejects, std::string* why);
+std::optional<gnss::ObservationEpoch> from_message(const v1::GnssRawEpoch& m, RawRejects& rejects,
+                                                   std::string* why);
 
 void to_message(const gnss::KeplerEphemeris& k, v1::GnssEphemeris& out);
 void to_message(const gnss::GlonassEphemeris& g, v1::GnssEphemeris& out);

@@ -34,10 +34,10 @@ inline std::filesystem::path write_temp_file(const std::string& name, const std:
 }  // namespace coopnav::testing
 
 // Skips the current test, printing why, when a data file is absent.
-#define COOPNAV_REQUIRE_DATA(optional_path, what)                                          \
-  do {                                                                                     \
-    if (!(optional_path)) {                                                                \
-      GTEST_SKIP() << "skipped: " << (what) << " not found (needs ../shared/data or "      \
-                   << "scripts/setup's .cache/rtklib)";                                    \
-    }                                                                                      \
+#define COOPNAV_REQUIRE_DATA(optional_path, what)                                     \
+  do {                                                                                \
+    if (!(optional_path)) {                                                           \
+      GTEST_SKIP() << "skipped: " << (what) << " not found (needs ../shared/data or " \
+                   << "scripts/setup's .cache/rtklib)";                               \
+    }                                                                                 \
   } while (0)

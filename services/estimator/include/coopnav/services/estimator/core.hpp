@@ -6,8 +6,10 @@
 //
 //   waiting_for_imu --imu--> levelling --quasi-static window + fix--> aligning --heading--> navigating
 //        ^                      (sensors)                           (coarse nav out)          |
-//        |                                                                                     | IMU gap beyond
-//        +-------------------------------- stalled <-------------------------------------------+ max_imu_interval
+//        |                                                                                     | IMU gap
+//        beyond
+//        +-------------------------------- stalled <-------------------------------------------+
+//        max_imu_interval
 //
 // With an initial state given (a simulation's perturbed truth) the core goes from waiting_for_imu
 // to navigating at the first IMU sample. Every input it refuses is counted under a stable reason
@@ -65,11 +67,11 @@ struct AlignmentOptions {
 struct CoreConfig {
   std::string vehicle;  // this vehicle's id: inputs of another vehicle are refused
   estimator::FilterConfig filter;
-  double rate_hz = 2.0;            // nav output rate, of sample time
-  double deputy_window_s = 1.0;    // a deputy counts as used when fused within this (+ one interval)
+  double rate_hz = 2.0;          // nav output rate, of sample time
+  double deputy_window_s = 1.0;  // a deputy counts as used when fused within this (+ one interval)
   AlignmentOptions align;
   HeadingSource heading = HeadingSource::automatic;
-  bool course_allowed = false;     // a real vehicle's file allows the course over ground
+  bool course_allowed = false;  // a real vehicle's file allows the course over ground
   double course_min_speed_mps = 0.8;
   double course_heading_sigma_rad = 0.26;
   PseudorangeSource pseudoranges = PseudorangeSource::code_observables;
@@ -78,27 +80,29 @@ struct CoreConfig {
   // An initial state from outside instead of the sensor alignment (a simulation: the truth
   // perturbed by one draw of the initial covariance). Called with the first IMU stamp after
   // start or a stall; nullopt waits for the next sample.
-  std::function<std::optional<std::pair<estimator::NavState, estimator::InitialSigmas>>(std::int64_t t_gps_ns)>
+  std::function<std::optional<std::pair<estimator::NavState, estimator::InitialSigmas>>(
+      std::int64_t t_gps_ns)>
       initial_state;
   // A cooperative half waits this long (of IMU time) for its partner, then is counted unpaired.
   std::int64_t pairing_horizon_ns = 3'000'000'000;
   bool record_fused_cooperative = false;
-  std::int64_t t0_gps_ns = 0;  // times in events count from here (a scenario's start); 0: the first IMU sample  // take_fused_cooperative() (the latency benchmark's trace)
+  std::int64_t t0_gps_ns = 0;  // times in events count from here (a scenario's start); 0: the first IMU
+                               // sample  // take_fused_cooperative() (the latency benchmark's trace)
 };
 
 // ---------------------------------------------------------------- inputs
 
 struct MagInput {
   std::int64_t t_gps_ns = 0;
-  bool has_heading = false;            // a compass heading, else a field vector
+  bool has_heading = false;  // a compass heading, else a field vector
   double heading_rad = 0.0, heading_sigma_rad = 0.0;
   Eigen::Vector3d field_b_nt = Eigen::Vector3d::Zero();
-  double field_sigma_nt = 0.0;         // mean 1-sigma per axis, 0 when not stated
+  double field_sigma_nt = 0.0;  // mean 1-sigma per axis, 0 when not stated
 };
 
 struct FixInput {
   std::int64_t t_gps_ns = 0;
-  bool has_solution = true;            // false: the receiver had none (status none)
+  bool has_solution = true;  // false: the receiver had none (status none)
   std::string solver;
   double lat_rad = 0.0, lon_rad = 0.0, height_m = 0.0;
   std::optional<Eigen::Vector3d> position_sigma_ned_m;
@@ -201,7 +205,7 @@ class EstimatorCore {
   const estimator::CooperativeFilter& filter() const;
   const ReasonCounts& rejections() const;  // the core's own (the filter's are in filter())
   std::uint64_t realignments() const;
-  std::int64_t first_imu_gps_ns() const;   // 0 before the first sample
+  std::int64_t first_imu_gps_ns() const;  // 0 before the first sample
   std::uint64_t ephemerides() const;
   std::uint64_t ionosphere_sets() const;
 

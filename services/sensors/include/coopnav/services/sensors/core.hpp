@@ -24,7 +24,7 @@ struct ImuOut {
   std::int64_t t_gps_ns = 0;
   Eigen::Vector3d specific_force_b_mps2 = Eigen::Vector3d::Zero();
   Eigen::Vector3d angular_rate_b_radps = Eigen::Vector3d::Zero();
-  std::uint64_t interval_ns = 0;     // since the previous sample of the source (0: first)
+  std::uint64_t interval_ns = 0;  // since the previous sample of the source (0: first)
   std::uint64_t sensor_counter = 0;
 };
 
@@ -62,9 +62,9 @@ struct Due {
 };
 
 struct CoreConfig {
-  std::int64_t end_gps_ns = 0;                   // nothing after it is handed out; 0: the streams' end
+  std::int64_t end_gps_ns = 0;                      // nothing after it is handed out; 0: the streams' end
   std::int64_t skip_older_than_ns = 1'000'000'000;  // at the first step: the past is not replayed
-  std::size_t max_per_step = 4096;               // a step hands out at most this many IMU samples
+  std::size_t max_per_step = 4096;                  // a step hands out at most this many IMU samples
 };
 
 class SensorsCore {

@@ -25,24 +25,28 @@ namespace coopnav::vision_service {
 
 // Stable reason ids of everything the service refuses or cannot measure (vehicle/status).
 namespace reason {
-inline constexpr const char* wrong_vehicle = "vision.wrong_vehicle";          // input from another vehicle
-inline constexpr const char* sequence_regression = "vision.sequence_regression";  // duplicate or second writer
-inline constexpr const char* inbox_overflow = "vision.inbox_overflow";        // more than the inbox holds between steps
-inline constexpr const char* from_future = "vision.from_future";              // stamped beyond now + max_future
-inline constexpr const char* baseline_invalid = "vision.baseline_invalid";    // NaN/Inf, no deputy, bad covariance
-inline constexpr const char* baseline_stale = "vision.baseline_stale";        // older than baseline_keep
-inline constexpr const char* baseline_late = "vision.baseline_late";          // behind frames already processed
+inline constexpr const char* wrong_vehicle = "vision.wrong_vehicle";  // input from another vehicle
+inline constexpr const char* sequence_regression =
+    "vision.sequence_regression";  // duplicate or second writer
+inline constexpr const char* inbox_overflow =
+    "vision.inbox_overflow";                                      // more than the inbox holds between steps
+inline constexpr const char* from_future = "vision.from_future";  // stamped beyond now + max_future
+inline constexpr const char* baseline_invalid =
+    "vision.baseline_invalid";                                          // NaN/Inf, no deputy, bad covariance
+inline constexpr const char* baseline_stale = "vision.baseline_stale";  // older than baseline_keep
+inline constexpr const char* baseline_late = "vision.baseline_late";    // behind frames already processed
 inline constexpr const char* baseline_duplicate = "vision.baseline_duplicate";
-inline constexpr const char* baseline_flood = "vision.baseline_flood";        // closer than min_baseline_spacing
+inline constexpr const char* baseline_flood = "vision.baseline_flood";  // closer than min_baseline_spacing
 inline constexpr const char* too_many_deputies = "vision.too_many_deputies";
-inline constexpr const char* attitude_invalid = "vision.attitude_invalid";    // quaternion not unit or not finite
+inline constexpr const char* attitude_invalid =
+    "vision.attitude_invalid";  // quaternion not unit or not finite
 inline constexpr const char* attitude_covariance_invalid = "vision.attitude_covariance_invalid";
 inline constexpr const char* attitude_stale = "vision.attitude_stale";
 inline constexpr const char* attitude_duplicate = "vision.attitude_duplicate";
-inline constexpr const char* bad_frame = "vision.bad_frame";                  // empty, wrong size or type
-inline constexpr const char* no_baseline = "vision.no_baseline";              // no baseline near the frame
-inline constexpr const char* no_attitude = "vision.no_attitude";              // no usable nav/state yet
-inline constexpr const char* no_detection = "vision.no_detection";            // searched, not found
+inline constexpr const char* bad_frame = "vision.bad_frame";        // empty, wrong size or type
+inline constexpr const char* no_baseline = "vision.no_baseline";    // no baseline near the frame
+inline constexpr const char* no_attitude = "vision.no_attitude";    // no usable nav/state yet
+inline constexpr const char* no_detection = "vision.no_detection";  // searched, not found
 }  // namespace reason
 
 struct Config {
@@ -50,10 +54,10 @@ struct Config {
   vision::CameraModel camera;
   std::string camera_id = "cam0";
   vision::TrackerParams tracker;
-  double deputy_span_m = 0.65;                       // rotor tip to tip
-  std::int64_t association_wait_ns = 800'000'000;    // a frame is searched this long after its stamp
-  std::int64_t baseline_match_ns = 500'000'000;      // the deputy's nearest baseline within this
-  std::int64_t baseline_keep_ns = 10'000'000'000;    // a deputy without a baseline for this long has left
+  double deputy_span_m = 0.65;                        // rotor tip to tip
+  std::int64_t association_wait_ns = 800'000'000;     // a frame is searched this long after its stamp
+  std::int64_t baseline_match_ns = 500'000'000;       // the deputy's nearest baseline within this
+  std::int64_t baseline_keep_ns = 10'000'000'000;     // a deputy without a baseline for this long has left
   std::int64_t min_baseline_spacing_ns = 50'000'000;  // closer baselines of one deputy are a flood
   std::int64_t attitude_keep_ns = 20'000'000'000;
   std::int64_t attitude_max_age_ns = 30'000'000'000;  // extrapolated no further than this
@@ -96,10 +100,10 @@ struct AttitudeOrReason {
 AttitudeOrReason attitude_from(const NavStateInput& n);
 
 struct FrameInput {
-  vision::Image image;            // mono8, the camera's resolution
-  std::int64_t t_gps_ns = 0;      // camera stamp (the calibration's time offset is added)
+  vision::Image image;        // mono8, the camera's resolution
+  std::int64_t t_gps_ns = 0;  // camera stamp (the calibration's time offset is added)
   std::int64_t index = 0;
-  std::string name;               // for messages
+  std::string name;                   // for messages
   std::vector<std::string> deputies;  // to search; empty: every deputy with a baseline near the frame
   // Boresight of a pan-tilt head (Az/El in the chief's CRF, eq. 9); none: the body-fixed camera.
   std::optional<Eigen::Vector2d> head_azel_rad;

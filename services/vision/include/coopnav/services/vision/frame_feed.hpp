@@ -65,11 +65,12 @@ struct FeedResult {
 
 // Each frame is searched once the clock is the association wait past its stamp; frames stamped
 // after end_gps_ns end the run. keep_going: false stops it; wait: called while a frame is not due.
-FeedResult run_feed(Node& node, FrameFeed& feed, std::int64_t end_gps_ns, const std::function<bool()>& keep_going,
-                    const std::function<void()>& wait);
+FeedResult run_feed(Node& node, FrameFeed& feed, std::int64_t end_gps_ns,
+                    const std::function<bool()>& keep_going, const std::function<void()>& wait);
 
 // "; camera: F frames, D detected; frames SPEC: R read, B bad (last ...), source: ..., pixel error ..."
-std::string feed_summary(const Core& core, const FrameFeed& feed, const FeedResult& r, const std::string& spec);
+std::string feed_summary(const Core& core, const FrameFeed& feed, const FeedResult& r,
+                         const std::string& spec);
 
 // "deputy1 N LOS (deputy1 K epochs without a baseline) ..." for the service's closing line.
 std::string los_summary(const Node& node);

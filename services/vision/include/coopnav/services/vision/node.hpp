@@ -17,10 +17,10 @@
 namespace coopnav::vision_service {
 
 struct NodeConfig {
-  std::string service = "vision";        // vehicle/status subject
+  std::string service = "vision";  // vehicle/status subject
   std::string software_version;
   std::int64_t status_period_ns = 1'000'000'000;  // on the bus clock
-  std::size_t inbox_depth = 4096;        // per topic, between two steps
+  std::size_t inbox_depth = 4096;                 // per topic, between two steps
 };
 
 class Node {
