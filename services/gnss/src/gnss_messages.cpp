@@ -1,0 +1,102 @@
+#include "gnss_messages.hpp"
+
+#include <cmath>
+
+namespace coopnav::gnss_service {
+namespace {
+
+void set_vec(v1::Vector3* out, const Eigen::Vector3d& v) {
+  out->set_x(v.x());
+  out->set_y(v.y());
+  out->set_z(v.z());
+}
+
+void set_cov(v1::Covariance3* out, const Eigen::Matrix3d& P) {
+  out->clear_upper();
+  for (int r = 0; r < 3; ++r)
+    for (int c = r; c < 3; ++c) out->add_upper(P(r, c));
+}
+
+// ECEF -> local NED at (lat, lon).
+Eigen::Matrix3d C_ne(double lat_rad, double lon_rad) {
+  const double sp = std::sin(lat_rad), cp = std::cos(lat_rad), sl = std::sin(lon_rad), cl = std::cos(lon_rad);
+  Eigen::Matrix3d C;
+  C << -sp * cl, -sp * sl, cp, -sl, cl, 0.0, -cp * cl, -cp * sl, -sp;
+  return C;
+}
+
+v1::FixStatus to_v1(gnss::FixStatus s) {
+  switch (s) {
+    case gnss::FixStatus::fixed: return v1::FIX_STATUS_FIXED;
+    case gnss::FixStatus::float_ambiguities: return v1::FIX_STATUS_FLOAT;
+    case gnss::FixStatus::single: return v1::FIX_STATUS_SINGLE;
+    default: return v1::FIX_STATUS_NONE;
+  }
+}
+
+}  // namespace
+
+Eigen::Vector3d ecef_to_geodetic(const Eigen::Vector3d& r) {
+  constexpr double a = 6378137.0, f = 1.0 / 298.257223563, e2 = f * (2 - f);
+  const double p = std::hypot(r.x(), r.y());
+  double lat = std::atan2(r.z(), p * (1 - e2)), h = 0.0;
+  for (int i = 0; i < 6; ++i) {
+    const double N = a / std::sqrt(1 - e2 * std::sin(lat) * std::sin(lat));
+    h = p / std::cos(lat) - N;
+    lat = std::atan2(r.z(), p * (1 - e2 * N / (N + h)));
+  }
+  return {lat, std::atan2(r.y(), r.x()), h};
+}
+
+void to_message(const NamedBaseline& nb, v1::CdgnssBaseline& b) {
+  const gnss::CdgnssBaseline& s = nb.baseline;
+  b.Clear();
+  b.mutable_header()->set_t_gps_ns(s.t_gps_ns);
+  b.mutable_header()->set_source("cdgnss");
+  b.set_deputy(nb.deputy);
+  set_vec(b.mutable_r_sd_ned_m(), s.r_sd_ned_m);
+  set_cov(b.mutable_r_sd_cov_ned_m2(), s.cov_r_sd_ned_m2);
+  set_vec(b.mutable_r_sd_ecef_m(), s.r_sd_ecef_m);
+  const Eigen::Vector3d llh = ecef_to_geodetic(s.r_chief_ecef_m);
+  b.mutable_chief_position()->set_lat_rad(llh.x());
+  b.mutable_chief_position()->set_lon_rad(llh.y());
+  b.mutable_chief_position()->set_height_m(llh.z());
+  b.set_status(to_v1(s.status));
+  b.set_ar_ratio(s.ratio);
+  b.set_satellites_used(static_cast<std::uint32_t>(s.satellites));
+  b.set_age_of_differential_s(s.age_s);
+  b.set_mode("moving-base");
+}
+
+void to_message(const gnss::SppFix& s, v1::GnssFix& fix) {
+  fix.Clear();
+  fix.mutable_header()->set_t_gps_ns(s.t_gps_ns);
+  fix.set_status(v1::FIX_STATUS_SINGLE);
+  fix.set_solver("rtklib-pntpos");
+  fix.mutable_position()->set_lat_rad(s.lat_rad);
+  fix.mutable_position()->set_lon_rad(s.lon_rad);
+  fix.mutable_position()->set_height_m(s.height_m);
+  set_vec(fix.mutable_r_ecef_m(), s.r_ecef_m);
+  const Eigen::Matrix3d C = C_ne(s.lat_rad, s.lon_rad);
+  set_cov(fix.mutable_position_cov_ned_m2(), C * s.cov_ecef_m2 * C.transpose());
+  set_vec(fix.mutable_v_ned_mps(), C * s.v_ecef_mps);
+  auto* clock = fix.add_clocks();
+  clock->set_constellation(v1::CONSTELLATION_GPS);
+  clock->set_bias_m(s.receiver_clock_bias_m);
+  fix.set_satellites_used(static_cast<std::uint32_t>(s.satellites_used));
+}
+
+void add_bus_reasons(const std::vector<bus::TopicCounters>& counters, ReasonCounts& out) {
+  for (const auto& c : counters) {
+    out.add("bus.decode_failed", c.unparsable);
+    out.add("bus.wrong_type", c.wrong_type);
+    out.add("bus.unsupported_schema", c.unsupported_schema);
+    out.add("bus.inconsistent_envelope", c.inconsistent_envelope);
+    out.add("bus.from_future", c.from_future);
+    out.add("bus.too_old", c.too_old);
+    out.add("bus.oversized", c.oversized);
+    out.add("bus.queue_overflow", c.queue_overflow);
+  }
+}
+
+}  // namespace coopnav::gnss_service
