@@ -54,6 +54,7 @@
 #include "coopnav/v1/gnss_fix.pb.h"
 #include "coopnav/v1/gnss_raw.pb.h"
 #include "coopnav/v1/vehicle_status.pb.h"
+#include "coopnav/services/gnss/cdgnss_node.hpp"
 #include "coopnav/services/raw_messages.hpp"
 #include "receiver_source.hpp"
 #include "swarm.hpp"
@@ -129,18 +130,6 @@ struct GnssOptions {
 
 std::int64_t ms_key(std::int64_t t_ns) { return (t_ns + 500'000) / 1'000'000; }
 
-Eigen::Vector3d ecef_to_geodetic(const Eigen::Vector3d& r) {  // lat, lon, h (WGS84, iterative)
-  constexpr double a = 6378137.0, f = 1.0 / 298.257223563, e2 = f * (2 - f);
-  const double p = std::hypot(r.x(), r.y());
-  double lat = std::atan2(r.z(), p * (1 - e2)), h = 0.0;
-  for (int i = 0; i < 6; ++i) {
-    const double N = a / std::sqrt(1 - e2 * std::sin(lat) * std::sin(lat));
-    h = p / std::cos(lat) - N;
-    lat = std::atan2(r.z(), p * (1 - e2 * N / (N + h)));
-  }
-  return {lat, std::atan2(r.y(), r.x()), h};
-}
-
 // ECEF -> local NED at (lat, lon).
 Eigen::Matrix3d C_ne(double lat_rad, double lon_rad) {
   const double sp = std::sin(lat_rad), cp = std::cos(lat_rad), sl = std::sin(lon_rad), cl = std::cos(lon_rad);
@@ -149,230 +138,82 @@ Eigen::Matrix3d C_ne(double lat_rad, double lon_rad) {
   return C;
 }
 
-v1::FixStatus to_v1(gnss::FixStatus s) {
-  switch (s) {
-    case gnss::FixStatus::fixed: return v1::FIX_STATUS_FIXED;
-    case gnss::FixStatus::float_ambiguities: return v1::FIX_STATUS_FLOAT;
-    case gnss::FixStatus::single: return v1::FIX_STATUS_SINGLE;
-    default: return v1::FIX_STATUS_NONE;
-  }
-}
-
 unsigned long long ull(std::uint64_t v) { return static_cast<unsigned long long>(v); }
 
-// The chief's CDGNSS engine on every other vehicle's gnss/raw: deputies discovered from the
-// data (one engine slot each, created on the first epoch, dropped after a silence), baselines
-// published on cdgnss/baseline. Optionally the deputies' gnss/ephemeris, for the navigation
-// data of a real receiver. DDS callbacks only queue; step() runs the engine on one thread.
+// The chief's CDGNSS service (services/gnss) in this process, and its log lines.
 class ChiefCdgnss {
  public:
-  ChiefCdgnss(bus::Bus& bus, const GnssOptions& go, const gnss::NavigationData& nav, const gnss::CdgnssOptions& options,
-              const bus::PeerHandler& on_peer, bool take_ephemerides)
-      : go_(go),
-        me_(go.service.vehicle),
-        baseline_pub_(bus, bus::topic::cdgnss_baseline),
-        engine_(nav, options, [this](const gnss::CdgnssBaseline& b) { publish(b); }) {
-    raw_sub_ = std::make_unique<bus::Subscription<v1::GnssRawEpoch>>(
-        bus, bus::topic::gnss_raw,
-        [this](const v1::GnssRawEpoch& m, const bus::SampleMeta& meta) {
-          if (meta.vehicle == me_) return;
-          RawRejects rejects;
-          std::string why;
-          auto e = from_message(m, rejects, &why);
-          std::lock_guard lock(mutex_);
-          rejects_.satellites += rejects.satellites;
-          rejects_.signals += rejects.signals;
-          if (!e) {
-            ++bad_epochs_;
-            last_bad_ = std::string(meta.vehicle) + ": " + why;
-            return;
-          }
-          items_.push_back({std::string(meta.vehicle), std::move(*e)});
-        },
-        on_peer, 256);
-    if (take_ephemerides) {
-      eph_sub_ = std::make_unique<bus::Subscription<v1::GnssEphemeris>>(
-          bus, bus::topic::gnss_ephemeris, [this](const v1::GnssEphemeris& m, const bus::SampleMeta& meta) {
-            if (meta.vehicle == me_) return;
-            std::string why;
-            if (m.has_iono_utc()) {
-              auto p = ionosphere_utc_from_message(m, &why);
-              std::lock_guard lock(mutex_);
-              if (p) ionosphere_utc_.push_back(*p);
-              else ++bad_ephemerides_;
-              return;
-            }
-            auto e = from_message(m, &why);
-            std::lock_guard lock(mutex_);
-            if (!e) {
-              ++bad_ephemerides_;
-              return;
-            }
-            ephemerides_.push_back(std::move(*e));
-          });
+  // origin_ns: printed times are relative to it (the scenario's start, or the run's).
+  ChiefCdgnss(bus::Bus& bus, const GnssOptions& go, gnss::NavigationData& nav, const gnss::CdgnssOptions& options,
+              bool take_ephemerides, std::int64_t stale_after_ns, std::int64_t origin_ns)
+      : go_(go), origin_ns_(origin_ns), core_(nav, config(go, options, stale_after_ns)),
+        node_(bus, core_, node_options(go, take_ephemerides)) {}
+
+  void own_epoch(const gnss::ObservationEpoch& e) { node_.own_epoch(e); }
+  void own_published(std::int64_t t_gps_ns, std::size_t satellites) { node_.own_published(t_gps_ns, satellites); }
+
+  void step(std::int64_t now_ns) {
+    for (const auto& b : node_.poll(now_ns))
+      if (go_.trace)
+        std::printf("trace baseline %s %lld %lld\n", b.deputy.c_str(), static_cast<long long>(ms_key(b.baseline.t_gps_ns)),
+                    static_cast<long long>(swarm::unix_now_ns()));
+    for (const auto& e : core_.take_events()) {
+      const double t_s = static_cast<double>(e.t_gps_ns - origin_ns_) * 1e-9;
+      if (e.kind == gnss_service::DeputyEvent::Kind::created)
+        std::printf("cdgnss: engine created for %s at t=%.1f s\n", e.deputy.c_str(), t_s);
+      else if (e.kind == gnss_service::DeputyEvent::Kind::dropped)
+        std::printf("cdgnss: engine dropped for %s at t=%.1f s (no epoch for %.1f s; %llu baselines)\n", e.deputy.c_str(),
+                    t_s, static_cast<double>(e.silent_ns) * 1e-9, ull(e.baselines));
+      else
+        std::printf("cdgnss: %s ignored: %d deputies already (--max-deputies)\n", e.deputy.c_str(), go_.max_deputies);
+      std::fflush(stdout);
     }
   }
 
-  void push_chief(const gnss::ObservationEpoch& e) { engine_.push_chief(e); }
+  std::uint64_t baselines() const { return node_.published(); }
+  std::uint64_t engines_created() const { return core_.engines_created(); }
+  std::uint64_t engines_dropped() const { return core_.engines_dropped(); }
+  std::uint64_t ephemerides_merged() const { return core_.ephemerides_merged(); }
+  std::uint64_t ionosphere_sets_merged() const { return core_.ionosphere_sets_merged(); }
+  std::string status_line() const { return node_.status_line(); }
 
-  // Deputies' ephemerides received since the last call.
-  std::vector<gnss::Ephemeris> take_ephemerides() {
-    std::lock_guard lock(mutex_);
-    std::vector<gnss::Ephemeris> out;
-    out.swap(ephemerides_);
-    return out;
-  }
-
-  // Deputies' ionosphere/UTC parameters received since the last call.
-  std::vector<gnss::IonosphereUtc> take_ionosphere_utc() {
-    std::lock_guard lock(mutex_);
-    std::vector<gnss::IonosphereUtc> out;
-    out.swap(ionosphere_utc_);
-    return out;
-  }
-
-  // Feeds the deputies' epochs heard since the last call; creates and drops engines.
-  // now_s: the run clock in seconds (its origin does not matter).
-  void step(double now_s) {
-    std::vector<Item> items;
-    {
-      std::lock_guard lock(mutex_);
-      items.swap(items_);
-    }
-    for (auto& item : items) {
-      auto it = engines_.find(item.vehicle);
-      if (it == engines_.end()) {
-        if (static_cast<int>(engines_.size()) >= go_.max_deputies) {
-          if (over_capacity_++ == 0)
-            std::printf("cdgnss: %s ignored: %d deputies already (--max-deputies)\n", item.vehicle.c_str(), go_.max_deputies);
-          continue;
-        }
-        it = engines_.emplace(item.vehicle, Engine{}).first;
-        it->second.id = next_id_++;
-        name_of_[it->second.id] = item.vehicle;
-        engine_.add_deputy(it->second.id);
-        ++engines_created_;
-        std::printf("cdgnss: engine created for %s at t=%.1f s\n", item.vehicle.c_str(), now_s - origin_s_);
-        std::fflush(stdout);
-      }
-      it->second.last_heard_s = now_s;
-      engine_.push_deputy(it->second.id, item.epoch);
-    }
-    for (auto it = engines_.begin(); it != engines_.end();) {
-      const double silent_s = now_s - it->second.last_heard_s;
-      if (silent_s > go_.engine_timeout_s) {
-        ++engines_dropped_;
-        std::printf("cdgnss: engine dropped for %s at t=%.1f s (no epoch for %.1f s; %llu baselines)\n", it->first.c_str(),
-                    now_s - origin_s_, silent_s, ull(it->second.baselines));
-        std::fflush(stdout);
-        engine_.remove_deputy(it->second.id);
-        name_of_.erase(it->second.id);
-        it = engines_.erase(it);
-      } else {
-        ++it;
-      }
-    }
-  }
-
-  // Printed times are relative to this origin (the simulated scenario time, or the run's start).
-  void set_time_origin_s(double origin_s) { origin_s_ = origin_s; }
-
-  std::uint64_t baselines() const { return baselines_; }
-  std::uint64_t engines_created() const { return engines_created_; }
-  std::uint64_t engines_dropped() const { return engines_dropped_; }
-  std::size_t deputies() const { return engines_.size(); }
-
-  std::string status_line() {
-    std::lock_guard lock(mutex_);
-    char text[256];
-    std::snprintf(text, sizeof text,
-                  "cdgnss: %zu deputies, %llu baselines, engines created %llu dropped %llu, rejected %llu epochs %llu "
-                  "ephemerides",
-                  engines_.size(), ull(baselines_), ull(engines_created_), ull(engines_dropped_), ull(bad_epochs_),
-                  ull(bad_ephemerides_));
-    return text;
-  }
-
-  void print_summary() {
-    for (const auto& [name, e] : engines_) {
-      const gnss::DeputyHealth* h = engine_.health(e.id);
-      if (h == nullptr) continue;
+  void print_summary(std::int64_t now_ns) {
+    node_.publish_status(now_ns, true);
+    for (const auto& s : core_.summaries()) {
+      const gnss::DeputyHealth& h = s.health;
       std::printf("cdgnss: %s: %llu epochs, %llu solved (%llu fixed, %llu float), %llu failed, %llu unmatched, %llu rejected "
                   "signals, %llu resets, %llu baselines published\n",
-                  name.c_str(), ull(h->epochs_received), ull(h->epochs_solved), ull(h->epochs_fixed), ull(h->epochs_float),
-                  ull(h->epochs_failed), ull(h->unmatched_epochs), ull(h->rejected_signals), ull(h->resets), ull(e.baselines));
+                  s.deputy.c_str(), ull(h.epochs_received), ull(h.epochs_solved), ull(h.epochs_fixed), ull(h.epochs_float),
+                  ull(h.epochs_failed), ull(h.unmatched_epochs), ull(h.rejected_signals), ull(h.resets), ull(s.baselines));
     }
-    std::lock_guard lock(mutex_);
-    std::printf("cdgnss: rejected on arrival: %llu epochs%s%s, %llu satellites, %llu signals, %llu ephemerides; %llu deputies "
-                "over capacity\n",
-                ull(bad_epochs_), last_bad_.empty() ? "" : " (last: ", last_bad_.empty() ? "" : (last_bad_ + ")").c_str(),
-                ull(rejects_.satellites), ull(rejects_.signals), ull(bad_ephemerides_), ull(over_capacity_));
+    std::string reasons;
+    const gnss_service::ReasonCounts rejections = node_.all_rejections();
+    for (const auto& [id, n] : rejections.all()) reasons += (reasons.empty() ? " " : ", ") + id + " " + std::to_string(n);
+    std::printf("cdgnss: rejected:%s\n", reasons.empty() ? " nothing" : reasons.c_str());
   }
 
  private:
-  struct Item {
-    std::string vehicle;
-    gnss::ObservationEpoch epoch;
-  };
-  struct Engine {
-    gnss::DeputyId id = 0;
-    std::uint64_t baselines = 0, unusable = 0;
-    double last_heard_s = 0.0;
-  };
-
-  void publish(const gnss::CdgnssBaseline& s) {
-    const auto name = name_of_.find(s.deputy);
-    if (name == name_of_.end()) return;
-    Engine& e = engines_[name->second];
-    if (s.status != gnss::FixStatus::fixed && s.status != gnss::FixStatus::float_ambiguities) {
-      ++e.unusable;  // no carrier-phase solution: the estimator gets nothing for this epoch
-      return;
-    }
-    b_.Clear();
-    b_.mutable_header()->set_t_gps_ns(s.t_gps_ns);
-    b_.mutable_header()->set_source("cdgnss");
-    b_.set_deputy(name->second);
-    set_vec(b_.mutable_r_sd_ned_m(), s.r_sd_ned_m);
-    set_cov(b_.mutable_r_sd_cov_ned_m2(), s.cov_r_sd_ned_m2);
-    set_vec(b_.mutable_r_sd_ecef_m(), s.r_sd_ecef_m);
-    const Eigen::Vector3d llh = ecef_to_geodetic(s.r_chief_ecef_m);
-    b_.mutable_chief_position()->set_lat_rad(llh.x());
-    b_.mutable_chief_position()->set_lon_rad(llh.y());
-    b_.mutable_chief_position()->set_height_m(llh.z());
-    b_.set_status(to_v1(s.status));
-    b_.set_ar_ratio(s.ratio);
-    b_.set_satellites_used(static_cast<std::uint32_t>(s.satellites));
-    b_.set_age_of_differential_s(s.age_s);
-    b_.set_mode("moving-base");
-    if (baseline_pub_.publish(b_, name->second) == bus::PublishResult::ok) {
-      ++e.baselines;
-      ++baselines_;
-      if (go_.trace)
-        std::printf("trace baseline %s %lld %lld\n", name->second.c_str(), static_cast<long long>(ms_key(s.t_gps_ns)),
-                    static_cast<long long>(swarm::unix_now_ns()));
-    }
+  static gnss_service::CdgnssConfig config(const GnssOptions& go, const gnss::CdgnssOptions& options, std::int64_t stale_ns) {
+    gnss_service::CdgnssConfig c;
+    c.chief = go.service.vehicle;
+    c.engine = options;
+    c.max_deputies = go.max_deputies;
+    c.engine_timeout_ns = static_cast<std::int64_t>(go.engine_timeout_s * 1e9);
+    c.stale_after_ns = stale_ns;
+    return c;
+  }
+  static gnss_service::CdgnssNodeOptions node_options(const GnssOptions& go, bool take_ephemerides) {
+    gnss_service::CdgnssNodeOptions o;
+    o.software_version = COOPNAV_VERSION;
+    o.take_ephemerides = take_ephemerides;
+    o.status_interval_s = go.status_period_s;
+    return o;
   }
 
   const GnssOptions& go_;
-  std::string me_;
-  bus::Publisher<v1::CdgnssBaseline> baseline_pub_;
-  gnss::CdgnssEngine engine_;
-  std::mutex mutex_;  // guards what the DDS threads queue
-  std::vector<Item> items_;
-  std::vector<gnss::Ephemeris> ephemerides_;
-  std::vector<gnss::IonosphereUtc> ionosphere_utc_;
-  RawRejects rejects_;
-  std::uint64_t bad_epochs_ = 0, bad_ephemerides_ = 0;
-  std::string last_bad_;
-  std::map<std::string, Engine> engines_;  // one per deputy discovered from the data
-  std::map<gnss::DeputyId, std::string> name_of_;
-  gnss::DeputyId next_id_ = 1;
-  std::uint64_t baselines_ = 0, engines_created_ = 0, engines_dropped_ = 0, over_capacity_ = 0;
-  double origin_s_ = 0.0;
-  v1::CdgnssBaseline b_;
-  // Last: destroyed first, so that no DDS callback runs into the members above.
-  std::unique_ptr<bus::Subscription<v1::GnssRawEpoch>> raw_sub_;
-  std::unique_ptr<bus::Subscription<v1::GnssEphemeris>> eph_sub_;
+  std::int64_t origin_ns_;
+  gnss_service::CdgnssCore core_;
+  gnss_service::CdgnssNode node_;
 };
 
 bus::PeerHandler print_peer_events(std::mutex& mutex) {
@@ -423,12 +264,20 @@ int run_gnss_sim(const GnssOptions& go) {
   std::unique_ptr<bus::Publisher<v1::CdgnssBaseline>> baseline_pub;
   DeputyEpochs heard;
   std::unique_ptr<bus::Subscription<v1::GnssFix>> fix_sub;
+  gnss::NavigationData engine_nav;
   std::unique_ptr<ChiefCdgnss> engine;
   std::mutex event_mutex;
   const bus::PeerHandler on_peer = print_peer_events(event_mutex);
   if (cdgnss) {
     if (engine_mode) {
-      engine = std::make_unique<ChiefCdgnss>(bus, go, *ctx.nav, sim::cdgnss_engine_options(ctx.scenario), on_peer, false);
+      for (const auto& e : ctx.nav->ephemerides()) engine_nav.add(e);
+      engine_nav.copy_ionosphere_utc(*ctx.nav);
+      // Simulated deputies publish as they observe: an epoch older than the engine timeout plus
+      // the chief epochs the engine buffers could not pair any more; it is refused as stale.
+      const gnss::CdgnssOptions engine_options = sim::cdgnss_engine_options(ctx.scenario);
+      const double stale_s = engine_timeout_s + engine_options.buffered_epochs / ctx.scenario.cooperative.rate_hz;
+      engine = std::make_unique<ChiefCdgnss>(bus, go, engine_nav, engine_options, false,
+                                             static_cast<std::int64_t>(stale_s * 1e9), ctx.t0_gps_ns);
     } else {
       baseline_pub = std::make_unique<bus::Publisher<v1::CdgnssBaseline>>(bus, bus::topic::cdgnss_baseline);
       fix_sub = std::make_unique<bus::Subscription<v1::GnssFix>>(
@@ -517,7 +366,7 @@ int run_gnss_sim(const GnssOptions& go) {
         ++spp_failed;
       }
       if (chief) {
-        if (engine) engine->push_chief(e);
+        if (engine) engine->own_epoch(e);
         continue;
       }
       epoch.Clear();
@@ -549,11 +398,12 @@ int run_gnss_sim(const GnssOptions& go) {
           sig->set_pseudorange_sigma_m(pr_sigma);
           sig->set_cn0_dbhz(45.0);
         }
+        if (engine) engine->own_published(epoch.header().t_gps_ns(), static_cast<std::size_t>(epoch.satellites_size()));
         if (raw_pub.publish(epoch) == bus::PublishResult::ok) ++raws;
       }
     }
     if (engine) {
-      engine->step(now);
+      engine->step(ctx.gps_ns_at(now));
     } else if (baseline_pub) {
       // Pair once the deputy's epoch had time to arrive.
       for (; i_coop < coop.size() && coop[i_coop].t_s <= now - pairing_wait_s; ++i_coop) {
@@ -619,7 +469,7 @@ int run_gnss_sim(const GnssOptions& go) {
               "ephemerides, %llu baselines, engines created %llu dropped %llu\n",
               opt.vehicle.c_str(), ull(fixes), ull(spp_failed), ull(raws), ull(observed), ull(ephemerides), ull(baselines),
               ull(engines_created), ull(engines_dropped));
-  if (engine) engine->print_summary();
+  if (engine) engine->print_summary(ctx.clock.now_gps_ns());
   return 0;
 }
 
@@ -741,9 +591,8 @@ int run_gnss_receiver(const GnssOptions& go) {
   }
   std::unique_ptr<ChiefCdgnss> chief;
   const bus::PeerHandler on_peer = print_peer_events(print_mutex);
-  if (go.cdgnss) chief = std::make_unique<ChiefCdgnss>(bus, go, nav, cdgnss_options, on_peer, true);
-  const double origin_s = static_cast<double>(first_ns ? *first_ns : now_ns()) * 1e-9;
-  if (chief) chief->set_time_origin_s(origin_s);
+  (void)on_peer;
+  if (go.cdgnss) chief = std::make_unique<ChiefCdgnss>(bus, go, nav, cdgnss_options, true, 0, first_ns ? *first_ns : now_ns());
 
   {
     std::lock_guard lock(print_mutex);
@@ -828,11 +677,12 @@ int run_gnss_receiver(const GnssOptions& go) {
   }
   auto on_epoch = [&](const gnss::ObservationEpoch& e) {
     clock.handed_over(e.t_gps_ns);
-    if (chief) chief->push_chief(e);
+    if (chief) chief->own_epoch(e);
     raw_msg.Clear();
     to_message(e, raw_msg);
     raw_msg.mutable_header()->set_source(source_name);
     raw_msg.set_receiver_model(model);
+    if (chief) chief->own_published(raw_msg.header().t_gps_ns(), static_cast<std::size_t>(raw_msg.satellites_size()));
     if (raw_pub.publish(raw_msg) == bus::PublishResult::ok) {
       ++raws;
       if (go.trace)
@@ -908,18 +758,7 @@ int run_gnss_receiver(const GnssOptions& go) {
       swarm::nap_ms(5);
     }
     if (chief) {
-      for (const auto& e : chief->take_ephemerides()) ephemerides_merged += nav.add(e) ? 1 : 0;
-      // A deputy's ionosphere model fills in one the chief's receiver has not decoded yet
-      // (GPS broadcasts it once every 12.5 min); the receiver's own replaces it when it comes.
-      for (gnss::IonosphereUtc p : chief->take_ionosphere_utc()) {
-        const auto held = nav.ionosphere_utc();
-        const auto mine = std::find_if(held.begin(), held.end(),
-                                       [&](const gnss::IonosphereUtc& h) { return h.constellation == p.constellation; });
-        if (mine != held.end() && mine->has_ionosphere()) continue;
-        if (mine != held.end() && mine->has_utc()) p.utc = mine->utc;  // the chief's own UTC stays
-        if (nav.set_ionosphere_utc(p)) ++iono_sets_merged;
-      }
-      chief->step(static_cast<double>(now_ns()) * 1e-9);
+      chief->step(now_ns());
     }
     if (swarm::unix_now_ns() >= next_status_ns) {
       publish_status(source.connected() ? v1::SERVICE_STATE_RUNNING : v1::SERVICE_STATE_DEGRADED);
@@ -928,6 +767,10 @@ int run_gnss_receiver(const GnssOptions& go) {
     if (go.trace) std::fflush(stdout);
   }
   publish_status(v1::SERVICE_STATE_STOPPING);
+  if (chief) {
+    ephemerides_merged = chief->ephemerides_merged();
+    iono_sets_merged = chief->ionosphere_sets_merged();
+  }
   std::printf("gnss: %s done: source %s: %llu raw epochs published, %llu fixes (%llu epochs without SPP), %llu ephemerides "
               "published (%llu unusable), %llu merged from deputies, %llu baselines, engines created %llu dropped %llu, "
               "%llu ionosphere/UTC sets published, %llu taken from deputies; %s\n",
@@ -935,7 +778,7 @@ int run_gnss_receiver(const GnssOptions& go) {
               ull(eph_unusable), ull(ephemerides_merged), ull(chief ? chief->baselines() : 0),
               ull(chief ? chief->engines_created() : 0), ull(chief ? chief->engines_dropped() : 0),
               ull(iono_sets_published), ull(iono_sets_merged), counters_line().c_str());
-  if (chief) chief->print_summary();
+  if (chief) chief->print_summary(now_ns());
   return 0;
 }
 
