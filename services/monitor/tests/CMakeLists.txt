@@ -1,0 +1,6 @@
+# The monitor service on simulated time: its core's checks and liveness rules, its JSON, and the
+# bus adapter on the in-process bus with a step clock (no processes, no DDS).
+coopnav_test(NAME monitor_service_tests LABEL service TIMEOUT 60
+  SOURCES core_test.cpp node_test.cpp
+  LIBS coopnav::monitor_service coopnav::bus coopnav::msgs)
+target_include_directories(monitor_service_tests PRIVATE ${PROJECT_SOURCE_DIR}/services/bus/src)
