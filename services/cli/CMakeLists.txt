@@ -69,6 +69,13 @@ add_test(NAME cli_swarm_manifest_without_scenario
   COMMAND coopnav launch ${PROJECT_SOURCE_DIR}/deploy/dds/loopback/cyclonedds.xml)
 set_tests_properties(cli_swarm_manifest_without_scenario PROPERTIES LABELS unit TIMEOUT 30
   PASS_REGULAR_EXPRESSION "launch: .*cyclonedds.xml: ")
+# The monitor starts from a domain alone; every line of --log-format json is a JSON object.
+add_test(NAME cli_monitor_without_scenario COMMAND coopnav monitor --domain 231 --until 0.5 --log-format json)
+set_tests_properties(cli_monitor_without_scenario PROPERTIES LABELS unit TIMEOUT 30
+  PASS_REGULAR_EXPRESSION "^{\"event\":\"summary\",\"vehicles\":0,")
+add_test(NAME cli_monitor_scenario_clock_without_scenario COMMAND coopnav monitor --domain 231 --clock sim:scenario:2)
+set_tests_properties(cli_monitor_scenario_clock_without_scenario PROPERTIES LABELS unit TIMEOUT 30
+  PASS_REGULAR_EXPRESSION "monitor: --clock: 'scenario' needs a --scenario")
 # Per-vehicle sources and arguments reach the services' command lines (--dry-run starts nothing).
 set(_sources_manifest "${CMAKE_CURRENT_SOURCE_DIR}/tests/manifests/sources.yaml")
 foreach(_case IN ITEMS
