@@ -3,4 +3,7 @@
 coopnav_library(NAME service_common
   SOURCES src/raw_messages.cpp src/log.cpp
   PUBLIC_LIBS coopnav::gnss coopnav::msgs)
+# JSON lines for the services' machine-readable output (--json, --log-format json); no dependency.
+coopnav_library(NAME service_json
+  SOURCES src/json_line.cpp)
 add_subdirectory(tests)
