@@ -14,11 +14,8 @@
 namespace coopnav::cli {
 namespace {
 
-using estimator_service::EstimatorCore;
-using estimator_service::EstimatorNode;
-using services::log_error;
-using services::log_info;
-using services::printf_string;
+using estimator_service::EstimatorCore, estimator_service::EstimatorNode;
+using services::log_error, services::log_info, services::printf_string;
 using ull = unsigned long long;
 
 void print_lines(const char* service, const std::vector<std::string>& lines) {
