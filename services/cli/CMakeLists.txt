@@ -18,6 +18,7 @@ add_executable(coopnav
   evaluate_command.cpp
   vehicle_config.cpp
   monitor_command.cpp
+  monitor_setup.cpp
   launch_command.cpp)
 target_compile_options(coopnav PRIVATE ${COOPNAV_WARNINGS})
 target_compile_definitions(coopnav PRIVATE COOPNAV_VERSION="${PROJECT_VERSION}")

@@ -14,6 +14,7 @@
 #include "coopnav/services/json_line.hpp"
 #include "coopnav/services/monitor/node.hpp"
 #include "coopnav/services/monitor/report.hpp"
+#include "monitor_setup.hpp"
 #include "swarm.hpp"
 
 namespace coopnav::cli {
@@ -22,56 +23,10 @@ namespace {
 using monitor_service::MonitorCore;
 using monitor_service::MonitorNode;
 
-struct MonitorOptions {
-  swarm::ServiceOptions service;
-  bool json = false;
-  double interval_s = 1.0;
-  double until_s = 0.0;  // simulated seconds since the time origin; 0: until a signal
-};
-
-// Log lines: as text, or each one JSON object when --log-format json.
-struct Log {
-  bool json = false;
-  void line(const std::string& text, FILE* to = stdout, const char* level = "info") const {
-    const std::string out = json ? services::json_log_line("monitor", level, text) : text;
-    std::fprintf(to, "%s\n", out.c_str());
-    std::fflush(to);
-  }
-};
-
-// The clock and the core's configuration: from the scenario when given, else from the domain alone.
-struct MonitorSetup {
-  swarm::RunClock clock;
-  monitor_service::CoreConfig core;
-};
-
-MonitorSetup make_setup(const MonitorOptions& opt) {
-  MonitorSetup s;
-  if (!opt.service.scenario.empty()) {
-    const swarm::SimContext ctx = swarm::load_sim(opt.service, false);
-    s.clock = ctx.clock;
-    s.core.t0_gps_ns = ctx.t0_gps_ns;
-    s.core.score_against_truth = true;
-  } else {
-    // Without a scenario the default clock means the system's; a simulated one starts at START.
-    const std::string spec = opt.service.clock == "sim:scenario" ? "system" : opt.service.clock;
-    if (spec.find("scenario") != std::string::npos)
-      throw std::runtime_error("--clock: 'scenario' needs a --scenario");
-    s.clock = swarm::RunClock::parse(spec, 0);
-    s.core.t0_gps_ns = s.clock.simulated() ? s.clock.start_gps_ns() : 0;  // 0: when the monitor starts
-  }
-  // The services' status and the data's transport run on wall time: the limits scale with the rate.
-  const double scale = std::max(1.0, s.clock.rate());
-  s.core.status_timeout_ns = static_cast<std::int64_t>(5e9 * scale);
-  s.core.late_after_ns = static_cast<std::int64_t>(2e9 * scale);
-  s.core.stale_after_ns = static_cast<std::int64_t>(30e9 * scale);
-  return s;
-}
-
 int run_monitor(const MonitorOptions& opt) {
   swarm::install_stop_handlers();
-  const MonitorSetup setup = make_setup(opt);
-  const Log log{opt.service.log_format == "json"};
+  const MonitorSetup setup = make_monitor_setup(opt);
+  const MonitorLog log{opt.service.log_format == "json"};
   const bool json = opt.json || log.json;  // JSON logs: the table's place is taken by JSON lines too
   const std::string self = opt.service.vehicle.empty() ? "ground" : opt.service.vehicle;
   bus::BusOptions bus_options = swarm::bus_options(opt.service, setup.clock, self);
@@ -146,7 +101,7 @@ void add_monitor_command(CLI::App& app, Registry& registry) {
       ->check(CLI::Range(0.0, 1e6));
   cmd->callback([&registry, opt] {
     registry.action = [opt] {
-      const Log log{opt->service.log_format == "json"};
+      const MonitorLog log{opt->service.log_format == "json"};
       try {
         return run_monitor(*opt);
       } catch (const std::exception& e) {

@@ -40,32 +40,11 @@ int run_vision(const VisionOptions& o) {
   if (!render && !camera_mode) return fail("--frames " + o.frames + " needs --los camera");
   if (!o.record_dir.empty() && (!render || !camera_mode))
     return fail("--record needs --frames render and --los camera");
-  std::optional<swarm::SimContext> ctx;
-  vision_service::Config config;
-  swarm::RunClock clock;
-  if (!opt.scenario.empty()) {
-    if (!o.vehicle_config.empty()) return fail("--vehicle-config and --scenario exclude each other");
-    ctx = swarm::load_sim(opt, true);
-    if (ctx->scenario.chief().id != opt.vehicle)
-      return fail("the camera is on the chief '" + ctx->scenario.chief().id + "', not on '" + opt.vehicle +
-                  "'");
-    config = vision_config_from_scenario(ctx->scenario, render);
-    clock = ctx->clock;
-  } else {
-    if (o.vehicle_config.empty())
-      return fail(
-          "without --scenario, give --vehicle-config FILE (the camera's mounting and calibration) and "
-          "--frames");
-    if (render)
-      return fail(
-          "without --scenario there is nothing to render: give --frames images:DIR, video:FILE or camera:N");
-    config = vision_config_from_vehicle(o.vehicle_config, opt.vehicle, o.calibration);
-    clock = swarm::RunClock::parse(opt.clock == "sim:scenario" ? "system" : opt.clock, 0);
-  }
-  const std::int64_t t0_ns = ctx ? ctx->t0_gps_ns : clock.now_gps_ns();
-  const std::int64_t end_ns = ctx                    ? ctx->gps_ns_at(ctx->scenario.duration_s + 1.0)
-                              : opt.duration_s > 0.0 ? t0_ns + std::llround(opt.duration_s * 1e9)
-                                                     : INT64_MAX;
+  VisionRun run = make_vision_run(opt, o.vehicle_config, o.calibration, render);
+  const std::optional<swarm::SimContext>& ctx = run.sim;
+  vision_service::Config& config = run.config;
+  const swarm::RunClock clock = run.clock;
+  const std::int64_t t0_ns = run.t0_gps_ns, end_ns = run.end_gps_ns;
   std::optional<vision_service::FrameFeed> feed;
   if (!render) {
     vision_service::FeedOptions fo;

@@ -155,3 +155,37 @@ std::string run_simulated_camera(vision_service::Node& node, const swarm::SimCon
 }
 
 }  // namespace coopnav::cli
+
+namespace coopnav::cli {
+
+VisionRun make_vision_run(const swarm::ServiceOptions& opt, const std::string& vehicle_config,
+                          const std::string& calibration, bool render) {
+  VisionRun r;
+  if (!opt.scenario.empty()) {
+    if (!vehicle_config.empty())
+      throw std::runtime_error("--vehicle-config and --scenario exclude each other");
+    r.sim = swarm::load_sim(opt, true);
+    if (r.sim->scenario.chief().id != opt.vehicle)
+      throw std::runtime_error("the camera is on the chief '" + r.sim->scenario.chief().id + "', not on '" +
+                               opt.vehicle + "'");
+    r.config = vision_config_from_scenario(r.sim->scenario, render);
+    r.clock = r.sim->clock;
+    r.t0_gps_ns = r.sim->t0_gps_ns;
+    r.end_gps_ns = r.sim->gps_ns_at(r.sim->scenario.duration_s + 1.0);
+    return r;
+  }
+  if (vehicle_config.empty())
+    throw std::runtime_error(
+        "without --scenario, give --vehicle-config FILE (the camera's mounting and calibration) and "
+        "--frames");
+  if (render)
+    throw std::runtime_error(
+        "without --scenario there is nothing to render: give --frames images:DIR, video:FILE or camera:N");
+  r.config = vision_config_from_vehicle(vehicle_config, opt.vehicle, calibration);
+  r.clock = swarm::RunClock::parse(opt.clock == "sim:scenario" ? "system" : opt.clock, 0);
+  r.t0_gps_ns = r.clock.now_gps_ns();
+  r.end_gps_ns = opt.duration_s > 0.0 ? r.t0_gps_ns + std::llround(opt.duration_s * 1e9) : INT64_MAX;
+  return r;
+}
+
+}  // namespace coopnav::cli

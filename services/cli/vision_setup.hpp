@@ -4,6 +4,8 @@
 // draws the measurement-level LOS. Only this part of the service uses coopnav::sim.
 #pragma once
 
+#include <cstdint>
+#include <optional>
 #include <string>
 
 #include "coopnav/services/vision/node.hpp"
@@ -31,5 +33,18 @@ struct SimulatedCamera {
 // camera part of the closing line ("; camera: F frames, D detected, pixel error RMS R px").
 std::string run_simulated_camera(vision_service::Node& node, const swarm::SimContext& ctx,
                                  const SimulatedCamera& cam);
+
+// Where the camera's run comes from: a scenario (its context, clock and span) or a vehicle file and
+// a calibration (flight: the system clock unless --clock says otherwise, --duration from now).
+struct VisionRun {
+  std::optional<swarm::SimContext> sim;
+  vision_service::Config config;
+  swarm::RunClock clock;
+  std::int64_t t0_gps_ns = 0, end_gps_ns = 0;
+};
+
+// Throws std::runtime_error naming what is missing or inconsistent.
+VisionRun make_vision_run(const swarm::ServiceOptions& opt, const std::string& vehicle_config,
+                          const std::string& calibration, bool render);
 
 }  // namespace coopnav::cli
