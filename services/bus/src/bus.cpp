@@ -42,6 +42,50 @@ std::string_view to_string(DropReason r) {
   return "?";
 }
 
+std::string_view reason_id(DropReason r) {
+  switch (r) {
+    case DropReason::unparsable:
+      return "bus.decode_failed";
+    case DropReason::wrong_type:
+      return "bus.wrong_type";
+    case DropReason::unsupported_schema:
+      return "bus.unsupported_schema";
+    case DropReason::inconsistent_envelope:
+      return "bus.inconsistent_envelope";
+    case DropReason::from_future:
+      return "bus.from_future";
+    case DropReason::too_old:
+      return "bus.too_old";
+    case DropReason::oversized:
+      return "bus.oversized";
+    case DropReason::queue_overflow:
+      return "bus.queue_overflow";
+  }
+  return "bus.unknown";
+}
+
+std::uint64_t TopicCounters::of(DropReason r) const {
+  switch (r) {
+    case DropReason::unparsable:
+      return unparsable;
+    case DropReason::wrong_type:
+      return wrong_type;
+    case DropReason::unsupported_schema:
+      return unsupported_schema;
+    case DropReason::inconsistent_envelope:
+      return inconsistent_envelope;
+    case DropReason::from_future:
+      return from_future;
+    case DropReason::too_old:
+      return too_old;
+    case DropReason::oversized:
+      return oversized;
+    case DropReason::queue_overflow:
+      return queue_overflow;
+  }
+  return 0;
+}
+
 std::string_view to_string(PeerChange c) { return c == PeerChange::joined ? "joined" : "left"; }
 
 std::string_view to_string(LeftReason r) {

@@ -128,39 +128,6 @@ void add_reason(v1::SourceStatistics* s, std::string_view reason, std::uint64_t 
   rc->set_count(n);
 }
 
-constexpr std::pair<bus::DropReason, const char*> kBusReasons[] = {
-    {bus::DropReason::unparsable, "bus.decode_failed"},
-    {bus::DropReason::wrong_type, "bus.wrong_type"},
-    {bus::DropReason::unsupported_schema, "bus.unsupported_schema"},
-    {bus::DropReason::inconsistent_envelope, "bus.inconsistent_envelope"},
-    {bus::DropReason::from_future, "bus.from_future"},
-    {bus::DropReason::too_old, "bus.too_old"},
-    {bus::DropReason::oversized, "bus.oversized"},
-    {bus::DropReason::queue_overflow, "bus.queue_overflow"},
-};
-
-std::uint64_t count_of(const bus::TopicCounters& c, bus::DropReason r) {
-  switch (r) {
-    case bus::DropReason::unparsable:
-      return c.unparsable;
-    case bus::DropReason::wrong_type:
-      return c.wrong_type;
-    case bus::DropReason::unsupported_schema:
-      return c.unsupported_schema;
-    case bus::DropReason::inconsistent_envelope:
-      return c.inconsistent_envelope;
-    case bus::DropReason::from_future:
-      return c.from_future;
-    case bus::DropReason::too_old:
-      return c.too_old;
-    case bus::DropReason::oversized:
-      return c.oversized;
-    case bus::DropReason::queue_overflow:
-      return c.queue_overflow;
-  }
-  return 0;
-}
-
 }  // namespace
 
 void to_message(const NavOutput& o, v1::NavState& out) {
@@ -304,9 +271,9 @@ struct EstimatorNode::Impl {
     std::uint64_t accepted = 0;
     for (const auto& c : bus.counters()) accepted += c.accepted;
     b->set_accepted(accepted);
-    for (const auto& [r, id] : kBusReasons) {
+    for (const bus::DropReason r : bus::kDropReasons) {
       std::uint64_t n = 0;
-      for (const auto& c : bus.counters()) n += count_of(c, r);
+      for (const auto& c : bus.counters()) n += c.of(r);
       add_reason(b, bus::to_string(r), n);
     }
     auto* i = out.add_sources();
@@ -358,7 +325,7 @@ struct EstimatorNode::Impl {
                 c.rejected[static_cast<std::size_t>(r)]);
     }
     for (const auto& c : bus.counters())
-      for (const auto& [r, id] : kBusReasons) all.add(id, count_of(c, r));
+      for (const bus::DropReason r : bus::kDropReasons) all.add(bus::reason_id(r), c.of(r));
     return all;
   }
 };

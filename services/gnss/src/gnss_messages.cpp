@@ -92,14 +92,7 @@ void to_message(const gnss::SppFix& s, v1::GnssFix& fix) {
 
 void add_bus_reasons(const std::vector<bus::TopicCounters>& counters, ReasonCounts& out) {
   for (const auto& c : counters) {
-    out.add("bus.decode_failed", c.unparsable);
-    out.add("bus.wrong_type", c.wrong_type);
-    out.add("bus.unsupported_schema", c.unsupported_schema);
-    out.add("bus.inconsistent_envelope", c.inconsistent_envelope);
-    out.add("bus.from_future", c.from_future);
-    out.add("bus.too_old", c.too_old);
-    out.add("bus.oversized", c.oversized);
-    out.add("bus.queue_overflow", c.queue_overflow);
+    for (const bus::DropReason r : bus::kDropReasons) out.add(bus::reason_id(r), c.of(r));
   }
 }
 

@@ -14,40 +14,6 @@
 namespace coopnav::monitor_service {
 namespace {
 
-// The same ids as the estimator's (services/estimator/src/node.cpp).
-constexpr std::pair<bus::DropReason, const char*> kBusReasons[] = {
-    {bus::DropReason::unparsable, "bus.decode_failed"},
-    {bus::DropReason::wrong_type, "bus.wrong_type"},
-    {bus::DropReason::unsupported_schema, "bus.unsupported_schema"},
-    {bus::DropReason::inconsistent_envelope, "bus.inconsistent_envelope"},
-    {bus::DropReason::from_future, "bus.from_future"},
-    {bus::DropReason::too_old, "bus.too_old"},
-    {bus::DropReason::oversized, "bus.oversized"},
-    {bus::DropReason::queue_overflow, "bus.queue_overflow"},
-};
-
-std::uint64_t count_of(const bus::TopicCounters& c, bus::DropReason r) {
-  switch (r) {
-    case bus::DropReason::unparsable:
-      return c.unparsable;
-    case bus::DropReason::wrong_type:
-      return c.wrong_type;
-    case bus::DropReason::unsupported_schema:
-      return c.unsupported_schema;
-    case bus::DropReason::inconsistent_envelope:
-      return c.inconsistent_envelope;
-    case bus::DropReason::from_future:
-      return c.from_future;
-    case bus::DropReason::too_old:
-      return c.too_old;
-    case bus::DropReason::oversized:
-      return c.oversized;
-    case bus::DropReason::queue_overflow:
-      return c.queue_overflow;
-  }
-  return 0;
-}
-
 std::array<double, 3> vec(const v1::Vector3& v) { return {v.x(), v.y(), v.z()}; }
 
 FixStatus to_core(v1::FixStatus s) {
@@ -225,7 +191,7 @@ ReasonCounts MonitorNode::all_rejections() const {
     all = impl_->core.rejections();
   }
   for (const auto& c : impl_->bus.counters())
-    for (const auto& [r, id] : kBusReasons) all.add(id, count_of(c, r));
+    for (const bus::DropReason r : bus::kDropReasons) all.add(bus::reason_id(r), c.of(r));
   return all;
 }
 

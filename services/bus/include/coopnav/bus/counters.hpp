@@ -20,6 +20,16 @@ enum class DropReason {
 };
 std::string_view to_string(DropReason r);
 
+inline constexpr DropReason kDropReasons[] = {
+    DropReason::unparsable,         DropReason::wrong_type,
+    DropReason::unsupported_schema, DropReason::inconsistent_envelope,
+    DropReason::from_future,        DropReason::too_old,
+    DropReason::oversized,          DropReason::queue_overflow};
+
+// The stable reason id the services report a drop under on vehicle/status: "bus.decode_failed"
+// for unparsable, "bus.<reason>" for the others.
+std::string_view reason_id(DropReason r);
+
 struct TopicCounters {
   std::string topic;
   std::uint64_t published = 0;
@@ -36,6 +46,7 @@ struct TopicCounters {
   std::uint64_t peers_joined = 0;
   std::uint64_t peers_left = 0;
 
+  std::uint64_t of(DropReason r) const;  // the counter of one reason
   std::uint64_t dropped() const {
     return unparsable + wrong_type + unsupported_schema + inconsistent_envelope + from_future + too_old +
            oversized + queue_overflow;
