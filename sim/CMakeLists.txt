@@ -12,11 +12,13 @@ coopnav_library(NAME sim
     src/raw_observables.cpp
     src/camera_chain.cpp
     src/initial_estimate.cpp
+    src/chief_estimator.cpp
     src/data_dir.cpp
-  PUBLIC_LIBS coopnav::estimator coopnav::gnss coopnav::vision
+  PUBLIC_LIBS coopnav::estimator coopnav::estimator_core coopnav::gnss coopnav::vision
   PRIVATE_LIBS yaml-cpp coopnav::geographiclib coopnav::opencv Threads::Threads)
 
 # Relative (bin -> share/coopnav), so that the library names no source, build or install path.
 target_compile_definitions(coopnav_sim PRIVATE COOPNAV_DATA_FROM_BIN="${COOPNAV_DATA_FROM_BIN}")
 
 add_subdirectory(tests)
+add_subdirectory(live)

@@ -8,3 +8,16 @@ coopnav_test(NAME wiring_tests LABEL unit
 add_test(NAME install_relocatable
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(install_relocatable PROPERTIES LABELS integration TIMEOUT 120)
+
+# The flight path holds no simulator: no services library loads libcoopnav_sim (checked on the
+# built files, so that a link added anywhere, directly or through another library, fails it).
+set(_service_libraries)
+foreach(_lib bus service_common service_json estimator_core estimator_service evaluate_service gnss_service
+             monitor_service sensors_service vision_service)
+  if(TARGET coopnav_${_lib})
+    list(APPEND _service_libraries $<TARGET_FILE:coopnav_${_lib}>)
+  endif()
+endforeach()
+add_test(NAME services_without_sim
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/wiring/check_services_without_sim.sh ${_service_libraries})
+set_tests_properties(services_without_sim PROPERTIES LABELS unit TIMEOUT 60)

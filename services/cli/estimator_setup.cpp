@@ -5,9 +5,7 @@
 #include <stdexcept>
 
 #include "coopnav/estimator/earth.hpp"
-#include "coopnav/sim/batch.hpp"
-#include "coopnav/sim/initial_estimate.hpp"
-#include "coopnav/sim/trajectory.hpp"
+#include "coopnav/sim/chief_estimator.hpp"
 #include "vehicle_config.hpp"
 
 namespace coopnav::cli {
@@ -83,30 +81,22 @@ void configure_from_scenario(const EstimatorOptions& opt, const std::string& ali
     throw std::runtime_error("runs on the chief '" + s.chief().id + "', not on '" + me + "'");
   e.clock = ctx->clock;
   e.description = "scenario " + s.source_file;
-  e.core.filter = sim::filter_config(s, true);
-  // Live measurements arrive after the IMU by the services' pairing waits (about a second of
-  // simulated time): keep history for them. Only where a measurement is applied changes.
-  e.core.filter.history_horizon_ns = 3'000'000'000;
-  e.core.filter.history_capacity = static_cast<int>(std::ceil(3.5 * s.imu.rate_hz));
-  e.core.pseudoranges = estimator_service::PseudorangeSource::simulated;
-  e.core.navigation = ctx->nav;
+  // The configuration the batch runner drives the same core with (sim/chief_estimator.hpp).
+  sim::ChiefEstimatorInputs in;
+  in.nav = ctx->nav;
+  in.true_clock_bias_m0 = ctx->streams.true_receiver_clock_bias_m0;
+  in.seed = ctx->seed;
+  in.truth_initial_state = align == "truth";
+  const estimator_service::CoreConfig base = std::move(e.core);
+  e.core = sim::chief_core_config(s, in);
+  e.core.vehicle = base.vehicle;
+  e.core.rate_hz = base.rate_hz;
+  e.core.deputy_window_s = base.deputy_window_s;
+  e.core.align = base.align;
+  e.core.heading = base.heading;
+  e.core.record_fused_cooperative = base.record_fused_cooperative;
   e.t0_gps_ns = ctx->t0_gps_ns;
   e.end_gps_ns = ctx->gps_ns_at(s.duration_s);
-  if (align == "truth") {
-    const estimator::InitialSigmas sig = sim::initial_sigmas(s);
-    e.core.initial_state =
-        [ctx,
-         sig](std::int64_t t_ns) -> std::optional<std::pair<estimator::NavState, estimator::InitialSigmas>> {
-      const double t_s = static_cast<double>(t_ns - ctx->t0_gps_ns) * 1e-9;
-      if (t_s < 0.0 || t_s > ctx->scenario.duration_s) return std::nullopt;
-      const sim::TruthState x = sim::truth_at(*ctx->scenario.chief().path, ctx->scenario.origin, t_s);
-      estimator::NavState truth = sim::to_nav_state(x, t_ns);
-      truth.clock_bias_m =
-          ctx->streams.true_receiver_clock_bias_m0 + ctx->scenario.gnss.receiver_clock_drift_mps * t_s;
-      truth.clock_drift_mps = ctx->scenario.gnss.receiver_clock_drift_mps;
-      return std::pair{sim::perturbed_initial_estimate(truth, sig, ctx->seed), sig};
-    };
-  }
   if (opt.evaluate) {
     evaluation::EvaluatorConfig ev;
     ev.chief = me;

@@ -1,6 +1,10 @@
-# The estimator service: its core (no DDS, no Protobuf, no simulator), and the bus adapter.
+# The estimator service: its core (no DDS, no Protobuf, no simulator; the batch simulator drives
+# it too), and the bus adapter.
+coopnav_library(NAME estimator_core
+  SOURCES src/core.cpp src/sensor_alignment.cpp
+  PUBLIC_LIBS coopnav::estimator coopnav::gnss)
 coopnav_library(NAME estimator_service
-  SOURCES src/core.cpp src/sensor_alignment.cpp src/node.cpp
-  PUBLIC_LIBS coopnav::estimator coopnav::gnss coopnav::bus
+  SOURCES src/node.cpp
+  PUBLIC_LIBS coopnav::estimator_core coopnav::bus
   PRIVATE_LIBS coopnav::service_common)
 add_subdirectory(tests)

@@ -15,6 +15,7 @@
 #include "coopnav/estimator/earth.hpp"
 #include "coopnav/gnss/navigation_data.hpp"
 #include "coopnav/sim/camera_chain.hpp"
+#include "coopnav/sim/chief_estimator.hpp"
 #include "coopnav/sim/initial_estimate.hpp"
 #include "coopnav/sim/sensors.hpp"
 
@@ -124,17 +125,18 @@ RunResult run_once(const Scenario& scenario, const gnss::NavigationData& nav, st
   const std::int64_t t0_ns = gnss::gps_time_from_week_tow(s.gps_week, s.start_tow_s);
   const VehicleSpec& chief = s.chief();
 
-  const estimator::InitialSigmas sig = initial_sigmas(s);
-  const TruthState x0 = truth_at(*chief.path, s.origin, 0.0);
-  estimator::NavState truth0 = to_nav_state(x0, t0_ns);
-  truth0.clock_bias_m = data.true_receiver_clock_bias_m0;
-  truth0.clock_drift_mps = s.gnss.receiver_clock_drift_mps;
-  const estimator::NavState start = perturbed_initial_estimate(truth0, sig, seed);
-
-  estimator::CooperativeFilter coop(filter_config(s, true)), nocoop(filter_config(s, false));
-  coop.initialize(start, sig);
-  nocoop.initialize(start, sig);
-  estimator::CooperativeFilter* filters[2] = {&coop, &nocoop};
+  // The estimator service's core, as the live chief runs it (sim/chief_estimator.hpp), with and
+  // without cooperation, fed each input when the scenario delivers it.
+  ChiefEstimatorInputs in;
+  in.nav = std::shared_ptr<const gnss::NavigationData>(std::shared_ptr<const void>(), &nav);
+  in.true_clock_bias_m0 = data.true_receiver_clock_bias_m0;
+  in.seed = seed;
+  estimator_service::EstimatorCore coop_core(chief_core_config(s, in));
+  in.cooperative = false;
+  estimator_service::EstimatorCore nocoop_core(chief_core_config(s, in));
+  estimator_service::EstimatorCore* cores[2] = {&coop_core, &nocoop_core};
+  const estimator::CooperativeFilter* filters[2] = {&coop_core.filter(), &nocoop_core.filter()};
+  const std::string& me = chief.id;
 
   RunResult result;
   result.seed = seed;
@@ -143,54 +145,48 @@ RunResult run_once(const Scenario& scenario, const gnss::NavigationData& nav, st
   const double record_dt = 1.0 / opt.series_rate_hz;
   double next_record = record_dt;
   std::size_t i_mag = 0, i_gnss = 0, i_coop = 0;
-  std::vector<estimator::PseudorangeObs> prs;
-  prs.reserve(40);
+  estimator_service::SimulatedEpoch epoch;
+  epoch.satellites.reserve(40);
 
   for (const ImuMeasurement& m : data.imu) {
     estimator::ImuSample sample;
     sample.t_gps_ns = t0_ns + to_ns(m.t_s);
     sample.specific_force_b_mps2 = m.specific_force_b_mps2;
     sample.angular_rate_b_radps = m.angular_rate_b_radps;
-    for (auto* f : filters) f->propagate(sample);
+    for (auto* c : cores) c->add_imu(me, sample);
     const double t_now = m.t_s + 1e-9;
 
     for (; i_gnss < data.gnss.size() && data.gnss[i_gnss].t_s <= t_now; ++i_gnss) {
-      prs.clear();
-      for (const Pseudorange& p : data.gnss[i_gnss].satellites) {
-        estimator::PseudorangeObs o;
-        o.sat_id = p.prn;
-        o.r_sat_ecef_m = p.r_sat_ecef_m;
-        o.sat_clock_bias_m = p.sat_clock_bias_m;
-        o.pseudorange_m = p.pseudorange_m;
-        o.sigma_m = s.gnss.pseudorange_sigma_m;
-        prs.push_back(o);
-      }
-      for (auto* f : filters) f->update_pseudoranges(t0_ns + to_ns(data.gnss[i_gnss].t_s), prs);
+      epoch.t_gps_ns = t0_ns + to_ns(data.gnss[i_gnss].t_s);
+      epoch.satellites.clear();
+      for (const Pseudorange& p : data.gnss[i_gnss].satellites)
+        epoch.satellites.push_back({p.prn, p.pseudorange_m, s.gnss.pseudorange_sigma_m});
+      for (auto* c : cores) c->add_simulated_epoch(me, epoch);
     }
     for (; i_mag < data.heading.size() && data.heading[i_mag].t_s <= t_now; ++i_mag) {
-      for (auto* f : filters) {
-        f->update_magnetometer_heading(t0_ns + to_ns(data.heading[i_mag].t_s),
-                                       data.heading[i_mag].heading_rad, mag_sigma);
-      }
+      estimator_service::MagInput g;
+      g.t_gps_ns = t0_ns + to_ns(data.heading[i_mag].t_s);
+      g.has_heading = true;
+      g.heading_rad = data.heading[i_mag].heading_rad;
+      g.heading_sigma_rad = mag_sigma;
+      for (auto* c : cores) c->add_mag(me, g);
     }
     for (; i_coop < data.cooperative.size() && data.cooperative[i_coop].delivered_t_s <= t_now; ++i_coop) {
       CooperativeMeasurement c = data.cooperative[i_coop];
       if (camera &&
-          !camera->measure(c, coop.state().q_nb, coop.covariance().block<3, 3>(ei::kAttitude, ei::kAttitude)))
+          !camera->measure(c, coop_core.filter().state().q_nb,
+                           coop_core.filter().covariance().block<3, 3>(ei::kAttitude, ei::kAttitude)))
         continue;  // not detected in the rendered frame
-      estimator::CooperativeObs o;
-      o.deputy_id = c.deputy_id;
-      o.t_gps_ns = t0_ns + to_ns(c.t_s);
-      o.az_rad = c.az_rad;
-      o.el_rad = c.el_rad;
-      o.cov_azel_rad2 = c.cov_azel_rad2;
-      o.r_sd_ned_m = c.r_sd_ned_m;
-      o.cov_r_sd_ned_m2 = c.cov_r_sd_ned_m2;
-      o.cov_azel_correlated_rad2 = c.cov_azel_correlated_rad2;
-      o.camera_correlation_time_s = c.camera_correlation_time_s;
-      o.cov_r_sd_correlated_ned_m2 = c.cov_r_sd_correlated_ned_m2;
-      o.cdgnss_correlation_time_s = c.cdgnss_correlation_time_s;
-      coop.update_cooperative(o);  // the non-cooperative filter never sees deputies
+      const std::int64_t t_ns = t0_ns + to_ns(c.t_s);
+      coop_core.add_baseline(me, {c.deputy_id, t_ns, c.r_sd_ned_m, c.cov_r_sd_ned_m2});
+      coop_core.add_los(me, {c.deputy_id, t_ns, c.az_rad, c.el_rad, c.cov_azel_rad2});
+      // the non-cooperative filter never sees deputies
+    }
+    for (int k = 0; k < 2; ++k) {
+      auto nav_out = cores[k]->step(sample.t_gps_ns);
+      if (k == 0 && opt.record_nav)
+        result.coop_nav.insert(result.coop_nav.end(), std::make_move_iterator(nav_out.begin()),
+                               std::make_move_iterator(nav_out.end()));
     }
 
     if (m.t_s + 1e-9 >= next_record) {

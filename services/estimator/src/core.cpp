@@ -209,6 +209,11 @@ struct EstimatorCore::Impl {
     o.cov_azel_rad2 = l.cov_azel_rad2;
     o.r_sd_ned_m = b.r_sd_ned_m;
     o.cov_r_sd_ned_m2 = b.cov_r_sd_ned_m2;
+    const CorrelatedCooperativeErrors& c = config.correlated_cooperative;
+    o.cov_azel_correlated_rad2 = c.cov_azel_rad2;
+    o.camera_correlation_time_s = c.camera_correlation_time_s;
+    o.cov_r_sd_correlated_ned_m2 = c.cov_r_sd_ned_m2;
+    o.cdgnss_correlation_time_s = c.cdgnss_correlation_time_s;
     coop_ready.push_back(o);
     partial.erase(it);
   }

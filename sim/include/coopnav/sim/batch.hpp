@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "coopnav/estimator/filter_config.hpp"
+#include "coopnav/services/estimator/core.hpp"
 #include "coopnav/sim/scenario.hpp"
 
 namespace coopnav::gnss {
@@ -27,8 +28,9 @@ namespace coopnav::sim {
 //   (search windows from the baseline and the filter's attitude).
 enum class Fidelity { measurement, cdgnss, full };
 
-// The one place a scenario becomes the chief's filter configuration: the batch runner and the
-// live estimator (coopnav estimator --scenario) both take it.
+// The one place a scenario becomes the chief's filter configuration; chief_core_config
+// (chief_estimator.hpp) wraps it for the estimator core that the batch runner and the live
+// estimator both drive.
 estimator::FilterConfig filter_config(const Scenario& s, bool cooperative);
 const char* to_string(Fidelity f);
 
@@ -66,12 +68,14 @@ struct RunResult {
   std::uint64_t seed = 0;
   FilterErrors coop, nocoop;
   std::vector<SeriesRow> coop_series, nocoop_series;
+  std::vector<estimator_service::NavOutput> coop_nav;  // RunOptions::record_nav: the core's nav outputs
 };
 
 struct RunOptions {
   Fidelity fidelity = Fidelity::measurement;
   double series_rate_hz = 10.0;  // rows of the time series and samples of the statistics
   double duration_s = 0.0;       // > 0 shortens the scenario (tests)
+  bool record_nav = false;       // keep the cooperative core's nav outputs (the live == batch test)
 };
 
 RunResult run_once(const Scenario& s, const gnss::NavigationData& nav, std::uint64_t seed,

@@ -64,6 +64,16 @@ struct AlignmentOptions {
   double coop_wait_s = 20.0;
 };
 
+// The time-correlated (Gauss-Markov) part of the cooperative errors, a property of the camera and
+// of the CDGNSS engine rather than of one message: it goes into each cooperative measurement, used
+// only with FilterConfig::inflate_correlated_cooperative_errors (zero: all white).
+struct CorrelatedCooperativeErrors {
+  Eigen::Matrix2d cov_azel_rad2 = Eigen::Matrix2d::Zero();
+  double camera_correlation_time_s = 0.0;
+  Eigen::Matrix3d cov_r_sd_ned_m2 = Eigen::Matrix3d::Zero();
+  double cdgnss_correlation_time_s = 0.0;
+};
+
 struct CoreConfig {
   std::string vehicle;  // this vehicle's id: inputs of another vehicle are refused
   estimator::FilterConfig filter;
@@ -85,9 +95,10 @@ struct CoreConfig {
       initial_state;
   // A cooperative half waits this long (of IMU time) for its partner, then is counted unpaired.
   std::int64_t pairing_horizon_ns = 3'000'000'000;
-  bool record_fused_cooperative = false;
+  CorrelatedCooperativeErrors correlated_cooperative;
+  bool record_fused_cooperative = false;  // take_fused_cooperative() (the latency benchmark's trace)
   std::int64_t t0_gps_ns = 0;  // times in events count from here (a scenario's start); 0: the first IMU
-                               // sample  // take_fused_cooperative() (the latency benchmark's trace)
+                               // sample
 };
 
 // ---------------------------------------------------------------- inputs
