@@ -87,7 +87,7 @@ TEST(ChildProcess, ASignalledChildReportsTheSignalAndAMissingProgramExits127) {
 // A service stand-in: prints its vehicle, fails once for deputy1 (a marker file remembers), else
 // exits 0, or sleeps when asked to.
 fs::path write_script(const std::string& name, const std::string& body) {
-  const fs::path path = fs::temp_directory_path() / name;
+  const fs::path path = fs::temp_directory_path() / (std::to_string(getpid()) + "-" + name);
   std::ofstream(path) << "#!/bin/sh\n" << body;
   fs::permissions(path, fs::perms::owner_all);
   return path;
@@ -129,6 +129,7 @@ TEST(RunProcesses, ACrashIsRestartedByPolicyAndTheSummaryCountsIt) {
   EXPECT_EQ(count(text, "launch:   deputy1/gnss           starts 2 crashes 1 last exit 0\n"), 1u) << text;
   EXPECT_EQ(count(text, "launch:   deputy2/gnss           starts 1 crashes 0 last exit 0\n"), 1u) << text;
   fs::remove(marker);
+  fs::remove(plan.exe);
 }
 
 TEST(RunProcesses, AStopTerminatesTheRunningProcessesAndIsNoFailure) {
@@ -147,6 +148,7 @@ TEST(RunProcesses, AStopTerminatesTheRunningProcessesAndIsNoFailure) {
   EXPECT_EQ(code, 0) << text;
   EXPECT_EQ(count(text, "launch: stopping every process\n"), 1u) << text;
   EXPECT_EQ(count(text, "ended: killed by Terminated\n"), 2u) << text;
+  fs::remove(plan.exe);
 }
 
 TEST(ControlFifo, ALineSentReachesTheListenerAndNoListenerIsAnError) {
