@@ -22,7 +22,7 @@ add_executable(coopnav
   launch_command.cpp)
 target_compile_options(coopnav PRIVATE ${COOPNAV_WARNINGS})
 target_compile_definitions(coopnav PRIVATE COOPNAV_VERSION="${PROJECT_VERSION}")
-target_link_libraries(coopnav PRIVATE coopnav::gnss coopnav::sim coopnav::estimator coopnav::bus coopnav::service_common
+target_link_libraries(coopnav PRIVATE coopnav::gnss coopnav::sim coopnav::sim_live coopnav::estimator coopnav::bus coopnav::service_common
   coopnav::estimator_service coopnav::evaluate_service coopnav::sensors_service coopnav::vision_service
   coopnav::gnss_service coopnav::monitor_service coopnav::service_json coopnav::launch yaml-cpp CLI11::CLI11)
 

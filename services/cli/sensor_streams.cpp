@@ -3,7 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "coopnav/sim/trajectory.hpp"
+#include "coopnav/sim_live/sources.hpp"
 #include "imu_log.hpp"
 
 namespace coopnav::cli {
@@ -21,45 +21,8 @@ SimulatedSensors simulated_sensor_streams(const swarm::ServiceOptions& opt, doub
   out.end_gps_ns = ctx.gps_ns_at(ctx.scenario.duration_s);
   out.scenario_name = ctx.scenario.name;
   out.seed = ctx.seed;
-  sensors_service::Streams& s = out.streams;
-  const auto& imu = ctx.streams.imu;
-  if (out.chief) {  // the sim library models the chief's sensors; a deputy publishes its truth only
-    const auto interval_ns = static_cast<std::uint64_t>(std::llround(1e9 / ctx.scenario.imu.rate_hz));
-    for (std::size_t i = 0; i < imu.size(); ++i)
-      s.imu.push_back({ctx.gps_ns_at(imu[i].t_s), imu[i].specific_force_b_mps2, imu[i].angular_rate_b_radps,
-                       interval_ns, i});
-    const double sigma_rad = ctx.scenario.magnetometer.filter_sigma_deg * swarm::kDeg;
-    for (std::size_t i = 0; i < ctx.streams.heading.size(); ++i)
-      s.mag.push_back(
-          {ctx.gps_ns_at(ctx.streams.heading[i].t_s), ctx.streams.heading[i].heading_rad, sigma_rad, i});
-  }
-  const double dt_s = 1.0 / truth_rate_hz;
-  std::size_t i_bias = 0;  // true biases follow the IMU stream
-  for (int k = 0; k * dt_s <= ctx.scenario.duration_s; ++k) {
-    const double t_s = k * dt_s;
-    const sim::TruthState x = sim::truth_at(*me->path, ctx.scenario.origin, t_s);
-    sensors_service::TruthOut t;
-    t.t_gps_ns = ctx.gps_ns_at(t_s);
-    t.lat_rad = x.lat_rad;
-    t.lon_rad = x.lon_rad;
-    t.height_m = x.height_m;
-    t.v_ned_mps = x.v_ned_mps;
-    t.a_ned_mps2 = x.a_ned_mps2;
-    t.q_nb = x.q_nb;
-    t.euler_321_rad = x.euler_321_rad;
-    t.omega_ib_b_radps = x.omega_ib_b_radps;
-    t.specific_force_b_mps2 = x.specific_force_b_mps2;
-    if (out.chief && !imu.empty()) {
-      while (i_bias + 1 < imu.size() && imu[i_bias + 1].t_s <= t_s) ++i_bias;
-      t.has_biases = true;
-      t.accel_bias_b_mps2 = imu[i_bias].true_accel_bias_b_mps2;
-      t.gyro_bias_b_radps = imu[i_bias].true_gyro_bias_b_radps;
-      t.clock_bias_m =
-          ctx.streams.true_receiver_clock_bias_m0 + ctx.scenario.gnss.receiver_clock_drift_mps * t_s;
-      t.clock_drift_mps = ctx.scenario.gnss.receiver_clock_drift_mps;
-    }
-    s.truth.push_back(t);
-  }
+  out.streams =
+      sim_live::sensor_streams(ctx.scenario, ctx.streams, ctx.t0_gps_ns, opt.vehicle, truth_rate_hz);
   return out;
 }
 
