@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "commands.hpp"
+#include "coopnav/services/log.hpp"
 #include "coopnav/services/vision/frame_feed.hpp"
 #include "vision_setup.hpp"
 
@@ -29,7 +30,7 @@ struct VisionOptions {
 };
 
 int fail(const std::string& why) {
-  std::fprintf(stderr, "vision: %s\n", why.c_str());
+  services::log_error("vision", why);
   return 2;
 }
 
@@ -69,9 +70,9 @@ int run_vision(const VisionOptions& o) {
                            : render     ? "rendered frames (detector)"
                                         : "frames " + o.frames + " (detector)";
   const std::string setup = ctx ? "scenario " + opt.scenario : "vehicle file " + o.vehicle_config;
-  std::printf("vision: %s camera on %s domain %d, clock %s, %s, LOS from %s\n", opt.vehicle.c_str(),
-              opt.dds.c_str(), opt.domain, clock.spec().c_str(), setup.c_str(), from.c_str());
-  std::fflush(stdout);
+  services::log_info("vision", services::printf_string("%s camera on %s domain %d, clock %s, %s, LOS from %s",
+                                                       opt.vehicle.c_str(), opt.dds.c_str(), opt.domain,
+                                                       clock.spec().c_str(), setup.c_str(), from.c_str()));
 
   std::string camera_line;
   if (!feed) {
@@ -88,9 +89,10 @@ int run_vision(const VisionOptions& o) {
     camera_line += "; missed " + std::to_string(n) + ": " + why;
   std::string rejected;
   for (const auto& [why, n] : core.rejections()) rejected += " " + why + " " + std::to_string(n);
-  std::printf("vision: %s done:%s%s; rejected:%s; phase %s\n", opt.vehicle.c_str(),
-              vision_service::los_summary(node).c_str(), camera_line.c_str(),
-              rejected.empty() ? " none" : rejected.c_str(), vision_service::to_string(core.phase()));
+  services::log_info("vision", services::printf_string("%s done:%s%s; rejected:%s; phase %s", opt.vehicle.c_str(),
+                                                       vision_service::los_summary(node).c_str(),
+                                                       camera_line.c_str(), rejected.empty() ? " none" : rejected.c_str(),
+                                                       vision_service::to_string(core.phase())));
   return 0;
 }
 

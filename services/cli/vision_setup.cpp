@@ -1,5 +1,7 @@
 #include "vision_setup.hpp"
 
+#include "coopnav/services/log.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -136,7 +138,7 @@ std::string run_simulated_camera(vision_service::Node& node, const swarm::SimCon
           index << file << line << std::flush;
           ++recorded;
         } else {
-          std::fprintf(stderr, "vision: --record: %s\n", err.c_str());
+          services::log_warning("vision", "--record: " + err);
         }
       }
     }
