@@ -19,21 +19,9 @@
 #include "coopnav/gnss/cdgnss.hpp"
 #include "coopnav/gnss/navigation_data.hpp"
 #include "coopnav/gnss/observation.hpp"
+#include "coopnav/services/gnss/reason_counts.hpp"
 
 namespace coopnav::gnss_service {
-
-// Counts per stable reason id ("cdgnss.over_capacity"), in first-seen order.
-class ReasonCounts {
- public:
-  void add(std::string_view id, std::uint64_t n = 1);
-  void add(const ReasonCounts& other);
-  std::uint64_t of(std::string_view id) const;
-  const std::vector<std::pair<std::string, std::uint64_t>>& all() const { return counts_; }
-  std::uint64_t total() const;
-
- private:
-  std::vector<std::pair<std::string, std::uint64_t>> counts_;
-};
 
 enum class CdgnssPhase { waiting_for_chief, waiting_for_deputies, solving };
 std::string_view to_string(CdgnssPhase p);
