@@ -9,6 +9,8 @@ add_executable(coopnav
   sensors_command.cpp
   sensor_streams.cpp
   gnss_service_command.cpp
+  gnss_setup.cpp
+  gnss_sim_source.cpp
   receiver_source.cpp
   imu_log.cpp
   vision_command.cpp
