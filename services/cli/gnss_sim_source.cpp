@@ -18,6 +18,7 @@
 
 #include "coopnav/bus/publisher.hpp"
 #include "coopnav/bus/subscription.hpp"
+#include "coopnav/services/geometry_fields.hpp"
 #include "coopnav/services/log.hpp"
 #include "coopnav/sim/raw_observables.hpp"
 #include "coopnav/v1/cdgnss_baseline.pb.h"
@@ -30,18 +31,6 @@ namespace {
 using ull = unsigned long long;
 using services::log_info;
 using services::printf_string;
-
-void set_vec(v1::Vector3* out, const Eigen::Vector3d& v) {
-  out->set_x(v.x());
-  out->set_y(v.y());
-  out->set_z(v.z());
-}
-
-void set_cov(v1::Covariance3* out, const Eigen::Matrix3d& P) {
-  out->clear_upper();
-  for (int r = 0; r < 3; ++r)
-    for (int c = r; c < 3; ++c) out->add_upper(P(r, c));
-}
 
 // Deputy epochs heard on gnss/fix, per deputy (written on the DDS thread, read by the loop).
 class DeputyEpochs {
@@ -191,8 +180,8 @@ class SimulatedFeed final : public GnssFeed {
       b_.mutable_header()->set_t_gps_ns(t_ns);
       b_.mutable_header()->set_source("cdgnss");
       b_.set_deputy(c.deputy_id);
-      set_vec(b_.mutable_r_sd_ned_m(), c.r_sd_ned_m);
-      set_cov(b_.mutable_r_sd_cov_ned_m2(), c.cov_r_sd_ned_m2);
+      services::set_vector(b_.mutable_r_sd_ned_m(), c.r_sd_ned_m);
+      services::set_covariance(b_.mutable_r_sd_cov_ned_m2(), c.cov_r_sd_ned_m2);
       b_.set_status(v1::FIX_STATUS_FIXED);
       b_.set_fix_ratio(1.0);
       b_.set_mode("moving-base (measurement level)");

@@ -6,7 +6,6 @@
 #include <deque>
 
 #include "coopnav/bus/publisher.hpp"
-#include "coopnav/bus/status_counters.hpp"
 #include "coopnav/bus/subscription.hpp"
 #include "coopnav/bus/topics.hpp"
 #include "coopnav/services/raw_messages.hpp"
@@ -126,28 +125,16 @@ const std::vector<NamedBaseline>& CdgnssNode::poll(std::int64_t now_gps_ns) {
 void CdgnssNode::publish_status(std::int64_t now_gps_ns, bool stopping) {
   Impl& s = *impl_;
   if (!s.status_pub) return;
-  v1::VehicleStatus status;
-  status.mutable_header()->set_t_gps_ns(std::max<std::int64_t>(1, now_gps_ns));
-  status.mutable_header()->set_source("cdgnss");
-  status.set_service("cdgnss");
-  status.set_role(v1::VEHICLE_ROLE_CHIEF);
   const CdgnssPhase p = s.core.phase();
-  status.set_state(stopping                              ? v1::SERVICE_STATE_STOPPING
-                   : p == CdgnssPhase::solving           ? v1::SERVICE_STATE_RUNNING
-                   : p == CdgnssPhase::waiting_for_chief ? v1::SERVICE_STATE_DEGRADED
-                                                         : v1::SERVICE_STATE_STARTING);
-  status.set_software_version(s.options.software_version);
-  status.set_dds_vendor(std::string(bus::to_string(s.bus.vendor())));
-  status.set_uptime_ns(now_gps_ns - s.started_ns);
-  bus::fill_status_counters(s.bus.counters(), status);
-  status.set_phase(std::string(to_string(p)));
-  status.set_phase_since_gps_ns(s.core.phase_since_gps_ns());
-  const ReasonCounts rejections = s.all_rejections();
-  for (const auto& [id, n] : rejections.all()) {
-    auto* r = status.add_rejections();
-    r->set_reason(id);
-    r->set_count(n);
-  }
+  const v1::ServiceState state = stopping                              ? v1::SERVICE_STATE_STOPPING
+                                 : p == CdgnssPhase::solving           ? v1::SERVICE_STATE_RUNNING
+                                 : p == CdgnssPhase::waiting_for_chief ? v1::SERVICE_STATE_DEGRADED
+                                                                       : v1::SERVICE_STATE_STARTING;
+  v1::VehicleStatus status;
+  fill_status(s.bus,
+              {"cdgnss", v1::VEHICLE_ROLE_CHIEF, s.options.software_version, s.started_ns, to_string(p),
+               s.core.phase_since_gps_ns()},
+              state, now_gps_ns, s.all_rejections(), status);
   status.add_messages(status_line());
   s.status_pub->publish(status, "cdgnss");
   s.status_phase = p;

@@ -5,7 +5,6 @@
 #include <cstdio>
 
 #include "coopnav/bus/publisher.hpp"
-#include "coopnav/bus/status_counters.hpp"
 #include "coopnav/bus/topics.hpp"
 #include "coopnav/services/raw_messages.hpp"
 #include "coopnav/v1/gnss_ephemeris.pb.h"
@@ -108,28 +107,17 @@ const RawPublisherOutput& RawPublisherNode::poll(std::int64_t now_gps_ns) {
 
 void RawPublisherNode::publish_status(std::int64_t now_gps_ns, bool stopping) {
   Impl& s = *impl_;
-  v1::VehicleStatus status;
-  status.mutable_header()->set_t_gps_ns(std::max<std::int64_t>(1, now_gps_ns));
-  status.mutable_header()->set_source("gnss");
-  status.set_service("gnss");
-  status.set_role(s.options.chief ? v1::VEHICLE_ROLE_CHIEF : v1::VEHICLE_ROLE_DEPUTY);
   const RawPublisherPhase p = s.core.phase();
-  status.set_state(stopping                                  ? v1::SERVICE_STATE_STOPPING
-                   : p == RawPublisherPhase::publishing      ? v1::SERVICE_STATE_RUNNING
-                   : p == RawPublisherPhase::receiver_silent ? v1::SERVICE_STATE_DEGRADED
-                                                             : v1::SERVICE_STATE_STARTING);
-  status.set_software_version(s.options.software_version);
-  status.set_dds_vendor(std::string(bus::to_string(s.bus.vendor())));
-  status.set_uptime_ns(now_gps_ns - s.started_ns);
-  bus::fill_status_counters(s.bus.counters(), status);
-  status.set_phase(std::string(to_string(p)));
-  status.set_phase_since_gps_ns(s.core.phase_since_gps_ns());
-  const ReasonCounts rejections = s.all_rejections();
-  for (const auto& [id, n] : rejections.all()) {
-    auto* r = status.add_rejections();
-    r->set_reason(id);
-    r->set_count(n);
-  }
+  const v1::ServiceState state = stopping                                  ? v1::SERVICE_STATE_STOPPING
+                                 : p == RawPublisherPhase::publishing      ? v1::SERVICE_STATE_RUNNING
+                                 : p == RawPublisherPhase::receiver_silent ? v1::SERVICE_STATE_DEGRADED
+                                                                           : v1::SERVICE_STATE_STARTING;
+  const v1::VehicleRole role = s.options.chief ? v1::VEHICLE_ROLE_CHIEF : v1::VEHICLE_ROLE_DEPUTY;
+  v1::VehicleStatus status;
+  fill_status(
+      s.bus,
+      {"gnss", role, s.options.software_version, s.started_ns, to_string(p), s.core.phase_since_gps_ns()},
+      state, now_gps_ns, s.all_rejections(), status);
   if (s.options.status_messages)
     for (const std::string& line : s.options.status_messages()) status.add_messages(line);
   status.add_messages(status_line());

@@ -22,6 +22,7 @@
 #include "coopnav/v1/cdgnss_baseline.pb.h"
 #include "coopnav/v1/gnss_raw.pb.h"
 #include "coopnav/v1/vehicle_status.pb.h"
+#include "on_the_bus.hpp"
 
 namespace coopnav::gnss_service {
 namespace {
@@ -31,12 +32,7 @@ constexpr std::int64_t kEpoch_ns = 200'000'000;  // 5 Hz
 const gnss::GpsTimeNs kStart_ns = gnss::gps_time_from_week_tow(2244, 36030.0);
 
 bus::BusOptions inproc(const std::string& vehicle, const bus::StepClock& clock) {
-  bus::BusOptions o;
-  o.vendor = bus::Vendor::inproc;
-  o.domain = kDomain;
-  o.vehicle = vehicle;
-  o.now_gps_ns = clock.source();
-  return o;
+  return testing::inproc(vehicle, clock, kDomain);
 }
 
 // Local NED at the start point -> ECEF.

@@ -22,6 +22,7 @@
 #include "coopnav/v1/gnss_fix.pb.h"
 #include "coopnav/v1/gnss_raw.pb.h"
 #include "coopnav/v1/vehicle_status.pb.h"
+#include "on_the_bus.hpp"
 
 namespace coopnav::gnss_service {
 namespace {
@@ -32,12 +33,7 @@ const gnss::GpsTimeNs kStart_ns = gnss::gps_time_from_week_tow(2244, 36030.0);
 const Eigen::Vector3d kStuttgart_ecef_m{4157177.0658, 671230.4766, 4774767.0311};
 
 bus::BusOptions inproc(const std::string& vehicle, const bus::StepClock& clock) {
-  bus::BusOptions o;
-  o.vendor = bus::Vendor::inproc;
-  o.domain = kDomain;
-  o.vehicle = vehicle;
-  o.now_gps_ns = clock.source();
-  return o;
+  return testing::inproc(vehicle, clock, kDomain);
 }
 
 std::uint64_t reason(const v1::VehicleStatus& s, const std::string& id) {
