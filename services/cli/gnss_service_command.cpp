@@ -107,8 +107,9 @@ void add_gnss_command(CLI::App& app, Registry& registry) {
       "start: SPP and gnss/ephemeris have every satellite at once)");
   cmd->add_option("--frequencies", opt->frequencies, "real receivers: CDGNSS on L1 (1) or L1 + L2 (2)")
       ->check(CLI::Range(1, 2));
-  cmd->add_option("--status-period", opt->status_period_s,
-                  "real receivers: seconds between vehicle/status reports")
+  cmd->add_option(
+         "--status-period", opt->status_period_s,
+         "seconds between vehicle/status reports (a real receiver's on the wall clock, with a log line)")
       ->check(CLI::Range(0.1, 3600.0));
   cmd->add_flag(
       "--cdgnss", opt->cdgnss,
