@@ -4,7 +4,6 @@
 // flight from a vehicle file and a camera calibration with --frames images:DIR|video:FILE|camera:N.
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
 #include <exception>
 #include <memory>
 #include <optional>
@@ -74,7 +73,7 @@ int run_vision(const VisionOptions& o) {
                                                        opt.vehicle.c_str(), opt.dds.c_str(), opt.domain,
                                                        clock.spec().c_str(), setup.c_str(), from.c_str()));
 
-  std::string camera_line;
+  std::string camera_line;  // the frames' (or the simulated camera's) summary
   if (!feed) {
     camera_line = run_simulated_camera(
         node, *ctx,
@@ -89,10 +88,11 @@ int run_vision(const VisionOptions& o) {
     camera_line += "; missed " + std::to_string(n) + ": " + why;
   std::string rejected;
   for (const auto& [why, n] : core.rejections()) rejected += " " + why + " " + std::to_string(n);
-  services::log_info("vision", services::printf_string("%s done:%s%s; rejected:%s; phase %s", opt.vehicle.c_str(),
-                                                       vision_service::los_summary(node).c_str(),
-                                                       camera_line.c_str(), rejected.empty() ? " none" : rejected.c_str(),
-                                                       vision_service::to_string(core.phase())));
+  services::log_info("vision",
+                     services::printf_string("%s done:%s%s; rejected:%s; phase %s", opt.vehicle.c_str(),
+                                             vision_service::los_summary(node).c_str(), camera_line.c_str(),
+                                             rejected.empty() ? " none" : rejected.c_str(),
+                                             vision_service::to_string(core.phase())));
   return 0;
 }
 
@@ -104,10 +104,10 @@ void add_vision_command(CLI::App& app, Registry& registry) {
       "vision", "chief camera LOS per deputy (detector and tracker on camera frames) -> vision/los");
   swarm::add_service_options(*cmd, o->service);
   cmd->get_option("--scenario")->required(false);  // a vehicle file and a calibration replace it in flight
-  cmd->add_option("--vehicle-config", o->vehicle_config,
-                  "a real vehicle's file (deploy/vehicles/*.yaml: camera.calibration, camera mounting) "
-                  "instead of a scenario; "
-                  "needs --frames, runs on the system clock unless --clock says otherwise")
+  cmd->add_option(
+         "--vehicle-config", o->vehicle_config,
+         "a real vehicle's file (deploy/vehicles/*.yaml: camera.calibration, camera mounting) instead of "
+         "a scenario; needs --frames, runs on the system clock unless --clock says otherwise")
       ->check(CLI::ExistingFile);
   cmd->add_option("--calibration", o->calibration,
                   "camera calibration (OpenCV YAML, ROS camera_info, Kalibr camchain) "
@@ -120,14 +120,12 @@ void add_vision_command(CLI::App& app, Registry& registry) {
                   "camera (frames through the detector and tracker, search windows from cdgnss/baseline and "
                   "nav/state) | measurement (az/el drawn from truth with the scenario's camera errors)")
       ->check(CLI::IsMember({"camera", "measurement"}));
-  cmd->add_option("--frames", o->frames,
-                  "render (the chief's view rendered from the scenario) | images:DIR (name order; stamps, "
-                  "deputy and head "
-                  "pointing from DIR/frames.csv "
-                  "'file,t_gps_ns,deputy,head_az_rad,head_el_rad[,true_u_px,true_v_px]', else "
-                  "the file name as GPS ns, else start + index / --fps) | video:FILE (an optional FILE.csv "
-                  "keyed by frame "
-                  "index) | camera:N (V4L2 device N, stamped by --clock at the grab)")
+  cmd->add_option(
+         "--frames", o->frames,
+         "render (the chief's view rendered from the scenario) | images:DIR (name order; stamps, deputy "
+         "and head pointing from DIR/frames.csv 'file,t_gps_ns,deputy,head_az_rad,head_el_rad[,true_u_px,"
+         "true_v_px]', else the file name as GPS ns, else start + index / --fps) | video:FILE (an "
+         "optional FILE.csv keyed by frame index) | camera:N (V4L2 device N, stamped by --clock at the grab)")
       ->capture_default_str();
   cmd->add_option("--record", o->record_dir,
                   "with --frames render: write every rendered view to DIR as T_DEPUTY.png and "

@@ -1,7 +1,5 @@
 #include "vision_setup.hpp"
 
-#include "coopnav/services/log.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -10,6 +8,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "coopnav/services/log.hpp"
 #include "coopnav/sim/trajectory.hpp"
 #include "coopnav/vision/azel.hpp"
 #include "coopnav/vision/calibration_io.hpp"

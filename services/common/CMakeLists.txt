@@ -6,4 +6,8 @@ coopnav_library(NAME service_common
 # JSON lines for the services' machine-readable output (--json, --log-format json); no dependency.
 coopnav_library(NAME service_json
   SOURCES src/json_line.cpp)
+# Refusals counted per reason id: every service core's (no dependency, so that a core stays free of
+# DDS and Protobuf).
+coopnav_library(NAME service_reasons
+  SOURCES src/reason_counts.cpp)
 add_subdirectory(tests)

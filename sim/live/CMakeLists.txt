@@ -3,5 +3,5 @@
 coopnav_library(NAME sim_live
   SOURCES src/sources.cpp
   PUBLIC_LIBS coopnav::sim coopnav::bus coopnav::sensors_service
-  PRIVATE_LIBS coopnav::msgs)
+  PRIVATE_LIBS coopnav::msgs coopnav::service_common)
 add_subdirectory(tests)

@@ -64,27 +64,34 @@ std::string_view reason_id(DropReason r) {
   return "bus.unknown";
 }
 
-std::uint64_t TopicCounters::of(DropReason r) const {
+namespace {
+// The counter of one reason, in TopicCounters and in detail::AtomicCounters alike (one list of
+// members for both).
+template <class Counters>
+auto& counter_of(Counters& c, DropReason r) {
   switch (r) {
     case DropReason::unparsable:
-      return unparsable;
+      return c.unparsable;
     case DropReason::wrong_type:
-      return wrong_type;
+      return c.wrong_type;
     case DropReason::unsupported_schema:
-      return unsupported_schema;
+      return c.unsupported_schema;
     case DropReason::inconsistent_envelope:
-      return inconsistent_envelope;
+      return c.inconsistent_envelope;
     case DropReason::from_future:
-      return from_future;
+      return c.from_future;
     case DropReason::too_old:
-      return too_old;
+      return c.too_old;
     case DropReason::oversized:
-      return oversized;
+      return c.oversized;
     case DropReason::queue_overflow:
-      return queue_overflow;
+      return c.queue_overflow;
   }
-  return 0;
+  return c.unparsable;
 }
+}  // namespace
+
+std::uint64_t TopicCounters::of(DropReason r) const { return counter_of(*this, r); }
 
 std::string_view to_string(PeerChange c) { return c == PeerChange::joined ? "joined" : "left"; }
 
@@ -104,27 +111,7 @@ std::string_view to_string(LeftReason r) {
 
 namespace detail {
 
-std::atomic<std::uint64_t>& AtomicCounters::of(DropReason r) {
-  switch (r) {
-    case DropReason::unparsable:
-      return unparsable;
-    case DropReason::wrong_type:
-      return wrong_type;
-    case DropReason::unsupported_schema:
-      return unsupported_schema;
-    case DropReason::inconsistent_envelope:
-      return inconsistent_envelope;
-    case DropReason::from_future:
-      return from_future;
-    case DropReason::too_old:
-      return too_old;
-    case DropReason::oversized:
-      return oversized;
-    case DropReason::queue_overflow:
-      return queue_overflow;
-  }
-  return unparsable;
-}
+std::atomic<std::uint64_t>& AtomicCounters::of(DropReason r) { return counter_of(*this, r); }
 
 TopicCounters AtomicCounters::snapshot(std::string_view topic) const {
   TopicCounters c;

@@ -108,29 +108,6 @@ std::string filter_reason_id(estimator::Source s, estimator::Reason r) {
   return std::string("estimator.") + estimator::to_string(s) + "." + estimator::to_string(r);
 }
 
-void ReasonCounts::add(std::string_view id, std::uint64_t n) {
-  if (n == 0) return;
-  for (auto& [name, count] : counts_) {
-    if (name == id) {
-      count += n;
-      return;
-    }
-  }
-  counts_.emplace_back(std::string(id), n);
-}
-
-std::uint64_t ReasonCounts::of(std::string_view id) const {
-  for (const auto& [name, count] : counts_)
-    if (name == id) return count;
-  return 0;
-}
-
-std::uint64_t ReasonCounts::total() const {
-  std::uint64_t n = 0;
-  for (const auto& [name, count] : counts_) n += count;
-  return n;
-}
-
 struct EstimatorCore::Impl {
   CoreConfig config;
   estimator::CooperativeFilter filter;

@@ -34,12 +34,7 @@ void set(v1::Vector3* v, const Eigen::Vector3d& e) {
 }
 
 bus::BusOptions inproc(const std::string& vehicle, const bus::StepClock& clock, int domain = 3) {
-  bus::BusOptions o;
-  o.vendor = bus::Vendor::inproc;
-  o.domain = domain;
-  o.vehicle = vehicle;
-  o.now_gps_ns = clock.source();
-  return o;
+  return bus::inproc::options(vehicle, clock, domain);
 }
 
 // The chief's sensors as another participant: imu at 100 Hz, compass and fix at 10 Hz.

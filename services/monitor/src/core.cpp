@@ -110,29 +110,6 @@ std::string_view to_string(LeaveReason r) {
   return "none";
 }
 
-void ReasonCounts::add(std::string_view id, std::uint64_t n) {
-  if (n == 0) return;
-  for (auto& [k, v] : counts_) {
-    if (k == id) {
-      v += n;
-      return;
-    }
-  }
-  counts_.emplace_back(std::string(id), n);
-}
-
-std::uint64_t ReasonCounts::of(std::string_view id) const {
-  for (const auto& [k, v] : counts_)
-    if (k == id) return v;
-  return 0;
-}
-
-std::uint64_t ReasonCounts::total() const {
-  std::uint64_t n = 0;
-  for (const auto& [k, v] : counts_) n += v;
-  return n;
-}
-
 MonitorCore::MonitorCore(CoreConfig config) : config_(std::move(config)), t0_ns_(config_.t0_gps_ns) {}
 
 void MonitorCore::start(std::int64_t now_gps_ns) {

@@ -28,12 +28,7 @@ constexpr std::int64_t kStep_ns = 100'000'000;  // the swarm and the monitor ste
 constexpr int kDomain = 7;
 
 bus::BusOptions inproc(const std::string& vehicle, const bus::StepClock& clock) {
-  bus::BusOptions o;
-  o.vendor = bus::Vendor::inproc;
-  o.domain = kDomain;
-  o.vehicle = vehicle;
-  o.now_gps_ns = clock.source();
-  return o;
+  return bus::inproc::options(vehicle, clock, kDomain);
 }
 
 v1::NavState nav_message(std::int64_t t_ns, std::vector<std::string> deputies = {}) {

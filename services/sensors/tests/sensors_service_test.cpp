@@ -36,12 +36,7 @@ Streams ten_seconds() {
 }
 
 bus::BusOptions inproc(const std::string& vehicle, const bus::StepClock& clock) {
-  bus::BusOptions o;
-  o.vendor = bus::Vendor::inproc;
-  o.domain = 5;
-  o.vehicle = vehicle;
-  o.now_gps_ns = clock.source();
-  return o;
+  return bus::inproc::options(vehicle, clock, 5);
 }
 
 struct Ground {

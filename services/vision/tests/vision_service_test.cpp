@@ -60,12 +60,7 @@ class VisionService : public ::testing::Test {
   ~VisionService() override { stop_service(); }
 
   bus::BusOptions options(const std::string& vehicle) const {
-    bus::BusOptions o;
-    o.vendor = bus::Vendor::inproc;
-    o.domain = domain_;
-    o.vehicle = vehicle;
-    o.now_gps_ns = clock.source();
-    return o;
+    return bus::inproc::options(vehicle, clock, domain_);
   }
   void start_service() {
     vision_bus = std::make_unique<bus::Bus>(options("chief"));

@@ -6,6 +6,7 @@
 
 #include "coopnav/bus/publisher.hpp"
 #include "coopnav/bus/topics.hpp"
+#include "coopnav/services/geometry_fields.hpp"
 #include "coopnav/sim/trajectory.hpp"
 #include "coopnav/v1/cdgnss_baseline.pb.h"
 #include "coopnav/v1/gnss_raw.pb.h"
@@ -13,23 +14,6 @@
 #include "coopnav/vision/azel.hpp"
 
 namespace coopnav::sim_live {
-namespace {
-
-void set(v1::Vector3* out, const Eigen::Vector3d& v) {
-  out->set_x(v.x());
-  out->set_y(v.y());
-  out->set_z(v.z());
-}
-
-// Upper triangle, row by row: nn ne nd ee ed dd.
-void set(v1::Covariance3* out, const Eigen::Matrix3d& P) {
-  out->clear_upper();
-  for (int r = 0; r < 3; ++r)
-    for (int c = r; c < 3; ++c) out->add_upper(P(r, c));
-}
-
-}  // namespace
-
 std::int64_t gps_ns_at(std::int64_t t0_gps_ns, double t_s) {
   return t0_gps_ns + static_cast<std::int64_t>(std::llround(t_s * 1e9));
 }
@@ -183,8 +167,8 @@ std::size_t MeasurementLevelCooperative::step(std::int64_t now_gps_ns) {
       b.mutable_header()->set_t_gps_ns(t_ns);
       b.mutable_header()->set_source("cdgnss");
       b.set_deputy(c.deputy_id);
-      set(b.mutable_r_sd_ned_m(), c.r_sd_ned_m);
-      set(b.mutable_r_sd_cov_ned_m2(), c.cov_r_sd_ned_m2);
+      services::set_vector(b.mutable_r_sd_ned_m(), c.r_sd_ned_m);
+      services::set_covariance(b.mutable_r_sd_cov_ned_m2(), c.cov_r_sd_ned_m2);
       b.set_status(v1::FIX_STATUS_FIXED);
       b.set_fix_ratio(1.0);
       b.set_mode("moving-base (measurement level)");
@@ -200,7 +184,8 @@ std::size_t MeasurementLevelCooperative::step(std::int64_t now_gps_ns) {
       l.mutable_header()->set_source("sim-camera");
       l.set_deputy(c.deputy_id);
       l.set_camera(m.options.camera);
-      set(l.mutable_u_los_c(), vision::crf_from_azel({c.az_rad, c.el_rad}));  // eq. (9) inverted
+      services::set_vector(l.mutable_u_los_c(),
+                           vision::crf_from_azel({c.az_rad, c.el_rad}));  // eq. (9) inverted
       l.set_azimuth_rad(c.az_rad);
       l.set_elevation_rad(c.el_rad);
       for (const double v : {c.cov_azel_rad2(0, 0), c.cov_azel_rad2(0, 1), c.cov_azel_rad2(1, 1)})

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "coopnav/bus/inproc.hpp"
 #include "coopnav/bus/publisher.hpp"
 #include "coopnav/bus/step_clock.hpp"
 #include "coopnav/bus/subscription.hpp"
@@ -33,12 +34,7 @@ namespace coopnav::sim_live {
 namespace {
 
 bus::BusOptions inproc(const std::string& vehicle, const bus::StepClock& clock) {
-  bus::BusOptions o;
-  o.vendor = bus::Vendor::inproc;
-  o.domain = 77;
-  o.vehicle = vehicle;
-  o.now_gps_ns = clock.source();
-  return o;
+  return bus::inproc::options(vehicle, clock, 77);
 }
 
 // What both sides must agree on: everything of nav/state but the envelope's header fields that

@@ -5,7 +5,10 @@
 // deterministically. These calls are what a test needs beyond the Bus API.
 #pragma once
 
+#include <string>
+
 #include "coopnav/bus/bus.hpp"
+#include "coopnav/bus/step_clock.hpp"
 
 namespace coopnav::bus::inproc {
 
@@ -18,5 +21,15 @@ void kill(const Bus& bus);
 // each reader's bus clock. Writes check too; a stepped run calls this after each step so
 // that a swarm gone silent is noticed. No effect on a domain without in-process buses.
 void check_deadlines(int domain);
+
+// A participant of vehicle `vehicle` on the in-process `domain`, its time the step clock's.
+inline BusOptions options(const std::string& vehicle, const StepClock& clock, int domain) {
+  BusOptions o;
+  o.vendor = Vendor::inproc;
+  o.domain = domain;
+  o.vehicle = vehicle;
+  o.now_gps_ns = clock.source();
+  return o;
+}
 
 }  // namespace coopnav::bus::inproc

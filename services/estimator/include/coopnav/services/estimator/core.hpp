@@ -36,6 +36,7 @@
 #include "coopnav/gnss/ephemeris.hpp"
 #include "coopnav/gnss/navigation_data.hpp"
 #include "coopnav/gnss/observation.hpp"
+#include "coopnav/services/reason_counts.hpp"
 
 namespace coopnav::estimator_service {
 
@@ -159,17 +160,7 @@ struct NavOutput {
   std::vector<std::string> deputies_used;
 };
 
-// Counts by reason id, in a fixed order of first use.
-class ReasonCounts {
- public:
-  void add(std::string_view id, std::uint64_t n = 1);
-  std::uint64_t of(std::string_view id) const;
-  const std::vector<std::pair<std::string, std::uint64_t>>& all() const { return counts_; }
-  std::uint64_t total() const;
-
- private:
-  std::vector<std::pair<std::string, std::uint64_t>> counts_;
-};
+using ReasonCounts = services::ReasonCounts;  // counts by reason id, in the order of first use
 
 class EstimatorCore {
  public:

@@ -33,6 +33,8 @@
 #include <variant>
 #include <vector>
 
+#include "coopnav/services/reason_counts.hpp"
+
 namespace coopnav::monitor_service {
 
 // The streams the monitor hears.
@@ -53,17 +55,7 @@ enum class Role { unspecified, chief, deputy, ground };
 enum class LeaveReason { none, writer_gone, liveliness_lost, data_timeout, status_timeout, stopping };
 std::string_view to_string(LeaveReason r);
 
-// Counts by reason id, in the order of first use.
-class ReasonCounts {
- public:
-  void add(std::string_view id, std::uint64_t n = 1);
-  std::uint64_t of(std::string_view id) const;
-  std::uint64_t total() const;
-  const std::vector<std::pair<std::string, std::uint64_t>>& all() const { return counts_; }
-
- private:
-  std::vector<std::pair<std::string, std::uint64_t>> counts_;
-};
+using ReasonCounts = services::ReasonCounts;  // counts by reason id, in the order of first use
 
 struct CoreConfig {
   std::int64_t t0_gps_ns = 0;                      // report times count from here; 0: the first step()

@@ -1,6 +1,6 @@
-#include "coopnav/services/gnss/reason_counts.hpp"
+#include "coopnav/services/reason_counts.hpp"
 
-namespace coopnav::gnss_service {
+namespace coopnav::services {
 
 void ReasonCounts::add(std::string_view id, std::uint64_t n) {
   if (n == 0) return;
@@ -28,4 +28,4 @@ std::uint64_t ReasonCounts::total() const {
   return n;
 }
 
-}  // namespace coopnav::gnss_service
+}  // namespace coopnav::services
