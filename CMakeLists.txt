@@ -33,6 +33,7 @@ enable_testing()
 include(GoogleTest)
 
 add_subdirectory(tests/support)
+add_subdirectory(core)
 add_subdirectory(gnss)
 add_subdirectory(estimator)
 add_subdirectory(vision)

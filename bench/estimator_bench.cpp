@@ -5,8 +5,8 @@
 
 #include <vector>
 
+#include "coopnav/core/frames.hpp"
 #include "coopnav/estimator/cooperative_filter.hpp"
-#include "coopnav/estimator/geodesy.hpp"
 #include "simulated_flight.hpp"
 
 namespace {
@@ -56,14 +56,14 @@ void BM_PseudorangeUpdate20Satellites(benchmark::State& state) {
   f.initialize(sim.initial_estimate, sim.sigmas);
   f.propagate(sim.step());
   const NavState& x = sim.truth;
-  const Eigen::Vector3d r_rx = geodesy::geodetic_to_ecef(x.lat_rad, x.lon_rad, x.height_m);
+  const Eigen::Vector3d r_rx = coopnav::core::ecef_from_geodetic(x.lat_rad, x.lon_rad, x.height_m);
   std::vector<PseudorangeObs> obs;
   for (int k = 0; k < 20; ++k) {
     const double az = 0.31 * k, el = 0.25 + 1.2 * (k % 5) / 5.0;
     const Eigen::Vector3d dir(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), -std::sin(el));
     PseudorangeObs o;
     o.sat_id = k + 1;
-    o.r_sat_ecef_m = r_rx + geodesy::C_en(x.lat_rad, x.lon_rad) * dir * 2.1e7;
+    o.r_sat_ecef_m = r_rx + coopnav::core::C_en(x.lat_rad, x.lon_rad) * dir * 2.1e7;
     o.pseudorange_m = 2.1e7;
     obs.push_back(o);
   }

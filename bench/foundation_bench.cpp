@@ -3,8 +3,8 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
-#include <numbers>
 
+#include "coopnav/core/units.hpp"
 #include "coopnav/estimator/earth.hpp"
 #include "coopnav/gnss/navigation_data.hpp"
 #include "coopnav/testing/data.hpp"
@@ -12,7 +12,7 @@
 namespace {
 
 void BM_NormalGravity(benchmark::State& state) {
-  double lat = 40.8 * std::numbers::pi / 180.0;
+  double lat = coopnav::core::deg_to_rad(40.8);
   for (auto _ : state) {
     benchmark::DoNotOptimize(coopnav::estimator::earth::gravity_ned_mps2(lat, 20.0));
     lat += 1e-9;

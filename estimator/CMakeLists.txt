@@ -17,7 +17,7 @@ coopnav_library(NAME estimator
     src/non_holonomic_model.cpp
     src/alignment.cpp
     src/cooperative_filter.cpp
-  PUBLIC_LIBS Eigen3::Eigen
+  PUBLIC_LIBS coopnav::core Eigen3::Eigen
   PRIVATE_LIBS coopnav::geographiclib)
 
 add_subdirectory(tests)

@@ -14,7 +14,7 @@ coopnav_library(NAME gnss
     src/code_observables.cpp
     src/plain_file.cpp
     src/rtklib_callbacks.cpp
-  PUBLIC_LIBS Eigen3::Eigen
+  PUBLIC_LIBS coopnav::core Eigen3::Eigen
   PRIVATE_LIBS coopnav::rtklib)
 
 add_subdirectory(tests)

@@ -2,6 +2,7 @@ coopnav_library(NAME vision
   SOURCES
     src/association.cpp
     src/azel.cpp
+    src/pan_tilt_head.cpp
     src/calibration_io.cpp
     src/camera_model.cpp
     src/detector.cpp
@@ -11,7 +12,7 @@ coopnav_library(NAME vision
     src/search_window.cpp
     src/temporal_background.cpp
     src/tracker.cpp
-  PUBLIC_LIBS Eigen3::Eigen
+  PUBLIC_LIBS coopnav::core Eigen3::Eigen
   PRIVATE_LIBS coopnav::opencv yaml-cpp)
 
 add_subdirectory(tests)

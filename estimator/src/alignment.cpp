@@ -2,8 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
+#include "coopnav/core/earth.hpp"
+#include "coopnav/core/units.hpp"
 #include "coopnav/estimator/earth.hpp"
 #include "coopnav/estimator/imu_grade.hpp"
 #include "coopnav/estimator/nav_state.hpp"
@@ -39,7 +40,7 @@ std::optional<StaticAlignment> align_static(std::span<const ImuSample> samples, 
   if (!level) return std::nullopt;
   StaticAlignment a;
   a.q_nb = q_nb_from_euler_321(true_heading_rad, level->pitch_rad, level->roll_rad);
-  a.gyro_bias_b_radps = w - a.q_nb.conjugate() * earth::earth_rate_ned_radps(lat_rad);
+  a.gyro_bias_b_radps = w - a.q_nb.conjugate() * core::earth::earth_rate_ned_radps(lat_rad);
   a.mean_specific_force_b_mps2 = f;
   a.samples = n;
   return a;
@@ -224,7 +225,7 @@ MagneticHeading heading_from_magnetometer(std::span<const Eigen::Vector3d> field
   if (!(h.spread_rad <= options.max_spread_rad))
     return refuse("magnetometer headings spread beyond the limit (turning or disturbed)");
   const double magnetic_heading_rad = std::atan2(-m_l.y(), m_l.x());
-  h.heading_rad = std::remainder(magnetic_heading_rad + options.declination_rad, 2.0 * std::numbers::pi);
+  h.heading_rad = core::wrap_pi(magnetic_heading_rad + options.declination_rad);
   // Noise across the horizontal field turns the heading by sigma / |m_h| per sample; a tilt error
   // about the field's horizontal direction turns it by tan(inclination) times the tilt.
   const double white = field_sigma_nt / (horizontal_nt * std::sqrt(static_cast<double>(n)));
@@ -257,7 +258,7 @@ MagneticHeading heading_from_compass(std::span<const double> magnetic_heading_ra
   h.spread_rad = c.spread_rad;
   if (!(h.spread_rad <= options.max_spread_rad))
     return refuse("compass headings spread beyond the limit (turning or disturbed)");
-  h.heading_rad = std::remainder(c.mean_rad + options.declination_rad, 2.0 * std::numbers::pi);
+  h.heading_rad = core::wrap_pi(c.mean_rad + options.declination_rad);
   // The white part from the stated sigma, or from the spread when the samples say it is larger.
   const double per_sample = std::max(sigma_rad, h.spread_rad);
   h.sigma_rad = std::sqrt(per_sample * per_sample / n + options.bias_sigma_rad * options.bias_sigma_rad);

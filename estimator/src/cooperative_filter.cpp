@@ -6,8 +6,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "coopnav/core/earth.hpp"
 #include "coopnav/estimator/chi_square.hpp"
-#include "coopnav/estimator/earth.hpp"
 #include "coopnav/estimator/error_dynamics.hpp"
 #include "coopnav/estimator/magnetometer_model.hpp"
 #include "coopnav/estimator/mechanization.hpp"
@@ -467,7 +467,7 @@ bool CooperativeFilter::initialize(const NavState& x0, const InitialSigmas& s) {
   if (!is_finite(x0) || !sigmas_ok || std::abs(x0.lat_rad) >= 0.5 * std::numbers::pi) return false;
   m.x = x0;
   m.x.q_nb.normalize();
-  const earth::Radii r = earth::radii_of_curvature(x0.lat_rad);
+  const core::earth::Radii r = core::earth::radii_of_curvature(x0.lat_rad);
   ErrorVector sigma;
   sigma << s.position_ned_m.x() / (r.meridian_m + x0.height_m),
       s.position_ned_m.y() / ((r.transverse_m + x0.height_m) * std::cos(x0.lat_rad)), s.position_ned_m.z(),

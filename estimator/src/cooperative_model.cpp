@@ -1,30 +1,12 @@
 #include "coopnav/estimator/cooperative_model.hpp"
 
 #include <cmath>
-#include <numbers>
+
+#include "coopnav/core/line_of_sight.hpp"
+#include "coopnav/core/rotation.hpp"
+#include "coopnav/core/units.hpp"
 
 namespace coopnav::estimator {
-
-namespace {
-Eigen::Matrix3d skew(const Eigen::Vector3d& a) {
-  Eigen::Matrix3d m;
-  m << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
-  return m;
-}
-}  // namespace
-
-Eigen::Vector2d azimuth_elevation_rad(const Eigen::Vector3d& u) {
-  return {std::atan2(u.y(), u.x()), std::atan2(-u.z(), std::hypot(u.x(), u.y()))};
-}
-
-Eigen::Matrix<double, 2, 3> azimuth_elevation_jacobian(const Eigen::Vector3d& u) {
-  const double h2 = u.x() * u.x() + u.y() * u.y();
-  const double h = std::sqrt(h2);
-  const double n2 = h2 + u.z() * u.z();
-  Eigen::Matrix<double, 2, 3> J;
-  J << -u.y() / h2, u.x() / h2, 0.0, u.x() * u.z() / (h * n2), u.y() * u.z() / (h * n2), -h / n2;
-  return J;
-}
 
 CooperativeMeasurement linearize_cooperative(const NavState& x, const CooperativeObs& obs,
                                              const FilterConfig& config) {
@@ -32,21 +14,21 @@ CooperativeMeasurement linearize_cooperative(const NavState& x, const Cooperativ
   const double range = obs.r_sd_ned_m.norm();
   if (!(range > 1e-3)) return out;
   const Eigen::Vector3d u_sd_n = obs.r_sd_ned_m / range;
-  const Eigen::Matrix3d C_nb = x.q_nb.toRotationMatrix().transpose();
-  const Eigen::Matrix3d C_cn = config.C_bc * C_nb;  // C_b^c C_n^b
+  const Eigen::Matrix3d C_bn = x.q_nb.toRotationMatrix().transpose();  // NED -> body
+  const Eigen::Matrix3d C_cn = config.C_bc * C_bn;                     // C_b^c C_n^b
   // Eq. (5): u_c = C_b^c C_n^b u_sd^n - C_b^c r_sc^b / |r_sd^n|.
   const Eigen::Vector3d lever_c = config.C_bc * config.r_sc_b_m;
   const Eigen::Vector3d u_c = C_cn * u_sd_n - lever_c / range;
   if (u_c.x() * u_c.x() + u_c.y() * u_c.y() < 1e-12 * u_c.squaredNorm()) return out;  // Az undefined
-  const Eigen::Matrix<double, 2, 3> dxi_du = azimuth_elevation_jacobian(u_c);
+  const Eigen::Matrix<double, 2, 3> dxi_du = core::azimuth_elevation_jacobian(u_c);   // eq. (9)
 
   out.u_predicted_c = u_c;
-  out.azel_predicted_rad = azimuth_elevation_rad(u_c);
+  out.azel_predicted_rad = core::azimuth_elevation_rad(u_c);
   // Eq. (11): residual = xi(camera) - xi(CDGNSS prediction), azimuth wrapped.
-  out.m.residual(0) = std::remainder(obs.az_rad - out.azel_predicted_rad(0), 2.0 * std::numbers::pi);
+  out.m.residual(0) = core::wrap_pi(obs.az_rad - out.azel_predicted_rad(0));
   out.m.residual(1) = obs.el_rad - out.azel_predicted_rad(1);
   // Eq. (11): H_j,rho = d xi / d u  C_b^c C_n^b [u_sd^n x].
-  out.H_rho = dxi_du * C_cn * skew(u_sd_n);
+  out.H_rho = dxi_du * C_cn * core::skew(u_sd_n);
   out.m.H.setZero();
   out.m.H.block<2, 3>(0, error_index::kAttitude) = out.H_rho;
   // Eq. (11): R_j = J Sigma_CDGNSS J^T + camera term, J = d xi/du (C_b^c C_n^b du_sd/dr_sd + the

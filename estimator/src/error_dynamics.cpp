@@ -2,18 +2,11 @@
 
 #include <cmath>
 
-#include "coopnav/estimator/earth.hpp"
+#include "coopnav/core/earth.hpp"
+#include "coopnav/core/rotation.hpp"
 #include "error_dynamics_blocks.hpp"
 
 namespace coopnav::estimator {
-
-namespace {
-Eigen::Matrix3d skew(const Eigen::Vector3d& a) {
-  Eigen::Matrix3d m;
-  m << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
-  return m;
-}
-}  // namespace
 
 ErrorDynamicsBlocks error_dynamics_blocks(const NavState& x, const Eigen::Vector3d& f_b,
                                           const FilterConfig& config) {
@@ -28,17 +21,17 @@ ErrorDynamicsBlocks error_dynamics_blocks(const NavState& x, const Eigen::Vector
   const double sl = e.sin_lat, cl = e.cos_lat, tl = sl / cl;
   const double rn_h = e.transverse_m + h, rm_h = e.meridian_m + h;
   // Derivatives of the radii with latitude.
-  const double e2 = earth::kEccentricitySq;
+  const double e2 = core::earth::kEccentricitySq;
   const double w2 = e.w2;
-  const double d_rn = earth::kSemiMajorAxis_m * e2 * sl * cl / (w2 * e.w);
-  const double d_rm = 3.0 * earth::kSemiMajorAxis_m * (1.0 - e2) * e2 * sl * cl / (w2 * w2 * e.w);
-  const double W = earth::kRotationRate_radps;
+  const double d_rn = core::earth::kSemiMajorAxis_m * e2 * sl * cl / (w2 * e.w);
+  const double d_rm = 3.0 * core::earth::kSemiMajorAxis_m * (1.0 - e2) * e2 * sl * cl / (w2 * w2 * e.w);
+  const double W = core::earth::kRotationRate_radps;
 
   const Eigen::Vector3d w_ie(W * cl, 0.0, -W * sl);
   const Eigen::Vector3d w_en(v.y() / rn_h, -v.x() / rm_h, -v.y() * tl / rn_h);
   const Eigen::Vector3d w_in = w_ie + w_en;
-  const Eigen::Matrix3d C_bn = x.q_nb.toRotationMatrix();
-  const Eigen::Vector3d f_n = C_bn * f_b;
+  const Eigen::Matrix3d C_nb = x.q_nb.toRotationMatrix();  // body -> NED
+  const Eigen::Vector3d f_n = C_nb * f_b;
 
   // Partials of the rates with position [lat, lon, h] and velocity.
   Eigen::Matrix3d d_wie_dp = Eigen::Matrix3d::Zero();
@@ -71,16 +64,16 @@ ErrorDynamicsBlocks error_dynamics_blocks(const NavState& x, const Eigen::Vector
   dg_dp(2, 0) = gg.d_down_d_lat_mps2_per_rad;
   dg_dp(2, 2) = gg.d_down_d_height_per_s2;
   dg_dp(0, 2) = gg.d_north_d_height_per_s2;
-  b.vp = skew(v) * (2.0 * d_wie_dp + d_wen_dp) + dg_dp;
-  b.vv = -skew(2.0 * w_ie + w_en) + skew(v) * d_wen_dv;
-  b.vr = -skew(f_n);
-  b.vba = -C_bn;
+  b.vp = core::skew(v) * (2.0 * d_wie_dp + d_wen_dp) + dg_dp;
+  b.vv = -core::skew(2.0 * w_ie + w_en) + core::skew(v) * d_wen_dv;
+  b.vr = -core::skew(f_n);
+  b.vba = -C_nb;
 
   // Attitude: rho' = -w_in x rho - C_b^n db_g - d w_in (Farrell's rho, eq. 6 convention).
   b.rp = -(d_wie_dp + d_wen_dp);
   b.rv = -d_wen_dv;
-  b.rr = -skew(w_in);
-  b.rbg = -C_bn;
+  b.rr = -core::skew(w_in);
+  b.rbg = -C_nb;
 
   // First-order Gauss-Markov biases; the receiver clock's bias' = drift is applied directly.
   b.inv_tau_accel = 1.0 / config.accel_bias_tau_s;

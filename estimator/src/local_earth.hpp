@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "coopnav/core/earth.hpp"
 #include "coopnav/estimator/earth.hpp"
 
 namespace coopnav::estimator {
@@ -14,10 +15,10 @@ struct LocalEarth {
   double meridian_m = 0.0, transverse_m = 0.0;
 
   explicit LocalEarth(double lat_rad) : sin_lat(std::sin(lat_rad)), cos_lat(std::cos(lat_rad)) {
-    w2 = 1.0 - earth::kEccentricitySq * sin_lat * sin_lat;
+    w2 = 1.0 - core::earth::kEccentricitySq * sin_lat * sin_lat;
     w = std::sqrt(w2);
-    transverse_m = earth::kSemiMajorAxis_m / w;
-    meridian_m = earth::kSemiMajorAxis_m * (1.0 - earth::kEccentricitySq) / (w2 * w);
+    transverse_m = core::earth::kSemiMajorAxis_m / w;
+    meridian_m = core::earth::kSemiMajorAxis_m * (1.0 - core::earth::kEccentricitySq) / (w2 * w);
   }
 };
 
@@ -33,8 +34,9 @@ inline Eigen::Vector3d gravity_ned_closed_form_mps2(const LocalEarth& e, double 
   using namespace local_earth_detail;
   const double s2 = e.sin_lat * e.sin_lat;
   const double gamma0 = kGammaEquator_mps2 * (1.0 + kSomiglianaK * s2) / e.w;
-  const double a = earth::kSemiMajorAxis_m;
-  const double k1 = 2.0 / a * (1.0 + earth::kFlattening + kGravityM - 2.0 * earth::kFlattening * s2);
+  const double a = core::earth::kSemiMajorAxis_m;
+  const double k1 =
+      2.0 / a * (1.0 + core::earth::kFlattening + kGravityM - 2.0 * core::earth::kFlattening * s2);
   const double down = gamma0 * (1.0 - k1 * height_m + 3.0 * height_m * height_m / (a * a));
   const double north = kNorthPerHeight_per_s2 * height_m * 2.0 * e.sin_lat * e.cos_lat;
   return Eigen::Vector3d(north, 0.0, down);
@@ -47,10 +49,11 @@ inline earth::GravityGradient gravity_gradient_closed_form(const LocalEarth& e, 
   const double gamma0 = kGammaEquator_mps2 * (1.0 + kSomiglianaK * s2) / e.w;
   const double dgamma0 =
       kGammaEquator_mps2 * (2.0 * kSomiglianaK * s * c / e.w +
-                            (1.0 + kSomiglianaK * s2) * earth::kEccentricitySq * s * c / (e.w2 * e.w));
-  const double a = earth::kSemiMajorAxis_m;
-  const double k1 = 2.0 / a * (1.0 + earth::kFlattening + kGravityM - 2.0 * earth::kFlattening * s2);
-  const double dk1 = 2.0 / a * (-4.0 * earth::kFlattening * s * c);
+                            (1.0 + kSomiglianaK * s2) * core::earth::kEccentricitySq * s * c / (e.w2 * e.w));
+  const double a = core::earth::kSemiMajorAxis_m;
+  const double k1 =
+      2.0 / a * (1.0 + core::earth::kFlattening + kGravityM - 2.0 * core::earth::kFlattening * s2);
+  const double dk1 = 2.0 / a * (-4.0 * core::earth::kFlattening * s * c);
   const double factor = 1.0 - k1 * height_m + 3.0 * height_m * height_m / (a * a);
   earth::GravityGradient g;
   g.d_down_d_height_per_s2 = gamma0 * (-k1 + 6.0 * height_m / (a * a));

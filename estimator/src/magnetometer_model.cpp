@@ -1,7 +1,8 @@
 #include "coopnav/estimator/magnetometer_model.hpp"
 
 #include <cmath>
-#include <numbers>
+
+#include "coopnav/core/units.hpp"
 
 namespace coopnav::estimator {
 
@@ -14,8 +15,7 @@ MagnetometerMeasurement linearize_magnetometer_heading(const NavState& x, double
   MagnetometerMeasurement m;
   m.H.setZero();
   const double heading = std::atan2(c1.y(), c1.x());
-  m.residual(0) = std::remainder(magnetic_heading_rad + config.magnetic_declination_rad - heading,
-                                 2.0 * std::numbers::pi);
+  m.residual(0) = core::wrap_pi(magnetic_heading_rad + config.magnetic_declination_rad - heading);
   if (horizontal_sq > 1e-12) {
     m.H(0, error_index::kAttitude) = -c1.x() * c1.z() / horizontal_sq;
     m.H(0, error_index::kAttitude + 1) = -c1.y() * c1.z() / horizontal_sq;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "coopnav/core/earth.hpp"
 #include "coopnav/estimator/earth.hpp"
 #include "error_dynamics_blocks.hpp"
 #include "local_earth.hpp"
@@ -9,7 +10,7 @@
 namespace coopnav::estimator {
 
 Eigen::Vector3d transport_rate_ned_radps(double lat_rad, double height_m, const Eigen::Vector3d& v_ned_mps) {
-  const earth::Radii r = earth::radii_of_curvature(lat_rad);
+  const core::earth::Radii r = core::earth::radii_of_curvature(lat_rad);
   const double rn_h = r.transverse_m + height_m;
   const double rm_h = r.meridian_m + height_m;
   return {v_ned_mps.y() / rn_h, -v_ned_mps.x() / rm_h, -v_ned_mps.y() * std::tan(lat_rad) / rn_h};
@@ -44,7 +45,8 @@ void strapdown_step(NavState& x, const Eigen::Vector3d& f_b, const Eigen::Vector
   const double rm_h = e.meridian_m + h;
   const double sl = e.sin_lat, cl = e.cos_lat;
 
-  const Eigen::Vector3d w_ie(earth::kRotationRate_radps * cl, 0.0, -earth::kRotationRate_radps * sl);
+  const Eigen::Vector3d w_ie(core::earth::kRotationRate_radps * cl, 0.0,
+                             -core::earth::kRotationRate_radps * sl);
   const Eigen::Vector3d w_en(v.y() / rn_h, -v.x() / rm_h, -v.y() * sl / cl / rn_h);
   const Eigen::Vector3d w_in = w_ie + w_en;
 
@@ -80,7 +82,8 @@ void strapdown_step(NavState& x, const Eigen::Vector3d& f_b, const Eigen::Vector
     s_mid = std::sin(lat + d);
     c_mid = std::cos(lat + d);
   }
-  const double rn_mid = earth::kSemiMajorAxis_m / std::sqrt(1.0 - earth::kEccentricitySq * s_mid * s_mid);
+  const double rn_mid =
+      core::earth::kSemiMajorAxis_m / std::sqrt(1.0 - core::earth::kEccentricitySq * s_mid * s_mid);
   x.lon_rad += v_mid.y() / ((rn_mid + h_mid) * c_mid) * dt;
   x.lat_rad = lat_new;
   x.height_m = h_new;

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
+
+#include "coopnav/core/rotation.hpp"
+#include "coopnav/core/units.hpp"
 
 namespace coopnav::estimator {
 
@@ -15,9 +17,7 @@ Eigen::Vector3d euler_321_rad(const Eigen::Quaterniond& q_nb) {
 }
 
 Eigen::Quaterniond q_nb_from_euler_321(double heading_rad, double pitch_rad, double roll_rad) {
-  return Eigen::Quaterniond(Eigen::AngleAxisd(heading_rad, Eigen::Vector3d::UnitZ()) *
-                            Eigen::AngleAxisd(pitch_rad, Eigen::Vector3d::UnitY()) *
-                            Eigen::AngleAxisd(roll_rad, Eigen::Vector3d::UnitX()));
+  return core::quaternion_from_euler_321(heading_rad, pitch_rad, roll_rad);
 }
 
 namespace {
@@ -47,7 +47,7 @@ ErrorVector error_between(const NavState& truth, const NavState& estimate) {
   using namespace error_index;
   ErrorVector dx;
   dx(kPosition) = truth.lat_rad - estimate.lat_rad;
-  dx(kPosition + 1) = std::remainder(truth.lon_rad - estimate.lon_rad, 2.0 * std::numbers::pi);
+  dx(kPosition + 1) = core::wrap_pi(truth.lon_rad - estimate.lon_rad);
   dx(kPosition + 2) = truth.height_m - estimate.height_m;
   dx.segment<3>(kVelocity) = truth.v_ned_mps - estimate.v_ned_mps;
   const Eigen::AngleAxisd aa(truth.q_nb * estimate.q_nb.conjugate());

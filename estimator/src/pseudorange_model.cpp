@@ -3,23 +3,16 @@
 #include <algorithm>
 #include <cmath>
 
-#include "coopnav/estimator/earth.hpp"
+#include "coopnav/core/earth.hpp"
+#include "coopnav/core/frames.hpp"
+#include "coopnav/core/rotation.hpp"
 #include "coopnav/estimator/geodesy.hpp"
 
 namespace coopnav::estimator {
 
 namespace {
-constexpr double kSpeedOfLight_mps = 299792458.0;
-constexpr double kOmegaOverC = earth::kRotationRate_radps / kSpeedOfLight_mps;
+constexpr double kOmegaOverC = core::earth::kRotationRate_radps / core::earth::kSpeedOfLight_mps;
 
-Eigen::Matrix3d skew(const Eigen::Vector3d& a) {
-  Eigen::Matrix3d m;
-  m << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
-  return m;
-}
-}  // namespace
-
-namespace {
 // Saastamoinen zenith delay (hydrostatic + wet) with a standard atmosphere; 0 outside -100 m..10 km.
 double troposphere_zenith_delay_m(double lat_rad, double height_m) {
   if (height_m < -100.0 || height_m > 1e4) return 0.0;
@@ -43,12 +36,12 @@ double troposphere_delay_m(double lat_rad, double height_m, double elevation_rad
 int linearize_pseudoranges(const NavState& x, std::span<const PseudorangeObs> obs, const FilterConfig& config,
                            PseudorangeMeasurement& out, std::span<PseudorangeRowInfo> info) {
   using namespace error_index;
-  const Eigen::Matrix3d C_en = geodesy::C_en(x.lat_rad, x.lon_rad);
+  const Eigen::Matrix3d C_en = core::C_en(x.lat_rad, x.lon_rad);
   const Eigen::Matrix3d J_geo = geodesy::ecef_jacobian_wrt_geodetic(x.lat_rad, x.lon_rad, x.height_m);
   const Eigen::Vector3d lever_n = x.q_nb * config.r_antenna_b_m;
-  const Eigen::Vector3d r_rx = geodesy::geodetic_to_ecef(x.lat_rad, x.lon_rad, x.height_m) + C_en * lever_n;
+  const Eigen::Vector3d r_rx = core::ecef_from_geodetic(x.lat_rad, x.lon_rad, x.height_m) + C_en * lever_n;
   const Eigen::Vector3d v_rx = C_en * x.v_ned_mps;
-  const Eigen::Matrix3d C_en_skew_lever = C_en * skew(lever_n);
+  const Eigen::Matrix3d C_en_skew_lever = C_en * core::skew(lever_n);
   // d(C_en v_ned) / d[lat, lon, h]: with C_en = [n e d], dn/dlat = d, dd/dlat = -n.
   Eigen::Matrix3d dv_rx_d_geo = Eigen::Matrix3d::Zero();
   {

@@ -12,16 +12,17 @@
 #include <random>
 #include <vector>
 
+#include "coopnav/core/units.hpp"
 #include "coopnav/estimator/nav_state.hpp"
 
 namespace coopnav::estimator {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using core::kDeg_rad;
 constexpr double kG = kStandardGravity_mps2;
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-double wrap(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
+double wrap(double a) { return core::wrap_pi(a); }
 
 // Earth field at a mid latitude: 25000 nT horizontal at the declination, 40000 nT down.
 Eigen::Vector3d field_ned_nt(double declination_rad) {
@@ -48,13 +49,14 @@ std::vector<ImuSample> static_window(double pitch_rad, double roll_rad, const Ei
 
 TEST(StaticWindow, StaticSamplesLevelAndMotionIsRefusedWithAReason) {
   std::mt19937 rng(7);
-  std::vector<ImuSample> w = static_window(3.0 * kDeg, -5.0 * kDeg, Eigen::Vector3d::Zero(), 0.01, rng);
+  std::vector<ImuSample> w =
+      static_window(3.0 * kDeg_rad, -5.0 * kDeg_rad, Eigen::Vector3d::Zero(), 0.01, rng);
   StaticWindow s = assess_static_window(w);
   ASSERT_TRUE(s.ok) << s.reason;
   const auto level = level_from_specific_force(s.mean_specific_force_b_mps2);
   ASSERT_TRUE(level);
-  EXPECT_NEAR(level->pitch_rad, 3.0 * kDeg, 1e-3 * kDeg * 100);
-  EXPECT_NEAR(level->roll_rad, -5.0 * kDeg, 1e-3 * kDeg * 100);
+  EXPECT_NEAR(level->pitch_rad, 3.0 * kDeg_rad, 1e-3 * kDeg_rad * 100);
+  EXPECT_NEAR(level->roll_rad, -5.0 * kDeg_rad, 1e-3 * kDeg_rad * 100);
   EXPECT_EQ(s.samples, 2000);
 
   // Accelerating at 1 m/s^2 along the body x axis.
@@ -71,7 +73,7 @@ TEST(StaticWindow, StaticSamplesLevelAndMotionIsRefusedWithAReason) {
   EXPECT_NE(s.reason.find("spreads"), std::string_view::npos) << s.reason;
   // Turning at 5 deg/s.
   a = w;
-  for (auto& x : a) x.angular_rate_b_radps.z() = 5.0 * kDeg;
+  for (auto& x : a) x.angular_rate_b_radps.z() = 5.0 * kDeg_rad;
   s = assess_static_window(a);
   EXPECT_FALSE(s.ok);
   EXPECT_NE(s.reason.find("turning"), std::string_view::npos) << s.reason;
@@ -99,7 +101,7 @@ TEST(StaticWindow, LevellingSigmaMatchesTheBiasAndNoiseMonteCarlo) {
   double sum_e2 = 0.0, sum_s2 = 0.0;
   const int runs = 400;
   for (int run = 0; run < runs; ++run) {
-    const double pitch = 10.0 * kDeg * g(rng), roll = 10.0 * kDeg * g(rng);
+    const double pitch = 10.0 * kDeg_rad * g(rng), roll = 10.0 * kDeg_rad * g(rng);
     const Eigen::Vector3d bias = bias_sigma * Eigen::Vector3d(g(rng), g(rng), g(rng));
     const std::vector<ImuSample> w = static_window(pitch, roll, bias, noise, rng, 400);
     const StaticWindow s = assess_static_window(w);
@@ -121,25 +123,25 @@ TEST(StaticWindow, LevellingSigmaMatchesTheBiasAndNoiseMonteCarlo) {
 TEST(StaticWindow, TiltDuringTheWindowWidensTheLevellingSigma) {
   std::vector<ImuSample> w(2000);
   for (int i = 0; i < 2000; ++i) {
-    const double roll = (-0.5 + i / 1999.0) * kDeg;
+    const double roll = (-0.5 + i / 1999.0) * kDeg_rad;
     w[i].t_gps_ns = 5'000'000LL * (i + 1);
     w[i].specific_force_b_mps2 = body_of(Eigen::Vector3d(0.0, 0.0, -kG), 0.0, 0.0, roll);
   }
   const StaticWindow s = assess_static_window(w);
   ASSERT_TRUE(s.ok) << s.reason;
   const double sigma = levelling_sigma_rad(s, 5e-3, 0.0);
-  EXPECT_NEAR(sigma, 1.0 * kDeg / std::sqrt(12.0), 0.02 * kDeg);
-  EXPECT_LT(std::abs(level_from_specific_force(s.mean_specific_force_b_mps2)->roll_rad), 1e-4 * kDeg);
+  EXPECT_NEAR(sigma, 1.0 * kDeg_rad / std::sqrt(12.0), 0.02 * kDeg_rad);
+  EXPECT_LT(std::abs(level_from_specific_force(s.mean_specific_force_b_mps2)->roll_rad), 1e-4 * kDeg_rad);
 }
 
 TEST(MagnetometerHeading, NoiseFreeFieldGivesTheTrueHeadingExactly) {
   for (double declination_deg : {-12.0, 0.0, 3.5}) {
     for (double heading_deg : {-179.0, -90.0, -20.0, 0.0, 45.0, 135.0, 179.9}) {
-      const double pitch = 6.0 * kDeg, roll = -9.0 * kDeg, heading = heading_deg * kDeg;
+      const double pitch = 6.0 * kDeg_rad, roll = -9.0 * kDeg_rad, heading = heading_deg * kDeg_rad;
       const std::vector<Eigen::Vector3d> field(
-          20, body_of(field_ned_nt(declination_deg * kDeg), heading, pitch, roll));
+          20, body_of(field_ned_nt(declination_deg * kDeg_rad), heading, pitch, roll));
       MagneticHeadingOptions o;
-      o.declination_rad = declination_deg * kDeg;
+      o.declination_rad = declination_deg * kDeg_rad;
       o.bias_sigma_rad = 0.0;
       const MagneticHeading h = heading_from_magnetometer(field, 0.0, Levelling{pitch, roll}, o);
       ASSERT_TRUE(h.ok) << h.reason;
@@ -149,10 +151,10 @@ TEST(MagnetometerHeading, NoiseFreeFieldGivesTheTrueHeadingExactly) {
       EXPECT_LT(h.spread_rad, 1e-6);  // the chord of 1 - R: rounding of sqrt(eps)
       // A compass module reports the magnetic heading: the same true heading.
       const std::vector<double> compass(20, wrap(heading - o.declination_rad));
-      const MagneticHeading c = heading_from_compass(compass, 0.5 * kDeg, o);
+      const MagneticHeading c = heading_from_compass(compass, 0.5 * kDeg_rad, o);
       ASSERT_TRUE(c.ok) << c.reason;
       EXPECT_LT(std::abs(wrap(c.heading_rad - heading)), 1e-9);
-      EXPECT_NEAR(c.sigma_rad, 0.5 * kDeg / std::sqrt(20.0), 1e-9);
+      EXPECT_NEAR(c.sigma_rad, 0.5 * kDeg_rad / std::sqrt(20.0), 1e-9);
     }
   }
 }
@@ -163,11 +165,11 @@ TEST(MagnetometerHeading, SigmaMatchesTheMonteCarlo) {
   std::mt19937 rng(5);
   std::normal_distribution<double> g(0.0, 1.0);
   std::uniform_real_distribution<double> u(-std::numbers::pi, std::numbers::pi);
-  const double field_sigma = 300.0, tilt_sigma = 0.3 * kDeg;
+  const double field_sigma = 300.0, tilt_sigma = 0.3 * kDeg_rad;
   double sum_e2 = 0.0, sum_s2 = 0.0, sum_ce2 = 0.0, sum_cs2 = 0.0;
   const int runs = 500;
   for (int run = 0; run < runs; ++run) {
-    const double heading = u(rng), pitch = 5.0 * kDeg * g(rng), roll = 5.0 * kDeg * g(rng);
+    const double heading = u(rng), pitch = 5.0 * kDeg_rad * g(rng), roll = 5.0 * kDeg_rad * g(rng);
     std::vector<Eigen::Vector3d> field;
     for (int i = 0; i < 50; ++i)
       field.push_back(body_of(field_ned_nt(0.0), heading, pitch, roll) +
@@ -182,11 +184,11 @@ TEST(MagnetometerHeading, SigmaMatchesTheMonteCarlo) {
     sum_s2 += h.sigma_rad * h.sigma_rad;
 
     // Compass: 0.5 deg white noise and a 2 deg (1 sigma) bias of this run.
-    o.bias_sigma_rad = 2.0 * kDeg;
+    o.bias_sigma_rad = 2.0 * kDeg_rad;
     const double bias = o.bias_sigma_rad * g(rng);
     std::vector<double> compass;
-    for (int i = 0; i < 100; ++i) compass.push_back(wrap(heading + bias + 0.5 * kDeg * g(rng)));
-    const MagneticHeading c = heading_from_compass(compass, 0.5 * kDeg, o);
+    for (int i = 0; i < 100; ++i) compass.push_back(wrap(heading + bias + 0.5 * kDeg_rad * g(rng)));
+    const MagneticHeading c = heading_from_compass(compass, 0.5 * kDeg_rad, o);
     ASSERT_TRUE(c.ok) << c.reason;
     sum_ce2 += std::pow(wrap(c.heading_rad - heading), 2);
     sum_cs2 += c.sigma_rad * c.sigma_rad;
@@ -201,7 +203,7 @@ TEST(MagnetometerHeading, SigmaMatchesTheMonteCarlo) {
 }
 
 TEST(MagnetometerHeading, BadInputIsRefusedWithAReason) {
-  const Levelling level{2.0 * kDeg, 1.0 * kDeg};
+  const Levelling level{2.0 * kDeg_rad, 1.0 * kDeg_rad};
   std::vector<Eigen::Vector3d> field(10, body_of(field_ned_nt(0.0), 0.5, level.pitch_rad, level.roll_rad));
   ASSERT_TRUE(heading_from_magnetometer(field, 100.0, level).ok);
   auto refused = [](const MagneticHeading& h, std::string_view what) {
@@ -221,21 +223,21 @@ TEST(MagnetometerHeading, BadInputIsRefusedWithAReason) {
   // Turning during the window: the headings spread over 90 deg.
   bad.clear();
   for (int i = 0; i < 10; ++i)
-    bad.push_back(body_of(field_ned_nt(0.0), i * 10.0 * kDeg, level.pitch_rad, level.roll_rad));
+    bad.push_back(body_of(field_ned_nt(0.0), i * 10.0 * kDeg_rad, level.pitch_rad, level.roll_rad));
   refused(heading_from_magnetometer(bad, 100.0, level), "spread");
 
   std::vector<double> compass(10, 0.3);
-  ASSERT_TRUE(heading_from_compass(compass, 1.0 * kDeg).ok);
-  refused(heading_from_compass({}, 1.0 * kDeg), "no compass");
+  ASSERT_TRUE(heading_from_compass(compass, 1.0 * kDeg_rad).ok);
+  refused(heading_from_compass({}, 1.0 * kDeg_rad), "no compass");
   refused(heading_from_compass(compass, 0.0), "non-positive");
   refused(heading_from_compass(compass, kNaN), "non-finite");
   compass[4] = std::numeric_limits<double>::infinity();
-  refused(heading_from_compass(compass, 1.0 * kDeg), "non-finite");
-  for (int i = 0; i < 10; ++i) compass[i] = i * 36.0 * kDeg;
-  refused(heading_from_compass(compass, 1.0 * kDeg), "spread");
+  refused(heading_from_compass(compass, 1.0 * kDeg_rad), "non-finite");
+  for (int i = 0; i < 10; ++i) compass[i] = i * 36.0 * kDeg_rad;
+  refused(heading_from_compass(compass, 1.0 * kDeg_rad), "spread");
   MagneticHeadingOptions o;
   o.bias_sigma_rad = -1.0;
-  refused(heading_from_compass(std::vector<double>(3, 0.1), 1.0 * kDeg, o), "options");
+  refused(heading_from_compass(std::vector<double>(3, 0.1), 1.0 * kDeg_rad, o), "options");
 }
 
 TEST(CourseHeading, SigmaMatchesTheMonteCarloAndSlowMotionIsRefused) {
@@ -252,7 +254,7 @@ TEST(CourseHeading, SigmaMatchesTheMonteCarloAndSlowMotionIsRefused) {
     const Eigen::Vector3d v_meas = v + Eigen::Vector3d(sigma_v_mps * unit(rng), sigma_v_mps * unit(rng), 0.0);
     const CourseHeading h = heading_from_course(v_meas, cov, 0.5, misalignment_rad);
     ASSERT_TRUE(h.ok) << h.reason;
-    const double e = std::remainder(h.heading_rad - body_rad, 2.0 * std::numbers::pi);
+    const double e = core::wrap_pi(h.heading_rad - body_rad);
     sum_sq += e * e;
     sum_sigma += h.sigma_rad;
   }

@@ -6,8 +6,8 @@
 #include <cstdlib>
 #include <new>
 
+#include "coopnav/core/frames.hpp"
 #include "coopnav/estimator/cooperative_filter.hpp"
-#include "coopnav/estimator/geodesy.hpp"
 #include "simulated_flight.hpp"
 
 namespace {
@@ -63,14 +63,14 @@ TEST(Allocation, PropagationAndUpdatesDoNotAllocate) {
   CooperativeFilter f(sim.config);
   ASSERT_TRUE(f.initialize(sim.initial_estimate, sim.sigmas));
   const Eigen::Vector3d r_rx =
-      geodesy::geodetic_to_ecef(sim.truth.lat_rad, sim.truth.lon_rad, sim.truth.height_m);
+      core::ecef_from_geodetic(sim.truth.lat_rad, sim.truth.lon_rad, sim.truth.height_m);
   std::vector<PseudorangeObs> prs;
   for (int k = 0; k < 12; ++k) {
     const double az = 0.5 * k, el = 0.3 + 0.1 * (k % 6);
     PseudorangeObs o;
     o.sat_id = k;
     o.r_sat_ecef_m =
-        r_rx + geodesy::C_en(sim.truth.lat_rad, sim.truth.lon_rad) *
+        r_rx + core::C_en(sim.truth.lat_rad, sim.truth.lon_rad) *
                    Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), -std::sin(el)) *
                    2.1e7;
     o.pseudorange_m = (o.r_sat_ecef_m - r_rx).norm();

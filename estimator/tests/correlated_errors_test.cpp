@@ -3,9 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <numbers>
 #include <random>
 
+#include "coopnav/core/units.hpp"
 #include "coopnav/estimator/cooperative_model.hpp"
 #include "coopnav/estimator/filter_config.hpp"
 
@@ -80,12 +80,12 @@ TEST(CorrelatedErrors, CooperativeRInflatesOnlyTheCorrelatedPart) {
   NavState x;
   x.lat_rad = 0.7;
   CooperativeObs o;
-  const double r = 40.0, kDeg = std::numbers::pi / 180.0;
+  const double r = 40.0;
   o.r_sd_ned_m = Eigen::Vector3d(r, 0.0, 0.0);  // forward camera, level chief heading north
   o.cov_r_sd_ned_m2 = Eigen::Vector3d(0.01, 0.0325 * 0.0325, 0.102 * 0.102).asDiagonal();
   o.cov_r_sd_correlated_ned_m2 = Eigen::Vector3d(0.0, 0.03 * 0.03, 0.10 * 0.10).asDiagonal();
   o.cdgnss_correlation_time_s = 10.0;
-  const double s_cam = 0.03 * kDeg;
+  const double s_cam = core::deg_to_rad(0.03);
   o.cov_azel_rad2 = Eigen::Matrix2d::Identity() * 2.0 * s_cam * s_cam;
   o.cov_azel_correlated_rad2 = Eigen::Matrix2d::Identity() * s_cam * s_cam;
   o.camera_correlation_time_s = 5.0;

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <numbers>
 #include <vector>
 
+#include "coopnav/core/units.hpp"
 #include "coopnav/estimator/cooperative_filter.hpp"
 #include "ideal_imu.hpp"
 #include "simulated_flight.hpp"
@@ -13,7 +13,7 @@
 namespace coopnav::estimator {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using core::kDeg_rad;
 constexpr std::int64_t kT0 = 1'400'000'000'000'000'000;
 constexpr std::int64_t kImuStepNs = 5'000'000;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -21,10 +21,10 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 NavState rest_state() {
   NavState x;
   x.t_gps_ns = kT0;
-  x.lat_rad = 40.8 * kDeg;
-  x.lon_rad = 14.2 * kDeg;
+  x.lat_rad = 40.8 * kDeg_rad;
+  x.lon_rad = 14.2 * kDeg_rad;
   x.height_m = 20.0;
-  x.q_nb = q_nb_from_euler_321(90.0 * kDeg, 0.0, 0.0);
+  x.q_nb = q_nb_from_euler_321(90.0 * kDeg_rad, 0.0, 0.0);
   return x;
 }
 
@@ -72,14 +72,15 @@ TEST(Filter, ZeroVelocityAndMagnetometerFuseAndShrinkCovariance) {
   EXPECT_TRUE(z.fused) << to_string(z.reason);
   EXPECT_EQ(z.rows, 3);
   EXPECT_LT(f.covariance()(error_index::kVelocity, error_index::kVelocity), P0(3, 3));
-  const UpdateOutcome m = f.update_magnetometer_heading(kT0, 90.5 * kDeg, 1.0 * kDeg);
+  const UpdateOutcome m = f.update_magnetometer_heading(kT0, 90.5 * kDeg_rad, 1.0 * kDeg_rad);
   EXPECT_TRUE(m.fused) << to_string(m.reason);
-  EXPECT_GT(euler_321_rad(f.state().q_nb)(0), 90.0 * kDeg);
+  EXPECT_GT(euler_321_rad(f.state().q_nb)(0), 90.0 * kDeg_rad);
   EXPECT_LT(f.covariance()(8, 8), P0(8, 8));
   // A heading 90 deg off fails the gate; NaN and non-positive sigma are refused.
   const ErrorCovariance P_before_gate = f.covariance();
   const NavState x_before_gate = f.state();
-  EXPECT_EQ(f.update_magnetometer_heading(kT0, 180.0 * kDeg, 0.5 * kDeg).reason, Reason::gate_rejected);
+  EXPECT_EQ(f.update_magnetometer_heading(kT0, 180.0 * kDeg_rad, 0.5 * kDeg_rad).reason,
+            Reason::gate_rejected);
   EXPECT_TRUE((f.covariance().array() == P_before_gate.array()).all());  // rejected: P and x untouched
   EXPECT_TRUE(f.state().q_nb.coeffs() == x_before_gate.q_nb.coeffs());
   EXPECT_EQ(f.update_magnetometer_heading(kT0, kNaN, 0.01).reason, Reason::non_finite_input);

@@ -9,6 +9,8 @@
 #include <random>
 #include <vector>
 
+#include "coopnav/core/line_of_sight.hpp"
+#include "coopnav/core/units.hpp"
 #include "coopnav/estimator/alignment.hpp"
 #include "coopnav/estimator/cooperative_model.hpp"
 #include "coopnav/estimator/nav_state.hpp"
@@ -16,7 +18,7 @@
 namespace coopnav::estimator {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using core::kDeg_rad;
 
 struct Geometry {
   double heading_rad, pitch_rad, roll_rad;
@@ -25,11 +27,11 @@ struct Geometry {
 };
 
 Geometry test_geometry(double heading_rad) {
-  Geometry g{heading_rad, 4.0 * kDeg, -7.0 * kDeg, Eigen::Matrix3d::Identity(),
+  Geometry g{heading_rad, 4.0 * kDeg_rad, -7.0 * kDeg_rad, Eigen::Matrix3d::Identity(),
              Eigen::Vector3d(0.6, 0.15, -0.25)};
   // Camera tilted 15 deg up and 10 deg right of the nose (body -> CRF).
-  g.C_bc = (Eigen::AngleAxisd(-15.0 * kDeg, Eigen::Vector3d::UnitY()) *
-            Eigen::AngleAxisd(10.0 * kDeg, Eigen::Vector3d::UnitZ()))
+  g.C_bc = (Eigen::AngleAxisd(-15.0 * kDeg_rad, Eigen::Vector3d::UnitY()) *
+            Eigen::AngleAxisd(10.0 * kDeg_rad, Eigen::Vector3d::UnitZ()))
                .toRotationMatrix()
                .transpose();
   return g;
@@ -39,7 +41,7 @@ Geometry test_geometry(double heading_rad) {
 CooperativeHeadingObs observe(const Geometry& g, const Eigen::Vector3d& r_sd_ned_m) {
   const Eigen::Matrix3d C_nb = q_nb_from_euler_321(g.heading_rad, g.pitch_rad, g.roll_rad).toRotationMatrix();
   const Eigen::Vector3d u_c = g.C_bc * (C_nb.transpose() * r_sd_ned_m - g.r_sc_b_m);
-  const Eigen::Vector2d azel = azimuth_elevation_rad(u_c);
+  const Eigen::Vector2d azel = core::azimuth_elevation_rad(u_c);
   CooperativeHeadingObs o;
   o.az_rad = azel(0);
   o.el_rad = azel(1);
@@ -55,11 +57,11 @@ std::vector<Eigen::Vector3d> deputies_ahead(const Geometry& g) {
   return body;
 }
 
-double wrap(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
+double wrap(double a) { return core::wrap_pi(a); }
 
 TEST(HeadingFit, NoiseFreeGeometryGivesTheHeadingExactly) {
   for (double heading_deg : {-179.0, -120.0, -30.0, 0.0, 45.0, 91.0, 179.5}) {
-    const Geometry g = test_geometry(heading_deg * kDeg);
+    const Geometry g = test_geometry(heading_deg * kDeg_rad);
     std::vector<CooperativeHeadingObs> obs;
     for (const auto& r : deputies_ahead(g)) obs.push_back(observe(g, r));
     const Levelling level{g.pitch_rad, g.roll_rad};
@@ -116,7 +118,7 @@ TEST(HeadingFit, NoisyMeasurementsStayWithinTheStatedSigma) {
 }
 
 TEST(HeadingFit, NearVerticalAndBadInputAreRefusedWithAReason) {
-  const Geometry g = test_geometry(30.0 * kDeg);
+  const Geometry g = test_geometry(30.0 * kDeg_rad);
   const Levelling level{g.pitch_rad, g.roll_rad};
   // A deputy 100 m straight above (1 m off the vertical): no heading information.
   const CooperativeHeadingObs above = observe(g, Eigen::Vector3d(1.0, 0.5, -100.0));

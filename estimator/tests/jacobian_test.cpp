@@ -7,10 +7,14 @@
 #include <numbers>
 #include <random>
 
+#include "coopnav/core/earth.hpp"
+#include "coopnav/core/frames.hpp"
+#include "coopnav/core/line_of_sight.hpp"
+#include "coopnav/core/rotation.hpp"
+#include "coopnav/core/units.hpp"
 #include "coopnav/estimator/cooperative_model.hpp"
 #include "coopnav/estimator/earth.hpp"
 #include "coopnav/estimator/error_dynamics.hpp"
-#include "coopnav/estimator/geodesy.hpp"
 #include "coopnav/estimator/magnetometer_model.hpp"
 #include "coopnav/estimator/non_holonomic_model.hpp"
 #include "coopnav/estimator/position_velocity_model.hpp"
@@ -21,13 +25,7 @@
 namespace coopnav::estimator {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
-
-Eigen::Matrix3d skew(const Eigen::Vector3d& a) {
-  Eigen::Matrix3d m;
-  m << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
-  return m;
-}
+using core::kDeg_rad;
 
 // Perturbation size and scale (to metres for the angles of position) of each error component.
 ErrorVector step_sizes(const NavState& x) {
@@ -48,10 +46,10 @@ struct Rates {
 
 Rates rates(const NavState& x, const Eigen::Vector3d& f_meas, const Eigen::Vector3d& w_meas,
             const FilterConfig& cfg) {
-  const earth::Radii r = earth::radii_of_curvature(x.lat_rad);
+  const core::earth::Radii r = core::earth::radii_of_curvature(x.lat_rad);
   const double rm = r.meridian_m + x.height_m, rn = r.transverse_m + x.height_m;
   const Eigen::Vector3d& v = x.v_ned_mps;
-  const double W = earth::kRotationRate_radps;
+  const double W = core::earth::kRotationRate_radps;
   const Eigen::Vector3d w_ie(W * std::cos(x.lat_rad), 0.0, -W * std::sin(x.lat_rad));
   const Eigen::Vector3d w_en(v.y() / rn, -v.x() / rm, -v.y() * std::tan(x.lat_rad) / rn);
   const Eigen::Matrix3d C = x.q_nb.toRotationMatrix();
@@ -59,7 +57,7 @@ Rates rates(const NavState& x, const Eigen::Vector3d& f_meas, const Eigen::Vecto
   d.p_dot = Eigen::Vector3d(v.x() / rm, v.y() / (rn * std::cos(x.lat_rad)), -v.z());
   d.v_dot = C * (f_meas - x.accel_bias_b_mps2) + earth::gravity_ned_closed_form_mps2(x.lat_rad, x.height_m) -
             (2.0 * w_ie + w_en).cross(v);
-  d.C_dot = C * skew(w_meas - x.gyro_bias_b_radps) - skew(w_ie + w_en) * C;
+  d.C_dot = C * core::skew(w_meas - x.gyro_bias_b_radps) - core::skew(w_ie + w_en) * C;
   d.ba_dot = -x.accel_bias_b_mps2 / cfg.accel_bias_tau_s;
   d.bg_dot = -x.gyro_bias_b_radps / cfg.gyro_bias_tau_s;
   d.cb_dot = x.clock_drift_mps;
@@ -218,7 +216,7 @@ TEST(Jacobian, PseudorangeAndDopplerWithLeverArm) {
   cfg.apply_troposphere_model = false;  // its height and elevation dependence is left out of H
   for (int trial = 0; trial < 5; ++trial) {
     const NavState x = testing::random_nav_state(rng);
-    const Eigen::Vector3d r_rx = geodesy::geodetic_to_ecef(x.lat_rad, x.lon_rad, x.height_m);
+    const Eigen::Vector3d r_rx = core::ecef_from_geodetic(x.lat_rad, x.lon_rad, x.height_m);
     std::vector<PseudorangeObs> obs;
     for (int k = 0; k < 8; ++k) {
       PseudorangeObs o;
@@ -227,7 +225,7 @@ TEST(Jacobian, PseudorangeAndDopplerWithLeverArm) {
       const Eigen::Vector3d dir_ned =
           k == 0 ? Eigen::Vector3d(0.01, 0.0, -1.0).normalized()
                  : Eigen::Vector3d(u(rng), u(rng), -0.2 - 0.8 * std::abs(u(rng))).normalized();
-      o.r_sat_ecef_m = r_rx + geodesy::C_en(x.lat_rad, x.lon_rad) * dir_ned * 2.2e7;
+      o.r_sat_ecef_m = r_rx + core::C_en(x.lat_rad, x.lon_rad) * dir_ned * 2.2e7;
       o.pseudorange_m = 2.2e7 + x.clock_bias_m + 5.0 * u(rng);
       o.has_doppler = true;
       o.v_sat_ecef_mps = Eigen::Vector3d(3000.0 * u(rng), 3000.0 * u(rng), 1000.0 * u(rng));
@@ -256,7 +254,7 @@ CooperativeObs obs_towards(const NavState& x, const FilterConfig& cfg, const Eig
   o.cov_azel_rad2 = Eigen::Matrix2d::Identity() * 1e-8;
   // Camera LOS = exact prediction plus a small offset.
   const Eigen::Vector3d u = cfg.C_bc * (x.q_nb.conjugate() * r_sd_ned - cfg.r_sc_b_m);
-  const Eigen::Vector2d ae = azimuth_elevation_rad(u);
+  const Eigen::Vector2d ae = core::azimuth_elevation_rad(u);
   o.az_rad = ae(0) + 1e-4;
   o.el_rad = ae(1) - 1e-4;
   return o;
@@ -269,15 +267,16 @@ TEST(Jacobian, CooperativeIncludingNearSingularGeometry) {
   cfg.r_sc_b_m = Eigen::Vector3d(0.3, 0.1, -0.05);
   for (int trial = 0; trial < 6; ++trial) {
     const NavState x = testing::random_nav_state(rng);
-    const Eigen::Matrix3d C_bn = x.q_nb.toRotationMatrix();
-    const Eigen::Matrix3d C_cn_T = (cfg.C_bc * C_bn.transpose()).transpose();  // CRF -> NED
+    const Eigen::Matrix3d C_nb = x.q_nb.toRotationMatrix();
+    const Eigen::Matrix3d C_nc = (cfg.C_bc * C_nb.transpose()).transpose();  // CRF -> NED
     // Deputy directions in the CRF: generic, near the boresight, and at high elevation (80, 88 deg).
     for (const Eigen::Vector3d& dir_c :
          {Eigen::Vector3d(1.0, 0.5, -0.2), Eigen::Vector3d(1.0, 1e-4, -1e-4),
-          Eigen::Vector3d(std::cos(80 * kDeg), 0.0, -std::sin(80 * kDeg)),
-          Eigen::Vector3d(0.3 * std::cos(88 * kDeg), std::cos(88 * kDeg), -std::sin(88 * kDeg))}) {
+          Eigen::Vector3d(std::cos(80 * kDeg_rad), 0.0, -std::sin(80 * kDeg_rad)),
+          Eigen::Vector3d(0.3 * std::cos(88 * kDeg_rad), std::cos(88 * kDeg_rad),
+                          -std::sin(88 * kDeg_rad))}) {
       for (double range : {40.0, 100.0}) {
-        const Eigen::Vector3d r_sd = C_cn_T * dir_c.normalized() * range;
+        const Eigen::Vector3d r_sd = C_nc * dir_c.normalized() * range;
         const CooperativeObs o = obs_towards(x, cfg, r_sd);
         const CooperativeMeasurement c = linearize_cooperative(x, o, cfg);
         ASSERT_TRUE(c.valid);
@@ -327,7 +326,7 @@ TEST(CooperativeModel, ReproducesEquation11ByHand) {
   o.r_sd_ned_m = Eigen::Vector3d(r, 0.0, 0.0);
   o.cov_r_sd_ned_m2 = Eigen::Vector3d(0.04 * 0.04, 0.02 * 0.02, 0.03 * 0.03).asDiagonal();
   o.cov_r_sd_ned_m2(0, 1) = o.cov_r_sd_ned_m2(1, 0) = 0.0004;  // n-e correlation: no effect here
-  const double s_cam = 0.03 * kDeg;
+  const double s_cam = 0.03 * kDeg_rad;
   o.cov_azel_rad2 = Eigen::Matrix2d::Identity() * s_cam * s_cam;
   o.az_rad = 0.001;
   o.el_rad = -0.002;

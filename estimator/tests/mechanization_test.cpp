@@ -3,23 +3,24 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <numbers>
 
+#include "coopnav/core/earth.hpp"
+#include "coopnav/core/units.hpp"
 #include "coopnav/estimator/earth.hpp"
 #include "ideal_imu.hpp"
 
 namespace coopnav::estimator {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using core::kDeg_rad;
 constexpr double kEps = 2.220446049250313e-16;
 
 NavState start_state(double lat_deg, double h_m, double heading_deg, double pitch_deg, double roll_deg) {
   NavState x;
-  x.lat_rad = lat_deg * kDeg;
-  x.lon_rad = 14.0 * kDeg;
+  x.lat_rad = lat_deg * kDeg_rad;
+  x.lon_rad = 14.0 * kDeg_rad;
   x.height_m = h_m;
-  x.q_nb = q_nb_from_euler_321(heading_deg * kDeg, pitch_deg * kDeg, roll_deg * kDeg);
+  x.q_nb = q_nb_from_euler_321(heading_deg * kDeg_rad, pitch_deg * kDeg_rad, roll_deg * kDeg_rad);
   return x;
 }
 
@@ -56,14 +57,14 @@ TEST(Mechanization, EquatorGreatCircleMatchesAnalytic) {
   const double dt = 0.005, T = 300.0;
   for (int k = 0; k < static_cast<int>(T / dt); ++k)
     strapdown_step(x, imu.specific_force_b_mps2, imu.angular_rate_b_radps, dt);
-  const double r = earth::kSemiMajorAxis_m + x0.height_m;
+  const double r = core::earth::kSemiMajorAxis_m + x0.height_m;
   const double lon_expected = x0.lon_rad + V * T / r;
   // Constant inputs and a trapezoidal position update: errors are rounding-level (mm at 15 km).
   EXPECT_NEAR((x.lon_rad - lon_expected) * r, 0.0, 1e-3);
   EXPECT_NEAR(x.lat_rad * r, 0.0, 1e-3);
   EXPECT_NEAR(x.height_m, x0.height_m, 1e-3);
   EXPECT_NEAR((x.v_ned_mps - x0.v_ned_mps).norm(), 0.0, 1e-6);
-  EXPECT_NEAR(euler_321_rad(x.q_nb)(0), 90.0 * kDeg, 1e-9);
+  EXPECT_NEAR(euler_321_rad(x.q_nb)(0), 90.0 * kDeg_rad, 1e-9);
 }
 
 // Constant-rate level turn at constant speed: v(t) = V [cos psi, sin psi, 0], psi = psi0 + r t.
@@ -76,7 +77,7 @@ TEST(Mechanization, ConstantRateTurnMatchesAnalytic) {
     return Eigen::Vector3d(V * std::cos(psi), V * std::sin(psi), 0.0);
   };
   auto kinematics = [](const Eigen::Vector3d& p, const Eigen::Vector3d& v) {
-    const earth::Radii r = earth::radii_of_curvature(p.x());
+    const core::earth::Radii r = core::earth::radii_of_curvature(p.x());
     return Eigen::Vector3d(v.x() / (r.meridian_m + p.z()),
                            v.y() / ((r.transverse_m + p.z()) * std::cos(p.x())), -v.z());
   };
@@ -89,7 +90,7 @@ TEST(Mechanization, ConstantRateTurnMatchesAnalytic) {
     s.q_nb = q_nb_from_euler_321(psi0 + rate * t, 0.0, 0.0);
     return s;
   };
-  Eigen::Vector3d p(45.0 * kDeg, 7.0 * kDeg, 50.0);
+  Eigen::Vector3d p(45.0 * kDeg_rad, 7.0 * kDeg_rad, 50.0);
   NavState x = truth_at(p, 0.0);
   const int n = static_cast<int>(T / dt);
   for (int k = 0; k < n; ++k) {
@@ -138,8 +139,8 @@ TEST(NavState, EulerRoundTripAndInjectionInverse) {
 TEST(Earth, ClosedFormGravityMatchesGeographicLib) {
   for (double lat_deg : {0.0, 17.0, 40.1, 62.5, 89.0})
     for (double h : {-100.0, 0.0, 20.0, 1000.0, 9000.0}) {
-      const Eigen::Vector3d a = earth::gravity_ned_closed_form_mps2(lat_deg * kDeg, h);
-      const Eigen::Vector3d b = earth::gravity_ned_mps2(lat_deg * kDeg, h);
+      const Eigen::Vector3d a = earth::gravity_ned_closed_form_mps2(lat_deg * kDeg_rad, h);
+      const Eigen::Vector3d b = earth::gravity_ned_mps2(lat_deg * kDeg_rad, h);
       EXPECT_NEAR(a.z(), b.z(), 1e-6) << lat_deg << " " << h;
       EXPECT_NEAR(a.x(), b.x(), 1e-6) << lat_deg << " " << h;
       EXPECT_EQ(a.y(), 0.0);

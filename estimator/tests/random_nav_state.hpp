@@ -5,15 +5,16 @@
 #include <numbers>
 #include <random>
 
+#include "coopnav/core/units.hpp"
 #include "coopnav/estimator/nav_state.hpp"
 
 namespace coopnav::estimator::testing {
 
 inline NavState random_nav_state(std::mt19937& rng) {
-  constexpr double kDeg = std::numbers::pi / 180.0;
+  using core::kDeg_rad;
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   NavState x;
-  x.lat_rad = 70.0 * kDeg * u(rng);
+  x.lat_rad = 70.0 * kDeg_rad * u(rng);
   x.lon_rad = std::numbers::pi * u(rng);
   x.height_m = 500.0 + 400.0 * u(rng);
   x.v_ned_mps = Eigen::Vector3d(30.0 * u(rng), 30.0 * u(rng), 3.0 * u(rng));

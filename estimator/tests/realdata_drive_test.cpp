@@ -11,21 +11,21 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <numbers>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "coopnav/core/earth.hpp"
+#include "coopnav/core/units.hpp"
 #include "coopnav/estimator/alignment.hpp"
 #include "coopnav/estimator/cooperative_filter.hpp"
-#include "coopnav/estimator/earth.hpp"
 #include "coopnav/testing/data.hpp"
 #include "realdata_imu.hpp"
 
 namespace coopnav::estimator {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using core::kDeg_rad;
 constexpr int kGpsWeek = 2374;
 constexpr double kImuTimeOffset_s = -0.125;    // README: logging latency, added to the IMU stamps
 constexpr double kGeoidUndulation_m = -21.39;  // ellipsoidal = hMSL - 21.39 m
@@ -73,8 +73,9 @@ TEST(RealDataDrive, LooseCouplingOutageDriftAgainstRtk) {
   COOPNAV_REQUIRE_DATA(dir, "imu_gnss/ublox_icm_drive");
   // README: f_b = C f_s with C = Groves' Euler_to_CTM(rpy = [180, -6.79, 185.35] deg), i.e. the
   // transpose of C_b^n for those 3-2-1 angles.
-  const Eigen::Matrix3d C_bs =
-      q_nb_from_euler_321(185.35 * kDeg, -6.79 * kDeg, 180.0 * kDeg).toRotationMatrix().transpose();
+  const Eigen::Matrix3d C_bs = q_nb_from_euler_321(185.35 * kDeg_rad, -6.79 * kDeg_rad, 180.0 * kDeg_rad)
+                                   .toRotationMatrix()
+                                   .transpose();
   const std::vector<GnssEpoch> gnss = read_pos((*dir / "gnss_1934_sf.pos").string());
   const std::vector<ImuSample> imu = read_imu((*dir / "imu_1934_gpst.csv").string(), C_bs);
   ASSERT_GT(gnss.size(), 2000u);
@@ -101,7 +102,7 @@ TEST(RealDataDrive, LooseCouplingOutageDriftAgainstRtk) {
   std::vector<ImuSample> still;
   for (const ImuSample& s : imu)
     if (s.t_gps_ns < to_ns(gnss.front().tow_s + 20.0)) still.push_back(s);
-  const auto align = align_static(still, gnss.front().lat_deg * kDeg, 0.0);
+  const auto align = align_static(still, gnss.front().lat_deg * kDeg_rad, 0.0);
   ASSERT_TRUE(align.has_value());
 
   auto outage_index = [&](double tow) {
@@ -116,8 +117,8 @@ TEST(RealDataDrive, LooseCouplingOutageDriftAgainstRtk) {
   CooperativeFilter f(cfg);
   NavState x0;
   x0.t_gps_ns = still.back().t_gps_ns;
-  x0.lat_rad = gnss.front().lat_deg * kDeg;
-  x0.lon_rad = gnss.front().lon_deg * kDeg;
+  x0.lat_rad = gnss.front().lat_deg * kDeg_rad;
+  x0.lon_rad = gnss.front().lon_deg * kDeg_rad;
   x0.height_m = gnss.front().h_ellipsoid_m;
   x0.q_nb = align->q_nb;
   x0.gyro_bias_b_radps = align->gyro_bias_b_radps;
@@ -156,9 +157,10 @@ TEST(RealDataDrive, LooseCouplingOutageDriftAgainstRtk) {
     // Score the previous outage at its end: horizontal error against RTK.
     if (last_outage >= 0 && outage != last_outage) {
       const NavState& s = f.state();
-      const earth::Radii r = earth::radii_of_curvature(s.lat_rad);
-      const double dn = (e.lat_deg * kDeg - s.lat_rad) * (r.meridian_m + s.height_m);
-      const double de = (e.lon_deg * kDeg - s.lon_rad) * (r.transverse_m + s.height_m) * std::cos(s.lat_rad);
+      const core::earth::Radii r = core::earth::radii_of_curvature(s.lat_rad);
+      const double dn = (e.lat_deg * kDeg_rad - s.lat_rad) * (r.meridian_m + s.height_m);
+      const double de =
+          (e.lon_deg * kDeg_rad - s.lon_rad) * (r.transverse_m + s.height_m) * std::cos(s.lat_rad);
       drift_m.push_back(std::hypot(dn, de));
       std::printf("outage %d (t = %.0f..%.0f s): horizontal error at end %.2f m%s\n", last_outage,
                   40.0 + 45.0 * last_outage, 55.0 + 45.0 * last_outage, drift_m.back(),
@@ -171,8 +173,8 @@ TEST(RealDataDrive, LooseCouplingOutageDriftAgainstRtk) {
       NavState s = f.state();
       const Eigen::Vector3d e321 = euler_321_rad(s.q_nb);
       s.q_nb = q_nb_from_euler_321(std::atan2(e.v_ned.y(), e.v_ned.x()), e321(1), e321(2));
-      s.lat_rad = e.lat_deg * kDeg;
-      s.lon_rad = e.lon_deg * kDeg;
+      s.lat_rad = e.lat_deg * kDeg_rad;
+      s.lon_rad = e.lon_deg * kDeg_rad;
       s.height_m = e.h_ellipsoid_m;
       s.v_ned_mps = e.v_ned;
       InitialSigmas again = sig;
@@ -184,8 +186,8 @@ TEST(RealDataDrive, LooseCouplingOutageDriftAgainstRtk) {
     }
     PositionVelocityObs pv;
     pv.t_gps_ns = t;
-    pv.lat_rad = e.lat_deg * kDeg;
-    pv.lon_rad = e.lon_deg * kDeg;
+    pv.lat_rad = e.lat_deg * kDeg_rad;
+    pv.lon_rad = e.lon_deg * kDeg_rad;
     pv.height_m = e.h_ellipsoid_m;
     // Receiver sigmas floored: the reported cm are optimistic against IMU/GNSS timing and lever arm.
     pv.cov_position_ned_m2 =

@@ -15,17 +15,17 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <numbers>
 #include <optional>
 #include <sstream>
 #include <string>
 #include <variant>
 #include <vector>
 
+#include "coopnav/core/earth.hpp"
+#include "coopnav/core/frames.hpp"
+#include "coopnav/core/units.hpp"
 #include "coopnav/estimator/alignment.hpp"
 #include "coopnav/estimator/cooperative_filter.hpp"
-#include "coopnav/estimator/earth.hpp"
-#include "coopnav/estimator/geodesy.hpp"
 #include "coopnav/gnss/code_observables.hpp"
 #include "coopnav/gnss/receiver.hpp"
 #include "coopnav/gnss/spp.hpp"
@@ -35,8 +35,8 @@
 namespace coopnav::estimator {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr double kC_mps = 299792458.0;
+using core::kDeg_rad;
+using core::earth::kSpeedOfLight_mps;
 constexpr int kGpsWeek = 2381;
 constexpr double kStaticStartTow_s = 408641.5;  // README: IMU log starts at 408640.96; still until ~408652
 constexpr double kStaticEndTow_s = 408651.0;
@@ -134,7 +134,7 @@ TEST(RealDataWalk, TightCouplingPseudorangesAgainstRtk) {
 
   // README: f_b = C f_s with C = Euler_to_CTM(rpy = [180, 0, -90] deg), the transpose of C_b^n.
   const Eigen::Matrix3d C_bs =
-      q_nb_from_euler_321(-90.0 * kDeg, 0.0, 180.0 * kDeg).toRotationMatrix().transpose();
+      q_nb_from_euler_321(-90.0 * kDeg_rad, 0.0, 180.0 * kDeg_rad).toRotationMatrix().transpose();
   const std::vector<ImuSample> imu = read_imu((*dir / "imu_1730_gpst.csv").string(), C_bs);
   const std::vector<RtkEpoch> rtk = read_navpvt((*dir / "gnss_1730_navpvt.csv").string());
   ASSERT_GT(imu.size(), 15000u);
@@ -155,7 +155,7 @@ TEST(RealDataWalk, TightCouplingPseudorangesAgainstRtk) {
   // Ionosphere-free code amplifies the noise ~3x; walking multipath (README: std 0.9-2.0 m).
   cfg.pseudorange_sigma_zenith_m = 1.5;
   cfg.pseudorange_sigma_elevation_m = 1.0;
-  cfg.elevation_mask_rad = 10.0 * kDeg;
+  cfg.elevation_mask_rad = 10.0 * kDeg_rad;
 
   // Static window: SPP fix, receiver clock (GPS) and Galileo-GPS inter-system bias from the
   // ionosphere-free residuals against that fix.
@@ -173,10 +173,10 @@ TEST(RealDataWalk, TightCouplingPseudorangesAgainstRtk) {
     for (std::size_t i = 0; i < eo.obs.size(); ++i) {
       const PseudorangeObs& o = eo.obs[i];
       const Eigen::Vector3d d = o.r_sat_ecef_m - fix->r_ecef_m;
-      const Eigen::Vector3d u_ned = geodesy::C_en(fix->lat_rad, fix->lon_rad).transpose() * d.normalized();
+      const Eigen::Vector3d u_ned = core::C_en(fix->lat_rad, fix->lon_rad).transpose() * d.normalized();
       const double sin_el = -u_ned.z();
       if (sin_el < std::sin(cfg.elevation_mask_rad)) continue;
-      const double sagnac = earth::kRotationRate_radps / kC_mps *
+      const double sagnac = core::earth::kRotationRate_radps / kSpeedOfLight_mps *
                             (o.r_sat_ecef_m.x() * fix->r_ecef_m.y() - o.r_sat_ecef_m.y() * fix->r_ecef_m.x());
       const double r = o.pseudorange_m - d.norm() - sagnac + o.sat_clock_bias_m -
                        troposphere_delay_m(fix->lat_rad, fix->height_m, std::asin(sin_el));
@@ -260,11 +260,12 @@ TEST(RealDataWalk, TightCouplingPseudorangesAgainstRtk) {
     while (i_rtk < rtk.size() && to_ns(rtk[i_rtk].tow_s) < t - 5'000'000) ++i_rtk;
     if (i_rtk >= rtk.size() || std::llabs(to_ns(rtk[i_rtk].tow_s) - t) > 5'000'000) continue;
     const RtkEpoch& ref = rtk[i_rtk];
-    const earth::Radii r = earth::radii_of_curvature(s.lat_rad);
+    const core::earth::Radii r = core::earth::radii_of_curvature(s.lat_rad);
     const Eigen::Vector3d lever_n = f.state().q_nb * cfg.r_antenna_b_m;
-    const double dn = (ref.lat_deg * kDeg - s.lat_rad) * (r.meridian_m + s.height_m) - lever_n.x();
+    const double dn = (ref.lat_deg * kDeg_rad - s.lat_rad) * (r.meridian_m + s.height_m) - lever_n.x();
     const double de =
-        (ref.lon_deg * kDeg - s.lon_rad) * (r.transverse_m + s.height_m) * std::cos(s.lat_rad) - lever_n.y();
+        (ref.lon_deg * kDeg_rad - s.lon_rad) * (r.transverse_m + s.height_m) * std::cos(s.lat_rad) -
+        lever_n.y();
     const double dd = -(ref.h_ellipsoid_m - s.height_m) - lever_n.z();
     sum_h2 += dn * dn + de * de;
     sum_v2 += dd * dd;

@@ -9,9 +9,10 @@
 #include <random>
 #include <vector>
 
+#include "coopnav/core/earth.hpp"
+#include "coopnav/core/line_of_sight.hpp"
+#include "coopnav/core/units.hpp"
 #include "coopnav/estimator/cooperative_filter.hpp"
-#include "coopnav/estimator/earth.hpp"
-#include "coopnav/estimator/geodesy.hpp"
 #include "coopnav/estimator/mechanization.hpp"
 #include "ideal_imu.hpp"
 
@@ -28,10 +29,10 @@ struct SimulatedFlight {
   std::mt19937 rng;
   std::normal_distribution<double> normal{0.0, 1.0};
   double speed_mps = 5.0;
-  double range_m = 100.0, mu_rad = 0.0, delta_chi_rad = 70.0 * std::numbers::pi / 180.0;
-  double sigma_cam_rad = 0.03 * std::numbers::pi / 180.0;
+  double range_m = 100.0, mu_rad = 0.0, delta_chi_rad = core::deg_to_rad(70.0);
+  double sigma_cam_rad = core::deg_to_rad(0.03);
   Eigen::Vector3d sigma_cdgnss_ned_m{0.02, 0.02, 0.04};
-  double sigma_mag_rad = 1.0 * std::numbers::pi / 180.0;
+  double sigma_mag_rad = core::deg_to_rad(1.0);
   double mag_bias_rad = 0.0;
   double sigma_pos_m = 1.0, sigma_vel_mps = 0.05;
 
@@ -40,8 +41,8 @@ struct SimulatedFlight {
     sigmas.position_ned_m.setConstant(2.0);
     sigmas.velocity_ned_mps.setConstant(0.2);
     truth.t_gps_ns = kT0;
-    truth.lat_rad = 40.8 * std::numbers::pi / 180.0;
-    truth.lon_rad = 14.25 * std::numbers::pi / 180.0;
+    truth.lat_rad = core::deg_to_rad(40.8);
+    truth.lon_rad = core::deg_to_rad(14.25);
     truth.height_m = 20.0;
     truth.q_nb = q_nb_from_euler_321(0.5 * std::numbers::pi, 0.0, 0.0);  // nose east (Fig. 3)
     truth.v_ned_mps = Eigen::Vector3d(0.0, speed_mps, 0.0);
@@ -51,7 +52,7 @@ struct SimulatedFlight {
     }
     // The filter starts at the truth minus an error drawn from its own initial covariance.
     ErrorVector e = ErrorVector::Zero();
-    const earth::Radii r = earth::radii_of_curvature(truth.lat_rad);
+    const core::earth::Radii r = core::earth::radii_of_curvature(truth.lat_rad);
     e(0) = sigmas.position_ned_m.x() * normal(rng) / r.meridian_m;
     e(1) = sigmas.position_ned_m.y() * normal(rng) / (r.transverse_m * std::cos(truth.lat_rad));
     e(2) = sigmas.position_ned_m.z() * normal(rng);
@@ -108,7 +109,7 @@ struct SimulatedFlight {
     o.deputy_id = deputy == 0 ? "deputy-1" : "deputy-2";
     o.t_gps_ns = truth.t_gps_ns;
     const Eigen::Vector3d r_cd_b = truth.q_nb.conjugate() * r_sd - config.r_sc_b_m;
-    const Eigen::Vector2d azel = azimuth_elevation_rad(config.C_bc * r_cd_b);
+    const Eigen::Vector2d azel = core::azimuth_elevation_rad(config.C_bc * r_cd_b);
     o.az_rad = azel(0) + sigma_cam_rad * normal(rng);
     o.el_rad = azel(1) + sigma_cam_rad * normal(rng);
     o.cov_azel_rad2 = Eigen::Matrix2d::Identity() * sigma_cam_rad * sigma_cam_rad;
@@ -120,7 +121,7 @@ struct SimulatedFlight {
   PositionVelocityObs position_velocity() {
     PositionVelocityObs o;
     o.t_gps_ns = truth.t_gps_ns;
-    const earth::Radii r = earth::radii_of_curvature(truth.lat_rad);
+    const core::earth::Radii r = core::earth::radii_of_curvature(truth.lat_rad);
     o.lat_rad = truth.lat_rad + sigma_pos_m * normal(rng) / r.meridian_m;
     o.lon_rad = truth.lon_rad + sigma_pos_m * normal(rng) / (r.transverse_m * std::cos(truth.lat_rad));
     o.height_m = truth.height_m + sigma_pos_m * normal(rng);

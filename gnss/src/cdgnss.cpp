@@ -8,6 +8,8 @@
 #include <stdexcept>
 
 #include "cdgnss_options.hpp"
+#include "coopnav/core/frames.hpp"
+#include "coopnav/core/units.hpp"
 #include "navigation_data_impl.hpp"
 #include "observation_checks.hpp"
 #include "rtklib_convert.hpp"
@@ -46,7 +48,7 @@ prcopt_t cdgnss_prcopt(const CdgnssOptions& o) {
   opt.nf = std::clamp(o.frequencies, 1, 2);
   opt.navsys = (o.gps ? SYS_GPS : 0) | (o.glonass ? SYS_GLO : 0) | (o.galileo ? SYS_GAL : 0) |
                (o.beidou ? SYS_CMP : 0) | (o.qzss ? SYS_QZS : 0);
-  opt.elmin = o.elevation_mask_deg * D2R;
+  opt.elmin = o.elevation_mask_deg * core::kDeg_rad;
   switch (o.ambiguity_mode) {
     case AmbiguityMode::off:
       opt.modear = ARMODE_OFF;
@@ -263,15 +265,9 @@ struct CdgnssEngine::Impl {
     const double* rb = d.rtk.rb;
     b.r_chief_ecef_m = Eigen::Vector3d(rb[0], rb[1], rb[2]);
     b.r_sd_ecef_m = Eigen::Vector3d(sol.rr[0] - rb[0], sol.rr[1] - rb[1], sol.rr[2] - rb[2]);
-    double pos[3], E[9];
+    double pos[3];
     ecef2pos(rb, pos);
-    xyz2enu(pos, E);       // rows: east, north, up (column-major storage in RTKLIB: E[i + 3*j] row i)
-    Eigen::Matrix3d C_ne;  // ECEF -> NED at the chief
-    for (int j = 0; j < 3; ++j) {
-      C_ne(0, j) = E[1 + 3 * j];
-      C_ne(1, j) = E[0 + 3 * j];
-      C_ne(2, j) = -E[2 + 3 * j];
-    }
+    const Eigen::Matrix3d C_ne = core::C_ne(pos[0], pos[1]);  // ECEF -> NED at the chief
     Eigen::Matrix3d cov_ecef;
     cov_ecef << sol.qr[0], sol.qr[3], sol.qr[5], sol.qr[3], sol.qr[1], sol.qr[4], sol.qr[5], sol.qr[4],
         sol.qr[2];

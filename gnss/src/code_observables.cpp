@@ -3,6 +3,7 @@
 #include <cmath>
 #include <optional>
 
+#include "coopnav/core/earth.hpp"
 #include "navigation_data_impl.hpp"
 #include "rtklib_convert.hpp"
 
@@ -111,7 +112,9 @@ std::vector<CodeObservable> code_observables(const ObservationEpoch& epoch, cons
     }
     // Transmission time from the pseudorange, then corrected by the satellite clock (as
     // RTKLIB's satposs): no receiver position needed, and the error is far below a metre.
-    GpsTimeNs t_tx = epoch.t_gps_ns - static_cast<GpsTimeNs>(std::llround(o.pseudorange_m / CLIGHT * 1e9));
+    GpsTimeNs t_tx =
+        epoch.t_gps_ns -
+        static_cast<GpsTimeNs>(std::llround(o.pseudorange_m / core::earth::kSpeedOfLight_mps * 1e9));
     std::optional<SatelliteState> st = nav.satellite_state(s.satellite, t_tx);
     if (st) {
       t_tx -= static_cast<GpsTimeNs>(std::llround(st->clock_bias_s * 1e9));
@@ -134,7 +137,7 @@ std::vector<CodeObservable> code_observables(const ObservationEpoch& epoch, cons
     // CNAV only) and other constellations' single bands are left as they are.
     if (o.ionosphere != IonosphereCorrection::ionosphere_free && record != nullptr &&
         (s.satellite.system == Constellation::gps || s.satellite.system == Constellation::qzss)) {
-      const double tgd_m = CLIGHT * record->tgd[0];
+      const double tgd_m = core::earth::kSpeedOfLight_mps * record->tgd[0];
       if (o.frequency_hz == FREQ1)
         o.pseudorange_m -= tgd_m;
       else if (o.frequency_hz == FREQ2)
@@ -142,8 +145,8 @@ std::vector<CodeObservable> code_observables(const ObservationEpoch& epoch, cons
     }
     o.r_sat_ecef_m = st->r_ecef_m;
     o.v_sat_ecef_mps = st->v_ecef_mps;
-    o.sat_clock_bias_m = CLIGHT * st->clock_bias_s;
-    o.sat_clock_drift_mps = CLIGHT * st->clock_drift_sps;
+    o.sat_clock_bias_m = core::earth::kSpeedOfLight_mps * st->clock_bias_s;
+    o.sat_clock_drift_mps = core::earth::kSpeedOfLight_mps * st->clock_drift_sps;
     o.ephemeris_variance_m2 = st->variance_m2;
     if (o.ionosphere == IonosphereCorrection::none && klobuchar) {
       const Eigen::Vector3d los = (o.r_sat_ecef_m - r_rx_ecef_m).normalized();
@@ -156,7 +159,9 @@ std::vector<CodeObservable> code_observables(const ObservationEpoch& epoch, cons
       o.ionosphere = IonosphereCorrection::broadcast_model;
     }
     o.has_doppler = band[0].doppler_hz != 0.0f && std::isfinite(band[0].doppler_hz);
-    if (o.has_doppler) o.range_rate_mps = -CLIGHT / o.frequency_hz * static_cast<double>(band[0].doppler_hz);
+    if (o.has_doppler)
+      o.range_rate_mps =
+          -core::earth::kSpeedOfLight_mps / o.frequency_hz * static_cast<double>(band[0].doppler_hz);
     out.push_back(o);
   }
   return out;

@@ -4,11 +4,14 @@
 #include <array>
 #include <cmath>
 #include <map>
+#include <numbers>
 #include <optional>
 #include <random>
 #include <stdexcept>
 #include <vector>
 
+#include "coopnav/core/earth.hpp"
+#include "coopnav/core/units.hpp"
 #include "navigation_data_impl.hpp"
 #include "rtklib_convert.hpp"
 
@@ -72,7 +75,7 @@ std::uint64_t mix64(std::uint64_t x) {
 double keyed_normal(std::uint64_t key) {  // Box-Muller from two keyed uniforms
   const double u1 = (static_cast<double>(mix64(key) >> 11) + 0.5) * 0x1.0p-53;
   const double u2 = (static_cast<double>(mix64(key ^ 0x5851F42D4C957F2DULL) >> 11) + 0.5) * 0x1.0p-53;
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * PI * u2);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
 }
 
 // First-order Gauss-Markov process on a 1 s grid from an origin whose innovations are
@@ -139,7 +142,7 @@ NavigationData make_nominal_constellation(GpsTimeNs t_gps_ns, double hours, bool
     for (int plane = 0; plane < d.planes; ++plane) {
       for (int slot = 0; slot < d.slots; ++slot) {
         const int prn = plane * d.slots + slot + 1;
-        const double u0_rad = (slot * 360.0 / d.slots + plane * d.phasing_deg) * D2R;
+        const double u0_rad = (slot * 360.0 / d.slots + plane * d.phasing_deg) * core::kDeg_rad;
         for (int step = 0; step < steps; ++step) {
           const GpsTimeNs toe = t_gps_ns + static_cast<GpsTimeNs>(step) * 7200 * kNsPerSecond;
           KeplerEphemeris k;
@@ -152,11 +155,10 @@ NavigationData make_nominal_constellation(GpsTimeNs t_gps_ns, double hours, bool
           k.transmission_gps_ns = toe - 60 * kNsPerSecond;
           k.toe_of_week_s = gps_tow_s(toe);
           k.semi_major_axis_m = d.radius_m;
-          k.inclination_rad = d.inclination_deg * D2R;
+          k.inclination_rad = d.inclination_deg * core::kDeg_rad;
           // Inertially fixed planes: RTKLIB's OMG0 is referred to the start of the week.
-          k.right_ascension_rad = plane * 360.0 / d.planes * D2R;
-          k.mean_anomaly_rad =
-              std::remainder(u0_rad + n_radps * static_cast<double>(toe - t_gps_ns) * 1e-9, 2 * PI);
+          k.right_ascension_rad = plane * 360.0 / d.planes * core::kDeg_rad;
+          k.mean_anomaly_rad = core::wrap_pi(u0_rad + n_radps * static_cast<double>(toe - t_gps_ns) * 1e-9);
           k.fit_interval_h = 4.0;
           nav.add(k);
         }
@@ -224,12 +226,12 @@ ObservationEpoch ObservableSimulator::observe(int receiver, GpsTimeNs t, const E
     for (int it = 0; it < 3; ++it) {
       s = m.nav.satellite_state(id, t - static_cast<GpsTimeNs>(std::llround(tau * 1e9)));
       if (!s) break;
-      const double a = OMGE * tau;
+      const double a = core::earth::kRotationRate_radps * tau;
       r_sat =
           Eigen::Vector3d(std::cos(a) * s->r_ecef_m.x() + std::sin(a) * s->r_ecef_m.y(),
                           -std::sin(a) * s->r_ecef_m.x() + std::cos(a) * s->r_ecef_m.y(), s->r_ecef_m.z());
       rho = (r_sat - r_ecef_m).norm();
-      tau = rho / CLIGHT;
+      tau = rho / core::earth::kSpeedOfLight_mps;
     }
     if (!s) continue;
     const Eigen::Vector3d los = (r_sat - r_ecef_m) / rho;
@@ -237,7 +239,7 @@ ObservationEpoch ObservableSimulator::observe(int receiver, GpsTimeNs t, const E
     double azel[2];
     satazel(pos, e, azel);
     SatelliteTrack& track = rx.tracks[sat];
-    if (azel[1] < o.elevation_mask_deg * D2R) {
+    if (azel[1] < o.elevation_mask_deg * core::kDeg_rad) {
       track.has_ambiguity = false;  // set: lock lost, a new ambiguity when it rises again
       track.lock_time_s = 0.0;
       continue;
@@ -263,14 +265,15 @@ ObservationEpoch ObservableSimulator::observe(int receiver, GpsTimeNs t, const E
       orbit_clock_m =
           shared.orbit_clock.step(t, o.orbit_clock_error_m, o.shared_error_correlation_s, m.shared_rng);
     }
-    const double elevation_weight = std::sin(10.0 * D2R) / sin_el;
+    const double elevation_weight = std::sin(10.0 * core::kDeg_rad) / sin_el;
     const double mp_code_m = track.multipath_code.step(t, o.multipath_code_m * elevation_weight,
                                                        o.multipath_correlation_s, rx.rng);
     const double mp_phase_m = track.multipath_phase.step(t, o.multipath_phase_m * elevation_weight,
                                                          o.multipath_correlation_s, rx.rng);
     // Range rate along the line of sight, with both clock drifts, for the Doppler.
-    const double range_rate_mps =
-        los.dot(s->v_ecef_mps - v_ecef_mps) - CLIGHT * s->clock_drift_sps + CLIGHT * o.clock_drift_sps;
+    const double range_rate_mps = los.dot(s->v_ecef_mps - v_ecef_mps) -
+                                  core::earth::kSpeedOfLight_mps * s->clock_drift_sps +
+                                  core::earth::kSpeedOfLight_mps * o.clock_drift_sps;
 
     if (!track.has_ambiguity) {
       std::uniform_int_distribution<long long> n(-1'000'000, 1'000'000);
@@ -296,10 +299,11 @@ ObservationEpoch ObservableSimulator::observe(int receiver, GpsTimeNs t, const E
         {CODE_L1C, FREQ1},
         id.system == Constellation::gps ? Frequency{CODE_L2W, FREQ2} : Frequency{CODE_L7Q, FREQ7}};
     const int nfreq = o.second_frequency ? 2 : 1;
-    const double common_m = rho + CLIGHT * (dtr_s - s->clock_bias_s) + tropo_m + orbit_clock_m;
+    const double common_m =
+        rho + core::earth::kSpeedOfLight_mps * (dtr_s - s->clock_bias_s) + tropo_m + orbit_clock_m;
     for (int f = 0; f < nfreq; ++f) {
       const double hz = freqs[f].hz;
-      const double lambda_m = CLIGHT / hz;
+      const double lambda_m = core::earth::kSpeedOfLight_mps / hz;
       const double iono_m = iono_l1_m * (FREQ1 / hz) * (FREQ1 / hz) + atmosphere_residual_m;
       SignalObservation& sig = obs.signals[static_cast<std::size_t>(f)];
       sig.rtklib_code = freqs[f].code;

@@ -3,6 +3,8 @@
 #include <array>
 #include <cmath>
 
+#include "coopnav/core/earth.hpp"
+#include "coopnav/core/units.hpp"
 #include "navigation_data_impl.hpp"
 #include "observation_checks.hpp"
 #include "rtklib_convert.hpp"
@@ -17,7 +19,7 @@ prcopt_t spp_options(const SppOptions& options) {
   opt.navsys = (options.gps ? SYS_GPS : 0) | (options.glonass ? SYS_GLO : 0) |
                (options.galileo ? SYS_GAL : 0) | (options.beidou ? SYS_CMP : 0) |
                (options.qzss ? SYS_QZS : 0);
-  opt.elmin = options.elevation_mask_deg * D2R;
+  opt.elmin = options.elevation_mask_deg * core::kDeg_rad;
   opt.ionoopt = IONOOPT_BRDC;  // Klobuchar from the broadcast message
   opt.tropopt = TROPOPT_SAAS;  // Saastamoinen with standard atmosphere
   return opt;
@@ -41,7 +43,7 @@ std::optional<SppFix> spp_from_obsd(const obsd_t* obs, int n, const nav_t& nav, 
   // sol.qr holds xx, yy, zz, xy, yz, zx
   fix.cov_ecef_m2 << sol.qr[0], sol.qr[3], sol.qr[5], sol.qr[3], sol.qr[1], sol.qr[4], sol.qr[5], sol.qr[4],
       sol.qr[2];
-  fix.receiver_clock_bias_m = sol.dtr[0] * CLIGHT;
+  fix.receiver_clock_bias_m = sol.dtr[0] * core::earth::kSpeedOfLight_mps;
   fix.satellites_used = sol.ns;
   return fix;
 }

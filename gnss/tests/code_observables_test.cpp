@@ -15,6 +15,8 @@
 #include <variant>
 #include <vector>
 
+#include "coopnav/core/earth.hpp"
+#include "coopnav/core/units.hpp"
 #include "coopnav/gnss/observable_simulator.hpp"
 #include "rtklib_abi.hpp"
 
@@ -58,9 +60,9 @@ std::vector<double> residuals_above(const std::vector<CodeObservable>& obs, doub
     const Eigen::Vector3d e = d.normalized();
     double azel[2];
     satazel(pos, e.data(), azel);
-    if (azel[1] < min_elevation_deg * D2R) continue;
+    if (azel[1] < min_elevation_deg * core::kDeg_rad) continue;
     const double sagnac_m =
-        OMGE / CLIGHT *
+        core::earth::kRotationRate_radps / core::earth::kSpeedOfLight_mps *
         (o.r_sat_ecef_m.x() * kReceiver_ecef_m.y() - o.r_sat_ecef_m.y() * kReceiver_ecef_m.x());
     gtime_t t{};
     r.push_back(o.pseudorange_m - d.norm() - sagnac_m + o.sat_clock_bias_m - tropmodel(t, pos, azel, 0.7));
@@ -204,7 +206,8 @@ TEST(CodeObservables, GroupDelayOnOneBandAndUnhealthySatellites) {
     EXPECT_FALSE(c.satellite == sick);
     if (!(c.satellite == delayed)) continue;
     seen = true;
-    EXPECT_NEAR(plain[0].pseudorange_m - c.pseudorange_m, CLIGHT * 10e-9, 1e-6);  // L1: TGD
+    EXPECT_NEAR(plain[0].pseudorange_m - c.pseudorange_m, core::earth::kSpeedOfLight_mps * 10e-9,
+                1e-6);  // L1: TGD
   }
   EXPECT_TRUE(seen);
   // The ionosphere-free combination is what the broadcast clock refers to: no TGD there.

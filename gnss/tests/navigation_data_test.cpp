@@ -11,14 +11,15 @@
 #include <string>
 #include <vector>
 
+#include "coopnav/core/earth.hpp"
 #include "coopnav/testing/data.hpp"
 
 namespace coopnav::gnss {
 namespace {
 
-constexpr double kMuGps = 3.986005e14;              // m^3/s^2, IS-GPS-200
-constexpr double kOmegaEarthGps = 7.2921151467e-5;  // rad/s
-constexpr double kC = 299792458.0;
+constexpr double kMuGps = 3.986005e14;  // m^3/s^2, IS-GPS-200
+using core::earth::kRotationRate_radps;
+using core::earth::kSpeedOfLight_mps;
 
 // The first ephemeris record of a RINEX 2 GPS navigation file: its 29 numbers.
 std::vector<double> first_record(const std::string& path, int* prn) {
@@ -68,13 +69,13 @@ void broadcast_orbit(const Kepler& k, double t, double xyz[3], double* clock) {
   const double rk = a * (1.0 - k.e * std::cos(ek)) + k.crs * s2 + k.crc * c2;
   const double ik = k.i0 + k.cis * s2 + k.cic * c2 + k.idot * tk;
   const double xp = rk * std::cos(uk), yp = rk * std::sin(uk);
-  const double om = k.omega0 + (k.omega_dot - kOmegaEarthGps) * tk - kOmegaEarthGps * k.toe;
+  const double om = k.omega0 + (k.omega_dot - kRotationRate_radps) * tk - kRotationRate_radps * k.toe;
   xyz[0] = xp * std::cos(om) - yp * std::cos(ik) * std::sin(om);
   xyz[1] = xp * std::sin(om) + yp * std::cos(ik) * std::cos(om);
   xyz[2] = yp * std::sin(ik);
   const double dt = tk;  // toc == toe for these records
-  *clock =
-      k.af0 + k.af1 * dt + k.af2 * dt * dt - 2.0 * std::sqrt(kMuGps * a) * k.e * std::sin(ek) / (kC * kC);
+  *clock = k.af0 + k.af1 * dt + k.af2 * dt * dt -
+           2.0 * std::sqrt(kMuGps * a) * k.e * std::sin(ek) / (kSpeedOfLight_mps * kSpeedOfLight_mps);
 }
 
 TEST(NavigationData, BroadcastOrbitMatchesIndependentEquations) {

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "coopnav/core/frames.hpp"
+#include "coopnav/core/units.hpp"
 #include "coopnav/gnss/cdgnss.hpp"
 #include "coopnav/testing/data.hpp"
 
@@ -22,15 +24,6 @@ struct GalileoSelection {
   explicit GalileoSelection(GalileoMessage m) { select_galileo_message(m); }
   ~GalileoSelection() { select_galileo_message(saved); }
 };
-
-// Local NED at the start point -> ECEF rotation.
-Eigen::Matrix3d C_en(double lat, double lon) {
-  Eigen::Matrix3d C;
-  C << -std::sin(lat) * std::cos(lon), -std::sin(lon), -std::cos(lat) * std::cos(lon),  //
-      -std::sin(lat) * std::sin(lon), std::cos(lon), -std::cos(lat) * std::sin(lon),    //
-      std::cos(lat), 0.0, -std::sin(lat);
-  return C;
-}
 
 struct SimRun {
   std::vector<CdgnssBaseline> baselines;
@@ -46,8 +39,8 @@ SimRun simulate(const NavigationData& nav, std::uint64_t seed, bool with_slip_an
   const int chief_rx = sim.add_receiver();
   const int deputy_rx = sim.add_receiver();
   const Eigen::Vector3d start(4157177.0658, 671230.4766, 4774767.0311);  // Spirent base, Stuttgart
-  const double lat = 48.780735783 * M_PI / 180.0, lon = 9.171992250 * M_PI / 180.0;
-  const Eigen::Matrix3d C = C_en(lat, lon);
+  const double lat = core::deg_to_rad(48.780735783), lon = core::deg_to_rad(9.171992250);
+  const Eigen::Matrix3d C = core::C_en(lat, lon);
 
   SimRun run;
   CdgnssOptions options;
@@ -158,8 +151,8 @@ TEST(ObservableSimulator, TwentyDeputiesFixAndHalfLeave) {
   std::vector<int> deputy_rx;
   for (int i = 0; i < kDeputies; ++i) deputy_rx.push_back(sim.add_receiver());
   const Eigen::Vector3d start(4157177.0658, 671230.4766, 4774767.0311);  // Spirent base, Stuttgart
-  const double lat = 48.780735783 * M_PI / 180.0, lon = 9.171992250 * M_PI / 180.0;
-  const Eigen::Matrix3d C = C_en(lat, lon);
+  const double lat = core::deg_to_rad(48.780735783), lon = core::deg_to_rad(9.171992250);
+  const Eigen::Matrix3d C = core::C_en(lat, lon);
 
   // Deputy i sits at bearing 18 deg * i, 40..135 m from the chief, 2..11 m above or below it,
   // and circles its slot (radius 4..13 m, period 40..78 s, own phase).

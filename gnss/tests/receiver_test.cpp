@@ -11,6 +11,7 @@
 #include <random>
 #include <vector>
 
+#include "coopnav/core/units.hpp"
 #include "coopnav/gnss/spp.hpp"
 #include "coopnav/testing/data.hpp"
 
@@ -183,8 +184,8 @@ TEST(UbxDecoder, SppSolvesTheF9pEpochs) {
   const double scatter = std::sqrt(scatter2 / static_cast<double>(fixes.size()));
   const SppFix& last = fixes.back();
   std::printf("UBX F9P SPP: %zu/%zu epochs, lat %.6f lon %.6f h %.1f m, 3D scatter %.2f m\n", fixes.size(),
-              out.epochs.size(), last.lat_rad * 180 / M_PI, last.lon_rad * 180 / M_PI, last.height_m,
-              scatter);
+              out.epochs.size(), core::rad_to_deg(last.lat_rad), core::rad_to_deg(last.lon_rad),
+              last.height_m, scatter);
   EXPECT_GT(mean.norm(), 6.3e6);  // on the Earth's surface
   EXPECT_LT(mean.norm(), 6.4e6);
   EXPECT_LT(scatter, 10.0);  // a static receiver

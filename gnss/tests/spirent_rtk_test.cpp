@@ -12,6 +12,7 @@
 #include <sstream>
 #include <vector>
 
+#include "coopnav/core/frames.hpp"
 #include "coopnav/gnss/cdgnss_rinex.hpp"
 #include "coopnav/gnss/rinex.hpp"
 #include "coopnav/testing/data.hpp"
@@ -90,14 +91,9 @@ void run_against_truth(CdgnssMode mode, const char* label) {
     const Eigen::Vector3d true_r_sd_ecef = *rover - kBaseEcefM;
     // Rotate the ECEF error with the same rotation that made r_sd_ned_m.
     const Eigen::Vector3d err_ecef = b.r_sd_ecef_m - true_r_sd_ecef;
-    // NED axes at the chief (geocentric latitude: the axes differ from geodetic by 0.2 deg, which
-    // changes a millimetre error by micrometres).
-    const double lat = std::atan2(b.r_chief_ecef_m.z(), b.r_chief_ecef_m.head<2>().norm());
-    const double lon = std::atan2(b.r_chief_ecef_m.y(), b.r_chief_ecef_m.x());
-    Eigen::Matrix3d C_ne;
-    C_ne << -std::sin(lat) * std::cos(lon), -std::sin(lat) * std::sin(lon), std::cos(lat),  //
-        -std::sin(lon), std::cos(lon), 0.0,                                                 //
-        -std::cos(lat) * std::cos(lon), -std::cos(lat) * std::sin(lon), -std::sin(lat);
+    // NED axes at the chief.
+    const core::Geodetic chief = core::geodetic_from_ecef(b.r_chief_ecef_m);
+    const Eigen::Matrix3d C_ne = core::C_ne(chief.lat_rad, chief.lon_rad);
     sum_sq += (C_ne * err_ecef).cwiseAbs2();
     max_range_m = std::max(max_range_m, true_r_sd_ecef.norm());
     ++compared;

@@ -4,7 +4,8 @@
 #include <memory>
 #include <stdexcept>
 
-#include "coopnav/estimator/earth.hpp"
+#include "coopnav/core/earth.hpp"
+#include "coopnav/core/units.hpp"
 #include "coopnav/sim/chief_estimator.hpp"
 #include "vehicle_config.hpp"
 
@@ -167,17 +168,17 @@ void TrajectoryLog::write(const v1::NavState& m) {
   const auto& c = m.error_covariance().values();
   auto sd = [&c](int i) { return i < c.size() ? std::sqrt(std::max(0.0, c[i])) : 0.0; };
   const double lat = m.position().lat_rad();
-  const auto r = estimator::earth::radii_of_curvature(lat);
+  const auto r = core::earth::radii_of_curvature(lat);
   const double h = m.position().height_m();
   char line[512];
   std::snprintf(
       line, sizeof line, "%lld,%s,%.9f,%.9f,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%.4f\n",
       static_cast<long long>(m.header().t_gps_ns()),
-      m.mode() == v1::NAV_MODE_ALIGNING ? "aligning" : "navigating", lat / swarm::kDeg,
-      m.position().lon_rad() / swarm::kDeg, h, m.v_ned_mps().x(), m.v_ned_mps().y(), m.v_ned_mps().z(),
-      m.attitude().heading_rad() / swarm::kDeg, m.attitude().pitch_rad() / swarm::kDeg,
-      m.attitude().roll_rad() / swarm::kDeg, sd(0) * (r.meridian_m + h),
-      sd(1) * (r.transverse_m + h) * std::cos(lat), sd(2), sd(8) / swarm::kDeg);
+      m.mode() == v1::NAV_MODE_ALIGNING ? "aligning" : "navigating", lat / core::kDeg_rad,
+      m.position().lon_rad() / core::kDeg_rad, h, m.v_ned_mps().x(), m.v_ned_mps().y(), m.v_ned_mps().z(),
+      m.attitude().heading_rad() / core::kDeg_rad, m.attitude().pitch_rad() / core::kDeg_rad,
+      m.attitude().roll_rad() / core::kDeg_rad, sd(0) * (r.meridian_m + h),
+      sd(1) * (r.transverse_m + h) * std::cos(lat), sd(2), sd(8) / core::kDeg_rad);
   out_ << line;
   out_.flush();
 }

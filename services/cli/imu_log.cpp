@@ -3,10 +3,10 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
-#include <numbers>
 #include <stdexcept>
 #include <string_view>
 
+#include "coopnav/core/units.hpp"
 #include "coopnav/estimator/nav_state.hpp"
 #include "coopnav/gnss/time.hpp"
 
@@ -110,8 +110,8 @@ ImuLog read_imu_log(const std::string& path, const ImuLogOptions& options) {
 }
 
 Eigen::Matrix3d sensor_to_body_from_rpy_deg(double roll_deg, double pitch_deg, double yaw_deg) {
-  constexpr double kDeg = std::numbers::pi / 180.0;
-  return estimator::q_nb_from_euler_321(yaw_deg * kDeg, pitch_deg * kDeg, roll_deg * kDeg)
+  using core::kDeg_rad;
+  return estimator::q_nb_from_euler_321(yaw_deg * kDeg_rad, pitch_deg * kDeg_rad, roll_deg * kDeg_rad)
       .toRotationMatrix()
       .transpose();
 }

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "coopnav/core/units.hpp"
 #include "coopnav/gnss/spp.hpp"
 
 namespace coopnav::cli {
@@ -41,8 +42,8 @@ void add_spp_command(CLI::App& app, Registry& registry) {
                     run.fixes.size(), run.epochs_failed, sats / static_cast<double>(run.fixes.size()));
         std::printf("spp: mean ECEF [%.3f, %.3f, %.3f] m, 3D scatter %.2f m RMS\n", mean.x(), mean.y(),
                     mean.z(), std::sqrt(scatter2 / static_cast<double>(run.fixes.size())));
-        std::printf("spp: last fix lat %.7f deg lon %.7f deg h %.2f m\n", last.lat_rad * 180.0 / M_PI,
-                    last.lon_rad * 180.0 / M_PI, last.height_m);
+        std::printf("spp: last fix lat %.7f deg lon %.7f deg h %.2f m\n", core::rad_to_deg(last.lat_rad),
+                    core::rad_to_deg(last.lon_rad), last.height_m);
         return 0;
       } catch (const std::exception& e) {
         std::fprintf(stderr, "spp: %s\n", e.what());

@@ -114,7 +114,4 @@ bool stop_requested();
 // Sleeps for a wall-clock duration, returning early when a stop is requested.
 void nap_ms(int ms);
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
-
 }  // namespace coopnav::cli::swarm

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "coopnav/core/units.hpp"
 #include "coopnav/sim/scenario.hpp"
 #include "coopnav/sim/sensors.hpp"
 #include "coopnav/sim/yaml_reader.hpp"
@@ -10,7 +11,7 @@
 namespace coopnav::cli {
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+using core::kDeg_rad;
 
 }  // namespace
 
@@ -65,7 +66,7 @@ VehicleConfig load_vehicle_config(const std::string& path) {
       rd.vec3(child(g, "antenna_lever_arm_b_m"), "gnss.antenna_lever_arm_b_m", Eigen::Vector3d::Zero());
   const double mask_deg = rd.number(child(g, "elevation_mask_deg"), "gnss.elevation_mask_deg", 10.0);
   if (mask_deg < 0.0 || mask_deg >= 90.0) rd.fail("gnss.elevation_mask_deg", "must be in [0, 90)");
-  f.elevation_mask_rad = mask_deg * kDeg;
+  f.elevation_mask_rad = mask_deg * kDeg_rad;
   f.pseudorange_sigma_zenith_m =
       rd.positive(child(g, "pseudorange_sigma_zenith_m"), "gnss.pseudorange_sigma_zenith_m", 1.5);
   f.pseudorange_sigma_elevation_m =
@@ -101,7 +102,7 @@ VehicleConfig load_vehicle_config(const std::string& path) {
   const YAML::Node mag = root["magnetometer"];
   rd.only_keys(mag, "magnetometer", {"declination_deg", "use"});
   f.magnetic_declination_rad =
-      rd.number(child(mag, "declination_deg"), "magnetometer.declination_deg", 0.0) * kDeg;
+      rd.number(child(mag, "declination_deg"), "magnetometer.declination_deg", 0.0) * kDeg_rad;
 
   f.use_magnetometer = rd.boolean(child(mag, "use"), "magnetometer.use", true);
 
@@ -142,7 +143,8 @@ VehicleConfig load_vehicle_config(const std::string& path) {
   v.course_min_speed_mps =
       rd.positive(child(al, "course_min_speed_mps"), "alignment.course_min_speed_mps", 0.8);
   v.course_heading_sigma_rad =
-      rd.positive(child(al, "course_heading_sigma_deg"), "alignment.course_heading_sigma_deg", 15.0) * kDeg;
+      rd.positive(child(al, "course_heading_sigma_deg"), "alignment.course_heading_sigma_deg", 15.0) *
+      kDeg_rad;
   return v;
 }
 

@@ -5,9 +5,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <numbers>
 #include <stdexcept>
 
+#include "coopnav/core/units.hpp"
 #include "coopnav/services/log.hpp"
 #include "coopnav/sim/trajectory.hpp"
 #include "coopnav/vision/azel.hpp"
@@ -20,19 +20,17 @@ namespace coopnav::cli {
 namespace {
 
 constexpr int kViewPx = 320;
-// OpenCV camera axes from the paper's CRF axes: cv = (crf2, crf3, crf1).
-const Eigen::Matrix3d kCvFromCrf = (Eigen::Matrix3d() << 0, 1, 0, 0, 0, 1, 1, 0, 0).finished();
 
 }  // namespace
 
 vision_service::Config vision_config_from_scenario(const sim::Scenario& s, bool rendered) {
   vision_service::Config c;
-  const double ifov_rad = s.cooperative.camera_sigma_deg * std::numbers::pi / 180.0;
+  const double ifov_rad = core::deg_to_rad(s.cooperative.camera_sigma_deg);
   c.camera.fx_px = c.camera.fy_px = 1.0 / ifov_rad;
   c.camera.cx_px = c.camera.cy_px = 0.5 * (kViewPx - 1);
   c.camera.width_px = c.camera.height_px = kViewPx;
   c.camera.r_sc_b_m = s.cooperative.r_sc_b_m;
-  c.camera.C_bc_cv = kCvFromCrf * sim::camera_C_bc(s.cooperative);
+  c.camera.C_bc_cv = vision::C_cv_crf() * sim::camera_C_bc(s.cooperative);
   if (rendered) c.baseline_match_ns = 1'000'000;
   return c;
 }
@@ -50,7 +48,7 @@ vision_service::Config vision_config_from_vehicle(const std::string& vehicle_fil
   c.camera = vision::read_calibration(cal);  // throws CalibrationError naming the file and field
   if (const auto bad = vision::validate(c.camera)) throw std::runtime_error(cal + ": " + *bad);
   if (v.camera_mounting_given || !c.camera.extrinsics_from_file) {
-    c.camera.C_bc_cv = kCvFromCrf * v.filter.C_bc;
+    c.camera.C_bc_cv = vision::C_cv_crf() * v.filter.C_bc;
     c.camera.r_sc_b_m = v.filter.r_sc_b_m;
   }
   c.camera_id = v.camera_id;

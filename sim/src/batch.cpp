@@ -6,13 +6,12 @@
 #include <cmath>
 #include <memory>
 #include <mutex>
-#include <numbers>
 #include <random>
 #include <thread>
 
 #include "cdgnss_chain.hpp"
+#include "coopnav/core/units.hpp"
 #include "coopnav/estimator/cooperative_filter.hpp"
-#include "coopnav/estimator/earth.hpp"
 #include "coopnav/gnss/navigation_data.hpp"
 #include "coopnav/sim/camera_chain.hpp"
 #include "coopnav/sim/chief_estimator.hpp"
@@ -22,7 +21,7 @@
 namespace coopnav::sim {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using core::kDeg_rad;
 namespace ei = estimator::error_index;
 
 std::int64_t to_ns(double t_s) { return static_cast<std::int64_t>(std::llround(t_s * 1e9)); }
@@ -37,13 +36,12 @@ AttitudeErrors attitude_errors(const estimator::NavState& est, const TruthState&
                                const estimator::ErrorCovariance& P) {
   const Eigen::Vector3d e_est = estimator::euler_321_rad(est.q_nb);
   AttitudeErrors a;
-  for (int i = 0; i < 3; ++i)
-    a.err_deg[i] = std::remainder(e_est[i] - x.euler_321_rad[i], 2 * std::numbers::pi) / kDeg;
+  for (int i = 0; i < 3; ++i) a.err_deg[i] = core::wrap_pi(e_est[i] - x.euler_321_rad[i]) / kDeg_rad;
   const double psi = x.euler_321_rad.x();
   Eigen::Matrix3d J;  // rows: heading, pitch, roll; columns rho n, e, d
   J << 0, 0, 1, -std::sin(psi), std::cos(psi), 0, std::cos(psi), std::sin(psi), 0;
   const Eigen::Matrix3d S = J * P.block<3, 3>(ei::kAttitude, ei::kAttitude) * J.transpose();
-  a.sigma_deg = S.diagonal().cwiseSqrt() / kDeg;
+  a.sigma_deg = S.diagonal().cwiseSqrt() / kDeg_rad;
   return a;
 }
 
@@ -102,7 +100,7 @@ estimator::FilterConfig filter_config(const Scenario& s, bool cooperative) {
   c.gyro_bias_tau_s = s.imu.bias_correlation_time_s;
   c.C_bc = camera_C_bc(s.cooperative);
   c.r_sc_b_m = s.cooperative.r_sc_b_m;
-  c.elevation_mask_rad = s.gnss.elevation_mask_deg * kDeg;
+  c.elevation_mask_rad = s.gnss.elevation_mask_deg * kDeg_rad;
   c.use_cooperative = cooperative;
   c.inflate_correlated_cooperative_errors = s.filter.inflate_correlated_cooperative_errors;
   c.cooperative_interval_s = 1.0 / s.cooperative.rate_hz;
@@ -141,7 +139,7 @@ RunResult run_once(const Scenario& scenario, const gnss::NavigationData& nav, st
   RunResult result;
   result.seed = seed;
   Accumulator acc[2];
-  const double mag_sigma = s.magnetometer.filter_sigma_deg * kDeg;
+  const double mag_sigma = s.magnetometer.filter_sigma_deg * kDeg_rad;
   const double record_dt = 1.0 / opt.series_rate_hz;
   double next_record = record_dt;
   std::size_t i_mag = 0, i_gnss = 0, i_coop = 0;
@@ -239,7 +237,7 @@ RunResult run_once(const Scenario& scenario, const gnss::NavigationData& nav, st
       const double n = static_cast<double>(c.measured);
       result.coop.camera_pixel_rms_px = std::sqrt(c.sum_sq_pixel_err_px2 / n);
       result.coop.camera_pixel_nees = c.sum_nees_px / n;
-      result.coop.camera_los_rms_deg = std::sqrt(c.sum_sq_los_err_rad2 / (2 * n)) / kDeg;
+      result.coop.camera_los_rms_deg = std::sqrt(c.sum_sq_los_err_rad2 / (2 * n)) / kDeg_rad;
     }
   }
   return result;

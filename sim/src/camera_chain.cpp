@@ -1,10 +1,12 @@
 #include "coopnav/sim/camera_chain.hpp"
 
 #include <cmath>
-#include <numbers>
 
+#include "coopnav/core/line_of_sight.hpp"
+#include "coopnav/core/units.hpp"
 #include "coopnav/gnss/navigation_data.hpp"
 #include "coopnav/vision/azel.hpp"
+#include "coopnav/vision/pan_tilt_head.hpp"
 #include "coopnav/vision/renderer.hpp"
 #include "coopnav/vision/tracker.hpp"
 
@@ -13,27 +15,6 @@ namespace {
 
 constexpr int kViewPx = 320;
 constexpr double kSpan_m = 0.65;  // deputy rotor tip to tip
-
-// OpenCV camera axes from the paper's CRF axes: cv = (crf2, crf3, crf1).
-const Eigen::Matrix3d kCvFromCrf = (Eigen::Matrix3d() << 0, 1, 0, 0, 0, 1, 1, 0, 0).finished();
-
-// Pan-tilt head pointed along u_c (chief CRF): columns are the head's CRF axes (boresight,
-// right, down) in the chief's CRF, so v_crf_chief = R * v_crf_head.
-Eigen::Matrix3d head_rotation(const Eigen::Vector3d& u_c) {
-  const Eigen::Vector3d b = u_c.normalized();
-  Eigen::Vector3d r = Eigen::Vector3d::UnitZ().cross(b);
-  r = r.norm() < 1e-6 ? Eigen::Vector3d::UnitY() : r.normalized();
-  Eigen::Matrix3d R;
-  R.col(0) = b;
-  R.col(1) = r;
-  R.col(2) = b.cross(r);
-  return R;
-}
-
-Eigen::Vector2d azel_vec(const Eigen::Vector3d& u_crf) {
-  const vision::AzEl a = vision::azel_from_crf(u_crf);
-  return {a.az_rad, a.el_rad};
-}
 
 }  // namespace
 
@@ -50,7 +31,7 @@ struct CameraChain::Impl {
 
   static vision::CameraModel make_view(const Scenario& sc) {
     vision::CameraModel c;
-    const double ifov_rad = sc.cooperative.camera_sigma_deg * std::numbers::pi / 180.0;
+    const double ifov_rad = core::deg_to_rad(sc.cooperative.camera_sigma_deg);
     c.fx_px = c.fy_px = 1.0 / ifov_rad;
     c.cx_px = c.cy_px = 0.5 * (kViewPx - 1);
     c.width_px = c.height_px = kViewPx;
@@ -82,9 +63,9 @@ bool CameraChain::measure(CooperativeMeasurement& m, const Eigen::Quaterniond& q
   const Eigen::Vector3d& r_sc_b = im.s.cooperative.r_sc_b_m;
   // Point the head at the predicted LOS (baseline + attitude estimate).
   const Eigen::Vector3d u_c_pred = im.C_bc * (q_nb_est.conjugate() * m.r_sd_ned_m - r_sc_b);
-  const Eigen::Matrix3d R_head = head_rotation(u_c_pred);
-  im.head_azel_rad = azel_vec(u_c_pred);
-  im.view.C_bc_cv = kCvFromCrf * R_head.transpose() * im.C_bc;
+  const Eigen::Matrix3d R_head = vision::head_rotation(u_c_pred);
+  im.head_azel_rad = core::azimuth_elevation_rad(u_c_pred);
+  im.view.C_bc_cv = vision::C_cv_crf() * R_head.transpose() * im.C_bc;
 
   // The frame, rendered from truth.
   const TruthState x = truth_at(*im.s.chief().path, im.s.origin, m.t_s);
@@ -104,8 +85,8 @@ bool CameraChain::measure(CooperativeMeasurement& m, const Eigen::Quaterniond& q
   const Eigen::Vector2d e_px = last_.pixel_px - im.frame.truth.front().pixel_px;
   stats_.sum_sq_pixel_err_px2 += e_px.squaredNorm();
   stats_.sum_nees_px += e_px.dot(last_.cov_px2.ldlt().solve(e_px));
-  Eigen::Vector2d e_los = ae - azel_vec(im.C_bc * r_cd_b_true);
-  e_los.x() = std::remainder(e_los.x(), 2 * std::numbers::pi);
+  Eigen::Vector2d e_los = ae - core::azimuth_elevation_rad(im.C_bc * r_cd_b_true);
+  e_los.x() = core::wrap_pi(e_los.x());
   stats_.sum_sq_los_err_rad2 += e_los.squaredNorm();
   return true;
 }
@@ -117,8 +98,8 @@ bool CameraChain::measure_frame(CooperativeMeasurement& m, const Eigen::Quaterni
   ++stats_.frames;
   ++im.frame_index;
   im.head_azel_rad = head_azel_rad;
-  const Eigen::Matrix3d R_head = head_rotation(vision::crf_from_azel({head_azel_rad.x(), head_azel_rad.y()}));
-  im.view.C_bc_cv = kCvFromCrf * R_head.transpose() * im.C_bc;
+  const Eigen::Matrix3d R_head = vision::head_rotation(core::unit_from_azimuth_elevation(head_azel_rad));
+  im.view.C_bc_cv = vision::C_cv_crf() * R_head.transpose() * im.C_bc;
   return detect(m, q_nb_est, P_att_rad2, frame, t_frame_ns, R_head);
 }
 
@@ -159,23 +140,10 @@ bool CameraChain::detect(CooperativeMeasurement& m, const Eigen::Quaterniond& q_
   last_.cov_px2 = o.cov_px2;
   last_.score = o.score;
   last_.state = o.state;
-  // Head CRF -> chief CRF: Az/El and the Jacobian of that rotation (central differences).
-  const auto chief_azel = [&](const Eigen::Vector2d& ae) {
-    return azel_vec(R_head * vision::crf_from_azel({ae.x(), ae.y()}));
-  };
-  const Eigen::Vector2d ae_head(o.azel.az_rad, o.azel.el_rad);
-  Eigen::Matrix2d J;
-  const double h = 1e-7;
-  for (int k = 0; k < 2; ++k) {
-    const Eigen::Vector2d dk = Eigen::Vector2d::Unit(k) * h;
-    Eigen::Vector2d diff = chief_azel(ae_head + dk) - chief_azel(ae_head - dk);
-    diff.x() = std::remainder(diff.x(), 2 * std::numbers::pi);
-    J.col(k) = diff / (2 * h);
-  }
-  const Eigen::Vector2d ae = chief_azel(ae_head);
-  m.az_rad = ae.x();
-  m.el_rad = ae.y();
-  m.cov_azel_rad2 = J * o.cov_azel_rad2 * J.transpose();
+  const vision::ChiefAzEl chief = vision::azel_in_chief_crf(R_head, o.azel, o.cov_azel_rad2);
+  m.az_rad = chief.azel_rad.x();
+  m.el_rad = chief.azel_rad.y();
+  m.cov_azel_rad2 = chief.cov_rad2;
   ++stats_.measured;
   return true;
 }

@@ -1,22 +1,22 @@
 #include "coopnav/sim/initial_estimate.hpp"
 
 #include <cmath>
-#include <numbers>
 #include <random>
 
-#include "coopnav/estimator/earth.hpp"
+#include "coopnav/core/earth.hpp"
+#include "coopnav/core/units.hpp"
 #include "coopnav/estimator/error_state.hpp"
 
 namespace coopnav::sim {
 
 estimator::InitialSigmas initial_sigmas(const Scenario& s) {
-  constexpr double kDeg = std::numbers::pi / 180.0;
+  using core::kDeg_rad;
   estimator::InitialSigmas sig = estimator::InitialSigmas::from_grade(estimator::to_si(s.imu.grade));
   sig.position_ned_m = Eigen::Vector3d(3.0, 3.0, 5.0);
   sig.velocity_ned_mps = Eigen::Vector3d::Constant(0.1);
   // Levelling gives roll and pitch to a few tenths of a degree; heading comes from the
   // (biased) magnetometer.
-  sig.attitude_rad = Eigen::Vector3d(0.3 * kDeg, 0.3 * kDeg, 3.0 * kDeg);
+  sig.attitude_rad = Eigen::Vector3d(0.3 * kDeg_rad, 0.3 * kDeg_rad, 3.0 * kDeg_rad);
   sig.clock_bias_m = 30.0;
   sig.clock_drift_mps = 1.0;
   return sig;
@@ -42,7 +42,7 @@ estimator::NavState perturbed_initial_estimate(const estimator::NavState& truth_
   std::mt19937_64 rng(seed ^ 0xA5A5A5A5ULL);
   std::normal_distribution<double> n(0.0, 1.0);
   estimator::ErrorVector dx = estimator::ErrorVector::Zero();
-  const estimator::earth::Radii r = estimator::earth::radii_of_curvature(truth.lat_rad);
+  const core::earth::Radii r = core::earth::radii_of_curvature(truth.lat_rad);
   dx(ei::kPosition + 0) = sig.position_ned_m.x() * n(rng) / (r.meridian_m + truth.height_m);
   dx(ei::kPosition + 1) =
       sig.position_ned_m.y() * n(rng) / ((r.transverse_m + truth.height_m) * std::cos(truth.lat_rad));

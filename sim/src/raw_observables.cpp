@@ -3,7 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "coopnav/estimator/geodesy.hpp"
+#include "coopnav/core/frames.hpp"
 #include "coopnav/gnss/time.hpp"
 
 namespace coopnav::sim {
@@ -54,8 +54,8 @@ VehicleReceiver::~VehicleReceiver() = default;
 
 gnss::ObservationEpoch VehicleReceiver::observe(double t_s) {
   const TruthState x = truth_at(*vehicle_->path, scenario_.origin, t_s);
-  const Eigen::Vector3d r = estimator::geodesy::geodetic_to_ecef(x.lat_rad, x.lon_rad, x.height_m);
-  const Eigen::Vector3d v = estimator::geodesy::C_en(x.lat_rad, x.lon_rad) * x.v_ned_mps;
+  const Eigen::Vector3d r = core::ecef_from_geodetic(x.lat_rad, x.lon_rad, x.height_m);
+  const Eigen::Vector3d v = core::C_en(x.lat_rad, x.lon_rad) * x.v_ned_mps;
   return simulator_->observe(receiver_, t0_ns_ + static_cast<gnss::GpsTimeNs>(std::llround(t_s * 1e9)), r, v,
                              chief_ ? 2 : 1);
 }

@@ -4,16 +4,16 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <stdexcept>
 
+#include "coopnav/core/units.hpp"
 #include "coopnav/sim/formation.hpp"
 #include "coopnav/sim/yaml_reader.hpp"
 
 namespace coopnav::sim {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using core::kDeg_rad;
 
 std::shared_ptr<const Path> read_path(const YamlReader& rd, const YAML::Node& n, const std::string& field,
                                       const std::map<std::string, std::shared_ptr<const Path>>& known,
@@ -25,7 +25,7 @@ std::shared_ptr<const Path> read_path(const YamlReader& rd, const YAML::Node& n,
     LineParams p;
     p.r0_ned_m =
         rd.vec3(child(n, "start_ned_m"), field + ".start_ned_m", Eigen::Vector3d(0.0, 0.0, -altitude_m));
-    p.course_rad = rd.number(child(n, "course_deg"), field + ".course_deg", 90.0) * kDeg;
+    p.course_rad = rd.number(child(n, "course_deg"), field + ".course_deg", 90.0) * kDeg_rad;
     p.speed_mps = kind == "static" ? 0.0 : rd.number(child(n, "speed_mps"), field + ".speed_mps", 5.0);
     const double default_amplitude = kind == "zigzag" ? 20.0 : 0.0;
     const double default_period = kind == "zigzag" ? 40.0 : 60.0;
@@ -34,14 +34,15 @@ std::shared_ptr<const Path> read_path(const YamlReader& rd, const YAML::Node& n,
                                                          field + ".lateral_amplitude_m", default_amplitude);
     p.lateral_period_s =
         rd.positive(child(n, "lateral_period_s"), field + ".lateral_period_s", default_period);
-    p.heading0_rad = rd.number(child(n, "heading_deg"), field + ".heading_deg", p.course_rad / kDeg) * kDeg;
+    p.heading0_rad =
+        rd.number(child(n, "heading_deg"), field + ".heading_deg", p.course_rad / kDeg_rad) * kDeg_rad;
     p.heading_period_s = rd.number(child(n, "heading_period_s"), field + ".heading_period_s", 0.0);
     if (p.heading_period_s < 0.0) rd.fail(field + ".heading_period_s", "must be >= 0 (0 = constant heading)");
     p.pitch_amplitude_rad =
-        rd.number(child(n, "pitch_amplitude_deg"), field + ".pitch_amplitude_deg", 0.0) * kDeg;
+        rd.number(child(n, "pitch_amplitude_deg"), field + ".pitch_amplitude_deg", 0.0) * kDeg_rad;
     p.pitch_period_s = rd.positive(child(n, "pitch_period_s"), field + ".pitch_period_s", 50.0);
     p.roll_amplitude_rad =
-        rd.number(child(n, "roll_amplitude_deg"), field + ".roll_amplitude_deg", 0.0) * kDeg;
+        rd.number(child(n, "roll_amplitude_deg"), field + ".roll_amplitude_deg", 0.0) * kDeg_rad;
     p.roll_period_s = rd.positive(child(n, "roll_period_s"), field + ".roll_period_s", 35.0);
     return make_line(p);
   }
@@ -51,10 +52,10 @@ std::shared_ptr<const Path> read_path(const YamlReader& rd, const YAML::Node& n,
         rd.vec3(child(n, "centre_ned_m"), field + ".centre_ned_m", Eigen::Vector3d(0.0, 0.0, -altitude_m));
     p.radius_m = rd.positive(child(n, "radius_m"), field + ".radius_m", 50.0);
     p.period_s = rd.positive(child(n, "period_s"), field + ".period_s", 120.0);
-    p.phase0_rad = rd.number(child(n, "phase_deg"), field + ".phase_deg", 0.0) * kDeg;
+    p.phase0_rad = rd.number(child(n, "phase_deg"), field + ".phase_deg", 0.0) * kDeg_rad;
     if (child(n, "heading_deg")) {
       p.fixed_heading = true;
-      p.heading_rad = rd.number(child(n, "heading_deg"), field + ".heading_deg", 0.0) * kDeg;
+      p.heading_rad = rd.number(child(n, "heading_deg"), field + ".heading_deg", 0.0) * kDeg_rad;
     }
     return make_circle(p);
   }
@@ -68,9 +69,9 @@ std::shared_ptr<const Path> read_path(const YamlReader& rd, const YAML::Node& n,
     } else {
       FormationGeometry g;
       g.range_m = rd.positive(child(n, "range_m"), field + ".range_m", 100.0);
-      g.elevation_rad = rd.number(child(n, "elevation_deg"), field + ".elevation_deg", 0.0) * kDeg;
-      g.centre_angle_rad = rd.number(child(n, "centre_deg"), field + ".centre_deg", 0.0) * kDeg;
-      g.separation_rad = rd.number(child(n, "separation_deg"), field + ".separation_deg", 0.0) * kDeg;
+      g.elevation_rad = rd.number(child(n, "elevation_deg"), field + ".elevation_deg", 0.0) * kDeg_rad;
+      g.centre_angle_rad = rd.number(child(n, "centre_deg"), field + ".centre_deg", 0.0) * kDeg_rad;
+      g.separation_rad = rd.number(child(n, "separation_deg"), field + ".separation_deg", 0.0) * kDeg_rad;
       const int slots = static_cast<int>(rd.number(child(n, "slots"), field + ".slots", 1.0));
       const int slot = static_cast<int>(rd.number(child(n, "slot"), field + ".slot", 0.0));
       if (slots < 1 || slots > 2) rd.fail(field + ".slots", "must be 1 or 2");
@@ -83,7 +84,7 @@ std::shared_ptr<const Path> read_path(const YamlReader& rd, const YAML::Node& n,
   if (kind == "fixed") {
     LineParams p;
     p.r0_ned_m = rd.vec3(child(n, "position_ned_m"), field + ".position_ned_m", Eigen::Vector3d::Zero());
-    p.heading0_rad = rd.number(child(n, "heading_deg"), field + ".heading_deg", 0.0) * kDeg;
+    p.heading0_rad = rd.number(child(n, "heading_deg"), field + ".heading_deg", 0.0) * kDeg_rad;
     return make_line(p);
   }
   rd.fail(field + ".kind",
@@ -120,10 +121,10 @@ Scenario load_scenario(const std::string& path) {
     for (const auto& item : a) s.assumptions.push_back(item.as<std::string>());
   }
   const auto origin = child(root, "origin");
-  s.origin.lat_rad = rd.number(child(origin, "lat_deg"), "origin.lat_deg", 40.85) * kDeg;
-  s.origin.lon_rad = rd.number(child(origin, "lon_deg"), "origin.lon_deg", 14.25) * kDeg;
+  s.origin.lat_rad = rd.number(child(origin, "lat_deg"), "origin.lat_deg", 40.85) * kDeg_rad;
+  s.origin.lon_rad = rd.number(child(origin, "lon_deg"), "origin.lon_deg", 14.25) * kDeg_rad;
   s.origin.height_m = rd.number(child(origin, "height_m"), "origin.height_m", 0.0);
-  if (std::abs(s.origin.lat_rad) > 85.0 * kDeg) rd.fail("origin.lat_deg", "must be within +-85 deg");
+  if (std::abs(s.origin.lat_rad) > 85.0 * kDeg_rad) rd.fail("origin.lat_deg", "must be within +-85 deg");
   const auto start = child(root, "start");
   s.gps_week = static_cast<int>(rd.number(child(start, "gps_week"), "start.gps_week", s.gps_week));
   s.start_tow_s = rd.number(child(start, "tow_s"), "start.tow_s", s.start_tow_s);

@@ -2,20 +2,22 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <random>
 #include <stdexcept>
 
-#include "coopnav/estimator/geodesy.hpp"
+#include "coopnav/core/earth.hpp"
+#include "coopnav/core/frames.hpp"
+#include "coopnav/core/line_of_sight.hpp"
+#include "coopnav/core/rotation.hpp"
+#include "coopnav/core/units.hpp"
 #include "coopnav/estimator/imu_grade.hpp"
 #include "coopnav/gnss/navigation_data.hpp"
 
 namespace coopnav::sim {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr double kLight_mps = 299792458.0;
-constexpr double kOmegaEarth_radps = 7.2921151467e-5;  // as in the GPS ICD
+using core::kDeg_rad;
+using core::earth::kSpeedOfLight_mps;
 
 using Rng = std::mt19937_64;
 
@@ -41,36 +43,22 @@ struct GaussMarkov3 {
 };
 
 Eigen::Vector3d ecef_of(const TruthState& x) {
-  return estimator::geodesy::geodetic_to_ecef(x.lat_rad, x.lon_rad, x.height_m);
+  return core::ecef_from_geodetic(x.lat_rad, x.lon_rad, x.height_m);
 }
-
-Eigen::Matrix3d C_ecef_to_ned(double lat, double lon) {
-  return estimator::geodesy::C_en(lat, lon).transpose();
-}
-
-double wrap_pi(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
 
 }  // namespace
 
 Eigen::Matrix3d camera_C_bc(const CooperativeSetup& c) {
-  const Eigen::Vector3d e = c.camera_euler_321_deg * kDeg;
-  // The camera frame is reached from body by the 3-2-1 rotation e: C_b^c = (C_c^b)^T.
-  const Eigen::Matrix3d C_cb = (Eigen::AngleAxisd(e.x(), Eigen::Vector3d::UnitZ()) *
-                                Eigen::AngleAxisd(e.y(), Eigen::Vector3d::UnitY()) *
-                                Eigen::AngleAxisd(e.z(), Eigen::Vector3d::UnitX()))
-                                   .toRotationMatrix();
-  return C_cb.transpose();
+  const Eigen::Vector3d e = c.camera_euler_321_deg * kDeg_rad;
+  // The camera frame is reached from body by the 3-2-1 rotation e, so q(e) takes camera vectors to
+  // body (C_c^b in the paper's notation) and its transpose is the C_b^c returned here.
+  return core::quaternion_from_euler_321(e.x(), e.y(), e.z()).toRotationMatrix().transpose();
 }
 
 Eigen::Matrix3d misaligned_C_bc(const Eigen::Matrix3d& C_bc, const Eigen::Vector3d& e_c_rad) {
   const double angle = e_c_rad.norm();
   if (angle == 0.0) return C_bc;
   return Eigen::AngleAxisd(angle, e_c_rad / angle).toRotationMatrix().transpose() * C_bc;
-}
-
-Eigen::Vector2d azel_from_crf(const Eigen::Vector3d& u_c) {
-  const Eigen::Vector3d u = u_c.normalized();
-  return {std::atan2(u.y(), u.x()), -std::asin(std::clamp(u.z(), -1.0, 1.0))};
 }
 
 SensorStreams simulate_chief_sensors(const Scenario& s, const gnss::NavigationData& nav, std::uint64_t seed) {
@@ -107,8 +95,8 @@ SensorStreams simulate_chief_sensors(const Scenario& s, const gnss::NavigationDa
   const double mag_dt = 1.0 / s.magnetometer.rate_hz;
   for (double t = mag_dt; t <= s.duration_s + 1e-9; t += mag_dt) {
     const TruthState x = truth_at(*chief.path, s.origin, t);
-    out.heading.push_back({t, wrap_pi(x.euler_321_rad.x() + s.magnetometer.heading_bias_deg * kDeg +
-                                      s.magnetometer.sigma_deg * kDeg * unit(rng))});
+    out.heading.push_back({t, core::wrap_pi(x.euler_321_rad.x() + s.magnetometer.heading_bias_deg * kDeg_rad +
+                                            s.magnetometer.sigma_deg * kDeg_rad * unit(rng))});
   }
 
   // --- GNSS pseudoranges ---------------------------------------------------
@@ -120,7 +108,7 @@ SensorStreams simulate_chief_sensors(const Scenario& s, const gnss::NavigationDa
   for (double t = gnss_dt; t <= s.duration_s + 1e-9; t += gnss_dt) {
     const TruthState x = truth_at(*chief.path, s.origin, t);
     const Eigen::Vector3d r_rx = ecef_of(x);
-    const Eigen::Matrix3d C_en = C_ecef_to_ned(x.lat_rad, x.lon_rad);
+    const Eigen::Matrix3d C_ne = core::C_ne(x.lat_rad, x.lon_rad);
     const double clock_m = clock_bias0_m + s.gnss.receiver_clock_drift_mps * t;
     const gnss::GpsTimeNs t_rx_ns = t0_ns + static_cast<gnss::GpsTimeNs>(std::llround(t * 1e9));
     PseudorangeEpoch epoch;
@@ -136,21 +124,21 @@ SensorStreams simulate_chief_sensors(const Scenario& s, const gnss::NavigationDa
       Eigen::Vector3d r_sat_tx = sat->r_ecef_m, r_sat_rot = sat->r_ecef_m;
       for (int it = 0; it < 3; ++it) {
         r_sat_tx = sat->r_ecef_m + sat->v_ecef_mps * (kNominalTau_s - tau_s);
-        const double a = kOmegaEarth_radps * tau_s;  // Earth rotation during flight (Sagnac)
+        const double a = core::earth::kRotationRate_radps * tau_s;  // Earth rotation during flight (Sagnac)
         r_sat_rot = Eigen::AngleAxisd(-a, Eigen::Vector3d::UnitZ()) * r_sat_tx;
-        tau_s = (r_sat_rot - r_rx).norm() / kLight_mps;
+        tau_s = (r_sat_rot - r_rx).norm() / kSpeedOfLight_mps;
       }
       const double sat_clock_s = sat->clock_bias_s + sat->clock_drift_sps * (kNominalTau_s - tau_s);
-      const Eigen::Vector3d los_ned = C_en * (r_sat_rot - r_rx).normalized();
+      const Eigen::Vector3d los_ned = C_ne * (r_sat_rot - r_rx).normalized();
       const double elevation = -std::asin(los_ned.z());
-      if (elevation < s.gnss.elevation_mask_deg * kDeg) continue;
+      if (elevation < s.gnss.elevation_mask_deg * kDeg_rad) continue;
       Pseudorange p;
       p.prn = prn;
       p.r_sat_ecef_m = r_sat_tx;
-      p.sat_clock_bias_m = sat_clock_s * kLight_mps;
+      p.sat_clock_bias_m = sat_clock_s * kSpeedOfLight_mps;
       p.elevation_rad = elevation;
       p.pseudorange_m =
-          tau_s * kLight_mps + clock_m - p.sat_clock_bias_m + s.gnss.pseudorange_sigma_m * unit(rng);
+          tau_s * kSpeedOfLight_mps + clock_m - p.sat_clock_bias_m + s.gnss.pseudorange_sigma_m * unit(rng);
       epoch.satellites.push_back(p);
     }
     out.gnss.push_back(std::move(epoch));
@@ -161,12 +149,12 @@ SensorStreams simulate_chief_sensors(const Scenario& s, const gnss::NavigationDa
   {
     Rng cal_rng(seed * 0xD1B54A32D192ED03ULL + 777);
     std::normal_distribution<double> cal_unit(0.0, 1.0);
-    const double sigma = s.cooperative.camera_misalignment_sigma_deg * kDeg;
+    const double sigma = s.cooperative.camera_misalignment_sigma_deg * kDeg_rad;
     for (int i = 0; i < 3; ++i) out.true_camera_misalignment_c_rad[i] = sigma * cal_unit(cal_rng);
   }
   out.true_C_bc = misaligned_C_bc(camera_C_bc(s.cooperative), out.true_camera_misalignment_c_rad);
   const Eigen::Matrix3d& C_bc = out.true_C_bc;
-  const double cam_sigma = s.cooperative.camera_sigma_deg * kDeg;
+  const double cam_sigma = s.cooperative.camera_sigma_deg * kDeg_rad;
   const double coop_dt = 1.0 / s.cooperative.rate_hz;
   // The engine reports the total error variance of each baseline; the filter treats it as white.
   const Eigen::Vector3d reported_var =
@@ -185,7 +173,7 @@ SensorStreams simulate_chief_sensors(const Scenario& s, const gnss::NavigationDa
   Eigen::Vector3d chief_correlated = draw(sc_chief);
   std::vector<Eigen::Vector3d> correlated(deputies.size());
   for (auto& c : correlated) c = draw(sc_deputy);
-  const double cam_corr_sigma = s.cooperative.camera_correlated_sigma_deg * kDeg;
+  const double cam_corr_sigma = s.cooperative.camera_correlated_sigma_deg * kDeg_rad;
   const double cam_phi = std::exp(-coop_dt / s.cooperative.camera_correlation_time_s);
   std::vector<Eigen::Vector2d> camera_correlated(deputies.size());
   for (auto& c : camera_correlated)
@@ -194,8 +182,8 @@ SensorStreams simulate_chief_sensors(const Scenario& s, const gnss::NavigationDa
   for (double t = coop_dt; t <= s.duration_s + 1e-9; t += coop_dt) {
     const TruthState xs = truth_at(*chief.path, s.origin, t);
     const Eigen::Vector3d r_s = ecef_of(xs);
-    const Eigen::Matrix3d C_en = C_ecef_to_ned(xs.lat_rad, xs.lon_rad);
-    const Eigen::Matrix3d C_n2b = xs.q_nb.toRotationMatrix().transpose();
+    const Eigen::Matrix3d C_ne = core::C_ne(xs.lat_rad, xs.lon_rad);
+    const Eigen::Matrix3d C_bn = xs.q_nb.toRotationMatrix().transpose();  // NED -> body
     chief_correlated = phi * chief_correlated + drive * draw(sc_chief);
     const Eigen::Vector3d chief_error = chief_correlated + draw(sd_chief);
     for (std::size_t j = 0; j < deputies.size(); ++j) {
@@ -207,11 +195,11 @@ SensorStreams simulate_chief_sensors(const Scenario& s, const gnss::NavigationDa
       m.t_s = t;
       m.delivered_t_s = t + s.cooperative.latency_s;
       m.deputy_id = d->id;
-      m.true_r_sd_ned_m = C_en * (ecef_of(xd) - r_s);  // baseline in NED at the chief
+      m.true_r_sd_ned_m = C_ne * (ecef_of(xd) - r_s);  // baseline in NED at the chief
       // Camera: the exact LOS from the camera centre to the deputy (eq. 4) in the true (misaligned)
       // camera frame, plus IFOV noise.
-      const Eigen::Vector3d u_c = C_bc * (C_n2b * m.true_r_sd_ned_m - s.cooperative.r_sc_b_m);
-      const Eigen::Vector2d azel = azel_from_crf(u_c);
+      const Eigen::Vector3d u_c = C_bc * (C_bn * m.true_r_sd_ned_m - s.cooperative.r_sc_b_m);
+      const Eigen::Vector2d azel = core::azimuth_elevation_rad(u_c);  // eq. (9)
       Eigen::Vector2d& cam_corr = camera_correlated[j];
       const double cam_drive = std::sqrt(1.0 - cam_phi * cam_phi) * cam_corr_sigma;
       cam_corr = cam_phi * cam_corr + Eigen::Vector2d(cam_drive * unit(rng), cam_drive * unit(rng));

@@ -3,19 +3,14 @@
 #include <cmath>
 #include <numbers>
 
+#include "coopnav/core/earth.hpp"
+#include "coopnav/core/rotation.hpp"
 #include "coopnav/estimator/earth.hpp"
 
 namespace coopnav::sim {
 namespace {
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
-
-Eigen::Quaterniond q_nb_from_euler(const Eigen::Vector3d& e) {
-  // C_b^n = Rz(psi) Ry(theta) Rx(phi) for the 3-2-1 sequence NED -> body.
-  return Eigen::AngleAxisd(e.x(), Eigen::Vector3d::UnitZ()) *
-         Eigen::AngleAxisd(e.y(), Eigen::Vector3d::UnitY()) *
-         Eigen::AngleAxisd(e.z(), Eigen::Vector3d::UnitX());
-}
 
 // Body rate relative to NED from 3-2-1 Euler angle rates.
 Eigen::Vector3d omega_nb_b(const Eigen::Vector3d& e, const Eigen::Vector3d& rate) {
@@ -33,14 +28,14 @@ struct Geodetic {
 
 // Geodetic position and exact NED velocity of a local offset and its rate.
 Geodetic to_geodetic(const GeodeticOrigin& o, const Eigen::Vector3d& r, const Eigen::Vector3d& v) {
-  const estimator::earth::Radii r0 = estimator::earth::radii_of_curvature(o.lat_rad);
+  const core::earth::Radii r0 = core::earth::radii_of_curvature(o.lat_rad);
   const double north_scale = r0.meridian_m + o.height_m;
   const double east_scale = (r0.transverse_m + o.height_m) * std::cos(o.lat_rad);
   Geodetic g;
   g.lat = o.lat_rad + r.x() / north_scale;
   g.lon = o.lon_rad + r.y() / east_scale;
   g.h = o.height_m - r.z();
-  const estimator::earth::Radii rr = estimator::earth::radii_of_curvature(g.lat);
+  const core::earth::Radii rr = core::earth::radii_of_curvature(g.lat);
   // v_n = (R_M + h) dlat/dt, v_e = (R_N + h) cos(lat) dlon/dt, v_d = -dh/dt
   g.v_ned = Eigen::Vector3d((rr.meridian_m + g.h) * v.x() / north_scale,
                             (rr.transverse_m + g.h) * std::cos(g.lat) * v.y() / east_scale, v.z());
@@ -136,12 +131,12 @@ TruthState truth_at(const Path& path, const GeodeticOrigin& origin, double t_s) 
   x.v_ned_mps = g.v_ned;
   x.a_ned_mps2 = (v_after - v_before) / (2.0 * kStep_s);
   x.euler_321_rad = s.euler_321_rad;
-  x.q_nb = q_nb_from_euler(s.euler_321_rad);
+  x.q_nb = core::quaternion_from_euler_321(s.euler_321_rad.x(), s.euler_321_rad.y(), s.euler_321_rad.z());
   x.omega_nb_b_radps = omega_nb_b(s.euler_321_rad, s.euler_rate_321_radps);
 
   // Farrell: dv/dt = C_b^n f - (2 w_ie + w_en) x v + g  =>  f = C_n^b (dv/dt + (2 w_ie + w_en) x v - g)
-  const estimator::earth::Radii r = estimator::earth::radii_of_curvature(g.lat);
-  const Eigen::Vector3d w_ie = estimator::earth::earth_rate_ned_radps(g.lat);
+  const core::earth::Radii r = core::earth::radii_of_curvature(g.lat);
+  const Eigen::Vector3d w_ie = core::earth::earth_rate_ned_radps(g.lat);
   const Eigen::Vector3d w_en(g.v_ned.y() / (r.transverse_m + g.h), -g.v_ned.x() / (r.meridian_m + g.h),
                              -g.v_ned.y() * std::tan(g.lat) / (r.transverse_m + g.h));
   const Eigen::Matrix3d C_n2b = x.q_nb.toRotationMatrix().transpose();  // C_n^b

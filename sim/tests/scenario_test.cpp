@@ -4,12 +4,13 @@
 
 #include <filesystem>
 #include <fstream>
-#include <numbers>
+
+#include "coopnav/core/units.hpp"
 
 namespace coopnav::sim {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using core::kDeg_rad;
 
 std::string write_temp(const std::string& name, const std::string& text) {
   const auto path = std::filesystem::temp_directory_path() / ("coopnav_scenario_" + name + ".yaml");
@@ -45,7 +46,7 @@ TEST(Scenario, LoadsVehiclesAndDefaults) {
   const Eigen::Vector3d r1 = s.deputies()[0]->path->at(10.0).r_ned_m - s.chief().path->at(10.0).r_ned_m;
   const Eigen::Vector3d r2 = s.deputies()[1]->path->at(10.0).r_ned_m - s.chief().path->at(10.0).r_ned_m;
   EXPECT_NEAR(r1.norm(), 100.0, 1e-9);
-  EXPECT_NEAR(std::acos(r1.normalized().dot(r2.normalized())), 70.0 * kDeg, 1e-9);
+  EXPECT_NEAR(std::acos(r1.normalized().dot(r2.normalized())), 70.0 * kDeg_rad, 1e-9);
 }
 
 TEST(Scenario, ErrorsNameTheField) {

@@ -6,10 +6,10 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <numbers>
 #include <string>
 #include <vector>
 
+#include "coopnav/core/units.hpp"
 #include "coopnav/gnss/navigation_data.hpp"
 #include "coopnav/sim/scenario.hpp"
 #include "coopnav/testing/data.hpp"
@@ -17,7 +17,7 @@
 namespace coopnav::sim {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using core::kDeg_rad;
 
 Scenario short_scenario(const std::string& extra_cooperative = "") {
   const auto path = std::filesystem::temp_directory_path() / "coopnav_sensors_test.yaml";
@@ -54,7 +54,7 @@ TEST(Sensors, StreamsHaveTheScenarioRatesAndAreDeterministic) {
   for (const auto& epoch : a.gnss) {
     EXPECT_GE(epoch.satellites.size(), 6u);  // a full 2010 GPS constellation above 10 deg
     for (const auto& p : epoch.satellites) {
-      EXPECT_GE(p.elevation_rad, 10.0 * kDeg);
+      EXPECT_GE(p.elevation_rad, 10.0 * kDeg_rad);
       EXPECT_GT(p.pseudorange_m, 1.9e7);
     }
   }
@@ -68,18 +68,12 @@ TEST(Sensors, DeputyStraightAheadIsOnTheBoresight) {
   double sum_az = 0.0, sum_el = 0.0;
   for (const auto& m : a.cooperative) {
     EXPECT_NEAR(m.true_r_sd_ned_m.y(), 100.0, 0.01);
-    EXPECT_NEAR(m.az_rad, 0.0, 5 * 0.03 * kDeg);
+    EXPECT_NEAR(m.az_rad, 0.0, 5 * 0.03 * kDeg_rad);
     sum_az += m.az_rad;
     sum_el += m.el_rad;
   }
-  EXPECT_NEAR(sum_az / a.cooperative.size(), 0.0, 0.03 * kDeg);
-  EXPECT_NEAR(sum_el / a.cooperative.size(), 0.0, 0.03 * kDeg);
-}
-
-TEST(Sensors, CameraAzElFollowEquation9) {
-  EXPECT_NEAR(azel_from_crf({1, 1, 0}).x(), 45 * kDeg, 1e-12);   // right is positive azimuth
-  EXPECT_NEAR(azel_from_crf({1, 0, -1}).y(), 45 * kDeg, 1e-12);  // up (negative axis 3) is positive elevation
-  EXPECT_NEAR(azel_from_crf({-1, 1e-9, 0}).x(), 180 * kDeg, 1e-6);  // behind: atan2 keeps the quadrant
+  EXPECT_NEAR(sum_az / a.cooperative.size(), 0.0, 0.03 * kDeg_rad);
+  EXPECT_NEAR(sum_el / a.cooperative.size(), 0.0, 0.03 * kDeg_rad);
 }
 
 // Moving-base CDGNSS: with the whole error on the chief antenna both baselines of an epoch carry
@@ -122,7 +116,7 @@ TEST(Sensors, CameraMisalignmentRotatesTheLosByTheDrawnAngles) {
   const Eigen::Vector3d e = b.true_camera_misalignment_c_rad;
   for (int i = 0; i < 3; ++i) {
     EXPECT_GT(std::abs(e[i]), 1e-7) << i;
-    EXPECT_LT(std::abs(e[i]), 5 * 0.05 * kDeg) << i;
+    EXPECT_LT(std::abs(e[i]), 5 * 0.05 * kDeg_rad) << i;
   }
   EXPECT_EQ(b.true_camera_misalignment_c_rad,
             simulate_chief_sensors(misaligned, nav, 5).true_camera_misalignment_c_rad);

@@ -5,26 +5,6 @@
 
 namespace coopnav::vision {
 
-AzEl azel_from_crf(const Eigen::Vector3d& u) {
-  const double horizontal = std::hypot(u.x(), u.y());
-  return {std::atan2(u.y(), u.x()), -std::atan2(u.z(), horizontal)};  // atan2 form of -asin(u3/|u|)
-}
-
-Eigen::Matrix<double, 2, 3> azel_jacobian_wrt_crf(const Eigen::Vector3d& u) {
-  const double h2 = u.x() * u.x() + u.y() * u.y();
-  const double h = std::sqrt(h2);
-  const double n2 = h2 + u.z() * u.z();
-  Eigen::Matrix<double, 2, 3> J;
-  J << -u.y() / h2, u.x() / h2, 0.0,  //
-      u.z() * u.x() / (h * n2), u.z() * u.y() / (h * n2), -h / n2;
-  return J;
-}
-
-Eigen::Vector3d crf_from_azel(const AzEl& a) {
-  return {std::cos(a.el_rad) * std::cos(a.az_rad), std::cos(a.el_rad) * std::sin(a.az_rad),
-          -std::sin(a.el_rad)};
-}
-
 std::optional<Eigen::Matrix2d> azel_jacobian_wrt_pixel(const CameraModel& cam, const Eigen::Vector2d& pixel) {
   const auto los = los_from_pixel(cam, pixel);
   if (!los) return std::nullopt;
@@ -36,10 +16,9 @@ std::optional<Eigen::Matrix2d> azel_jacobian_wrt_pixel(const CameraModel& cam, c
   Eigen::Matrix<double, 3, 2> ducv_dxn = Eigen::Matrix<double, 3, 2>::Zero();
   ducv_dxn(0, 0) = 1.0;
   ducv_dxn(1, 1) = 1.0;
-  Eigen::Matrix3d crf_from_cv_axes;
-  crf_from_cv_axes << 0, 0, 1, 1, 0, 0, 0, 1, 0;
   const Eigen::Vector3d u_crf = crf_from_cv(Eigen::Vector3d(xn.x(), xn.y(), 1.0));
-  const Eigen::Matrix2d J = azel_jacobian_wrt_crf(u_crf) * crf_from_cv_axes * ducv_dxn * dpix_dxn.inverse();
+  const Eigen::Matrix2d J =
+      azel_jacobian_wrt_crf(u_crf) * C_cv_crf().transpose() * ducv_dxn * dpix_dxn.inverse();
   if (!J.allFinite()) return std::nullopt;
   return J;
 }

@@ -3,18 +3,15 @@
 #include <algorithm>
 #include <cmath>
 
+#include "coopnav/core/rotation.hpp"
+
 namespace coopnav::vision {
 namespace {
 
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return S;
-}
-
 std::optional<Eigen::Vector2d> project(const CameraModel& cam, const Eigen::Matrix3d& C_bn,
                                        const Eigen::Vector3d& r_sd_ned, const Eigen::Vector3d& rho) {
-  const Eigen::Vector3d r_cd_b = C_bn * (Eigen::Matrix3d::Identity() - skew(rho)) * r_sd_ned - cam.r_sc_b_m;
+  const Eigen::Vector3d r_cd_b =
+      C_bn * (Eigen::Matrix3d::Identity() - core::skew(rho)) * r_sd_ned - cam.r_sc_b_m;
   return pixel_from_los(cam, cam.C_bc_cv * r_cd_b);
 }
 

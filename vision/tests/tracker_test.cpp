@@ -3,9 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <numbers>
 #include <random>
 
+#include "coopnav/core/units.hpp"
 #include "coopnav/vision/association.hpp"
 #include "coopnav/vision/renderer.hpp"
 #include "coopnav/vision/search_window.hpp"
@@ -139,8 +139,8 @@ TEST(Tracker, ConfidentlyWrongAttitudeIsReacquiredOnceLost) {
   const FrameRenderer renderer(cam, RendererParams{});
   const Eigen::Vector3d r = deputy_at(cam, {320.0, 240.0}, 10.0);
   DeputyPrediction p = predict(cam, 3, r);
-  p.q_nb = Eigen::Quaterniond(Eigen::AngleAxisd(2.0 * std::numbers::pi / 180.0, Eigen::Vector3d::UnitZ()));
-  p.P_att_rad2 = Eigen::Matrix3d::Identity() * std::pow(0.1 * std::numbers::pi / 180.0, 2);
+  p.q_nb = Eigen::Quaterniond(Eigen::AngleAxisd(core::deg_to_rad(2.0), Eigen::Vector3d::UnitZ()));
+  p.P_att_rad2 = Eigen::Matrix3d::Identity() * std::pow(core::deg_to_rad(0.1), 2);
   for (const double lost_sigma_rad : {0.0, TrackerParams{}.lost_attitude_sigma_rad}) {
     TrackerParams params;
     params.lost_attitude_sigma_rad = lost_sigma_rad;

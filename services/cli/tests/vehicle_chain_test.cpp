@@ -22,6 +22,7 @@
 #include <thread>
 #include <vector>
 
+#include "coopnav/core/units.hpp"
 #include "coopnav/gnss/time.hpp"
 #include "coopnav/testing/data.hpp"
 #include "coopnav/testing/processes.hpp"
@@ -31,11 +32,11 @@ namespace {
 using namespace std::chrono_literals;
 using coopnav::testing::ProcessGroup;
 namespace gnss = coopnav::gnss;
+namespace core = coopnav::core;
 
 const std::string kCoopnav = COOPNAV_EXE;
 const std::string kSource = COOPNAV_SOURCE_DIR;
 constexpr int kWeek = 2381;
-constexpr double kPi = 3.14159265358979323846;
 
 class RealVehicle : public ::testing::Test {
  protected:
@@ -211,9 +212,9 @@ TEST_F(RealVehicle, WalkRecordingThroughTheBusAgainstRtk) {
     const Position ref{before->second.lat_deg + w * (after->second.lat_deg - before->second.lat_deg),
                        before->second.lon_deg + w * (after->second.lon_deg - before->second.lon_deg),
                        before->second.h_m + w * (after->second.h_m - before->second.h_m)};
-    const double lat = r.p.lat_deg * kPi / 180.0;
-    const double dn = (ref.lat_deg - r.p.lat_deg) * kPi / 180.0 * 6.37e6;
-    const double de = (ref.lon_deg - r.p.lon_deg) * kPi / 180.0 * 6.37e6 * std::cos(lat);
+    const double lat = core::deg_to_rad(r.p.lat_deg);
+    const double dn = core::deg_to_rad(ref.lat_deg - r.p.lat_deg) * 6.37e6;
+    const double de = core::deg_to_rad(ref.lon_deg - r.p.lon_deg) * 6.37e6 * std::cos(lat);
     const double dd = r.p.h_m - ref.h_m;
     sum_h2 += dn * dn + de * de;
     sum_v2 += dd * dd;

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "coopnav/core/units.hpp"
 #include "coopnav/testing/data.hpp"
 
 namespace coopnav::cli {
@@ -44,13 +45,13 @@ TEST(VehicleConfig, TheShippedWalkVehicleReadsIntoTheFilter) {
   EXPECT_DOUBLE_EQ(v.filter.accel_bias_tau_s, 300.0);
   EXPECT_TRUE(v.filter.bias_estimates_decay);
   EXPECT_DOUBLE_EQ(v.filter.r_antenna_b_m.y(), -0.05);
-  EXPECT_NEAR(v.filter.elevation_mask_rad, 10.0 * M_PI / 180.0, 1e-12);
+  EXPECT_NEAR(v.filter.elevation_mask_rad, core::deg_to_rad(10.0), 1e-12);
   EXPECT_TRUE(v.filter.apply_troposphere_model);
   EXPECT_FALSE(v.filter.use_magnetometer);
   EXPECT_TRUE(v.code.gps);
   EXPECT_FALSE(v.code.galileo);
   EXPECT_EQ(v.heading, HeadingSource::course);
-  EXPECT_NEAR(v.course_heading_sigma_rad, 15.0 * M_PI / 180.0, 1e-12);
+  EXPECT_NEAR(v.course_heading_sigma_rad, core::deg_to_rad(15.0), 1e-12);
   // History for the services' pairing waits: 3.5 s of IMU samples.
   EXPECT_GE(v.filter.history_capacity, static_cast<int>(3.5 * 152));
 }

@@ -10,19 +10,19 @@
 #include <set>
 #include <stdexcept>
 
+#include "coopnav/core/earth.hpp"
+#include "coopnav/core/frames.hpp"
+#include "coopnav/core/units.hpp"
 #include "coopnav/estimator/alignment.hpp"
-#include "coopnav/estimator/earth.hpp"
 #include "coopnav/estimator/error_state.hpp"
-#include "coopnav/estimator/geodesy.hpp"
 #include "sensor_alignment.hpp"
 
 namespace coopnav::estimator_service {
 namespace {
 
 namespace ei = estimator::error_index;
-constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr double kLight_mps = 299792458.0;
-constexpr double kOmegaEarth_radps = 7.2921151467e-5;  // WGS84
+using core::kDeg_rad;
+using core::earth::kSpeedOfLight_mps;
 
 // A baseline and a LOS of one deputy epoch meet on the epoch's millisecond: the engine stamps a
 // baseline at the deputy's measurement time (its time tag minus the receiver clock bias it
@@ -40,7 +40,7 @@ std::string printf_string(const char* format, auto... args) {
 // The filter's present 1-sigma uncertainty as InitialSigmas (position in metres).
 estimator::InitialSigmas sigmas_of(const estimator::NavState& x, const estimator::ErrorCovariance& P) {
   auto sd = [&P](int i) { return std::sqrt(std::max(0.0, P(i, i))); };
-  const auto r = estimator::earth::radii_of_curvature(x.lat_rad);
+  const auto r = core::earth::radii_of_curvature(x.lat_rad);
   estimator::InitialSigmas s;
   s.position_ned_m = Eigen::Vector3d(
       sd(ei::kPosition) * (r.meridian_m + x.height_m),
@@ -58,7 +58,7 @@ estimator::InitialSigmas sigmas_of(const estimator::NavState& x, const estimator
 
 // The initial sigmas as error variances in the error-state order (position in radians, metres).
 Eigen::VectorXd variances_of(const estimator::NavState& x, const estimator::InitialSigmas& sig) {
-  const auto r = estimator::earth::radii_of_curvature(x.lat_rad);
+  const auto r = core::earth::radii_of_curvature(x.lat_rad);
   Eigen::VectorXd v(estimator::kErrorStateDim);
   v << sig.position_ned_m.x() / (r.meridian_m + x.height_m),
       sig.position_ned_m.y() / ((r.transverse_m + x.height_m) * std::cos(x.lat_rad)), sig.position_ned_m.z(),
@@ -216,13 +216,14 @@ struct EstimatorCore::Impl {
       for (int it = 0; it < 3; ++it) {
         r_tx = sat->r_ecef_m + sat->v_ecef_mps * (kNominalTau_s - tau_s);
         const Eigen::Vector3d r_rot =
-            Eigen::AngleAxisd(-kOmegaEarth_radps * tau_s, Eigen::Vector3d::UnitZ()) * r_tx;
-        tau_s = (r_rot - r_rx).norm() / kLight_mps;
+            Eigen::AngleAxisd(-core::earth::kRotationRate_radps * tau_s, Eigen::Vector3d::UnitZ()) * r_tx;
+        tau_s = (r_rot - r_rx).norm() / kSpeedOfLight_mps;
       }
       estimator::PseudorangeObs o;
       o.sat_id = s.prn;
       o.r_sat_ecef_m = r_tx;
-      o.sat_clock_bias_m = (sat->clock_bias_s + sat->clock_drift_sps * (kNominalTau_s - tau_s)) * kLight_mps;
+      o.sat_clock_bias_m =
+          (sat->clock_bias_s + sat->clock_drift_sps * (kNominalTau_s - tau_s)) * kSpeedOfLight_mps;
       o.pseudorange_m = s.pseudorange_m;
       o.sigma_m = s.sigma_m;
       out.push_back(o);
@@ -446,7 +447,7 @@ void EstimatorCore::Impl::propagate_and_update(const std::vector<estimator::ImuS
     last_imu_ns = t_ns;
 
     const estimator::NavState& st = filter.state();
-    const Eigen::Vector3d r_rx = estimator::geodesy::geodetic_to_ecef(st.lat_rad, st.lon_rad, st.height_m);
+    const Eigen::Vector3d r_rx = core::ecef_from_geodetic(st.lat_rad, st.lon_rad, st.height_m);
     while (!simulated.empty() && simulated.front().t_gps_ns <= t_ns) {
       const auto prs = simulated_pseudoranges(simulated.front(), r_rx);
       if (simulated.front().t_gps_ns > init_ns) filter.update_pseudoranges(simulated.front().t_gps_ns, prs);
@@ -478,10 +479,11 @@ void EstimatorCore::Impl::propagate_and_update(const std::vector<estimator::ImuS
           filter.initialize(x, sg);
           init_ns = x.t_gps_ns;  // measurements stamped before it are outside the new filter's history
           course_pending = false;
-          events.push_back(printf_string(
-              "heading from the course over ground at t=%.2f s: %.2f deg, sigma %.2f deg "
-              "(speed %.2f m/s, the filter's heading was %.2f deg)",
-              since_start_s(t_ns), ch.heading_rad / kDeg, ch.sigma_rad / kDeg, ch.speed_mps, e.x() / kDeg));
+          events.push_back(
+              printf_string("heading from the course over ground at t=%.2f s: %.2f deg, sigma %.2f deg "
+                            "(speed %.2f m/s, the filter's heading was %.2f deg)",
+                            since_start_s(t_ns), ch.heading_rad / kDeg_rad, ch.sigma_rad / kDeg_rad,
+                            ch.speed_mps, e.x() / kDeg_rad));
           set_phase(Phase::navigating, now_ns);
         }
       }

@@ -7,13 +7,14 @@
 #include <map>
 #include <numbers>
 
+#include "coopnav/core/units.hpp"
 #include "coopnav/estimator/alignment.hpp"
 #include "coopnav/estimator/earth.hpp"
 
 namespace coopnav::estimator_service::detail {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using core::kDeg_rad;
 
 }  // namespace
 
@@ -54,7 +55,7 @@ SensorAlignment align_from_sensors(const CoreConfig& cfg, const AlignmentInputs&
   limits.gravity_mps2 = estimator::earth::gravity_ned_mps2(lat, height).norm();
   limits.max_force_error_mps2 = opt.max_force_error_mps2;
   limits.max_force_spread_mps2 = opt.max_spread_mps2;
-  limits.max_mean_rate_radps = opt.max_rate_deg_s * kDeg;
+  limits.max_mean_rate_radps = opt.max_rate_deg_s * kDeg_rad;
   const std::vector<estimator::ImuSample> window(imu.begin(), imu.end());
   const estimator::StaticWindow w = estimator::assess_static_window(window, limits);
   if (!w.ok) {
@@ -64,7 +65,7 @@ SensorAlignment align_from_sensors(const CoreConfig& cfg, const AlignmentInputs&
         "limit %.2f; mean rate %.2f deg/s, limit %.1f)",
         span_s, static_cast<int>(w.reason.size()), w.reason.data(), w.force_error_mps2,
         limits.max_force_error_mps2, w.force_spread_mps2, limits.max_force_spread_mps2,
-        w.mean_angular_rate_b_radps.norm() / kDeg, opt.max_rate_deg_s);
+        w.mean_angular_rate_b_radps.norm() / kDeg_rad, opt.max_rate_deg_s);
     return wait("static", buf);
   }
   const estimator::Levelling level = *estimator::level_from_specific_force(w.mean_specific_force_b_mps2);
@@ -109,7 +110,7 @@ SensorAlignment align_from_sensors(const CoreConfig& cfg, const AlignmentInputs&
       heading_sigma_rad = fit.sigma_rad * std::sqrt(epochs_per_deputy);
       heading_source = "cooperative (";
       for (const auto& [d, n] : pairs_per_deputy) heading_source += d + " " + std::to_string(n) + " epochs, ";
-      std::snprintf(buf, sizeof buf, "RMS misfit %.4f deg)", fit.rms_misfit_rad / kDeg);
+      std::snprintf(buf, sizeof buf, "RMS misfit %.4f deg)", fit.rms_misfit_rad / kDeg_rad);
       heading_source += buf;
     } else {
       coop_refusal = "cooperative fit refused: " + std::string(fit.reason);
@@ -133,7 +134,7 @@ SensorAlignment align_from_sensors(const CoreConfig& cfg, const AlignmentInputs&
   if (heading_source.empty() && try_magnetometer) {
     estimator::MagneticHeadingOptions mo;
     mo.declination_rad = config.magnetic_declination_rad;
-    mo.bias_sigma_rad = opt.mag_bias_sigma_deg * kDeg;
+    mo.bias_sigma_rad = opt.mag_bias_sigma_deg * kDeg_rad;
     mo.tilt_sigma_rad = tilt_sigma_rad;
     std::vector<double> compass;
     double compass_sigma_sum = 0.0;
@@ -167,7 +168,7 @@ SensorAlignment align_from_sensors(const CoreConfig& cfg, const AlignmentInputs&
     heading_rad = mh.heading_rad;
     heading_sigma_rad = mh.sigma_rad;
     std::snprintf(buf, sizeof buf, "magnetometer (%d %s, spread %.2f deg, bias sigma %.1f deg; %s)",
-                  mh.samples, kind, mh.spread_rad / kDeg, opt.mag_bias_sigma_deg, coop_refusal.c_str());
+                  mh.samples, kind, mh.spread_rad / kDeg_rad, opt.mag_bias_sigma_deg, coop_refusal.c_str());
     heading_source = buf;
   }
   if (heading_source.empty())  // e.g. alignment.heading cooperative and the fit refused
@@ -218,14 +219,14 @@ SensorAlignment align_from_sensors(const CoreConfig& cfg, const AlignmentInputs&
   sig.attitude_rad = Eigen::Vector3d(tilt_sigma_rad, tilt_sigma_rad, heading_sigma_rad);
 
   const Eigen::Vector3d e = estimator::euler_321_rad(x.q_nb);
-  std::snprintf(buf, sizeof buf, "alignment heading %.3f deg sigma %.4f deg from %s", e.x() / kDeg,
-                heading_sigma_rad / kDeg, heading_source.c_str());
+  std::snprintf(buf, sizeof buf, "alignment heading %.3f deg sigma %.4f deg from %s", e.x() / kDeg_rad,
+                heading_sigma_rad / kDeg_rad, heading_source.c_str());
   a.report.emplace_back(buf);
   std::snprintf(
       buf, sizeof buf,
       "alignment level pitch %.3f roll %.3f deg sigma %.3f deg from %d imu samples over %.1f s (|f| - g %.4f "
       "m/s^2, spread %.4f m/s^2, %d non-finite left out)",
-      e.y() / kDeg, e.z() / kDeg, tilt_sigma_rad / kDeg, w.samples, span_s, w.force_error_mps2,
+      e.y() / kDeg_rad, e.z() / kDeg_rad, tilt_sigma_rad / kDeg_rad, w.samples, span_s, w.force_error_mps2,
       w.force_spread_mps2, w.non_finite);
   a.report.emplace_back(buf);
   std::snprintf(

@@ -7,12 +7,13 @@
 #include <algorithm>
 #include <limits>
 
+#include "coopnav/core/units.hpp"
 #include "static_chief.hpp"
 
 namespace coopnav::estimator_service {
 namespace {
 
-using testing::kDeg;
+using core::kDeg_rad;
 using testing::kImuDt_ns;
 using testing::kStart_ns;
 
@@ -66,7 +67,7 @@ TEST(EstimatorCore, WaitsForImuThenLevelsThenNavigatesFromItsOwnSensors) {
   ASSERT_FALSE(out.empty());
   EXPECT_FALSE(out.back().aligning);
   const double heading = estimator::euler_321_rad(out.back().x.q_nb).x();
-  EXPECT_NEAR(heading, chief.heading_rad, 3.0 * kDeg);
+  EXPECT_NEAR(heading, chief.heading_rad, 3.0 * kDeg_rad);
   EXPECT_EQ(out.back().error_variances.size(), estimator::kErrorStateDim);
 }
 

@@ -13,6 +13,7 @@
 #include "coopnav/bus/step_clock.hpp"
 #include "coopnav/bus/subscription.hpp"
 #include "coopnav/bus/topics.hpp"
+#include "coopnav/core/units.hpp"
 #include "coopnav/v1/cdgnss_baseline.pb.h"
 #include "coopnav/v1/gnss_fix.pb.h"
 #include "coopnav/v1/imu.pb.h"
@@ -53,7 +54,7 @@ struct ChiefSensors {
     g.mutable_header()->set_t_gps_ns(t_ns);
     g.set_has_heading(true);
     g.set_magnetic_heading_rad(chief.heading_rad);
-    g.set_magnetic_heading_sigma_rad(1.0 * testing::kDeg);
+    g.set_magnetic_heading_sigma_rad(1.0 * core::kDeg_rad);
     mag.publish(g);
     v1::GnssFix f;
     f.mutable_header()->set_t_gps_ns(t_ns);

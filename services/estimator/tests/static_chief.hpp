@@ -3,22 +3,23 @@
 #pragma once
 
 #include <cmath>
-#include <numbers>
 #include <string>
 
+#include "coopnav/core/earth.hpp"
+#include "coopnav/core/units.hpp"
 #include "coopnav/estimator/cooperative_model.hpp"
 #include "coopnav/estimator/earth.hpp"
 #include "coopnav/services/estimator/core.hpp"
 
 namespace coopnav::estimator_service::testing {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using core::kDeg_rad;
 constexpr std::int64_t kStart_ns = 1'300'000'000'000'000'000;
 constexpr std::int64_t kImuDt_ns = 10'000'000;  // 100 Hz
 
 struct StaticChief {
-  double lat_rad = 40.0 * kDeg, lon_rad = 14.0 * kDeg, height_m = 100.0;
-  double heading_rad = 30.0 * kDeg;
+  double lat_rad = 40.0 * kDeg_rad, lon_rad = 14.0 * kDeg_rad, height_m = 100.0;
+  double heading_rad = 30.0 * kDeg_rad;
 
   Eigen::Quaterniond q_nb() const {
     return Eigen::Quaterniond(Eigen::AngleAxisd(heading_rad, Eigen::Vector3d::UnitZ()));
@@ -29,7 +30,7 @@ struct StaticChief {
     estimator::ImuSample s;
     s.t_gps_ns = t_ns;
     s.specific_force_b_mps2 = C_bn * -estimator::earth::gravity_ned_mps2(lat_rad, height_m);
-    s.angular_rate_b_radps = C_bn * estimator::earth::earth_rate_ned_radps(lat_rad);
+    s.angular_rate_b_radps = C_bn * core::earth::earth_rate_ned_radps(lat_rad);
     return s;
   }
   MagInput compass(std::int64_t t_ns) const {
@@ -37,7 +38,7 @@ struct StaticChief {
     m.t_gps_ns = t_ns;
     m.has_heading = true;
     m.heading_rad = heading_rad;
-    m.heading_sigma_rad = 1.0 * kDeg;
+    m.heading_sigma_rad = 1.0 * kDeg_rad;
     return m;
   }
   FixInput fix(std::int64_t t_ns) const {
@@ -63,7 +64,7 @@ struct StaticChief {
   }
   // Deputy k at 100 m, spread in azimuth and a little above.
   Eigen::Vector3d r_sd_ned_m(int k) const {
-    const double az = (k == 1 ? -20.0 : 25.0) * kDeg + heading_rad;
+    const double az = (k == 1 ? -20.0 : 25.0) * kDeg_rad + heading_rad;
     return Eigen::Vector3d(100.0 * std::cos(az), 100.0 * std::sin(az), -15.0 * k);
   }
   BaselineInput baseline(int k, std::int64_t t_ns) const {
@@ -82,7 +83,7 @@ struct StaticChief {
     l.t_gps_ns = t_ns;
     l.az_rad = m.azel_predicted_rad.x();
     l.el_rad = m.azel_predicted_rad.y();
-    l.cov_azel_rad2 = Eigen::Matrix2d::Identity() * std::pow(0.02 * kDeg, 2);
+    l.cov_azel_rad2 = Eigen::Matrix2d::Identity() * std::pow(0.02 * kDeg_rad, 2);
     return l;
   }
 };

@@ -5,11 +5,11 @@
 #include <cstdlib>
 #include <deque>
 #include <map>
-#include <numbers>
 
 #include "coopnav/bus/subscription.hpp"
 #include "coopnav/bus/topics.hpp"
-#include "coopnav/estimator/earth.hpp"
+#include "coopnav/core/earth.hpp"
+#include "coopnav/core/units.hpp"
 #include "coopnav/estimator/error_state.hpp"
 #include "coopnav/estimator/nav_state.hpp"
 #include "coopnav/services/estimator/node.hpp"
@@ -20,7 +20,7 @@ namespace coopnav::evaluation {
 namespace {
 
 namespace ei = estimator::error_index;
-constexpr double kDeg = std::numbers::pi / 180.0;
+using core::kDeg_rad;
 constexpr std::int64_t kMatch_ns = 60'000'000;  // a nav/state is scored on the truth within this
 constexpr std::size_t kMaxPending = 20'000;     // estimates waiting for their truth (sim/truth stopped)
 
@@ -58,7 +58,7 @@ estimator::NavState from_nav(const v1::NavState& m) {
 Eigen::Vector3d attitude_error_deg(const estimator::NavState& est, const estimator::NavState& truth) {
   const Eigen::Vector3d e = estimator::euler_321_rad(est.q_nb), t = estimator::euler_321_rad(truth.q_nb);
   Eigen::Vector3d d;
-  for (int i = 0; i < 3; ++i) d[i] = std::remainder(e[i] - t[i], 2 * std::numbers::pi) / kDeg;
+  for (int i = 0; i < 3; ++i) d[i] = core::wrap_pi(e[i] - t[i]) / kDeg_rad;
   return d;
 }
 
@@ -154,7 +154,7 @@ struct Evaluator::Impl {
 
   void report(const estimator::NavState& x, const estimator::NavState& t) {
     const Eigen::Vector3d d = attitude_error_deg(x, t);
-    const auto r = estimator::earth::radii_of_curvature(t.lat_rad);
+    const auto r = core::earth::radii_of_curvature(t.lat_rad);
     const Eigen::Vector3d dp((x.lat_rad - t.lat_rad) * (r.meridian_m + t.height_m),
                              (x.lon_rad - t.lon_rad) * (r.transverse_m + t.height_m) * std::cos(t.lat_rad),
                              t.height_m - x.height_m);

@@ -15,6 +15,8 @@
 #include "coopnav/bus/step_clock.hpp"
 #include "coopnav/bus/subscription.hpp"
 #include "coopnav/bus/topics.hpp"
+#include "coopnav/core/frames.hpp"
+#include "coopnav/core/units.hpp"
 #include "coopnav/gnss/observable_simulator.hpp"
 #include "coopnav/gnss/time.hpp"
 #include "coopnav/services/gnss/cdgnss_node.hpp"
@@ -33,15 +35,6 @@ const gnss::GpsTimeNs kStart_ns = gnss::gps_time_from_week_tow(2244, 36030.0);
 
 bus::BusOptions inproc(const std::string& vehicle, const bus::StepClock& clock) {
   return testing::inproc(vehicle, clock, kDomain);
-}
-
-// Local NED at the start point -> ECEF.
-Eigen::Matrix3d C_en(double lat, double lon) {
-  Eigen::Matrix3d C;
-  C << -std::sin(lat) * std::cos(lon), -std::sin(lon), -std::cos(lat) * std::cos(lon),  //
-      -std::sin(lat) * std::sin(lon), std::cos(lon), -std::cos(lat) * std::sin(lon),    //
-      std::cos(lat), 0.0, -std::sin(lat);
-  return C;
 }
 
 // A deputy as another participant: its own receiver in the shared sky, publishing gnss/raw.
@@ -149,7 +142,7 @@ class CdgnssOnTheBus : public ::testing::Test {
   std::unique_ptr<gnss::ObservableSimulator> sky;
   int chief_rx = 0;
   const Eigen::Vector3d start{4157177.0658, 671230.4766, 4774767.0311};  // Stuttgart
-  const Eigen::Matrix3d C = C_en(48.780735783 * M_PI / 180.0, 9.171992250 * M_PI / 180.0);
+  const Eigen::Matrix3d C = core::C_en(core::deg_to_rad(48.780735783), core::deg_to_rad(9.171992250));
   std::map<std::string, std::unique_ptr<Deputy>> deputies;
   std::map<std::string, std::vector<gnss::CdgnssBaseline>> baselines;
   std::vector<DeputyEvent> events;

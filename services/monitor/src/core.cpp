@@ -6,11 +6,12 @@
 #include <iterator>
 #include <utility>
 
+#include "coopnav/core/units.hpp"
+
 namespace coopnav::monitor_service {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+using core::kDeg_rad;
 constexpr std::int64_t kSecond_ns = 1'000'000'000;
 // Entries of a nav/state's fused/not_fused lists and of a status's rejections kept at most.
 constexpr std::size_t kMaxListEntries = 256;
@@ -323,7 +324,7 @@ bool MonitorCore::add_nav(const SampleInfo& s, const NavInput& n) {
   const auto& d = n.error_variances;
   auto sd = [&](std::size_t i) { return std::sqrt(std::max(0.0, d[i])); };
   if (d.size() >= 15) {
-    r.att_sigma_deg = std::array<double, 3>{sd(6) / kDeg, sd(7) / kDeg, sd(8) / kDeg};
+    r.att_sigma_deg = std::array<double, 3>{sd(6) / kDeg_rad, sd(7) / kDeg_rad, sd(8) / kDeg_rad};
     r.acc_bias_sigma_mps2 = std::max({sd(9), sd(10), sd(11)});
     r.gyro_bias_sigma_radps = std::max({sd(12), sd(13), sd(14)});
   }
@@ -335,7 +336,7 @@ bool MonitorCore::add_nav(const SampleInfo& s, const NavInput& n) {
       r.gyro_bias_err_radps = v.last_nav->gyro_bias_err_radps;
     }
     if (v.truth && std::llabs(v.truth->t_gps_ns - n.t_gps_ns) < config_.truth_pairing_ns) {
-      r.heading_err_deg = std::remainder(n.heading_rad - v.truth->heading_rad, 2 * kPi) / kDeg;
+      r.heading_err_deg = core::wrap_pi(n.heading_rad - v.truth->heading_rad) / kDeg_rad;
       r.acc_bias_err_mps2 = distance(n.accel_bias_b_mps2, v.truth->accel_bias_b_mps2);
       r.gyro_bias_err_radps = distance(n.gyro_bias_b_radps, v.truth->gyro_bias_b_radps);
     }

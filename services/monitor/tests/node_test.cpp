@@ -14,6 +14,7 @@
 #include "coopnav/bus/publisher.hpp"
 #include "coopnav/bus/step_clock.hpp"
 #include "coopnav/bus/topics.hpp"
+#include "coopnav/core/units.hpp"
 #include "coopnav/services/monitor/report.hpp"
 #include "coopnav/v1/gnss_fix.pb.h"
 #include "coopnav/v1/nav_state.pb.h"
@@ -410,7 +411,7 @@ TEST_F(MonitorOnTheBus, WithAScenarioNavStateIsScoredAgainstTruth) {
   const auto navs = all_of<NavReport>();
   ASSERT_FALSE(navs.empty());
   ASSERT_TRUE(navs.back().heading_err_deg);
-  EXPECT_NEAR(*navs.back().heading_err_deg, 0.1 * 180.0 / 3.14159265358979323846, 1e-9);
+  EXPECT_NEAR(*navs.back().heading_err_deg, core::rad_to_deg(0.1), 1e-9);
   EXPECT_NE(json_line(navs.back(), *core).find("\"heading_err_deg\":5.7296"), std::string::npos);
   EXPECT_TRUE(view("chief").services.at("sensors").alive);
 }

@@ -4,33 +4,14 @@
 #include <climits>
 #include <cmath>
 #include <iterator>
-#include <numbers>
 
+#include "coopnav/core/line_of_sight.hpp"
+#include "coopnav/core/units.hpp"
 #include "coopnav/vision/azel.hpp"
+#include "coopnav/vision/pan_tilt_head.hpp"
 
 namespace coopnav::vision_service {
 namespace {
-
-// OpenCV camera axes from the paper's CRF axes: cv = (crf2, crf3, crf1).
-const Eigen::Matrix3d kCvFromCrf = (Eigen::Matrix3d() << 0, 1, 0, 0, 0, 1, 1, 0, 0).finished();
-
-// Pan-tilt head pointed along u_c (chief CRF): columns are the head's CRF axes (boresight, right,
-// down) in the chief's CRF, so v_crf_chief = R * v_crf_head. Boresight (1, 0, 0) gives I.
-Eigen::Matrix3d head_rotation(const Eigen::Vector3d& u_c) {
-  const Eigen::Vector3d b = u_c.normalized();
-  Eigen::Vector3d r = Eigen::Vector3d::UnitZ().cross(b);
-  r = r.norm() < 1e-6 ? Eigen::Vector3d::UnitY() : r.normalized();
-  Eigen::Matrix3d R;
-  R.col(0) = b;
-  R.col(1) = r;
-  R.col(2) = b.cross(r);
-  return R;
-}
-
-Eigen::Vector2d azel_vec(const Eigen::Vector3d& u_crf) {
-  const vision::AzEl a = vision::azel_from_crf(u_crf);
-  return {a.az_rad, a.el_rad};
-}
 
 std::int64_t abs_diff(std::int64_t a, std::int64_t b) { return a > b ? a - b : b - a; }
 
@@ -246,8 +227,9 @@ std::optional<Attitude> Core::attitude_at(std::int64_t t_ns) const {
 
 vision::CameraModel Core::view_camera(const Eigen::Vector2d& head_azel_rad) const {
   vision::CameraModel view = config_.camera;
-  const Eigen::Matrix3d R_head = head_rotation(vision::crf_from_azel({head_azel_rad.x(), head_azel_rad.y()}));
-  view.C_bc_cv = kCvFromCrf * R_head.transpose() * kCvFromCrf.transpose() * config_.camera.C_bc_cv;
+  const Eigen::Matrix3d R_head = vision::head_rotation(core::unit_from_azimuth_elevation(head_azel_rad));
+  const Eigen::Matrix3d& C_cv_crf = vision::C_cv_crf();
+  view.C_bc_cv = C_cv_crf * R_head.transpose() * C_cv_crf.transpose() * config_.camera.C_bc_cv;
   return view;
 }
 
@@ -270,8 +252,9 @@ std::optional<Eigen::Vector2d> Core::aim(const std::string& deputy, std::int64_t
     return std::nullopt;
   }
   // Eq. (5): r_cd^c = C_b^c (C_n^b r_sd^n - r_sc^b), in the chief's CRF.
-  const Eigen::Matrix3d C_bc_crf = kCvFromCrf.transpose() * config_.camera.C_bc_cv;
-  return azel_vec(C_bc_crf * (att->q_nb.conjugate() * best->r_sd_ned_m - config_.camera.r_sc_b_m));
+  const Eigen::Matrix3d C_bc_crf = vision::C_cv_crf().transpose() * config_.camera.C_bc_cv;
+  return core::azimuth_elevation_rad(C_bc_crf *
+                                     (att->q_nb.conjugate() * best->r_sd_ned_m - config_.camera.r_sc_b_m));
 }
 
 bool Core::associated(const std::string& deputy, std::int64_t t_gps_ns) {
@@ -312,7 +295,7 @@ FrameOutcome Core::process(const FrameInput& frame) {
     if (deputies.empty()) count(reason::no_baseline);
   }
   const Eigen::Vector2d head = frame.head_azel_rad.value_or(Eigen::Vector2d::Zero());
-  const Eigen::Matrix3d R_head = head_rotation(vision::crf_from_azel({head.x(), head.y()}));
+  const Eigen::Matrix3d R_head = vision::head_rotation(core::unit_from_azimuth_elevation(head));
   const vision::CameraModel view = view_camera(head);
   const std::uint64_t frame_index = frame_counter_++;
   for (const std::string& id : deputies) {
@@ -361,30 +344,17 @@ FrameOutcome Core::process(const FrameInput& frame) {
       count(reason::no_detection, id);
       continue;
     }
-    // Head CRF -> chief CRF: Az/El and the Jacobian of that rotation (central differences).
-    const auto chief_azel = [&](const Eigen::Vector2d& ae) {
-      return azel_vec(R_head * vision::crf_from_azel({ae.x(), ae.y()}));
-    };
-    const Eigen::Vector2d ae_head(o->azel.az_rad, o->azel.el_rad);
-    Eigen::Matrix2d J;
-    const double h = 1e-7;
-    for (int k = 0; k < 2; ++k) {
-      const Eigen::Vector2d dk = Eigen::Vector2d::Unit(k) * h;
-      Eigen::Vector2d diff = chief_azel(ae_head + dk) - chief_azel(ae_head - dk);
-      diff.x() = std::remainder(diff.x(), 2 * std::numbers::pi);
-      J.col(k) = diff / (2 * h);
-    }
+    const vision::ChiefAzEl chief = vision::azel_in_chief_crf(R_head, o->azel, o->cov_azel_rad2);
     LosOutput los;
     los.deputy = id;
     los.camera = config_.camera_id;
     los.t_gps_ns = t_ns;
     los.pixel_px = o->pixel_px;
     los.cov_px2 = o->cov_px2;
-    const Eigen::Vector2d ae = chief_azel(ae_head);
-    los.az_rad = ae.x();
-    los.el_rad = ae.y();
-    los.u_los_crf = vision::crf_from_azel({ae.x(), ae.y()});  // eq. (9) inverted
-    los.cov_azel_rad2 = J * o->cov_azel_rad2 * J.transpose();
+    los.az_rad = chief.azel_rad.x();
+    los.el_rad = chief.azel_rad.y();
+    los.u_los_crf = core::unit_from_azimuth_elevation(chief.azel_rad);  // eq. (9) inverted
+    los.cov_azel_rad2 = chief.cov_rad2;
     los.score = o->score;
     los.state = o->state;
     los.blob_size_px = config_.deputy_span_m * view.fx_px / std::max(1e-3, best->r_sd_ned_m.norm());

@@ -1,7 +1,7 @@
 // The cooperative CDGNSS/vision measurement of one deputy, eqs. (4)-(11) of the paper:
-// azimuth/elevation (eq. 9, paper CRF) of the camera LOS minus those of the CDGNSS-predicted LOS
-// C_b^c C_n^b u_sd^n - C_b^c r_sc^b / |r_sd^n|, with H_j,rho and R_j of eq. (11); R_j uses the
-// full 3x3 CDGNSS covariance and the camera's 2x2 az/el covariance.
+// azimuth/elevation (eq. 9, coopnav/core/line_of_sight.hpp) of the camera LOS minus those of the
+// CDGNSS-predicted LOS C_b^c C_n^b u_sd^n - C_b^c r_sc^b / |r_sd^n|, with H_j,rho and R_j of eq. (11); R_j
+// uses the full 3x3 CDGNSS covariance and the camera's 2x2 az/el covariance.
 #pragma once
 
 #include <Eigen/Core>
@@ -28,11 +28,6 @@ struct CooperativeObs {
   Eigen::Matrix3d cov_r_sd_correlated_ned_m2 = Eigen::Matrix3d::Zero();
   double cdgnss_correlation_time_s = 0.0;
 };
-
-// Eq. (9) with atan2: Az = atan2(u2, u1), El = -asin(u3 / |u|) (written with atan2, scale-free).
-Eigen::Vector2d azimuth_elevation_rad(const Eigen::Vector3d& u_c);
-// d[Az, El] / du for any non-zero u (rows are the paper's dAz/du and dEl/du).
-Eigen::Matrix<double, 2, 3> azimuth_elevation_jacobian(const Eigen::Vector3d& u_c);
 
 struct CooperativeMeasurement {
   LinearizedMeasurement<2> m;

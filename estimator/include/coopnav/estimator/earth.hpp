@@ -1,22 +1,13 @@
-// WGS84 Earth model used by the mechanization: radii of curvature, Earth rate and
-// normal gravity (GeographicLib's NormalGravity, the paper's WGS84 gravity model).
+// WGS84 normal gravity used by the mechanization (GeographicLib's NormalGravity, the paper's WGS84
+// gravity model, and a closed form of it). The ellipsoid, the Earth rate and the radii of curvature
+// are core's (coopnav/core/earth.hpp).
 #pragma once
 
 #include <Eigen/Core>
 
+#include "coopnav/core/earth.hpp"
+
 namespace coopnav::estimator::earth {
-
-constexpr double kSemiMajorAxis_m = 6378137.0;
-constexpr double kFlattening = 1.0 / 298.257223563;
-constexpr double kEccentricitySq = kFlattening * (2.0 - kFlattening);
-constexpr double kRotationRate_radps = 7.292115e-5;  // WGS84 omega_ie
-
-struct Radii {
-  double meridian_m = 0.0;    // R_M (north-south), m
-  double transverse_m = 0.0;  // R_N (prime vertical, east-west), m
-};
-
-Radii radii_of_curvature(double lat_rad);
 
 // Normal gravity (gravitation plus centrifugal) in NED at latitude and ellipsoidal
 // height; the north component is the small deflection of the normal.
@@ -35,8 +26,5 @@ struct GravityGradient {
   double d_north_d_height_per_s2 = 0.0;
 };
 GravityGradient gravity_gradient_closed_form(double lat_rad, double height_m);
-
-// Earth rotation rate expressed in NED at a latitude.
-Eigen::Vector3d earth_rate_ned_radps(double lat_rad);
 
 }  // namespace coopnav::estimator::earth

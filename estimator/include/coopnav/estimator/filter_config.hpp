@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "coopnav/core/units.hpp"
 #include "coopnav/estimator/imu_grade.hpp"
 
 namespace coopnav::estimator {
@@ -63,7 +64,7 @@ struct FilterConfig {
 
   // Pseudoranges: elevation mask, and sigma^2 = a^2 + (b / sin el)^2 when an observation gives no
   // sigma of its own; Saastamoinen troposphere with a standard atmosphere when enabled.
-  double elevation_mask_rad = 10.0 * 3.14159265358979323846 / 180.0;
+  double elevation_mask_rad = core::deg_to_rad(10.0);
   double pseudorange_sigma_zenith_m = 0.6;
   double pseudorange_sigma_elevation_m = 0.6;
   bool apply_troposphere_model = true;

@@ -79,9 +79,6 @@ Eigen::Matrix3d camera_C_bc(const CooperativeSetup& c);
 // vector e_c (camera axes): C_b^c_true = C(e_c)^T C_bc, about (I - [e_c x]) C_bc.
 Eigen::Matrix3d misaligned_C_bc(const Eigen::Matrix3d& C_bc, const Eigen::Vector3d& e_c_rad);
 
-// Az/El of a unit vector in the paper's CRF, eq. (9) (atan2 for the full circle).
-Eigen::Vector2d azel_from_crf(const Eigen::Vector3d& u_c);
-
 // Generates every stream of the chief for one Monte Carlo run. `nav` gives the
 // satellite orbits; the same seed always gives the same streams.
 SensorStreams simulate_chief_sensors(const Scenario& s, const gnss::NavigationData& nav, std::uint64_t seed);

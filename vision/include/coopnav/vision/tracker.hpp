@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "coopnav/core/units.hpp"
 #include "coopnav/vision/azel.hpp"
 #include "coopnav/vision/camera_model.hpp"
 #include "coopnav/vision/detector.hpp"
@@ -59,7 +60,7 @@ struct TrackerParams {
   // A lost deputy's gate adds this attitude sigma (per axis) to the prediction's: a track lost
   // because the attitude estimate is confidently wrong (e.g. a heading held by a biased
   // magnetometer, before any cooperative update) is reacquired when the camera sees it again.
-  double lost_attitude_sigma_rad = 5.0 * 3.14159265358979323846 / 180.0;
+  double lost_attitude_sigma_rad = core::deg_to_rad(5.0);
 };
 
 class DeputyTracker {

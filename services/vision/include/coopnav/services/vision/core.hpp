@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "coopnav/core/units.hpp"
 #include "coopnav/vision/camera_model.hpp"
 #include "coopnav/vision/image.hpp"
 #include "coopnav/vision/tracker.hpp"
@@ -65,7 +66,7 @@ struct Config {
   std::size_t max_deputies = 64;
   // How fast the chief's attitude may change (the paper's attitude sinusoids reach 0.18 deg/s): it
   // widens the window when nav/state is late or the estimator is down.
-  double attitude_rate_bound_radps = 0.5 * 3.14159265358979323846 / 180.0;
+  double attitude_rate_bound_radps = core::deg_to_rad(0.5);
 };
 
 // One cdgnss/baseline: chief -> deputy in NED, covariance as its upper triangle (xx xy xz yy yz zz).
