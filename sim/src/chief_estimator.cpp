@@ -1,8 +1,8 @@
 #include "coopnav/sim/chief_estimator.hpp"
 
 #include <cmath>
-#include <numbers>
 
+#include "coopnav/core/units.hpp"
 #include "coopnav/gnss/time.hpp"
 #include "coopnav/sim/batch.hpp"
 #include "coopnav/sim/initial_estimate.hpp"
@@ -11,7 +11,7 @@
 namespace coopnav::sim {
 
 estimator_service::CoreConfig chief_core_config(const Scenario& s, const ChiefEstimatorInputs& in) {
-  constexpr double kDeg = std::numbers::pi / 180.0;
+  using core::kDeg_rad;
   estimator_service::CoreConfig c;
   c.vehicle = s.chief().id;
   c.filter = filter_config(s, in.cooperative);
@@ -21,7 +21,7 @@ estimator_service::CoreConfig chief_core_config(const Scenario& s, const ChiefEs
   c.filter.history_capacity = static_cast<int>(std::ceil(3.5 * s.imu.rate_hz));
   c.pseudoranges = estimator_service::PseudorangeSource::simulated;
   c.navigation = in.nav;
-  const double cam_sigma_rad = s.cooperative.camera_correlated_sigma_deg * kDeg;
+  const double cam_sigma_rad = s.cooperative.camera_correlated_sigma_deg * kDeg_rad;
   c.correlated_cooperative.cov_azel_rad2 = Eigen::Matrix2d::Identity() * cam_sigma_rad * cam_sigma_rad;
   c.correlated_cooperative.camera_correlation_time_s = s.cooperative.camera_correlation_time_s;
   c.correlated_cooperative.cov_r_sd_ned_m2 =

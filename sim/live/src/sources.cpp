@@ -1,11 +1,11 @@
 #include "coopnav/sim_live/sources.hpp"
 
 #include <cmath>
-#include <numbers>
 #include <stdexcept>
 
 #include "coopnav/bus/publisher.hpp"
 #include "coopnav/bus/topics.hpp"
+#include "coopnav/core/units.hpp"
 #include "coopnav/services/geometry_fields.hpp"
 #include "coopnav/sim/trajectory.hpp"
 #include "coopnav/v1/cdgnss_baseline.pb.h"
@@ -34,7 +34,7 @@ sensors_service::Streams sensor_streams(const sim::Scenario& s, const sim::Senso
     for (std::size_t i = 0; i < imu.size(); ++i)
       out.imu.push_back({gps_ns_at(t0_gps_ns, imu[i].t_s), imu[i].specific_force_b_mps2,
                          imu[i].angular_rate_b_radps, interval_ns, i});
-    const double sigma_rad = s.magnetometer.filter_sigma_deg * (std::numbers::pi / 180.0);
+    const double sigma_rad = s.magnetometer.filter_sigma_deg * core::kDeg_rad;
     for (std::size_t i = 0; i < streams.heading.size(); ++i)
       out.mag.push_back(
           {gps_ns_at(t0_gps_ns, streams.heading[i].t_s), streams.heading[i].heading_rad, sigma_rad, i});
