@@ -14,6 +14,7 @@
 #include "coopnav/bus/step_clock.hpp"
 #include "coopnav/bus/subscription.hpp"
 #include "coopnav/bus/topics.hpp"
+#include "coopnav/core/units.hpp"
 #include "coopnav/gnss/observable_simulator.hpp"
 #include "coopnav/gnss/time.hpp"
 #include "coopnav/services/gnss/cdgnss_node.hpp"
@@ -378,7 +379,7 @@ TEST_F(RawPublisherOnTheBus, ChiefsOwnEpochsFeedItsCdgnssAndItsEchoIsNoImpostor)
   CdgnssNode cdgnss_node(chief.bus, cdgnss);
   const int chief_rx = sky->add_receiver();
   const Eigen::Vector3d r_east_m =
-      Eigen::Vector3d(-std::sin(9.172 * M_PI / 180.0), std::cos(9.172 * M_PI / 180.0), 0.0) * 50.0;
+      Eigen::Vector3d(-std::sin(core::deg_to_rad(9.172)), std::cos(core::deg_to_rad(9.172)), 0.0) * 50.0;
   // WHEN 6 s of epochs pass, each receiver's through its publisher
   std::vector<gnss::CdgnssBaseline> baselines;
   for (int k = 0; k < 30; ++k) {
