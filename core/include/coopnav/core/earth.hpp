@@ -12,7 +12,7 @@ inline constexpr double kSemiMajorAxis_m = 6378137.0;       // WGS84 a
 inline constexpr double kFlattening = 1.0 / 298.257223563;  // WGS84 f
 inline constexpr double kEccentricitySq = kFlattening * (2.0 - kFlattening);
 // omega_ie as IS-GPS-200 gives it (7.2921151467e-5 rad/s), the value behind the broadcast orbits,
-// RTKLIB's OMGE and every Sagnac term here; WGS84's defining 7.292115e-5 is 2e-10 smaller, relative.
+// RTKLIB's OMGE and every Sagnac term here; WGS84's defining 7.292115e-5 is 1.5e-12 rad/s smaller.
 inline constexpr double kRotationRate_radps = 7.2921151467e-5;
 inline constexpr double kSpeedOfLight_mps = 299792458.0;
 
