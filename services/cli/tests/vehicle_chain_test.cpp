@@ -131,7 +131,10 @@ TEST_F(RealVehicle, WalkRecordingThroughTheBusAgainstRtk) {
   const double t0_tow_s = first_imu_tow_s(*dir / "imu_1730_gpst.csv");
   ASSERT_GT(t0_tow_s, 408000.0);
   constexpr double kRate = 8.0;  // 134 s of data in 17 s
-  const std::string clock = shared_clock(gnss::gps_time_from_week_tow(kWeek, t0_tow_s - 1.5), kRate, 4.0);
+  // The clock starts 12 s from now: the walker stands still only in the recording's first seconds,
+  // and the sensors service skips what is past when it starts, so every process must be up and
+  // discovered before then, on a loaded machine too (4 s were not enough beside stress-ng).
+  const std::string clock = shared_clock(gnss::gps_time_from_week_tow(kWeek, t0_tow_s - 1.5), kRate, 12.0);
   const std::string domain = "179";
   const auto trajectory = std::filesystem::temp_directory_path() / "coopnav_walk_trajectory.csv";
   std::filesystem::remove(trajectory);

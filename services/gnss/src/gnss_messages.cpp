@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "coopnav/bus/status_counters.hpp"
+#include "coopnav/core/frames.hpp"
 #include "coopnav/services/geometry_fields.hpp"
 
 namespace coopnav::gnss_service {
@@ -11,14 +12,6 @@ namespace {
 
 using services::set_covariance;
 using services::set_vector;
-
-// ECEF -> local NED at (lat, lon).
-Eigen::Matrix3d C_ne(double lat_rad, double lon_rad) {
-  const double sp = std::sin(lat_rad), cp = std::cos(lat_rad), sl = std::sin(lon_rad), cl = std::cos(lon_rad);
-  Eigen::Matrix3d C;
-  C << -sp * cl, -sp * sl, cp, -sl, cl, 0.0, -cp * cl, -cp * sl, -sp;
-  return C;
-}
 
 v1::FixStatus to_v1(gnss::FixStatus s) {
   switch (s) {
@@ -35,18 +28,6 @@ v1::FixStatus to_v1(gnss::FixStatus s) {
 
 }  // namespace
 
-Eigen::Vector3d ecef_to_geodetic(const Eigen::Vector3d& r) {
-  constexpr double a = 6378137.0, f = 1.0 / 298.257223563, e2 = f * (2 - f);
-  const double p = std::hypot(r.x(), r.y());
-  double lat = std::atan2(r.z(), p * (1 - e2)), h = 0.0;
-  for (int i = 0; i < 6; ++i) {
-    const double N = a / std::sqrt(1 - e2 * std::sin(lat) * std::sin(lat));
-    h = p / std::cos(lat) - N;
-    lat = std::atan2(r.z(), p * (1 - e2 * N / (N + h)));
-  }
-  return {lat, std::atan2(r.y(), r.x()), h};
-}
-
 void to_message(const NamedBaseline& nb, v1::CdgnssBaseline& b) {
   const gnss::CdgnssBaseline& s = nb.baseline;
   b.Clear();
@@ -56,10 +37,10 @@ void to_message(const NamedBaseline& nb, v1::CdgnssBaseline& b) {
   set_vector(b.mutable_r_sd_ned_m(), s.r_sd_ned_m);
   set_covariance(b.mutable_r_sd_cov_ned_m2(), s.cov_r_sd_ned_m2);
   set_vector(b.mutable_r_sd_ecef_m(), s.r_sd_ecef_m);
-  const Eigen::Vector3d llh = ecef_to_geodetic(s.r_chief_ecef_m);
-  b.mutable_chief_position()->set_lat_rad(llh.x());
-  b.mutable_chief_position()->set_lon_rad(llh.y());
-  b.mutable_chief_position()->set_height_m(llh.z());
+  const core::Geodetic chief = core::geodetic_from_ecef(s.r_chief_ecef_m);
+  b.mutable_chief_position()->set_lat_rad(chief.lat_rad);
+  b.mutable_chief_position()->set_lon_rad(chief.lon_rad);
+  b.mutable_chief_position()->set_height_m(chief.height_m);
   b.set_status(to_v1(s.status));
   b.set_ar_ratio(s.ratio);
   b.set_satellites_used(static_cast<std::uint32_t>(s.satellites));
@@ -76,7 +57,7 @@ void to_message(const gnss::SppFix& s, v1::GnssFix& fix) {
   fix.mutable_position()->set_lon_rad(s.lon_rad);
   fix.mutable_position()->set_height_m(s.height_m);
   set_vector(fix.mutable_r_ecef_m(), s.r_ecef_m);
-  const Eigen::Matrix3d C = C_ne(s.lat_rad, s.lon_rad);
+  const Eigen::Matrix3d C = core::C_ne(s.lat_rad, s.lon_rad);
   set_covariance(fix.mutable_position_cov_ned_m2(), C * s.cov_ecef_m2 * C.transpose());
   set_vector(fix.mutable_v_ned_mps(), C * s.v_ecef_mps);
   auto* clock = fix.add_clocks();

@@ -16,7 +16,6 @@
 
 namespace coopnav::gnss_service {
 
-Eigen::Vector3d ecef_to_geodetic(const Eigen::Vector3d& r_ecef_m);  // lat_rad, lon_rad, height_m (WGS84)
 void to_message(const NamedBaseline& b, v1::CdgnssBaseline& out);
 void to_message(const gnss::SppFix& s, v1::GnssFix& out);
 // What the bus dropped on this process's topics, as bus.<reason>.
