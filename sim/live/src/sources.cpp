@@ -7,10 +7,10 @@
 #include "coopnav/bus/publisher.hpp"
 #include "coopnav/bus/topics.hpp"
 #include "coopnav/sim/trajectory.hpp"
-#include "coopnav/vision/azel.hpp"
 #include "coopnav/v1/cdgnss_baseline.pb.h"
 #include "coopnav/v1/gnss_raw.pb.h"
 #include "coopnav/v1/vision_los.pb.h"
+#include "coopnav/vision/azel.hpp"
 
 namespace coopnav::sim_live {
 namespace {

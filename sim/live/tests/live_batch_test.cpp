@@ -58,9 +58,11 @@ std::string comparable(v1::NavState m) {
 TEST(LiveEqualsBatch, PaperTwoDeputyCaseGivesBitIdenticalNavStates) {
   const auto nav_path = testing::data_file(testing::rtklib_test_data_dir(), "rinex/brdc1820.10n");
   COOPNAV_REQUIRE_DATA(nav_path, "RTKLIB broadcast navigation file brdc1820.10n");
-  auto nav = std::make_shared<const gnss::NavigationData>(gnss::NavigationData::from_rinex(nav_path->string()));
+  auto nav =
+      std::make_shared<const gnss::NavigationData>(gnss::NavigationData::from_rinex(nav_path->string()));
   // GIVEN the paper's (mu 0, delta-chi 70 deg, r 100 m) case, whole, with the scenario's seed
-  const sim::Scenario s = sim::load_scenario(std::string(COOPNAV_SCENARIO_DIR) + "/paper/mu0_dchi70_r100.yaml");
+  const sim::Scenario s =
+      sim::load_scenario(std::string(COOPNAV_SCENARIO_DIR) + "/paper/mu0_dchi70_r100.yaml");
   const std::uint64_t seed = s.seed;
   ASSERT_EQ(s.deputies().size(), 2u);
 
