@@ -44,3 +44,8 @@ coopnav_benchmark(NAME bench_swarm
   LIBS coopnav::test_support)
 target_compile_definitions(bench_swarm PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>" COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(bench_swarm coopnav)
+
+# The MCAP writer's and the recorder's throughput.
+coopnav_benchmark(NAME bench_record
+  SOURCES record_bench.cpp
+  LIBS coopnav::record coopnav::bus coopnav::msgs coopnav_bus_test_support)

@@ -19,12 +19,15 @@ add_executable(coopnav
   vehicle_config.cpp
   monitor_command.cpp
   monitor_setup.cpp
-  launch_command.cpp)
+  launch_command.cpp
+  record_command.cpp
+  replay_command.cpp
+  estimator_replay.cpp)
 target_compile_options(coopnav PRIVATE ${COOPNAV_WARNINGS})
 target_compile_definitions(coopnav PRIVATE COOPNAV_VERSION="${PROJECT_VERSION}")
 target_link_libraries(coopnav PRIVATE coopnav::gnss coopnav::sim coopnav::estimator coopnav::bus coopnav::service_common
   coopnav::estimator_service coopnav::evaluate_service coopnav::sensors_service coopnav::vision_service
-  coopnav::gnss_service coopnav::monitor_service coopnav::service_json coopnav::launch yaml-cpp CLI11::CLI11)
+  coopnav::gnss_service coopnav::monitor_service coopnav::service_json coopnav::launch coopnav::record yaml-cpp CLI11::CLI11)
 
 # The offline CDGNSS tool on RTKLIB's GEONET pair (when scripts/setup fetched it).
 set(_geonet "${COOPNAV_RTKLIB_CACHE}/test/data/rinex")
@@ -157,3 +160,12 @@ add_dependencies(vehicle_chain_multiprocess_tests coopnav)
 add_test(NAME cli_log_format_json COMMAND coopnav estimator --vehicle chief --log-format json)
 set_tests_properties(cli_log_format_json PROPERTIES LABELS unit TIMEOUT 30
   PASS_REGULAR_EXPRESSION "^\\{\"unix_ns\":[0-9]+,\"service\":\"estimator\",\"level\":\"error\",\"msg\":\"needs --scenario \\(simulation\\) or --vehicle-config \\(a real vehicle\\)\"\\}\n$")
+
+# Flight records: a live swarm recorded, read by the reference reader, replayed bit-identically;
+# a killed recorder recovered; a write error reported (ctest -R mcap).
+coopnav_test(NAME mcap_multiprocess_tests LABEL multiprocess TIMEOUT 400
+  SOURCES tests/mcap_multiprocess_test.cpp
+  LIBS coopnav::test_support coopnav::record)
+target_compile_definitions(mcap_multiprocess_tests PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>"
+  COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(mcap_multiprocess_tests coopnav)

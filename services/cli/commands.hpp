@@ -24,5 +24,7 @@ void add_estimator_command(CLI::App& app, Registry& registry);
 void add_evaluate_command(CLI::App& app, Registry& registry);
 void add_monitor_command(CLI::App& app, Registry& registry);
 void add_launch_command(CLI::App& app, Registry& registry);
+void add_record_command(CLI::App& app, Registry& registry);
+void add_replay_command(CLI::App& app, Registry& registry);
 
 }  // namespace coopnav::cli

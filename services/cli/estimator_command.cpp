@@ -23,6 +23,7 @@ void print_lines(const char* service, const std::vector<std::string>& lines) {
 }
 
 int run_estimator(const EstimatorOptions& opt) {
+  if (!opt.replay.empty()) return run_estimator_replay(opt);
   swarm::install_stop_handlers();
   const EstimatorSetup setup = make_estimator_setup(opt);
   const swarm::RunClock& clock = setup.clock;

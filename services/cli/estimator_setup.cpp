@@ -20,6 +20,10 @@ void add_estimator_options(CLI::App& cmd, EstimatorOptions& opt) {
                  "otherwise")
       ->check(CLI::ExistingFile);
   cmd.add_option("--trajectory", opt.trajectory, "write every published nav/state as a CSV row to this file");
+  cmd.add_option("--replay", opt.replay,
+                 "rerun the filter on this MCAP recording's raw data, on the in-process bus (no DDS)")
+      ->check(CLI::ExistingFile);
+  cmd.add_option("--replay-out", opt.replay_out, "with --replay: write the nav/state to this MCAP file");
   cmd.add_option("--rate", opt.rate_hz, "nav/state rate, Hz of sample time")->check(CLI::Range(0.1, 200.0));
   cmd.add_option("--deputy-window", opt.deputy_window_s,
                  "a deputy counts as used when fused within this many seconds")

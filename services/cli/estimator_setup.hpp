@@ -22,6 +22,8 @@ struct EstimatorOptions {
   swarm::ServiceOptions service;
   std::string vehicle_config;  // a real vehicle's configuration instead of a scenario
   std::string trajectory;      // CSV of every nav/state published
+  std::string replay;          // an MCAP recording to rerun the filter on, without DDS
+  std::string replay_out;      // the replay's nav/state as MCAP
   std::string align = "auto";  // auto: truth with a scenario, sensors with a vehicle file
   bool evaluate = false;       // score against sim/truth beside the estimator (a scenario run)
   bool compare = true;         // the evaluation includes the non-cooperative filter
@@ -31,6 +33,9 @@ struct EstimatorOptions {
 };
 
 void add_estimator_options(CLI::App& cmd, EstimatorOptions& opt);
+
+// --replay: the filter on a recording's raw data (estimator_replay.cpp). Returns the exit status.
+int run_estimator_replay(const EstimatorOptions& opt);
 
 struct EstimatorSetup {
   estimator_service::CoreConfig core;

@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
   coopnav::cli::add_evaluate_command(app, registry);
   coopnav::cli::add_monitor_command(app, registry);
   coopnav::cli::add_launch_command(app, registry);
+  coopnav::cli::add_record_command(app, registry);
+  coopnav::cli::add_replay_command(app, registry);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
