@@ -18,6 +18,7 @@
 #include <string>
 #include <tuple>
 
+#include "coopnav/bus/topics.hpp"
 #include "coopnav/services/record/mcap_reader.hpp"
 #include "live_swarm.hpp"
 
@@ -122,10 +123,22 @@ TEST_F(McapMultiProcess, LiveSwarmRecordedReadAndReplayedBitIdentically) {
   for (const auto& [topic, vehicle, process, key, label] : published) {
     const long long n = count_before(*process, key, label);
     EXPECT_GT(n, 0) << topic << " from " << vehicle << ": no count in\n" << process->output();
-    EXPECT_EQ(got[std::make_pair(topic, vehicle)], n) << topic << " from " << vehicle << "\n"
-                                                      << recorder.output();
+    const long long recorded = got[std::make_pair(topic, vehicle)];
+    std::printf("%s from %s: published %lld, recorded %lld\n", topic, vehicle, n, recorded);
+    if (coopnav::bus::find_topic(topic).qos == coopnav::bus::QosClass::sensor_stream) {
+      // Best effort (imu, mag, sim/truth): what a loaded machine's socket buffers drop is lost by
+      // design; all but 1 % must arrive, and nothing more than was published.
+      EXPECT_GE(recorded * 100, n * 99) << topic << " from " << vehicle << "\n" << recorder.output();
+      EXPECT_LE(recorded, n) << topic << " from " << vehicle;
+    } else {  // reliable: every one
+      EXPECT_EQ(recorded, n) << topic << " from " << vehicle << "\n" << recorder.output();
+    }
   }
 
+  // The chief's baselines, as the CDGNSS summary counts them per deputy.
+  const long long baselines = count_before(gnss, "cdgnss: deputy1:", " baselines published") +
+                              count_before(gnss, "cdgnss: deputy2:", " baselines published");
+  EXPECT_EQ(got[std::make_pair("coopnav/cdgnss/baseline", "chief")], baselines) << gnss.output();
   for (const auto& [key, n] : got)
     std::printf("recorded %s from %s: %lld\n", key.first.c_str(), key.second.c_str(), n);
   // The reference reader opens, seeks and decodes it.

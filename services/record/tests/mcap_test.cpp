@@ -295,7 +295,7 @@ TEST(Mcap, KilledWriterLeavesItsCompleteChunks) {
     McapWriter w(path, o);
     const std::uint16_t ch = w.add_channel(w.add_schema("s", "protobuf", "x"), "t", "protobuf", {});
     std::uint64_t chunks = 0;
-    for (std::uint64_t i = 0;; ++i) {
+    for (std::uint64_t i = 0; i < 10'000'000; ++i) {  // bounded, should the parent not kill it
       const std::string p = "message " + std::to_string(i);
       w.write(ch, 0, i, i, p.data(), p.size());
       if (w.stats().chunks != chunks) {
@@ -303,14 +303,17 @@ TEST(Mcap, KilledWriterLeavesItsCompleteChunks) {
         if (::write(fds[1], "c", 1) != 1) ::_exit(1);
       }
     }
+    ::_exit(0);
   }
   ::close(fds[1]);
   char c;
-  for (int i = 0; i < 3; ++i) ASSERT_EQ(::read(fds[0], &c, 1), 1);
-  ::kill(child, SIGKILL);
+  int chunks_seen = 0;
+  while (chunks_seen < 3 && ::read(fds[0], &c, 1) == 1) ++chunks_seen;
+  ::kill(child, SIGKILL);  // on every path: no writer outlives the test
   int status = 0;
   ::waitpid(child, &status, 0);
   ::close(fds[0]);
+  ASSERT_EQ(chunks_seen, 3);
   ASSERT_TRUE(WIFSIGNALED(status));
 
   ReadResult r;
