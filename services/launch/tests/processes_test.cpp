@@ -71,8 +71,7 @@ TEST(ChildProcess, ASignalledChildReportsTheSignalAndAMissingProgramExits127) {
   ChildProcess sleeper("chief/vision"), missing("chief/sensors");
   sleeper.start({"/bin/sh", "-c", "exec sleep 30"});
   missing.start({"/nonexistent/coopnav", "sensors"});
-  // WHEN the first gets SIGTERM
-  std::this_thread::sleep_for(50ms);
+  // WHEN the first gets SIGTERM (at once: before or after its exec, SIGTERM ends it)
   sleeper.signal(SIGTERM);
   // THEN it ended by that signal; the second exited 127 saying why
   const ExitStatus s = wait_for_end(sleeper, out.f);
