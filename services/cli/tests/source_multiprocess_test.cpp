@@ -371,7 +371,11 @@ TEST_F(GnssSources, UbxOverTcpReconnectsAndPublishesEpochsAndFixes) {
   const std::string port = std::to_string(ntohs(addr.sin_port));
   constexpr int kDomain = 166;
   std::int64_t anchor = 0;
-  const std::string clock = shared_clock(log->first_ns, kUbxRate, 4.0, &anchor);
+  // 8 s ahead: the listener and the service start, and discover each other, before the log's first
+  // byte, and the link is silent for less than the service's 10 s before it gives the link up.
+  const std::string clock = shared_clock(log->first_ns, kUbxRate, 8.0, &anchor);
+  // A write to a connection the service closed fails (and the test with it) instead of killing the test.
+  ::signal(SIGPIPE, SIG_IGN);
 
   ProcessGroup group;
   auto& listener = group.start(
@@ -387,6 +391,11 @@ TEST_F(GnssSources, UbxOverTcpReconnectsAndPublishesEpochsAndFixes) {
   for (int connection = 0; connection < 2; ++connection) {
     const int client = ::accept(server, nullptr, nullptr);
     ASSERT_GE(client, 0);
+    // The listener hears the service (its status, every 0.5 s) before any epoch is sent: an
+    // epoch published before discovery has matched them is lost for the listener.
+    if (connection == 0) {
+      ASSERT_TRUE(listener.wait_for_line("STATUS rover1 gnss", 30s)) << group.report();
+    }
     sent = sent && send_paced(client, *log, connection == 0 ? 0 : half,
                               connection == 0 ? half : log->bytes.size(), anchor, kUbxRate);
     ::close(client);
@@ -439,7 +448,8 @@ TEST_F(GnssSources, UbxOverPseudoTerminalAsSerialDevice) {
   ASSERT_EQ(::tcsetattr(master, TCSANOW, &tio), 0);
   constexpr int kDomain = 167;
   std::int64_t anchor = 0;
-  const std::string clock = shared_clock(log->first_ns, kUbxRate, 4.0, &anchor);
+  // 12 s ahead: the listener and the service start, and discover each other, before the log's first byte.
+  const std::string clock = shared_clock(log->first_ns, kUbxRate, 12.0, &anchor);
 
   ProcessGroup group;
   auto& listener = group.start(
@@ -451,6 +461,7 @@ TEST_F(GnssSources, UbxOverPseudoTerminalAsSerialDevice) {
                   "rover1/gnss");
   ASSERT_TRUE(rover.wait_for_line("gnss: source connected to serial:" + slave + "@460800", 10s))
       << group.report();
+  ASSERT_TRUE(listener.wait_for_line("STATUS rover1 gnss", 30s)) << group.report();  // matched (see above)
   EXPECT_TRUE(send_paced(master, *log, 0, log->bytes.size(), anchor, kUbxRate));
   ASSERT_TRUE(
       rover.wait_for_line("gnss: status decoder: " + std::to_string(log->bytes.size()) + " bytes", 15s))

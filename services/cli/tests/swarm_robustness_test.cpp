@@ -378,7 +378,7 @@ TEST_F(SwarmRobustness, RoguePublisherIsCountedAndRejectedMixedVendors) {
 using coopnav::testing::Rms;
 using coopnav::testing::rms_of;
 
-// The live demo's scenario shortened to kAccuracyDuration_s, live at 10x and in the batch
+// The live demo's scenario shortened to kAccuracyDuration_s, live at 5x and in the batch
 // simulator with the same seed. Both see the same noise streams (every process draws them
 // from the scenario and seed) and the live estimator aligns from the first sim/truth (at
 // t = 0 when the processes are up before the run's start, as here with a 6 s lead) with the
@@ -400,7 +400,10 @@ TEST_F(SwarmRobustness, LiveMatchesBatchMixedVendors) {
                       "--threads", "1", "--duration", std::to_string(kAccuracyDuration_s), "--out", out_dir},
                      "batch");
   ASSERT_EQ(batch.wait_exit(60s), 0) << batch.output();
-  Swarm s(194, 10.0, kAccuracyDuration_s, 6.0);
+  // 5x, not faster: the IMU topic is best-effort, and at 10x (2000 samples per wall second) a
+  // chief starved for half a wall second beside stress-ng lost a 5 s stretch of samples and
+  // aligned again, which is right for the filter and wrong for this comparison.
+  Swarm s(194, 5.0, kAccuracyDuration_s, 6.0);
   auto& sensors = s.start("sensors", "chief");
   auto& gnss = s.start("gnss", "chief", {"--cdgnss"});
   auto& vision = s.start("vision", "chief");
