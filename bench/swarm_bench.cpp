@@ -6,6 +6,7 @@
 // ChiefCpu/N: N deputies on one chief; CPU of the chief's four services together (sensors,
 // gnss + CDGNSS engine, vision, estimator) per second of simulated flight, measured from
 // /proc between t = 10 s and the end of the flight (start-up excluded).
+// Recording/N: the recorder beside that swarm (below).
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
@@ -167,5 +168,52 @@ void ChiefCpu(benchmark::State& state) {
   state.counters["deputy_cpu_s_per_flight_s"] = deputy_cpu_per_s;
 }
 BENCHMARK(ChiefCpu)->Arg(1)->Arg(4)->Arg(16)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+
+// Recording/N: `coopnav record` (every topic, zstd, flushed each wall second) beside a live swarm of
+// N deputies (the 16-deputy scenario, the chief's four services, at 4x): messages and file bytes
+// per second of flight, the recorder's CPU per second of flight (from /proc, t = 10 s to the
+// end), and its record-to-disk latency (arrival to the flush that handed the bytes to the system).
+void Recording(benchmark::State& state) {
+  const int deputies = static_cast<int>(state.range(0));
+  constexpr double kRate = 4.0, kDuration_s = 50.0, kFrom_s = 10.0;
+  const std::string file = "/tmp/bench_swarm_recording_" + std::to_string(::getpid()) + ".mcap";
+  double cpu_per_s = 0, messages = 0, file_bytes = 0, p50 = 0, p99 = 0, max = 0;
+  for (auto _ : state) {
+    Run run(kSource + "/sim/scenarios/swarm/sixteen_deputies.yaml", 188, kRate, kDuration_s,
+            3.0 + 0.3 * deputies);
+    ChildProcess& recorder = run.group.start(
+        {kCoopnav, "record", "--out", file, "--domain", std::to_string(run.domain), "--scenario",
+         run.scenario, "--clock", run.clock, "--until", std::to_string(kDuration_s)},
+        "recorder");
+    std::vector<ChildProcess*> all{&run.start("sensors", "chief"), &run.start("gnss", "chief", {"--cdgnss"}),
+                                   &run.start("vision", "chief"), &run.start("estimator", "chief")};
+    for (int j = 1; j <= deputies; ++j) all.push_back(&run.start("gnss", "deputy" + std::to_string(j)));
+    run.wait_until_sim(kFrom_s);
+    const double c0 = cpu_s(recorder.pid());
+    run.wait_until_sim(kDuration_s - 0.5);
+    cpu_per_s = (cpu_s(recorder.pid()) - c0) / (kDuration_s - 0.5 - kFrom_s);
+    for (auto* p : all) p->wait_exit(30s);
+    if (recorder.wait_exit(30s) != 0) state.SkipWithError("the recorder failed");
+    unsigned long long n = 0, chunks = 0, bytes = 0;
+    const auto wrote = recorder.wait_for_line("record: wrote ", 1s);
+    if (!wrote || std::sscanf(wrote->c_str() + wrote->find("wrote "),
+                              "wrote %llu messages in %llu chunks, %llu", &n, &chunks, &bytes) != 3)
+      state.SkipWithError("no 'record: wrote' line");
+    const auto latency = recorder.wait_for_line("record-to-disk latency", 1s);
+    if (!latency || std::sscanf(latency->c_str() + latency->find("p50"), "p50 %lf ms, p99 %lf ms, max %lf",
+                                &p50, &p99, &max) != 3)
+      state.SkipWithError("no latency line");
+    messages = static_cast<double>(n) / kDuration_s;
+    file_bytes = static_cast<double>(bytes) / kDuration_s;
+  }
+  std::remove(file.c_str());
+  state.counters["msgs_per_flight_s"] = messages;
+  state.counters["file_kB_per_flight_s"] = file_bytes / 1e3;
+  state.counters["recorder_cpu_s_per_flight_s"] = cpu_per_s;
+  state.counters["disk_latency_p50_ms"] = p50;
+  state.counters["disk_latency_p99_ms"] = p99;
+  state.counters["disk_latency_max_ms"] = max;
+}
+BENCHMARK(Recording)->Arg(16)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
 }  // namespace

@@ -46,7 +46,7 @@ endif()
 # The live swarm: every service its own process, deputies joining and leaving.
 coopnav_test(NAME swarm_multiprocess_tests LABEL multiprocess TIMEOUT 180
   SOURCES tests/swarm_multiprocess_test.cpp
-  LIBS coopnav::test_support)
+  LIBS coopnav::test_support coopnav::record)
 target_compile_definitions(swarm_multiprocess_tests PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>"
   COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(swarm_multiprocess_tests coopnav)

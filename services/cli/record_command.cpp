@@ -66,13 +66,20 @@ int run_record(RecordOptions& opt) {
       break;
     recorder.poll();
     if (swarm::unix_now_ns() >= next_flush_ns) {
-      writer.flush();  // a kill now loses at most one interval
+      recorder.flush();  // a kill now loses at most one interval
       next_flush_ns += static_cast<std::int64_t>(opt.chunk_interval_s * 1e9);
     }
     swarm::nap_ms(10);
   }
   recorder.poll();
+  recorder.flush();
   writer.close();
+  const record::DiskLatency latency = recorder.disk_latency();
+  log_info("record",
+           printf_string("record-to-disk latency p50 %.0f ms, p99 %.0f ms, max %.0f ms (%llu messages, "
+                         "flushed every %g s)",
+                         latency.p50_ms, latency.p99_ms, latency.max_ms, ull(latency.messages),
+                         opt.chunk_interval_s));
   for (const auto& [topic, n] : recorder.written())
     log_info("record", printf_string("%s %llu", topic.c_str(), ull(n)));
   for (const bus::TopicCounters& c : bus.counters()) {

@@ -82,7 +82,7 @@ std::string slurp(const std::string& path) {
 
 TEST_F(McapMultiProcess, LiveSwarmRecordedReadAndReplayedBitIdentically) {
   constexpr int kDomain = 191;
-  LiveSwarm s(kDomain, 4.0, 40.0, 6.0);
+  LiveSwarm s(kDomain, 4.0, 60.0, 6.0);  // 60 s of flight at 4x
   const std::string file = temp("swarm.mcap");
   auto& recorder =
       s.group.start({LiveSwarm::kCoopnav, "record", "--out", file, "--domain", std::to_string(kDomain),

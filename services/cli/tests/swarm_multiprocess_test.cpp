@@ -6,14 +6,18 @@
 // dropped and recreated, and every other process must end cleanly.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <map>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "coopnav/services/record/mcap_reader.hpp"
 #include "coopnav/testing/processes.hpp"
 
 namespace {
@@ -168,8 +172,10 @@ TEST_F(SwarmMultiProcess, LauncherRestartsKilledServiceAndStopsOnSigterm) {
                  kScenario.c_str());
     std::fclose(f);
   }
+  const std::string flight =
+      ::testing::TempDir() + "/swarm_launch_test_" + std::to_string(::getpid()) + ".mcap";
   ProcessGroup group;
-  auto& launcher = group.start({kCoopnav, "launch", manifest, "--json"}, "launch");
+  auto& launcher = group.start({kCoopnav, "launch", manifest, "--json", "--record", flight}, "launch");
   const auto started = launcher.wait_for_line("started deputy1/gnss (pid ", 30s);
   ASSERT_TRUE(started) << group.report();
   ASSERT_TRUE(launcher.wait_for_line("engine created for deputy1", 30s)) << group.report();
@@ -189,12 +195,23 @@ TEST_F(SwarmMultiProcess, LauncherRestartsKilledServiceAndStopsOnSigterm) {
   EXPECT_EQ(launcher.wait_exit(20s), 0) << group.report();
   EXPECT_EQ(launcher.count_lines("launch: summary of launcher-test"), 1u) << group.report();
   EXPECT_EQ(launcher.count_lines("deputy1/gnss           starts 2 crashes 1"), 1u) << group.report();
-  for (const char* service :
-       {"chief/sensors", "chief/gnss", "chief/vision", "chief/estimator", "ground/monitor"}) {
+  for (const char* service : {"chief/sensors", "chief/gnss", "chief/vision", "chief/estimator",
+                              "ground/monitor", "ground/record"}) {
     EXPECT_EQ(launcher.count_lines(std::string(service) + " ended: exit 0"), 1u) << service << "\n"
                                                                                  << group.report();
   }
+  // --record: the recorder closed the flight's file on the stop; it holds both of deputy1's runs.
+  std::map<std::string, std::set<std::string>> senders;  // topic -> vehicles
+  const coopnav::record::ReadResult r = coopnav::record::read_mcap(
+      flight, [&](const coopnav::record::Message&, const coopnav::record::Channel& ch) {
+        senders[ch.topic].insert(ch.metadata.at("vehicle"));
+      });
+  EXPECT_TRUE(r.complete) << flight << ": " << r.truncation;
+  EXPECT_NO_THROW(coopnav::record::read_summary(flight)) << "no summary: the recorder was not closed";
+  EXPECT_EQ(senders["coopnav/gnss/raw"], (std::set<std::string>{"chief", "deputy1"}));
+  EXPECT_EQ(senders["coopnav/nav/state"], (std::set<std::string>{"chief"}));
   std::remove(manifest.c_str());
+  std::remove(flight.c_str());
 }
 
 }  // namespace

@@ -49,6 +49,15 @@ std::vector<std::string> monitor_command(const Manifest& m, const RunPlan& plan)
   return argv;
 }
 
+std::vector<std::string> record_command(const Manifest& m, const RunPlan& plan) {
+  // Every topic, on the run's clock (its bus refuses samples stamped far from its own time), until
+  // a second after the run's end, as the monitor.
+  return {plan.exe,         "record",   "--out",
+          plan.record_path, "--domain", std::to_string(m.domain),
+          "--scenario",     m.scenario, "--clock",
+          plan.clock,       "--until",  std::to_string(plan.duration_s + 1.0)};
+}
+
 Supervisor::Supervisor(Manifest m, RunPlan plan) : m_(std::move(m)), plan_(std::move(plan)) {
   for (const ServiceSpec& s : m_.services) {
     Process p;
@@ -63,6 +72,14 @@ Supervisor::Supervisor(Manifest m, RunPlan plan) : m_(std::move(m)), plan_(std::
     p.spec.service = "monitor";
     p.label = p.spec.label();
     p.argv = monitor_command(m_, plan_);
+    processes_.push_back(std::move(p));
+  }
+  if (!plan_.record_path.empty()) {
+    Process p;
+    p.spec.vehicle = "ground";
+    p.spec.service = "record";
+    p.label = p.spec.label();
+    p.argv = record_command(m_, plan_);
     processes_.push_back(std::move(p));
   }
 }

@@ -293,6 +293,25 @@ TEST(Supervisor, CommandLinesCarryTheRunsSettingsTheChiefsCdgnssAndTheExtraArgum
                                       "--until", "101.000000", "--json"}));
 }
 
+TEST(Supervisor, ARecordPathAddsARecorderOnTheRunsClockUntilASecondAfterItsEnd) {
+  // GIVEN a run plan that records the flight
+  RunPlan p = plan();
+  p.record_path = "/tmp/flight.mcap";
+  // WHEN the supervisor lays out its processes
+  Supervisor s(manifest(), p);
+  // THEN the last one is the recorder, started with the services like any process
+  ASSERT_EQ(s.processes().size(), 5u);
+  EXPECT_EQ(s.processes()[4].label, "ground/record");
+  EXPECT_EQ(s.processes()[4].argv,
+            (std::vector<std::string>{"/opt/coopnav/bin/coopnav", "record", "--out", "/tmp/flight.mcap",
+                                      "--domain", "7", "--scenario", "/data/scenario.yaml", "--clock",
+                                      "sim:scenario:4:1700000000000000000", "--until", "101.000000"}));
+  EXPECT_EQ(of_kind(s.tick(at(0.0, 100.0)), Action::Kind::start),
+            (Ids{kChiefGnss, kChiefEstimator, kDeputy1, 4}));
+  // AND without a record path there is none
+  EXPECT_EQ(Supervisor(manifest(), plan()).processes().size(), 4u);
+}
+
 TEST(Supervisor, TheSummaryListsEveryProcessAndTheRejectedRequests) {
   // GIVEN a run in which deputy1 crashed once and came back, a request was rejected, then a stop
   Supervisor s = running();

@@ -1,5 +1,8 @@
 #include "coopnav/services/record/recorder.hpp"
 
+#include <algorithm>
+#include <array>
+#include <chrono>
 #include <deque>
 #include <mutex>
 #include <stdexcept>
@@ -22,12 +25,55 @@
 namespace coopnav::record {
 namespace {
 
+std::int64_t steady_now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
 struct Sample {
   std::size_t topic = 0;  // index in the topic table
   std::string vehicle, subject;
   std::uint64_t seq = 0;
   std::int64_t log_ns = 0, publish_ns = 0;
   std::string bytes;
+  std::int64_t arrival_steady_ns = 0;  // wall time of arrival, for the record-to-disk latency
+};
+
+// Latencies in 1 ms bins up to a minute (beyond: the last bin), the maximum kept exactly.
+class LatencyHistogram {
+ public:
+  void add(std::int64_t latency_ns) {
+    const std::int64_t ms = std::max<std::int64_t>(latency_ns, 0) / 1'000'000;
+    ++bins_[static_cast<std::size_t>(std::min<std::int64_t>(ms, kBins - 1))];
+    ++count_;
+    max_ns_ = std::max(max_ns_, latency_ns);
+  }
+  DiskLatency summary() const {
+    DiskLatency d;
+    d.messages = count_;
+    d.p50_ms = percentile_ms(0.50);
+    d.p99_ms = percentile_ms(0.99);
+    d.max_ms = static_cast<double>(max_ns_) * 1e-6;
+    return d;
+  }
+
+ private:
+  static constexpr std::int64_t kBins = 60'000;
+  // The upper edge of the bin that holds the fraction p of the samples.
+  double percentile_ms(double p) const {
+    if (count_ == 0) return 0.0;
+    const auto rank = static_cast<std::uint64_t>(p * static_cast<double>(count_ - 1)) + 1;
+    std::uint64_t seen = 0;
+    for (std::size_t i = 0; i < bins_.size(); ++i) {
+      seen += bins_[i];
+      if (seen >= rank) return std::min(static_cast<double>(i + 1), static_cast<double>(max_ns_) * 1e-6);
+    }
+    return static_cast<double>(max_ns_) * 1e-6;
+  }
+  std::array<std::uint64_t, kBins> bins_{};
+  std::uint64_t count_ = 0;
+  std::int64_t max_ns_ = 0;
 };
 
 class Queue {
@@ -70,7 +116,7 @@ struct TypedSubscription final : AnySubscription {
             [&bus, topic, &queue](const Msg& m, const bus::SampleMeta& meta) {
               // Log time at arrival, on the recorder's clock.
               queue.push(Sample{topic, std::string(meta.vehicle), std::string(meta.subject), meta.seq,
-                                bus.now_gps_ns(), meta.stamp_ns, m.SerializeAsString()});
+                                bus.now_gps_ns(), meta.stamp_ns, m.SerializeAsString(), steady_now_ns()});
             }) {}
   bus::Subscription<Msg> sub;
 };
@@ -101,6 +147,8 @@ struct Recorder::Impl {
   std::map<std::size_t, std::uint16_t> schema_of_topic;
   std::map<std::tuple<std::size_t, std::string, std::string>, std::uint16_t> channels;
   std::map<std::string, std::uint64_t> written;
+  std::vector<std::int64_t> unflushed_arrivals_ns;  // written since the last flush
+  std::unique_ptr<LatencyHistogram> latency = std::make_unique<LatencyHistogram>();
   std::vector<std::unique_ptr<AnySubscription>> subscriptions;  // last: no handler runs after them
 
   Impl(bus::Bus& bus, McapWriter& w, RecorderOptions o) : writer(w), queue(o.max_queued) {
@@ -145,9 +193,19 @@ std::size_t Recorder::poll() {
                         static_cast<std::uint64_t>(s.log_ns), static_cast<std::uint64_t>(s.publish_ns),
                         s.bytes.data(), s.bytes.size());
     ++impl_->written[std::string(table[s.topic].name)];
+    impl_->unflushed_arrivals_ns.push_back(s.arrival_steady_ns);
   }
   return batch.size();
 }
+
+void Recorder::flush() {
+  impl_->writer.flush();
+  const std::int64_t now_ns = steady_now_ns();
+  for (const std::int64_t arrival_ns : impl_->unflushed_arrivals_ns) impl_->latency->add(now_ns - arrival_ns);
+  impl_->unflushed_arrivals_ns.clear();
+}
+
+DiskLatency Recorder::disk_latency() const { return impl_->latency->summary(); }
 
 std::vector<std::string> Recorder::topics() const {
   std::vector<std::string> out;

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <map>
 #include <memory>
 #include <string>
@@ -92,6 +93,30 @@ TEST(McapRecorder, GivenEveryTopicWhenRecordedThenEachMessageIsInItsChannelWithI
     const pb::FieldDescriptor* t = header.GetDescriptor()->FindFieldByName("t_gps_ns");
     EXPECT_EQ(static_cast<std::uint64_t>(header.GetReflection()->GetInt64(header, t)), m.publish_time_ns);
   }
+}
+
+TEST(McapRecorder, GivenWrittenMessagesWhenFlushedThenEachHasARecordToDiskLatency) {
+  bus::StepClock clock(kStart);
+  const std::string path = temp_path("latency");
+  bus::Bus rec_bus(inproc(42, "recorder", clock));
+  McapWriter writer(path);
+  Recorder recorder(rec_bus, writer);
+  const std::vector<Sent> sent = publish_rounds(42, clock, 3);
+  // GIVEN messages written but not flushed: none counted yet
+  ASSERT_EQ(recorder.poll(), sent.size());
+  EXPECT_EQ(recorder.disk_latency().messages, 0u);
+  // WHEN flushed, THEN each is counted once, percentiles ordered and bounded by the maximum
+  recorder.flush();
+  const DiskLatency d = recorder.disk_latency();
+  EXPECT_EQ(d.messages, sent.size());
+  EXPECT_GE(d.p50_ms, 0.0);
+  EXPECT_LE(d.p50_ms, d.p99_ms);
+  EXPECT_LE(d.p99_ms, d.max_ms);
+  // AND a second flush with nothing new counts nothing twice
+  recorder.flush();
+  EXPECT_EQ(recorder.disk_latency().messages, sent.size());
+  writer.close();
+  std::remove(path.c_str());
 }
 
 TEST(McapRecorder, GivenARecordingWhenPlayedThenTheSameMessagesArriveFromTheSameVehicles) {

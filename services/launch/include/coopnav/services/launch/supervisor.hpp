@@ -58,14 +58,16 @@ struct RunPlan {
   double duration_s = 0.0;      // simulated run length (run_duration_s)
   std::string dds_override;     // not empty: every vehicle on this vendor
   bool json_monitor = false;    // the monitor prints JSON lines
+  std::string record_path;  // not empty: a recorder (`coopnav record`) writes the flight to this MCAP file
   std::string scenario_name;
   std::vector<ScenarioVehicle> vehicles;
   double kill_after_s = 5.0;  // wall seconds from SIGTERM to SIGKILL on stop()
 };
 
-// The command line of a service process, and of the ground station's monitor.
+// The command line of a service process, of the ground station's monitor, and of the recorder.
 std::vector<std::string> service_command(const ServiceSpec& s, const Manifest& m, const RunPlan& plan);
 std::vector<std::string> monitor_command(const Manifest& m, const RunPlan& plan);
+std::vector<std::string> record_command(const Manifest& m, const RunPlan& plan);
 
 struct Action {
   enum class Kind {

@@ -18,6 +18,13 @@
 
 namespace coopnav::record {
 
+// Record-to-disk latency: the wall time from a sample's arrival at the recorder to the
+// flush() that handed its bytes to the system (what a kill or a power cut cannot take any more).
+struct DiskLatency {
+  std::uint64_t messages = 0;                       // messages flushed so far
+  double p50_ms = 0.0, p99_ms = 0.0, max_ms = 0.0;  // percentiles to 1 ms; the maximum exact
+};
+
 struct RecorderOptions {
   std::vector<std::string> topics;     // empty: every topic of the table
   std::size_t max_queued = 1'000'000;  // samples waiting for poll(); beyond, the oldest is dropped
@@ -34,6 +41,10 @@ class Recorder {
   // Writes what was queued since the last call; returns how many messages. Throws McapError
   // when the file cannot be written.
   std::size_t poll();
+  // McapWriter::flush(): the open chunk closed and everything written handed to the system.
+  // The latency of every message written since the last flush is counted in disk_latency().
+  void flush();
+  DiskLatency disk_latency() const;
 
   std::vector<std::string> topics() const;
   // Messages written per topic (every topic subscribed appears, with 0 when nothing came).
