@@ -38,6 +38,7 @@ CdgnssChainStats apply_cdgnss_chain(const Scenario& s, const gnss::NavigationDat
     const double t = static_cast<double>(k) * dt;
     engine.push_chief(chief_rx.observe(t));
     for (std::size_t j = 0; j < deputies.size(); ++j) {
+      if (!deputies[j]->present_at(t)) continue;  // a deputy out of its window sends no observation
       latest.reset();
       engine.push_deputy(static_cast<gnss::DeputyId>(j + 1), deputy_rx[j]->observe(t));
       if (latest) solved[{j, k}] = *latest;

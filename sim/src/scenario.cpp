@@ -15,6 +15,8 @@ namespace {
 
 using core::kDeg_rad;
 
+constexpr int kMaxFormationSlots = 64;
+
 std::shared_ptr<const Path> read_path(const YamlReader& rd, const YAML::Node& n, const std::string& field,
                                       const std::map<std::string, std::shared_ptr<const Path>>& known,
                                       double t0_heading_of_chief_rad) {
@@ -74,7 +76,8 @@ std::shared_ptr<const Path> read_path(const YamlReader& rd, const YAML::Node& n,
       g.separation_rad = rd.number(child(n, "separation_deg"), field + ".separation_deg", 0.0) * kDeg_rad;
       const int slots = static_cast<int>(rd.number(child(n, "slots"), field + ".slots", 1.0));
       const int slot = static_cast<int>(rd.number(child(n, "slot"), field + ".slot", 0.0));
-      if (slots < 1 || slots > 2) rd.fail(field + ".slots", "must be 1 or 2");
+      if (slots < 1 || slots > kMaxFormationSlots)
+        rd.fail(field + ".slots", "must be in [1, " + std::to_string(kMaxFormationSlots) + "]");
       if (slot < 0 || slot >= slots) rd.fail(field + ".slot", "must be in [0, slots)");
       // The formation is set at the initial heading and kept in NED: deputies fly parallel.
       offset = deputy_offsets_ned_m(g, t0_heading_of_chief_rad, slots)[static_cast<std::size_t>(slot)];
@@ -98,6 +101,12 @@ const VehicleSpec& Scenario::chief() const {
     if (v.role == Role::chief) return v;
   }
   throw std::runtime_error(name + ": no chief vehicle");
+}
+
+bool VehicleSpec::present_at(double t_s) const {
+  // Epoch times are sums of 1/rate: a join or leave on the grid must not miss its epoch by rounding.
+  constexpr double kGridTolerance_s = 1e-6;
+  return t_s >= join_s - kGridTolerance_s && t_s < leave_s - kGridTolerance_s;
 }
 
 std::vector<const VehicleSpec*> Scenario::deputies() const {
@@ -241,6 +250,17 @@ Scenario load_scenario(const std::string& path) {
     }
     if (known.count(spec.id)) rd.fail(field + ".id", "duplicate id '" + spec.id + "'");
     spec.path = read_path(rd, child(v, "path"), field + ".path", known, chief_heading0);
+    if (child(v, "join_s") || child(v, "leave_s")) {
+      if (spec.role == Role::chief)
+        rd.fail(field + (child(v, "join_s") ? ".join_s" : ".leave_s"),
+                "only a deputy joins or leaves; the chief flies the whole run");
+      spec.join_s = rd.number(child(v, "join_s"), field + ".join_s", 0.0);
+      if (spec.join_s < 0.0) rd.fail(field + ".join_s", "must be >= 0 s");
+      if (child(v, "leave_s")) {
+        spec.leave_s = rd.number(child(v, "leave_s"), field + ".leave_s", 0.0);
+        if (!(spec.leave_s > spec.join_s)) rd.fail(field + ".leave_s", "must be > join_s");
+      }
+    }
     if (spec.role == Role::chief) chief_heading0 = spec.path->at(0.0).euler_321_rad.x();
     known[spec.id] = spec.path;
     s.vehicles.push_back(std::move(spec));

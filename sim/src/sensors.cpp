@@ -212,7 +212,9 @@ SensorStreams simulate_chief_sensors(const Scenario& s, const gnss::NavigationDa
       m.camera_correlation_time_s = s.cooperative.camera_correlation_time_s;
       m.cov_r_sd_correlated_ned_m2 = s.cooperative.cdgnss_correlated_sigma_ned_m.cwiseAbs2().asDiagonal();
       m.cdgnss_correlation_time_s = s.cooperative.cdgnss_correlation_time_s;
-      out.cooperative.push_back(m);
+      // Every draw above is made in or out of the deputy's window, so that a join or leave
+      // removes measurements and changes no other draw.
+      if (d->present_at(t)) out.cooperative.push_back(m);
     }
   }
   std::stable_sort(out.cooperative.begin(), out.cooperative.end(),

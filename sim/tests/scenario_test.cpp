@@ -82,6 +82,54 @@ TEST(Scenario, FilterOptionsDefaultOffAndParse) {
             std::string::npos);
 }
 
+TEST(Scenario, FormationSlotsAndDeputyWindows) {
+  constexpr const char* kJoinLeave = R"(
+name: join_leave
+duration_s: 120
+vehicles:
+  - {id: chief, role: chief, path: {kind: line, speed_mps: 5, course_deg: 90, altitude_m: 20}}
+  - {id: d1, role: deputy, leave_s: 60, path: {kind: formation, of: chief, separation_deg: 60, slot: 0, slots: 5}}
+  - {id: d2, role: deputy, join_s: 30, leave_s: 90, path: {kind: formation, of: chief, separation_deg: 60, slot: 4, slots: 5}}
+  - {id: d3, role: deputy, join_s: 45, path: {kind: formation, of: chief, separation_deg: 60, slot: 2, slots: 5}}
+)";
+  const Scenario s = load_scenario(write_temp("join_leave", kJoinLeave));
+  const auto d = s.deputies();
+  ASSERT_EQ(d.size(), 3u);
+  const Eigen::Vector3d r1 = d[0]->path->at(0.0).r_ned_m - s.chief().path->at(0.0).r_ned_m;
+  const Eigen::Vector3d r2 = d[1]->path->at(0.0).r_ned_m - s.chief().path->at(0.0).r_ned_m;
+  EXPECT_NEAR(std::acos(r1.normalized().dot(r2.normalized())), 60.0 * kDeg_rad, 1e-9);  // outermost of 5
+  EXPECT_TRUE(s.chief().present_at(0.0));
+  EXPECT_TRUE(s.chief().present_at(1e9));
+  EXPECT_TRUE(d[0]->present_at(0.0));
+  EXPECT_TRUE(d[0]->present_at(59.0));
+  EXPECT_FALSE(d[0]->present_at(60.0));  // [join_s, leave_s)
+  EXPECT_FALSE(d[1]->present_at(29.0));
+  EXPECT_TRUE(d[1]->present_at(30.0 - 1e-9));  // an epoch on the grid, summed in floating point
+  EXPECT_FALSE(d[1]->present_at(90.0 - 1e-9));
+  EXPECT_TRUE(d[2]->present_at(120.0));
+  EXPECT_FALSE(d[2]->present_at(44.0));
+
+  const std::string chief_line = "  - {id: c, role: chief, path: {kind: line}}\n";
+  EXPECT_NE(error_of("name: x\nvehicles:\n" + chief_line +
+                     "  - {id: d, path: {kind: formation, of: c, slot: 0, slots: 65}}\n")
+                .find("vehicles[1].path.slots: must be in [1, 64]"),
+            std::string::npos);
+  EXPECT_NE(error_of("name: x\nvehicles:\n" + chief_line +
+                     "  - {id: d, path: {kind: formation, of: c, slot: 3, slots: 3}}\n")
+                .find("vehicles[1].path.slot"),
+            std::string::npos);
+  EXPECT_NE(error_of("name: x\nvehicles:\n" + chief_line +
+                     "  - {id: d, join_s: 50, leave_s: 40, path: {kind: line}}\n")
+                .find("vehicles[1].leave_s: must be > join_s"),
+            std::string::npos);
+  EXPECT_NE(error_of("name: x\nvehicles:\n" + chief_line + "  - {id: d, join_s: -1, path: {kind: line}}\n")
+                .find("vehicles[1].join_s: must be >= 0"),
+            std::string::npos);
+  EXPECT_NE(error_of("name: x\nvehicles:\n  - {id: c, role: chief, join_s: 5, path: {kind: line}}\n")
+                .find("vehicles[0].join_s: only a deputy"),
+            std::string::npos);
+}
+
 TEST(Scenario, EveryShippedScenarioLoads) {
   int count = 0;
   for (const auto& entry : std::filesystem::recursive_directory_iterator(COOPNAV_SCENARIO_DIR)) {

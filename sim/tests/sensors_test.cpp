@@ -136,5 +136,45 @@ TEST(Sensors, CameraMisalignmentRotatesTheLosByTheDrawnAngles) {
   EXPECT_EQ(a.imu.back().specific_force_b_mps2, b.imu.back().specific_force_b_mps2);
 }
 
+TEST(Sensors, DeputyWindowsRemoveMeasurementsAndChangeNoOtherDraw) {
+  const auto nav_path = testing::data_file(testing::rtklib_test_data_dir(), "rinex/brdc1820.10n");
+  COOPNAV_REQUIRE_DATA(nav_path, "RTKLIB broadcast navigation file brdc1820.10n");
+  const auto nav = gnss::NavigationData::from_rinex(nav_path->string());
+  // GIVEN two deputies with correlated errors, always present, and the same with windows
+  const Scenario always = short_scenario(
+      ", camera_correlated_sigma_deg: 0.03, cdgnss_correlated_sigma_ned_m: [0.03, 0.03, 0.05]");
+  Scenario windows = always;
+  windows.vehicles[1].join_s = 2.0;
+  windows.vehicles[1].leave_s = 4.0;
+  windows.vehicles[2].join_s = 3.0;
+  // WHEN both are simulated with one seed
+  const SensorStreams a = simulate_chief_sensors(always, nav, 3), w = simulate_chief_sensors(windows, nav, 3);
+  // THEN the windows keep only their epochs ([2, 4) s and [3, 6] s at 5 Hz: 10 + 16) ...
+  EXPECT_EQ(a.cooperative.size(), 60u);
+  ASSERT_EQ(w.cooperative.size(), 26u);
+  std::map<std::string, const VehicleSpec*> by_id;
+  for (const auto* d : windows.deputies()) by_id[d->id] = d;
+  std::size_t k = 0;
+  for (const CooperativeMeasurement& m : a.cooperative) {
+    if (!by_id.at(m.deputy_id)->present_at(m.t_s)) continue;
+    // ... and every kept measurement is the always-present one, draw for draw
+    ASSERT_LT(k, w.cooperative.size());
+    const CooperativeMeasurement& n = w.cooperative[k++];
+    EXPECT_EQ(n.deputy_id, m.deputy_id);
+    EXPECT_EQ(n.t_s, m.t_s);
+    EXPECT_EQ(n.az_rad, m.az_rad);
+    EXPECT_EQ(n.el_rad, m.el_rad);
+    EXPECT_EQ(n.r_sd_ned_m, m.r_sd_ned_m);
+  }
+  EXPECT_EQ(k, w.cooperative.size());
+  for (const CooperativeMeasurement& m : w.cooperative) {
+    EXPECT_TRUE(by_id.at(m.deputy_id)->present_at(m.t_s)) << m.deputy_id << " at " << m.t_s;
+    EXPECT_GE(m.t_s, by_id.at(m.deputy_id)->join_s - 1e-6);
+    EXPECT_LT(m.t_s, by_id.at(m.deputy_id)->leave_s - 1e-6);
+  }
+  EXPECT_EQ(w.imu.back().specific_force_b_mps2, a.imu.back().specific_force_b_mps2);
+  EXPECT_EQ(w.gnss.back().satellites.front().pseudorange_m, a.gnss.back().satellites.front().pseudorange_m);
+}
+
 }  // namespace
 }  // namespace coopnav::sim

@@ -11,7 +11,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -29,6 +31,8 @@
 #include "coopnav/sim/chief_estimator.hpp"
 #include "coopnav/sim_live/sources.hpp"
 #include "coopnav/testing/data.hpp"
+#include "coopnav/v1/cdgnss_baseline.pb.h"
+#include "coopnav/v1/vision_los.pb.h"
 
 namespace coopnav::sim_live {
 namespace {
@@ -117,6 +121,69 @@ TEST(LiveEqualsBatch, PaperTwoDeputyCaseGivesBitIdenticalNavStates) {
     estimator_service::to_message(batch.coop_nav[first_differing], b);
     ADD_FAILURE() << "live:\n" << live[first_differing].DebugString() << "batch:\n" << b.DebugString();
   }
+}
+
+// GIVEN a scenario whose deputies join and leave, WHEN the measurement-level cooperative source
+// publishes its halves over the run, THEN a receiver gets each deputy's baseline and line of sight
+// at every epoch of its window and none outside it.
+TEST(LiveSources, CooperativeHalvesHonourTheDeputyWindows) {
+  const auto nav_path = testing::data_file(testing::rtklib_test_data_dir(), "rinex/brdc1820.10n");
+  COOPNAV_REQUIRE_DATA(nav_path, "RTKLIB broadcast navigation file brdc1820.10n");
+  const auto nav = gnss::NavigationData::from_rinex(nav_path->string());
+  const sim::Scenario s =
+      sim::load_scenario(std::string(COOPNAV_SCENARIO_DIR) + "/formations/mu0_dchi70_r100_join_leave.yaml");
+  std::map<std::string, const sim::VehicleSpec*> deputy;
+  for (const auto* d : s.deputies()) deputy[d->id] = d;
+  const sim::SensorStreams streams = sim::simulate_chief_sensors(s, nav, s.seed);
+  const std::int64_t t0_ns = gnss::gps_time_from_week_tow(s.gps_week, s.start_tow_s);
+  bus::StepClock clock{t0_ns};
+  bus::Bus source_bus(inproc(s.chief().id, clock)), ground_bus(inproc("ground", clock));
+  bus::Subscription<v1::CdgnssBaseline> baselines(ground_bus, bus::topic::cdgnss_baseline);
+  bus::Subscription<v1::VisionLos> lines(ground_bus, bus::topic::vision_los);
+  MeasurementLevelCooperative cooperative(source_bus, streams, t0_ns, {});
+
+  std::map<std::string, int> got_baselines, got_lines;
+  auto check = [&](const std::string& id, std::int64_t t_ns) {
+    const double t_s = static_cast<double>(t_ns - t0_ns) * 1e-9;
+    const sim::VehicleSpec* d = deputy.at(id);
+    EXPECT_TRUE(d->present_at(t_s)) << id << " at t = " << t_s;
+  };
+  auto drain = [&] {
+    while (auto b = baselines.take()) {
+      check(b->message.deputy(), b->message.header().t_gps_ns());
+      ++got_baselines[b->message.deputy()];
+    }
+    while (auto l = lines.take()) {
+      check(l->message.deputy(), l->message.header().t_gps_ns());
+      ++got_lines[l->message.deputy()];
+    }
+  };
+  for (double t = 0.0; t <= s.duration_s + 1.0; t += 0.5) {
+    clock.set(gps_ns_at(t0_ns, t));
+    cooperative.step(clock.now_gps_ns());
+    drain();
+  }
+  std::map<std::string, int> expected;
+  int total = 0;
+  for (const auto* d : s.deputies()) {
+    for (int k = 1; k <= static_cast<int>(s.duration_s * s.cooperative.rate_hz); ++k)
+      expected[d->id] += d->present_at(k / s.cooperative.rate_hz) ? 1 : 0;
+    total += expected[d->id];
+  }
+  EXPECT_EQ(total, 179 + 180 + 181);
+  EXPECT_EQ(cooperative.baselines(), static_cast<std::uint64_t>(total));
+  EXPECT_EQ(cooperative.lines_of_sight(), static_cast<std::uint64_t>(total));
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (std::chrono::steady_clock::now() < deadline) {
+    int got = 0;
+    for (const auto& [id, n] : got_lines) got += n;
+    if (got >= total) break;
+    (void)lines.wait(std::chrono::milliseconds(100));
+    drain();
+  }
+  drain();
+  EXPECT_EQ(got_baselines, expected);
+  EXPECT_EQ(got_lines, expected);
 }
 
 }  // namespace

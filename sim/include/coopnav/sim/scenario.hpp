@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -22,6 +23,11 @@ struct VehicleSpec {
   std::string id;
   Role role = Role::deputy;
   std::shared_ptr<const Path> path;
+  // A deputy's cooperative window [join_s, leave_s): outside it the chief gets neither its
+  // baseline nor its line of sight (it flies its path all the same). Default: the whole run.
+  double join_s = 0.0;
+  double leave_s = std::numeric_limits<double>::infinity();
+  bool present_at(double t_s) const;
 };
 
 struct ImuSetup {

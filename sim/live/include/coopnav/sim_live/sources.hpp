@@ -50,7 +50,8 @@ class MeasurementLevelGnss {
 // Each deputy epoch's cooperative halves at measurement level: the baseline with the scenario's
 // CDGNSS errors (cdgnss/baseline, fixed) and the camera LOS with its errors (vision/los), published
 // `delay_ns` after the epoch (the scenario's latency in the in-process swarm; the services' pairing
-// waits in a live run), for the deputies that `present(deputy, t_gps_ns)` admits.
+// waits in a live run), for the deputies that `present(deputy, t_gps_ns)` admits. The streams hold
+// no epoch of a deputy outside the scenario's join_s/leave_s window, so the windows hold here too.
 class MeasurementLevelCooperative {
  public:
   using Presence = std::function<bool(const std::string& deputy, std::int64_t t_gps_ns)>;
