@@ -1,6 +1,7 @@
 coopnav_library(NAME sim
   SOURCES
     src/formation.cpp
+    src/consistency.cpp
     src/trajectory.cpp
     src/scenario.cpp
     src/sensors.cpp

@@ -51,6 +51,8 @@ int run_sim_case(const std::string& scenario_path, int runs, const std::string& 
               out_dir.c_str());
   print_errors("coop", mc.coop);
   print_errors("nocoop", mc.nocoop);
+  std::printf("  consistency coop:   %s\n", sim::describe(mc.coop.consistency).c_str());
+  std::printf("  consistency nocoop: %s\n", sim::describe(mc.nocoop.consistency).c_str());
   if (opt.fidelity == sim::Fidelity::full) {
     const sim::FilterErrors& c = mc.coop.mean;
     std::printf(

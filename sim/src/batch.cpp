@@ -108,13 +108,34 @@ estimator::FilterConfig filter_config(const Scenario& s, bool cooperative) {
   return c;
 }
 
-RunResult run_once(const Scenario& scenario, const gnss::NavigationData& nav, std::uint64_t seed,
-                   const RunOptions& opt) {
+namespace {
+
+Scenario as_run(const Scenario& scenario, const RunOptions& opt) {
   Scenario s = scenario;
   if (opt.duration_s > 0.0) {
     s.duration_s = std::min(s.duration_s, opt.duration_s);
     s.rms_from_s = std::min(s.rms_from_s, 0.2 * s.duration_s);
   }
+  return s;
+}
+
+// NIS of the updates a source fused since the last call.
+struct NisSince {
+  double sum = 0.0;
+  std::uint64_t rows = 0;
+  void take(const estimator::SourceCounters& c, double& nis, int& rows_out) {
+    nis = c.nis_sum - sum;
+    rows_out = static_cast<int>(c.nis_rows - rows);
+    sum = c.nis_sum;
+    rows = c.nis_rows;
+  }
+};
+
+}  // namespace
+
+RunResult run_once(const Scenario& scenario, const gnss::NavigationData& nav, std::uint64_t seed,
+                   const RunOptions& opt) {
+  const Scenario s = as_run(scenario, opt);
   SensorStreams data = simulate_chief_sensors(s, nav, seed);
   CdgnssChainStats chain;
   if (opt.fidelity != Fidelity::measurement) chain = apply_cdgnss_chain(s, nav, seed, data);
@@ -139,6 +160,7 @@ RunResult run_once(const Scenario& scenario, const gnss::NavigationData& nav, st
   RunResult result;
   result.seed = seed;
   Accumulator acc[2];
+  NisSince nis_coop[2], nis_gnss[2];
   const double mag_sigma = s.magnetometer.filter_sigma_deg * kDeg_rad;
   const double record_dt = 1.0 / opt.series_rate_hz;
   double next_record = record_dt;
@@ -206,6 +228,18 @@ RunResult run_once(const Scenario& scenario, const gnss::NavigationData& nav, st
         r.att_sigma_deg = a.sigma_deg;
         if (m.t_s >= s.rms_from_s) acc[k].add(r);
         (k == 0 ? result.coop_series : result.nocoop_series).push_back(r);
+        ConsistencySample c;
+        c.t_s = m.t_s;
+        Eigen::Matrix<double, 6, 1> e_bias;
+        e_bias << r.acc_bias_true - r.acc_bias_est, r.gyro_bias_true - r.gyro_bias_est;
+        c.nees_bias = nees(e_bias, P.block<6, 6>(ei::kAccelBias, ei::kAccelBias));
+        const Eigen::Vector3d rho =
+            estimator::error_between(to_nav_state(x, sample.t_gps_ns), est).segment<3>(ei::kAttitude);
+        c.nees_attitude = nees(rho, P.block<3, 3>(ei::kAttitude, ei::kAttitude));
+        nis_coop[k].take(filters[k]->counters(estimator::Source::cooperative), c.nis_cooperative,
+                         c.rows_cooperative);
+        nis_gnss[k].take(filters[k]->counters(estimator::Source::pseudorange), c.nis_gnss, c.rows_gnss);
+        (k == 0 ? result.coop_consistency : result.nocoop_consistency).push_back(c);
       }
     }
   }
@@ -330,6 +364,14 @@ MonteCarloResult run_monte_carlo(const Scenario& s, const gnss::NavigationData& 
   }
   accumulate(coop, mc.coop);
   accumulate(nocoop, mc.nocoop);
+  std::vector<const std::vector<ConsistencySample>*> coop_c, nocoop_c;
+  for (const auto& r : mc.runs) {
+    coop_c.push_back(&r.coop_consistency);
+    nocoop_c.push_back(&r.nocoop_consistency);
+  }
+  const double from_s = as_run(s, opt).rms_from_s;
+  mc.coop.consistency = summarize_consistency(coop_c, from_s);
+  mc.nocoop.consistency = summarize_consistency(nocoop_c, from_s);
   mc.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return mc;
 }

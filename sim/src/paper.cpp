@@ -368,6 +368,29 @@ std::string paper_report_markdown(const std::map<std::string, CaseResult>& resul
         << " |\n";
     }
   }
+  o << "\n## Consistency (ANEES of 6 bias and 3 attitude states over the runs, NIS per row; 95 % chi-square "
+       "bands for the number of runs; time fractions from t = 60 s)\n\n"
+    << "| case | filter | bias ANEES final [band] | bias in band | attitude ANEES final [band] | attitude in "
+       "band | cooperative NIS/row [band] | GNSS NIS/row [band] |\n|---|---|---|---|---|---|---|---|\n";
+  for (const std::string& name : paper_case_names()) {
+    const auto it = results.find(name);
+    if (it == results.end()) continue;
+    for (int k = 0; k < 2; ++k) {
+      const ConsistencySummary& c =
+          k == 0 ? it->second.mc.coop.consistency : it->second.mc.nocoop.consistency;
+      auto band = [](const ChiSquareBand& b) {
+        return "[" + fmt("%.2f", b.lower) + ", " + fmt("%.2f", b.upper) + "]";
+      };
+      auto nis = [&](const NisSummary& n) {
+        return n.rows == 0 ? std::string("-") : fmt("%.2f", n.per_row) + " " + band(n.band);
+      };
+      o << "| " << (k == 0 ? name : "") << " | " << (k == 0 ? "coop" : "nocoop") << " | "
+        << fmt("%.1f", c.bias.final_anees) << " " << band(c.bias.band) << " | "
+        << fmt("%.0f", 100 * c.bias.fraction_inside) << " % | " << fmt("%.1f", c.attitude.final_anees) << " "
+        << band(c.attitude.band) << " | " << fmt("%.0f", 100 * c.attitude.fraction_inside) << " % | "
+        << nis(c.cooperative) << " | " << nis(c.gnss) << " |\n";
+    }
+  }
   o << "\n## Conclusions of Section 5\n\n";
   for (const Verdict& v : verdicts) {
     o << "- **" << (v.reproduced ? "reproduced" : "not reproduced") << "**: " << v.claim << ". " << v.evidence

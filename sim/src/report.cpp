@@ -31,6 +31,53 @@ std::string json_escape(const std::string& s) {
   return out;
 }
 
+std::string band_json(const ChiSquareBand& b) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "[%.6g, %.6g]", b.lower, b.upper);
+  return buf;
+}
+
+// ANEES and NIS against their 95 % chi-square bands (consistency.hpp).
+std::string consistency_json(const ConsistencySummary& c, const std::string& indent) {
+  std::ostringstream o;
+  auto anees = [&](const char* name, const AneesSummary& a) {
+    o << indent << "  \"" << name << "\": {\"states\": " << a.states << ", \"runs\": " << a.runs
+      << ", \"band\": " << band_json(a.band) << ", \"final\": " << a.final_anees
+      << ", \"final_inside\": " << (a.band.contains(a.final_anees) ? "true" : "false")
+      << ", \"mean\": " << a.mean_anees << ", \"fraction_inside\": " << a.fraction_inside << "},\n";
+  };
+  auto nis = [&](const char* name, const NisSummary& n, bool last) {
+    o << indent << "  \"" << name << "\": {\"rows\": " << n.rows << ", \"per_row\": " << n.per_row
+      << ", \"band\": " << band_json(n.band)
+      << ", \"inside\": " << (n.band.contains(n.per_row) ? "true" : "false") << ", \"epochs\": " << n.epochs
+      << ", \"fraction_inside\": " << n.fraction_inside << "}" << (last ? "\n" : ",\n");
+  };
+  o << "{\n" << indent << "  \"from_s\": " << c.from_s << ",\n";
+  anees("bias_anees", c.bias);
+  anees("attitude_anees", c.attitude);
+  nis("cooperative_nis", c.cooperative, false);
+  nis("gnss_nis", c.gnss, true);
+  o << indent << "}";
+  return o.str();
+}
+
+// DIR/consistency.csv: ANEES of both filters over time with the band for the number of runs.
+void write_consistency_csv(const MonteCarloResult& mc, const std::string& path) {
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error("cannot write '" + path + "'");
+  const ConsistencySummary& c = mc.coop.consistency;
+  const ConsistencySummary& n = mc.nocoop.consistency;
+  out << "t_s,coop_bias_anees,nocoop_bias_anees,bias_band_lower,bias_band_upper,coop_attitude_anees,"
+         "nocoop_attitude_anees,attitude_band_lower,attitude_band_upper\n";
+  char buf[256];
+  for (std::size_t i = 0; i < c.bias.t_s.size() && i < n.bias.t_s.size(); ++i) {
+    std::snprintf(buf, sizeof buf, "%.3f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", c.bias.t_s[i],
+                  c.bias.anees[i], n.bias.anees[i], c.bias.band.lower, c.bias.band.upper, c.attitude.anees[i],
+                  n.attitude.anees[i], c.attitude.band.lower, c.attitude.band.upper);
+    out << buf;
+  }
+}
+
 std::string filter_block(const Aggregate& a, const std::string& indent) {
   std::ostringstream o;
   const FilterErrors& m = a.mean;
@@ -49,6 +96,7 @@ std::string filter_block(const Aggregate& a, const std::string& indent) {
     << ", \"gyro_bias_radps\": " << triple(s.gyro_bias_radps.max)
     << ", \"att_deg\": " << triple(s.att_deg.max) << "},\n"
     << indent << "  \"mean_final_nees_biases\": " << m.final_nees << ",\n"
+    << indent << "  \"consistency\": " << consistency_json(a.consistency, indent + "  ") << ",\n"
     << indent << "  \"fused_total\": {\"cooperative\": " << m.cooperative_fused
     << ", \"pseudorange\": " << m.pseudorange_fused << ", \"magnetometer\": " << m.magnetometer_fused
     << "},\n"
@@ -214,6 +262,7 @@ void write_batch_outputs(const Scenario& s, const MonteCarloResult& mc, const Ru
     if (!out) throw std::runtime_error("cannot write '" + dir + "/summary.json'");
     out << summary_json(s, mc, opt);
   }
+  write_consistency_csv(mc, dir + "/consistency.csv");
   for (const RunResult& r : mc.runs) {
     const std::string stem = dir + "/runs/run_" + std::to_string(r.seed);
     write_csv(r.coop_series, stem + "_coop.csv");

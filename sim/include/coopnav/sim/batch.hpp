@@ -12,6 +12,7 @@
 
 #include "coopnav/estimator/filter_config.hpp"
 #include "coopnav/services/estimator/core.hpp"
+#include "coopnav/sim/consistency.hpp"
 #include "coopnav/sim/scenario.hpp"
 
 namespace coopnav::gnss {
@@ -68,6 +69,8 @@ struct RunResult {
   std::uint64_t seed = 0;
   FilterErrors coop, nocoop;
   std::vector<SeriesRow> coop_series, nocoop_series;
+  // NEES of the biases and attitude and the NIS fused since the previous row, at every row.
+  std::vector<ConsistencySample> coop_consistency, nocoop_consistency;
   std::vector<estimator_service::NavOutput> coop_nav;  // RunOptions::record_nav: the core's nav outputs
 };
 
@@ -83,6 +86,7 @@ RunResult run_once(const Scenario& s, const gnss::NavigationData& nav, std::uint
 
 struct Aggregate {  // mean and standard deviation over runs
   FilterErrors mean, spread;
+  ConsistencySummary consistency;  // ANEES and NIS over the runs, against their 95 % bands
 };
 
 struct MonteCarloResult {
