@@ -1,11 +1,14 @@
 #include "coopnav/sim/report.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 #include "plot.hpp"
 
@@ -216,6 +219,35 @@ void write_figures(const Scenario& s, const RunResult& run, const std::string& d
   cv::imwrite(dir + "/attitude.png", plot::draw(att_panels, 1, "t [s]", heading));
 }
 
+// figures/consistency.png: log10 of both filters' ANEES over time with the 95 % band (grey).
+void write_consistency_figure(const Scenario& s, const MonteCarloResult& mc, const std::string& path) {
+  const ConsistencySummary& c = mc.coop.consistency;
+  const ConsistencySummary& n = mc.nocoop.consistency;
+  if (c.bias.t_s.empty() || n.bias.t_s.size() != c.bias.t_s.size()) return;
+  std::vector<plot::Panel> panels;
+  for (const auto& [title, coop, nocoop] :
+       {std::tuple{"bias ANEES (6 states)", &c.bias, &n.bias},
+        std::tuple{"attitude ANEES (3 states)", &c.attitude, &n.attitude}}) {
+    auto log10_of = [](const std::vector<double>& v) {
+      std::vector<double> out;
+      out.reserve(v.size());
+      for (const double x : v) out.push_back(std::log10(std::max(x, 1e-3)));
+      return out;
+    };
+    const std::vector<double> lower(coop->t_s.size(), std::log10(coop->band.lower)),
+        upper(coop->t_s.size(), std::log10(coop->band.upper));
+    plot::Panel p;
+    p.title = std::string(title) + ", " + std::to_string(coop->runs) + " runs";
+    p.y_label = "log10";
+    p.lines.push_back({coop->t_s, upper, kGrey, 1, "95 % band"});
+    p.lines.push_back({coop->t_s, lower, kGrey, 1, ""});
+    p.lines.push_back({coop->t_s, log10_of(nocoop->anees), kBlue, 1, "no cooperation"});
+    p.lines.push_back({coop->t_s, log10_of(coop->anees), kBlack, 2, "cooperative"});
+    panels.push_back(std::move(p));
+  }
+  cv::imwrite(path, plot::draw(panels, 1, "t [s]", s.name + ": ANEES over the runs, log10"));
+}
+
 }  // namespace
 
 std::string summary_json(const Scenario& s, const MonteCarloResult& mc, const RunOptions& opt) {
@@ -269,6 +301,7 @@ void write_batch_outputs(const Scenario& s, const MonteCarloResult& mc, const Ru
     write_csv(r.nocoop_series, stem + "_nocoop.csv");
   }
   if (!mc.runs.empty()) write_figures(s, mc.runs.front(), dir + "/figures");
+  write_consistency_figure(s, mc, dir + "/figures/consistency.png");
 }
 
 }  // namespace coopnav::sim

@@ -95,14 +95,23 @@ TEST(Report, WritesSummaryCsvAndFigures) {
   std::stringstream text;
   text << in.rdbuf();
   const std::string json = text.str();
-  for (const char* key : {"\"scenario\": \"mu0_dchi70_r100\"", "\"runs\": 2", "\"coop\"", "\"nocoop\"",
-                          "\"acc_bias_mps2\"", "\"gyro_bias_radps\"", "\"att_deg\"", "\"paper\""}) {
+  for (const char* key :
+       {"\"scenario\": \"mu0_dchi70_r100\"", "\"runs\": 2", "\"coop\"", "\"nocoop\"", "\"acc_bias_mps2\"",
+        "\"gyro_bias_radps\"", "\"att_deg\"", "\"paper\"", "\"consistency\"", "\"bias_anees\"",
+        "\"attitude_anees\"", "\"cooperative_nis\"", "\"gnss_nis\"", "\"fraction_inside\""}) {
     EXPECT_NE(json.find(key), std::string::npos) << key;
   }
   EXPECT_TRUE(std::filesystem::exists(dir / "runs" / "run_1_coop.csv"));
   EXPECT_TRUE(std::filesystem::exists(dir / "runs" / "run_2_nocoop.csv"));
   EXPECT_GT(std::filesystem::file_size(dir / "figures" / "biases.png"), 10000u);
   EXPECT_GT(std::filesystem::file_size(dir / "figures" / "attitude.png"), 5000u);
+  EXPECT_GT(std::filesystem::file_size(dir / "figures" / "consistency.png"), 5000u);
+  std::ifstream csv(dir / "consistency.csv");
+  std::string header, first;
+  std::getline(csv, header);
+  std::getline(csv, first);
+  EXPECT_EQ(header.rfind("t_s,coop_bias_anees,nocoop_bias_anees,bias_band_lower,bias_band_upper", 0), 0u);
+  EXPECT_EQ(first.rfind("0.100,", 0), 0u) << first;
 }
 
 }  // namespace
