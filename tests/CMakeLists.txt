@@ -13,7 +13,7 @@ set_tests_properties(install_relocatable PROPERTIES LABELS integration TIMEOUT 1
 # built files, so that a link added anywhere, directly or through another library, fails it).
 set(_service_libraries)
 foreach(_lib bus service_common service_json service_reasons estimator_core estimator_service evaluate_service
-             gnss_service monitor_service sensors_service vision_service launch record)
+             gnss_service monitor_service sensors_service vision_service launch record web)
   if(TARGET coopnav_${_lib})
     list(APPEND _service_libraries $<TARGET_FILE:coopnav_${_lib}>)
   endif()
@@ -21,3 +21,9 @@ endforeach()
 add_test(NAME services_without_sim
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/wiring/check_services_without_sim.sh ${_service_libraries})
 set_tests_properties(services_without_sim PROPERTIES LABELS unit TIMEOUT 60)
+
+# The standard Foxglove .proto files checked in under idl/proto/foxglove/ are what the pinned
+# npm @foxglove/schemas generates (skipped, status 77, when tests/js/node_modules is absent).
+add_test(NAME foxglove_schemas_match
+  COMMAND sh -c "test -d '${CMAKE_CURRENT_SOURCE_DIR}/js/node_modules/@foxglove/schemas' || exit 77; exec node '${CMAKE_CURRENT_SOURCE_DIR}/js/foxglove_protos.cjs' '${PROJECT_SOURCE_DIR}/idl/proto/foxglove' --check")
+set_tests_properties(foxglove_schemas_match PROPERTIES LABELS unit TIMEOUT 60 SKIP_RETURN_CODE 77)

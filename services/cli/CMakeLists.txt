@@ -171,3 +171,20 @@ coopnav_test(NAME mcap_multiprocess_tests LABEL multiprocess TIMEOUT 400
 target_compile_definitions(mcap_multiprocess_tests PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>"
   COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(mcap_multiprocess_tests coopnav)
+
+# The monitor's Foxglove live view: a live swarm seen through @foxglove/ws-protocol's client
+# (ctest -R foxglove).
+coopnav_test(NAME foxglove_multiprocess_tests LABEL multiprocess TIMEOUT 240
+  SOURCES tests/foxglove_multiprocess_test.cpp
+  LIBS coopnav::test_support)
+target_compile_definitions(foxglove_multiprocess_tests PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>"
+  COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(foxglove_multiprocess_tests coopnav)
+
+# Health per service: a killed service reported within 2 s (ctest -R health).
+coopnav_test(NAME health_multiprocess_tests LABEL multiprocess TIMEOUT 180
+  SOURCES tests/health_multiprocess_test.cpp
+  LIBS coopnav::test_support)
+target_compile_definitions(health_multiprocess_tests PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>"
+  COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(health_multiprocess_tests coopnav)

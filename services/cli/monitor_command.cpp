@@ -12,6 +12,7 @@
 
 #include "commands.hpp"
 #include "coopnav/services/json_line.hpp"
+#include "coopnav/services/monitor/foxglove.hpp"
 #include "coopnav/services/monitor/node.hpp"
 #include "coopnav/services/monitor/report.hpp"
 #include "monitor_setup.hpp"
@@ -34,6 +35,12 @@ int run_monitor(const MonitorOptions& opt) {
   bus::Bus bus(bus_options);
   MonitorCore core(setup.core);
   MonitorNode node(bus, core, {setup.core.score_against_truth});
+  std::unique_ptr<monitor_service::FoxgloveServer> foxglove;
+  if (!opt.foxglove_port.empty()) {
+    foxglove = std::make_unique<monitor_service::FoxgloveServer>(
+        bus, monitor_service::FoxgloveOptions{opt.bind, parse_port(opt.foxglove_port, "--foxglove")});
+    log.line("monitor: Foxglove WebSocket on ws://" + opt.bind + ":" + std::to_string(foxglove->port()));
+  }
   if (!json) {
     log.line("monitor: domain " + std::to_string(opt.service.domain) + " on " + opt.service.dds + ", clock " +
              setup.clock.spec() +
@@ -63,7 +70,8 @@ int run_monitor(const MonitorOptions& opt) {
     std::fflush(stdout);
     swarm::nap_ms(20);
   }
-  const monitor_service::ReasonCounts rejections = node.all_rejections();
+  monitor_service::ReasonCounts rejections = node.all_rejections();
+  if (foxglove) rejections.add(foxglove->rejections());
   node.inspect([&](const MonitorCore& c) {
     if (json)
       std::printf("%s\n", monitor_service::summary_json(c, rejections).c_str());
@@ -99,6 +107,10 @@ void add_monitor_command(CLI::App& app, Registry& registry) {
   cmd->add_option("--until", opt->until_s,
                   "exit at this time (s since the scenario start, the clock's START, or the monitor's start)")
       ->check(CLI::Range(0.0, 1e6));
+  cmd->add_option("--foxglove", opt->foxglove_port, "serve a Foxglove WebSocket live view on PORT (0: any)")
+      ->expected(0, 1)
+      ->default_str("8765");
+  cmd->add_option("--bind", opt->bind, "address of the live views (default 127.0.0.1: this machine only)");
   cmd->callback([&registry, opt] {
     registry.action = [opt] {
       const MonitorLog log{opt->service.log_format == "json"};

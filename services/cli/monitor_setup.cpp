@@ -23,9 +23,23 @@ MonitorSetup make_monitor_setup(const MonitorOptions& opt) {
   // The services' status and the data's transport run on wall time: the limits scale with the rate.
   const double scale = std::max(1.0, s.clock.rate());
   s.core.status_timeout_ns = static_cast<std::int64_t>(5e9 * scale);
+  s.core.min_heartbeat_timeout_ns = static_cast<std::int64_t>(1e9 * scale);
   s.core.late_after_ns = static_cast<std::int64_t>(2e9 * scale);
   s.core.stale_after_ns = static_cast<std::int64_t>(30e9 * scale);
   return s;
+}
+
+std::uint16_t parse_port(const std::string& value, const std::string& option) {
+  std::size_t used = 0;
+  int port = -1;
+  try {
+    port = std::stoi(value, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != value.size() || port < 0 || port > 65535)
+    throw std::runtime_error(option + ": '" + value + "' is not a port (0..65535)");
+  return static_cast<std::uint16_t>(port);
 }
 
 }  // namespace coopnav::cli

@@ -2,6 +2,7 @@
 // from a scenario (its clock, time origin and truth scoring) or from the domain alone.
 #pragma once
 
+#include <cstdint>
 #include <cstdio>
 #include <string>
 
@@ -15,7 +16,9 @@ struct MonitorOptions {
   swarm::ServiceOptions service;
   bool json = false;
   double interval_s = 1.0;
-  double until_s = 0.0;  // simulated seconds since the time origin; 0: until a signal
+  double until_s = 0.0;                 // simulated seconds since the time origin; 0: until a signal
+  std::string foxglove_port, web_port;  // "": not served; "0": any free port
+  std::string bind = "127.0.0.1";
 };
 
 // Log lines: as text, or each one JSON object when --log-format json.
@@ -35,5 +38,8 @@ struct MonitorSetup {
 
 // Throws std::runtime_error (a scenario clock without a scenario) or what the scenario loader throws.
 MonitorSetup make_monitor_setup(const MonitorOptions& opt);
+
+// A port option's value (0..65535); throws std::runtime_error naming the option otherwise.
+std::uint16_t parse_port(const std::string& value, const std::string& option);
 
 }  // namespace coopnav::cli

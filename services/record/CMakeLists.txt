@@ -5,6 +5,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 coopnav_library(NAME record
   SOURCES src/records.cpp src/mcap_writer.cpp src/mcap_reader.cpp src/schemas.cpp src/recorder.cpp src/player.cpp
+    src/raw_subscription.cpp src/standard.cpp
   PUBLIC_LIBS coopnav::bus
-  PRIVATE_LIBS coopnav::msgs ZLIB::ZLIB PkgConfig::ZSTD)
+  PRIVATE_LIBS coopnav::msgs coopnav::core ZLIB::ZLIB PkgConfig::ZSTD)
 add_subdirectory(tests)

@@ -36,6 +36,14 @@ function decode(types, channel, message) {
   const type = types.get(channel.schemaId);
   if (!type) fail(`channel ${channel.topic}: no schema ${channel.schemaId}`);
   const m = type.decode(message.data);
+  if (type.fullName.startsWith(".foxglove.")) {
+    // The standard messages (LocationFix, FrameTransform) carry the source stamp as a Timestamp.
+    const t = m.timestamp;
+    if (!t) fail(`${channel.topic}: a ${type.fullName} without timestamp`);
+    const ns = BigInt(t.seconds.toString()) * 1000000000n + BigInt(t.nanos);
+    if (ns !== message.publishTime) fail(`${channel.topic}: publish time ${message.publishTime} is not the timestamp ${ns}`);
+    return m;
+  }
   const h = m.header;
   if (!h) fail(`${channel.topic}: a message without header`);
   if (h.message_type !== type.fullName.slice(1)) fail(`${channel.topic}: header type ${h.message_type}`);

@@ -5,19 +5,10 @@
 #include <stdexcept>
 #include <tuple>
 
-#include "coopnav/bus/subscription.hpp"
 #include "coopnav/bus/topics.hpp"
+#include "coopnav/services/record/raw_subscription.hpp"
 #include "coopnav/services/record/schemas.hpp"
-#include "coopnav/v1/cdgnss_baseline.pb.h"
-#include "coopnav/v1/gnss_ephemeris.pb.h"
-#include "coopnav/v1/gnss_fix.pb.h"
-#include "coopnav/v1/gnss_raw.pb.h"
-#include "coopnav/v1/imu.pb.h"
-#include "coopnav/v1/mag.pb.h"
-#include "coopnav/v1/nav_state.pb.h"
-#include "coopnav/v1/sim_truth.pb.h"
-#include "coopnav/v1/vehicle_status.pb.h"
-#include "coopnav/v1/vision_los.pb.h"
+#include "coopnav/services/record/standard.hpp"
 
 namespace coopnav::record {
 namespace {
@@ -59,39 +50,6 @@ class Queue {
   std::uint64_t dropped_ = 0;
 };
 
-struct AnySubscription {
-  virtual ~AnySubscription() = default;
-};
-
-template <class Msg>
-struct TypedSubscription final : AnySubscription {
-  TypedSubscription(const bus::Bus& bus, std::size_t topic, Queue& queue)
-      : sub(bus, bus::topic_table()[topic].name,
-            [&bus, topic, &queue](const Msg& m, const bus::SampleMeta& meta) {
-              // Log time at arrival, on the recorder's clock.
-              queue.push(Sample{topic, std::string(meta.vehicle), std::string(meta.subject), meta.seq,
-                                bus.now_gps_ns(), meta.stamp_ns, m.SerializeAsString()});
-            }) {}
-  bus::Subscription<Msg> sub;
-};
-
-std::unique_ptr<AnySubscription> subscribe(const bus::Bus& bus, std::size_t topic, Queue& queue) {
-  const std::string_view type = bus::topic_table()[topic].message_type;
-  auto make = [&]<class Msg>(Msg*) -> std::unique_ptr<AnySubscription> {
-    if (type != Msg::descriptor()->full_name()) return nullptr;
-    return std::make_unique<TypedSubscription<Msg>>(bus, topic, queue);
-  };
-  std::unique_ptr<AnySubscription> s;
-  const auto try_all = [&](auto*... types) { (void)((s = make(types)) || ...); };
-  try_all(static_cast<v1::ImuSample*>(nullptr), static_cast<v1::MagSample*>(nullptr),
-          static_cast<v1::GnssRawEpoch*>(nullptr), static_cast<v1::GnssEphemeris*>(nullptr),
-          static_cast<v1::GnssFix*>(nullptr), static_cast<v1::CdgnssBaseline*>(nullptr),
-          static_cast<v1::VisionLos*>(nullptr), static_cast<v1::NavState*>(nullptr),
-          static_cast<v1::VehicleStatus*>(nullptr), static_cast<v1::SimTruth*>(nullptr));
-  if (!s) throw std::logic_error("recorder: no message type for " + std::string(type));
-  return s;
-}
-
 }  // namespace
 
 struct Recorder::Impl {
@@ -101,9 +59,16 @@ struct Recorder::Impl {
   std::map<std::size_t, std::uint16_t> schema_of_topic;
   std::map<std::tuple<std::size_t, std::string, std::string>, std::uint16_t> channels;
   std::map<std::string, std::uint64_t> written;
-  std::vector<std::unique_ptr<AnySubscription>> subscriptions;  // last: no handler runs after them
+  // The standard Foxglove messages: schema per type, channel per (topic, vehicle).
+  std::map<std::string, std::uint16_t, std::less<>> schema_of_type;
+  std::map<std::pair<std::string, std::string>, std::uint16_t> standard_channels;
+  std::uint64_t standard_written = 0;
+  std::vector<std::unique_ptr<RawSubscription>> subscriptions;  // last: no handler runs after them
 
-  Impl(bus::Bus& bus, McapWriter& w, RecorderOptions o) : writer(w), queue(o.max_queued) {
+  bool standard = true;
+
+  Impl(bus::Bus& bus, McapWriter& w, RecorderOptions o)
+      : writer(w), queue(o.max_queued), standard(o.standard_messages) {
     const auto table = bus::topic_table();
     if (o.topics.empty()) {
       for (std::size_t i = 0; i < table.size(); ++i) topics.push_back(i);
@@ -111,7 +76,12 @@ struct Recorder::Impl {
       for (const std::string& t : o.topics) topics.push_back(bus::topic_index(t));
     }
     for (const std::size_t t : topics) written[std::string(table[t].name)] = 0;
-    for (const std::size_t t : topics) subscriptions.push_back(subscribe(bus, t, queue));
+    for (const std::size_t t : topics) {
+      subscriptions.push_back(subscribe_raw(bus, t, [this](RawSample&& r) {
+        queue.push(Sample{r.topic, std::string(r.vehicle), std::string(r.subject), r.seq, r.log_ns,
+                          r.publish_ns, std::move(r.bytes)});
+      }));
+    }
   }
 
   std::uint16_t channel(const Sample& s) {
@@ -130,6 +100,21 @@ struct Recorder::Impl {
     channels.emplace(key, id);
     return id;
   }
+
+  std::uint16_t standard_channel(const StandardMessage& m, const std::string& vehicle) {
+    const auto key = std::make_pair(m.topic, vehicle);
+    if (const auto it = standard_channels.find(key); it != standard_channels.end()) return it->second;
+    auto schema = schema_of_type.find(m.type);
+    if (schema == schema_of_type.end()) {
+      const std::string type(m.type);
+      schema =
+          schema_of_type.emplace(type, writer.add_schema(type, "protobuf", file_descriptor_set(type))).first;
+    }
+    const std::uint16_t id =
+        writer.add_channel(schema->second, m.topic, "protobuf", {{kVehicleKey, vehicle}, {kSubjectKey, ""}});
+    standard_channels.emplace(key, id);
+    return id;
+  }
 };
 
 Recorder::Recorder(bus::Bus& bus, McapWriter& writer, RecorderOptions options)
@@ -145,6 +130,13 @@ std::size_t Recorder::poll() {
                         static_cast<std::uint64_t>(s.log_ns), static_cast<std::uint64_t>(s.publish_ns),
                         s.bytes.data(), s.bytes.size());
     ++impl_->written[std::string(table[s.topic].name)];
+    if (!impl_->standard) continue;
+    for (const StandardMessage& m : standard_messages(table[s.topic].name, s.bytes)) {
+      impl_->writer.write(impl_->standard_channel(m, s.vehicle), static_cast<std::uint32_t>(s.seq),
+                          static_cast<std::uint64_t>(s.log_ns), static_cast<std::uint64_t>(s.publish_ns),
+                          m.bytes.data(), m.bytes.size());
+      ++impl_->standard_written;
+    }
   }
   return batch.size();
 }
@@ -157,5 +149,6 @@ std::vector<std::string> Recorder::topics() const {
 
 std::map<std::string, std::uint64_t> Recorder::written() const { return impl_->written; }
 std::uint64_t Recorder::dropped_queue_full() const { return impl_->queue.dropped(); }
+std::uint64_t Recorder::standard_written() const { return impl_->standard_written; }
 
 }  // namespace coopnav::record

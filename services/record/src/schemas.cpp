@@ -17,6 +17,8 @@
 #include "coopnav/v1/sim_truth.pb.h"
 #include "coopnav/v1/vehicle_status.pb.h"
 #include "coopnav/v1/vision_los.pb.h"
+#include "foxglove/FrameTransform.pb.h"
+#include "foxglove/LocationFix.pb.h"
 
 namespace coopnav::record {
 namespace {
@@ -46,6 +48,8 @@ void link_messages() {
     (void)v1::SimTruth::descriptor();
     (void)v1::VehicleStatus::descriptor();
     (void)v1::VisionLos::descriptor();
+    (void)foxglove::LocationFix::descriptor();
+    (void)foxglove::FrameTransform::descriptor();
     return true;
   }();
   (void)linked;

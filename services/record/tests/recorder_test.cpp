@@ -21,6 +21,7 @@
 #include "coopnav/bus/subscription.hpp"
 #include "coopnav/services/record/mcap_reader.hpp"
 #include "coopnav/services/record/player.hpp"
+#include "coopnav/v1/gnss_fix.pb.h"
 #include "sample_recording.hpp"
 
 namespace coopnav::record {
@@ -36,6 +37,58 @@ std::string temp_path(const std::string& name) {
   return ::testing::TempDir() + "/mcap_" + std::to_string(::getpid()) + "_" + name + ".mcap";
 }
 
+TEST(McapRecorder, GivenFixesAndBaselinesWhenRecordedThenLocationFixAndFrameTransformAreBesideThem) {
+  bus::StepClock clock(kStart);
+  const std::string path = temp_path("standard");
+  std::vector<Sent> sent;
+  {
+    bus::Bus rec_bus(inproc(42, "recorder", clock));
+    McapWriter writer(path);
+    RecorderOptions options;
+    options.topics = {"coopnav/gnss/fix", "coopnav/cdgnss/baseline"};
+    Recorder recorder(rec_bus, writer, options);
+    sent = publish_rounds(42, clock, 6);
+    recorder.poll();
+    EXPECT_GT(recorder.standard_written(), 0u);
+    writer.close();
+  }
+  std::map<std::string, std::vector<std::pair<Message, Channel>>> by_topic;
+  const ReadResult r =
+      read_mcap(path, [&](const Message& m, const Channel& c) { by_topic[c.topic].emplace_back(m, c); });
+  ASSERT_TRUE(r.complete);
+  std::map<std::uint16_t, std::string> schema_name;
+  for (const auto& [id, schema] : r.schemas) schema_name[id] = schema.name;
+  std::map<std::string, std::size_t> fixes;  // with a solution, per vehicle
+  std::size_t baselines = 0;
+  for (const Sent& s : sent) {
+    v1::GnssFix f;
+    if (s.topic == "coopnav/gnss/fix" && f.ParseFromString(s.bytes) && f.status() != v1::FIX_STATUS_NONE)
+      ++fixes[s.vehicle];
+    baselines += s.topic == "coopnav/cdgnss/baseline";
+  }
+  // Every fix with a solution: a LocationFix on its vehicle's topic.
+  for (const char* vehicle : {"chief", "deputy1"}) {
+    const auto& got = by_topic["coopnav/location/" + std::string(vehicle)];
+    EXPECT_GT(fixes[vehicle], 0u);
+    EXPECT_EQ(got.size(), fixes[vehicle]) << vehicle;
+    for (const auto& [m, c] : got) {
+      EXPECT_EQ(schema_name[c.schema_id], "foxglove.LocationFix");
+      EXPECT_EQ(c.metadata.at(kVehicleKey), vehicle);
+    }
+  }
+  EXPECT_EQ(by_topic["coopnav/tf"].size(), baselines);
+  for (const auto& [m, c] : by_topic["coopnav/tf"])
+    EXPECT_EQ(schema_name[c.schema_id], "foxglove.FrameTransform");
+  // The standard schemas decode by themselves too (checked with the others below).
+  for (const auto& [id, schema] : r.schemas) {
+    pb::FileDescriptorSet set;
+    ASSERT_TRUE(set.ParseFromString(schema.data));
+    pb::DescriptorPool pool;
+    for (const auto& f : set.file()) ASSERT_NE(pool.BuildFile(f), nullptr) << schema.name;
+    EXPECT_NE(pool.FindMessageTypeByName(schema.name), nullptr) << schema.name;
+  }
+}
+
 TEST(McapRecorder, GivenEveryTopicWhenRecordedThenEachMessageIsInItsChannelWithItsTimes) {
   bus::StepClock clock(kStart);
   const std::string path = temp_path("recorder");
@@ -43,7 +96,9 @@ TEST(McapRecorder, GivenEveryTopicWhenRecordedThenEachMessageIsInItsChannelWithI
   {
     bus::Bus rec_bus(inproc(41, "recorder", clock));
     McapWriter writer(path);
-    Recorder recorder(rec_bus, writer);
+    RecorderOptions options;
+    options.standard_messages = false;  // the standard messages: the test above
+    Recorder recorder(rec_bus, writer, options);
     sent = publish_rounds(41, clock, 20);
     EXPECT_EQ(recorder.poll(), sent.size());
     for (const auto& [topic, n] : recorder.written()) EXPECT_EQ(n, 40u) << topic;

@@ -52,7 +52,7 @@ TEST(McapReferenceReader, IndexedAndStreamingReadersDecodeEveryMessage) {
   if (const std::string why = node_skip_reason(); !why.empty()) GTEST_SKIP() << why;
   bus::StepClock clock(testing::kStart);
   const std::string path = ::testing::TempDir() + "/mcap_reference_" + std::to_string(::getpid()) + ".mcap";
-  std::size_t sent = 0;
+  std::size_t sent = 0, standard = 0;
   {
     bus::Bus rec_bus(testing::inproc(51, "recorder", clock));
     WriterOptions o;
@@ -61,17 +61,24 @@ TEST(McapReferenceReader, IndexedAndStreamingReadersDecodeEveryMessage) {
     Recorder recorder(rec_bus, writer);
     sent = testing::publish_rounds(51, clock, 200).size();
     recorder.poll();
+    standard = recorder.standard_written();  // LocationFix and FrameTransform beside them
     writer.close();
     ASSERT_GT(writer.stats().chunks, 10u);
   }
   const std::string out = run_reader(path, false);
   std::printf("reference reader: %s\n", out.c_str());
   ASSERT_NE(out.find("\"ok\":true"), std::string::npos) << out;
-  EXPECT_EQ(number(out, "indexed"), static_cast<long long>(sent));
-  EXPECT_EQ(number(out, "stream"), static_cast<long long>(sent));
-  EXPECT_EQ(number(out, "reverse"), static_cast<long long>(sent));
+  EXPECT_EQ(number(out, "indexed"), static_cast<long long>(sent + standard));
+  EXPECT_EQ(number(out, "stream"), static_cast<long long>(sent + standard));
+  EXPECT_EQ(number(out, "reverse"), static_cast<long long>(sent + standard));
   EXPECT_GT(number(out, "window"), static_cast<long long>(sent / 4));
-  EXPECT_EQ(number(out, "schemas"), static_cast<long long>(bus::topic_table().size()));
+  EXPECT_EQ(number(out, "schemas"), static_cast<long long>(bus::topic_table().size() + 2));
+  // The standard messages, decoded with their timestamps equal to the publish times: one
+  // LocationFix per fix of each vehicle that has a position, one FrameTransform per baseline.
+  EXPECT_EQ(number(out, "coopnav/location/chief") + number(out, "coopnav/location/deputy1") +
+                number(out, "coopnav/tf"),
+            static_cast<long long>(standard));
+  EXPECT_EQ(number(out, "coopnav/tf"), 400);
   for (const bus::TopicSpec& s : bus::topic_table())
     EXPECT_EQ(number(out, std::string(s.name)), 400) << s.name << " in " << out;
 

@@ -3,14 +3,13 @@
 // Boost 1.74's asio misses an include of <utility> for std::exchange.
 #include <utility>
 //
+#include <atomic>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/post.hpp>
 #include <boost/asio/strand.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
-
-#include <atomic>
 #include <deque>
 #include <fstream>
 #include <iterator>
@@ -93,7 +92,7 @@ struct Server::Impl {
   tcp::acceptor acceptor{ioc};
   std::uint16_t port = 0;
   Counters counters;
-  ClientId next_id = 1;                                 // on the server's thread only
+  ClientId next_id = 1;                                  // on the server's thread only
   std::map<ClientId, std::weak_ptr<WsSession>> clients;  // on the server's thread only
   std::thread thread;
 
@@ -360,8 +359,8 @@ void Server::close(ClientId client) {
 
 ServerStats Server::stats() const {
   const Counters& c = impl_->counters;
-  return {c.clients.load(),       c.sessions.load(),      c.messages_sent.load(), c.dropped_slow.load(),
-          c.refused.load(),       c.http_requests.load(), c.http_errors.load()};
+  return {c.clients.load(), c.sessions.load(),      c.messages_sent.load(), c.dropped_slow.load(),
+          c.refused.load(), c.http_requests.load(), c.http_errors.load()};
 }
 
 }  // namespace coopnav::web

@@ -3,6 +3,8 @@
 // (topic, vehicle, subject), named by the topic, with the vehicle and the subject in its
 // metadata; the schema is the topic's Protobuf FileDescriptorSet. Log time is the recorder's
 // bus clock at arrival, publish time the sample's source stamp (header.t_gps_ns), both GPS ns.
+// Beside them the standard Foxglove messages (standard.hpp), on a channel per (topic, vehicle)
+// with the same times, so that Foxglove's Map and 3D panels show the recorded flight.
 // Samples arrive on the vendor's listener threads and are queued; poll() writes them on the
 // caller's thread, so a slow disk never blocks DDS.
 #pragma once
@@ -21,6 +23,7 @@ namespace coopnav::record {
 struct RecorderOptions {
   std::vector<std::string> topics;     // empty: every topic of the table
   std::size_t max_queued = 1'000'000;  // samples waiting for poll(); beyond, the oldest is dropped
+  bool standard_messages = true;       // also foxglove.LocationFix and FrameTransform (standard.hpp)
 };
 
 class Recorder {
@@ -39,6 +42,8 @@ class Recorder {
   // Messages written per topic (every topic subscribed appears, with 0 when nothing came).
   std::map<std::string, std::uint64_t> written() const;
   std::uint64_t dropped_queue_full() const;
+  // The standard Foxglove messages written beside them (record/standard.hpp).
+  std::uint64_t standard_written() const;
 
  private:
   struct Impl;

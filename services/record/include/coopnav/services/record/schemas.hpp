@@ -9,7 +9,8 @@
 namespace coopnav::record {
 
 // The FileDescriptorSet of a coopnav.v1 message, by its full name (as the topic table names
-// it, e.g. "coopnav.v1.NavState"). Throws std::invalid_argument for an unknown name.
+// it, e.g. "coopnav.v1.NavState", or a standard one, "foxglove.LocationFix"). Throws std::invalid_argument
+// for an unknown name.
 std::string file_descriptor_set(std::string_view message_type);
 
 }  // namespace coopnav::record

@@ -18,13 +18,13 @@ namespace coopnav::web {
 
 struct ServerOptions {
   std::string host = "127.0.0.1";
-  std::uint16_t port = 0;              // 0: a free port, see Server::port()
-  std::filesystem::path static_root;   // files served under "/", empty: none
-  std::string ws_path = "/ws";         // where WebSocket upgrades are accepted
-  std::string subprotocol;             // when set, clients must offer it and it is selected
-  std::size_t max_queued_per_client = 512;     // messages waiting to be sent to one client
+  std::uint16_t port = 0;                   // 0: a free port, see Server::port()
+  std::filesystem::path static_root;        // files served under "/", empty: none
+  std::string ws_path = "/ws";              // where WebSocket upgrades are accepted
+  std::string subprotocol;                  // when set, clients must offer it and it is selected
+  std::size_t max_queued_per_client = 512;  // messages waiting to be sent to one client
   std::size_t max_clients = 32;
-  std::size_t max_incoming_bytes = 1 << 20;    // a larger client message closes the session
+  std::size_t max_incoming_bytes = 1 << 20;  // a larger client message closes the session
 };
 
 using ClientId = std::uint64_t;
@@ -38,13 +38,13 @@ struct Handlers {
 };
 
 struct ServerStats {
-  std::uint64_t clients = 0;            // connected now
-  std::uint64_t sessions = 0;           // WebSocket sessions opened since start
+  std::uint64_t clients = 0;   // connected now
+  std::uint64_t sessions = 0;  // WebSocket sessions opened since start
   std::uint64_t messages_sent = 0;
-  std::uint64_t dropped_slow = 0;       // clients dropped because their queue was full
-  std::uint64_t refused = 0;            // upgrades refused (no subprotocol, too many clients)
+  std::uint64_t dropped_slow = 0;  // clients dropped because their queue was full
+  std::uint64_t refused = 0;       // upgrades refused (no subprotocol, too many clients)
   std::uint64_t http_requests = 0;
-  std::uint64_t http_errors = 0;        // answered 400, 403, 404 or 405
+  std::uint64_t http_errors = 0;  // answered 400, 403, 404 or 405
 };
 
 class Server {
