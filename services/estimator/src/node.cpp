@@ -299,6 +299,7 @@ struct EstimatorNode::Impl {
     status.set_software_version(options.software_version);
     status.set_dds_vendor(std::string(bus::to_string(bus.vendor())));
     status.set_uptime_ns(now_ns - started_ns);
+    status.set_heartbeat_period_ns(static_cast<std::int64_t>(options.status_interval_s * 1e9));
     bus::fill_status_counters(bus.counters(), status);
     status.set_phase(std::string(to_string(p)));
     status.set_phase_since_gps_ns(core.phase_since_gps_ns());

@@ -136,6 +136,7 @@ void CdgnssNode::publish_status(std::int64_t now_gps_ns, bool stopping) {
                s.core.phase_since_gps_ns()},
               state, now_gps_ns, s.all_rejections(), status);
   status.add_messages(status_line());
+  status.set_heartbeat_period_ns(static_cast<std::int64_t>(s.options.status_interval_s * 1e9));
   s.status_pub->publish(status, "cdgnss");
   s.status_phase = p;
   s.status_sent = true;

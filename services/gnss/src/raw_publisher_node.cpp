@@ -121,6 +121,7 @@ void RawPublisherNode::publish_status(std::int64_t now_gps_ns, bool stopping) {
   if (s.options.status_messages)
     for (const std::string& line : s.options.status_messages()) status.add_messages(line);
   status.add_messages(status_line());
+  status.set_heartbeat_period_ns(static_cast<std::int64_t>(s.options.status_interval_s * 1e9));
   s.status_pub.publish(status, "gnss");
   s.status_phase = p;
   s.status_sent = true;

@@ -395,6 +395,7 @@ bool MonitorCore::add_status(const SampleInfo& s, const StatusInput& st) {
   sv.phase = st.phase;
   sv.phase_since_gps_ns = st.phase_since_gps_ns;
   sv.rejections = st.rejections;
+  sv.heartbeat_period_ns = st.heartbeat_period_ns;
   return true;
 }
 
@@ -445,10 +446,16 @@ void MonitorCore::add_peer(const PeerInput& p) {
 
 std::vector<Report> MonitorCore::step(std::int64_t now_gps_ns) {
   if (t0_ns_ == 0) t0_ns_ = now_gps_ns;
-  if (config_.status_timeout_ns > 0) {
+  if (config_.status_timeout_ns > 0 || config_.min_heartbeat_timeout_ns > 0) {
     for (auto& [id, v] : vehicles_) {
       for (auto& [name, sv] : v.services) {
-        if (!sv.status_live || now_gps_ns - sv.last_status_ns <= config_.status_timeout_ns) continue;
+        const std::int64_t timeout_ns =
+            sv.heartbeat_period_ns > 0
+                ? std::max(static_cast<std::int64_t>(config_.heartbeat_periods *
+                                                     static_cast<double>(sv.heartbeat_period_ns)),
+                           config_.min_heartbeat_timeout_ns)
+                : config_.status_timeout_ns;
+        if (!sv.status_live || timeout_ns <= 0 || now_gps_ns - sv.last_status_ns <= timeout_ns) continue;
         sv.status_live = false;
         settle(id, name, sv, LeaveReason::status_timeout, now_gps_ns);
       }

@@ -1,5 +1,6 @@
 #include "coopnav/services/monitor/node.hpp"
 
+#include <algorithm>
 #include <mutex>
 
 #include "coopnav/bus/subscription.hpp"
@@ -94,6 +95,7 @@ StatusInput to_core(const v1::VehicleStatus& m) {
   s.phase = m.phase();
   s.phase_since_gps_ns = m.phase_since_gps_ns();
   for (const auto& r : m.rejections()) s.rejections.emplace_back(r.reason(), r.count());
+  s.heartbeat_period_ns = std::max<std::int64_t>(0, m.heartbeat_period_ns());
   return s;
 }
 

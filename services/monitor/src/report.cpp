@@ -169,6 +169,8 @@ std::vector<std::string> interval_json_lines(const MonitorCore& core, std::int64
       if (s.status_live) evidence.emplace_back(to_string(Stream::status));
       for (const Stream st : s.live_streams) evidence.emplace_back(to_string(st));
       j.add_raw("evidence", json_strings(evidence));
+      if (s.heartbeat_period_ns > 0)
+        j.add_fixed("heartbeat_s", 1e-9 * static_cast<double>(s.heartbeat_period_ns), 3);
       if (s.last_status_ns > 0) {
         j.add("state", to_string(s.state)).add("phase", s.phase);
         s.phase_since_gps_ns > 0

@@ -107,3 +107,50 @@ TEST(MonitorCore, WhenAVehiclesLastStatusWriterGoesItsStatusOnlyServicesLeaveAnd
 
 }  // namespace
 }  // namespace coopnav::monitor_service
+
+namespace coopnav::monitor_service {
+namespace {
+
+TEST(MonitorCore, AServiceWhoseHeartbeatStopsLeavesAfterTwoPeriodsWhileItsVehicleStillWrites) {
+  // GIVEN the chief's sensors and estimator, each sending its status with a 0.5 s heartbeat
+  CoreConfig c = config();
+  c.min_heartbeat_timeout_ns = 200'000'000;
+  MonitorCore core(c);
+  StatusInput st;
+  st.state = ServiceState::running;
+  st.heartbeat_period_ns = 500'000'000;
+  std::uint64_t seq = 0;
+  auto beat = [&](std::string_view service, std::int64_t t_ns) {
+    ASSERT_TRUE(core.add_status(at("chief", t_ns, ++seq, service), st));
+  };
+  for (int i = 1; i <= 4; ++i) {
+    beat("sensors", kT0_ns + i * 500'000'000LL);
+    beat("estimator", kT0_ns + i * 500'000'000LL);
+  }
+  (void)core.step(kT0_ns + 2'000'000'000);
+  // WHEN sensors falls silent at 2 s and the estimator keeps beating
+  for (int i = 5; i <= 8; ++i) beat("estimator", kT0_ns + i * 500'000'000LL);
+  const std::vector<Report> before = core.step(kT0_ns + 2'900'000'000);
+  const std::vector<Report> after = core.step(kT0_ns + 3'100'000'000);
+  // THEN sensors is alive up to two periods after its last status and leaves just after, with
+  // the reason; the estimator stays
+  for (const Report& r : before) EXPECT_FALSE(std::holds_alternative<ServiceReport>(r));
+  ASSERT_EQ(after.size(), 1u);
+  const auto& left = std::get<ServiceReport>(after[0]);
+  EXPECT_EQ(left.service, "sensors");
+  EXPECT_FALSE(left.alive);
+  EXPECT_EQ(left.reason, LeaveReason::status_timeout);
+  EXPECT_FALSE(core.vehicles().at("chief").services.at("sensors").alive);
+  EXPECT_TRUE(core.vehicles().at("chief").services.at("estimator").alive);
+  EXPECT_EQ(core.vehicles().at("chief").services.at("estimator").heartbeat_period_ns, 500'000'000);
+  // A status without a period falls back on status_timeout_ns (5 s).
+  st.heartbeat_period_ns = 0;
+  beat("vision", kT0_ns + 4'000'000'000LL);
+  EXPECT_TRUE(core.step(kT0_ns + 8'500'000'000LL).size() >= 1u);  // the estimator's own timeout
+  EXPECT_TRUE(core.vehicles().at("chief").services.at("vision").alive);
+  (void)core.step(kT0_ns + 9'100'000'000LL);
+  EXPECT_FALSE(core.vehicles().at("chief").services.at("vision").alive);
+}
+
+}  // namespace
+}  // namespace coopnav::monitor_service

@@ -135,6 +135,7 @@ void SensorsNode::publish_status(std::int64_t now_gps_ns, bool stopping) {
   status.set_software_version(s.options.software_version);
   status.set_dds_vendor(std::string(bus::to_string(s.bus.vendor())));
   status.set_uptime_ns(now_gps_ns - s.started_ns);
+  status.set_heartbeat_period_ns(static_cast<std::int64_t>(s.options.status_interval_s * 1e9));
   bus::fill_status_counters(s.bus.counters(), status);
   status.set_phase(std::string(to_string(p)));
   status.set_phase_since_gps_ns(s.core.phase_since_gps_ns());

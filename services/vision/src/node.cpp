@@ -226,6 +226,7 @@ void Node::publish_status(bool stopping) {
   s.set_software_version(impl_->config.software_version);
   s.set_dds_vendor(std::string(bus::to_string(impl_->bus.vendor())));
   s.set_uptime_ns(now - impl_->started_ns);
+  s.set_heartbeat_period_ns(impl_->config.status_period_ns);
   bus::fill_status_counters(impl_->bus.counters(), s);
   s.set_phase(to_string(phase));
   s.set_phase_since_gps_ns(core_.phase_since_gps_ns());

@@ -3,9 +3,10 @@
 // per-vehicle view and reports (nav, peer, service and phase changes) out.
 //
 // A service is identified by (vehicle, service name). It is alive while one of its evidences is:
-//   - its vehicle/status (subject = the service name): from a status sample until the service
-//     says it is stopping, the vehicle's last status writer goes, or no status came for
-//     CoreConfig::status_timeout_ns;
+//   - its vehicle/status (subject = the service name), its heartbeat: from a status sample until
+//     the service says it is stopping, the vehicle's last status writer goes, or no status came
+//     for CoreConfig::heartbeat_periods of the period the status names (status_timeout_ns when
+//     it names none);
 //   - a data stream it owns (gnss/fix and cdgnss/baseline: gnss, vision/los: vision, nav/state:
 //     estimator, sim/truth: sensors): from a sample until that stream's peer leaves.
 // A writer gone or lost on one of its data streams ends the service at once (its process is
@@ -61,9 +62,13 @@ struct CoreConfig {
   std::int64_t t0_gps_ns = 0;                      // report times count from here; 0: the first step()
   bool score_against_truth = false;                // errors of nav/state against sim/truth (simulation)
   std::int64_t status_timeout_ns = 5'000'000'000;  // 0: a status never times out
-  std::int64_t late_after_ns = 2'000'000'000;      // older on arrival: used, counted late
-  std::int64_t stale_after_ns = 30'000'000'000;    // older on arrival: refused (not status)
-  std::uint32_t max_samples_per_s = 500;           // per (vehicle, stream), of sample-clock time
+  // A service that names its heartbeat period leaves after this many periods without a status
+  // (but never sooner than min_heartbeat_timeout_ns); one that names none after status_timeout_ns.
+  double heartbeat_periods = 2.0;
+  std::int64_t min_heartbeat_timeout_ns = 1'000'000'000;
+  std::int64_t late_after_ns = 2'000'000'000;    // older on arrival: used, counted late
+  std::int64_t stale_after_ns = 30'000'000'000;  // older on arrival: refused (not status)
+  std::uint32_t max_samples_per_s = 500;         // per (vehicle, stream), of sample-clock time
   std::size_t max_vehicles = 64;
   std::size_t max_services_per_vehicle = 16;
   std::size_t max_deputies = 32;                // baselines and LOS tracked per chief
@@ -113,6 +118,7 @@ struct StatusInput {
   std::string phase;
   std::int64_t phase_since_gps_ns = 0;
   std::vector<std::pair<std::string, std::uint64_t>> rejections;  // by reason id, since the service started
+  std::int64_t heartbeat_period_ns = 0;                           // 0: not given
 };
 
 struct PeerInput {
@@ -171,6 +177,7 @@ struct ServiceView {
   std::string phase;
   std::int64_t phase_since_gps_ns = 0;
   std::vector<std::pair<std::string, std::uint64_t>> rejections;  // as the service reported them
+  std::int64_t heartbeat_period_ns = 0;
 };
 
 struct VehicleView {
