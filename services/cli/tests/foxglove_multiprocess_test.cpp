@@ -41,10 +41,10 @@ TEST(FoxgloveMultiProcess, ReferenceClientDecodesLocationFixAndNavState) {
     std::printf("no private network namespace (%s): isolation by domain id only\n", why.c_str());
   constexpr int kDomain = 193;
   LiveSwarm s(kDomain, 4.0, 60.0, 6.0);
-  auto& monitor = s.group.start({LiveSwarm::kCoopnav, "monitor", "--foxglove", "0", "--domain",
-                                 std::to_string(kDomain), "--dds", "cyclone", "--scenario", LiveSwarm::kScenario,
-                                 "--clock", s.clock, "--interval", "5"},
-                                "monitor");
+  auto& monitor = s.group.start(
+      {LiveSwarm::kCoopnav, "monitor", "--foxglove", "0", "--domain", std::to_string(kDomain), "--dds",
+       "cyclone", "--scenario", LiveSwarm::kScenario, "--clock", s.clock, "--interval", "5"},
+      "monitor");
   const auto line = monitor.wait_for_line("Foxglove WebSocket on ws://127.0.0.1:", 30s);
   ASSERT_TRUE(line) << monitor.output();
   const int port = port_of(*line);

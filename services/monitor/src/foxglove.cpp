@@ -1,9 +1,8 @@
 #include "coopnav/services/monitor/foxglove.hpp"
 
-#include <nlohmann/json.hpp>
-
 #include <map>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <tuple>
 #include <vector>
 
@@ -175,8 +174,8 @@ struct FoxgloveServer::Impl {
       if (!j.contains("subscriptions") || !j["subscriptions"].is_array())
         return refuse(c, "foxglove.bad_request", "subscribe without subscriptions");
       for (const json& s : j["subscriptions"]) {
-        if (!s.is_object() || !s.contains("id") || !s.contains("channelId") || !s["id"].is_number_unsigned() ||
-            !s["channelId"].is_number_unsigned()) {
+        if (!s.is_object() || !s.contains("id") || !s.contains("channelId") ||
+            !s["id"].is_number_unsigned() || !s["channelId"].is_number_unsigned()) {
           refuse(c, "foxglove.bad_request", "a subscription needs id and channelId");
           continue;
         }

@@ -64,8 +64,8 @@ std::vector<StandardMessage> standard_messages(std::string_view topic, std::stri
     set_time(*t.mutable_timestamp(), m.header().t_gps_ns());
     t.set_parent_frame_id(m.header().vehicle());
     t.set_child_frame_id(m.deputy());
-    t.mutable_translation()->set_x(r.y());  // east
-    t.mutable_translation()->set_y(r.x());  // north
+    t.mutable_translation()->set_x(r.y());   // east
+    t.mutable_translation()->set_y(r.x());   // north
     t.mutable_translation()->set_z(-r.z());  // up
     t.mutable_rotation()->set_w(1.0);
     out.push_back({std::string(kTransformTopic), "foxglove.FrameTransform", t.SerializeAsString()});
