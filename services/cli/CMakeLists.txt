@@ -30,6 +30,8 @@ target_compile_definitions(coopnav PRIVATE COOPNAV_VERSION="${PROJECT_VERSION}")
 target_link_libraries(coopnav PRIVATE coopnav::gnss coopnav::sim coopnav::sim_live coopnav::estimator coopnav::bus coopnav::service_common
   coopnav::estimator_service coopnav::evaluate_service coopnav::sensors_service coopnav::vision_service
   coopnav::gnss_service coopnav::monitor_service coopnav::service_json coopnav::launch coopnav::record yaml-cpp CLI11::CLI11)
+# The web station's page in the data folder beside the binary (services/monitor/CMakeLists.txt).
+add_dependencies(coopnav coopnav_web_assets)
 
 # The offline CDGNSS tool on RTKLIB's GEONET pair (when scripts/setup fetched it).
 set(_geonet "${COOPNAV_RTKLIB_CACHE}/test/data/rinex")
@@ -188,3 +190,12 @@ coopnav_test(NAME health_multiprocess_tests LABEL multiprocess TIMEOUT 180
 target_compile_definitions(health_multiprocess_tests PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>"
   COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(health_multiprocess_tests coopnav)
+
+# The web ground station in headless Chromium against a live swarm (ctest -R web).
+coopnav_test(NAME web_multiprocess_tests LABEL multiprocess TIMEOUT 240
+  SOURCES tests/web_multiprocess_test.cpp
+  LIBS coopnav::test_support)
+target_compile_definitions(web_multiprocess_tests PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>"
+  COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" COOPNAV_DATA_DIR="${COOPNAV_BUILD_DATA_DIR}"
+  COOPNAV_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/web_multiprocess_tests")
+add_dependencies(web_multiprocess_tests coopnav)

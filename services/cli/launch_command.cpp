@@ -26,7 +26,7 @@ namespace coopnav::cli {
 namespace {
 
 struct Options {
-  std::string manifest, dds, control, add, remove, add_dds = "cyclone", record;
+  std::string manifest, dds, control, add, remove, add_dds = "cyclone", record, web;
   double rate = 0.0, duration_s = 0.0;
   bool json = false, dry_run = false;
 };
@@ -73,6 +73,7 @@ int run_launch(const Options& opt) {
   plan.duration_s = launch::run_duration_s(m, sc.duration_s);
   plan.dds_override = opt.dds;
   plan.json_monitor = opt.json;
+  plan.web_port = opt.web;
   plan.record_path = opt.record.empty() ? "" : std::filesystem::absolute(opt.record).string();
   plan.scenario_name = sc.name;
   for (const auto& v : sc.vehicles) plan.vehicles.push_back({v.id, v.role == sim::Role::chief});
@@ -117,6 +118,7 @@ void add_launch_command(CLI::App& app, Registry& registry) {
       ->check(CLI::IsMember({"cyclone", "fastdds"}));
   cmd->add_flag("--json", opt->json, "the monitor prints JSON lines instead of the table");
   cmd->add_option("--record", opt->record, "record the flight to this MCAP file (coopnav record)");
+  cmd->add_option("--web", opt->web, "the monitor serves the web ground station on 127.0.0.1:PORT");
   cmd->add_flag("--dry-run", opt->dry_run,
                 "print every process's command line and exit without starting any");
   cmd->add_option("--control", opt->control,

@@ -9,6 +9,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "coopnav/services/json_line.hpp"
@@ -41,6 +42,7 @@ int run_monitor(const MonitorOptions& opt) {
         bus, monitor_service::FoxgloveOptions{opt.bind, parse_port(opt.foxglove_port, "--foxglove")});
     log.line("monitor: Foxglove WebSocket on ws://" + opt.bind + ":" + std::to_string(foxglove->port()));
   }
+  const auto station = opt.web_port.empty() ? nullptr : start_web_station(opt, setup, log);
   if (!json) {
     log.line("monitor: domain " + std::to_string(opt.service.domain) + " on " + opt.service.dds + ", clock " +
              setup.clock.spec() +
@@ -51,7 +53,9 @@ int run_monitor(const MonitorOptions& opt) {
   while (!swarm::stop_requested()) {
     const std::int64_t now_ns = setup.clock.now_gps_ns();
     if (opt.until_s > 0.0 && core.seconds_since_t0(now_ns) > opt.until_s) break;
-    for (const monitor_service::Report& r : node.poll(now_ns)) {
+    const std::vector<monitor_service::Report> reports = node.poll(now_ns);
+    if (station) node.inspect([&](const MonitorCore& c) { station->update(reports, c, now_ns); });
+    for (const monitor_service::Report& r : reports) {
       if (json)
         std::printf("%s\n", monitor_service::json_line(r, core).c_str());
       else if (const std::string l = monitor_service::text_line(r, core); !l.empty())
@@ -110,6 +114,9 @@ void add_monitor_command(CLI::App& app, Registry& registry) {
   cmd->add_option("--foxglove", opt->foxglove_port, "serve a Foxglove WebSocket live view on PORT (0: any)")
       ->expected(0, 1)
       ->default_str("8765");
+  cmd->add_option("--web", opt->web_port, "serve the web ground station on http://127.0.0.1:PORT/ (0: any)")
+      ->expected(0, 1)
+      ->default_str("8080");
   cmd->add_option("--bind", opt->bind, "address of the live views (default 127.0.0.1: this machine only)");
   cmd->callback([&registry, opt] {
     registry.action = [opt] {

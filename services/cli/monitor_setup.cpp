@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "coopnav/sim/data_dir.hpp"
+
 namespace coopnav::cli {
 
 MonitorSetup make_monitor_setup(const MonitorOptions& opt) {
@@ -27,6 +29,23 @@ MonitorSetup make_monitor_setup(const MonitorOptions& opt) {
   s.core.late_after_ns = static_cast<std::int64_t>(2e9 * scale);
   s.core.stale_after_ns = static_cast<std::int64_t>(30e9 * scale);
   return s;
+}
+
+std::unique_ptr<monitor_service::WebStation> start_web_station(const MonitorOptions& opt,
+                                                               const MonitorSetup& setup,
+                                                               const MonitorLog& log) {
+  monitor_service::WebStationOptions w;
+  w.host = opt.bind;
+  w.port = parse_port(opt.web_port, "--web");
+  w.root = sim::data_dir() / "web";
+  w.feed.snapshot_interval_s = 0.25 * std::max(1.0, setup.clock.rate());
+  if (!std::filesystem::exists(w.root / "vendor" / "uPlot.iife.min.js"))
+    log.line("monitor: " + (w.root / "vendor").string() +
+                 " has no uPlot (tests/js/node_modules was absent at build time): the page shows no plots",
+             stderr, "warning");
+  auto station = std::make_unique<monitor_service::WebStation>(w);
+  log.line("monitor: web station on " + station->url());
+  return station;
 }
 
 std::uint16_t parse_port(const std::string& value, const std::string& option) {

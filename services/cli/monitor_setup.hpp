@@ -4,10 +4,12 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <memory>
 #include <string>
 
 #include "coopnav/services/json_line.hpp"
 #include "coopnav/services/monitor/core.hpp"
+#include "coopnav/services/monitor/web_station.hpp"
 #include "swarm.hpp"
 
 namespace coopnav::cli {
@@ -38,6 +40,13 @@ struct MonitorSetup {
 
 // Throws std::runtime_error (a scenario clock without a scenario) or what the scenario loader throws.
 MonitorSetup make_monitor_setup(const MonitorOptions& opt);
+
+// The web ground station of --web: the page from the data folder's web/ (sim::data_dir()), its
+// snapshots every quarter of a wall second whatever the clock's rate. Throws std::runtime_error
+// (no page, port taken). Logs a warning when uPlot is missing from the folder (no plots).
+std::unique_ptr<monitor_service::WebStation> start_web_station(const MonitorOptions& opt,
+                                                               const MonitorSetup& setup,
+                                                               const MonitorLog& log);
 
 // A port option's value (0..65535); throws std::runtime_error naming the option otherwise.
 std::uint16_t parse_port(const std::string& value, const std::string& option);

@@ -46,6 +46,7 @@ std::vector<std::string> monitor_command(const Manifest& m, const RunPlan& plan)
                                 "--clock",    plan.clock,
                                 "--until",    std::to_string(plan.duration_s + 1.0)};
   if (plan.json_monitor) argv.push_back("--json");
+  if (!plan.web_port.empty()) argv.insert(argv.end(), {"--web", plan.web_port});
   return argv;
 }
 

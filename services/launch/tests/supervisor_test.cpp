@@ -291,6 +291,13 @@ TEST(Supervisor, CommandLinesCarryTheRunsSettingsTheChiefsCdgnssAndTheExtraArgum
             (std::vector<std::string>{"/opt/coopnav/bin/coopnav", "monitor", "--domain", "7", "--scenario",
                                       "/data/scenario.yaml", "--clock", "sim:scenario:4:1700000000000000000",
                                       "--until", "101.000000", "--json"}));
+  // AND with --web the monitor serves the web ground station on that port
+  p.web_port = "8080";
+  const Supervisor with_web(m, p);
+  const auto& monitor = with_web.processes()[4].argv;
+  ASSERT_GE(monitor.size(), 2u);
+  EXPECT_EQ((std::vector<std::string>(monitor.end() - 2, monitor.end())),
+            (std::vector<std::string>{"--web", "8080"}));
 }
 
 TEST(Supervisor, ARecordPathAddsARecorderOnTheRunsClockUntilASecondAfterItsEnd) {

@@ -77,6 +77,22 @@ std::string_view to_string(FixStatus s) {
   return "none";
 }
 
+std::string_view to_string(NavMode m) {
+  switch (m) {
+    case NavMode::unspecified:
+      return "unspecified";
+    case NavMode::aligning:
+      return "aligning";
+    case NavMode::navigating:
+      return "navigating";
+    case NavMode::degraded:
+      return "degraded";
+    case NavMode::failed:
+      return "failed";
+  }
+  return "unspecified";
+}
+
 std::string_view to_string(ServiceState s) {
   switch (s) {
     case ServiceState::unspecified:
@@ -246,11 +262,23 @@ bool MonitorCore::add_fix(const SampleInfo& s, const FixInput& f) {
 }
 
 bool MonitorCore::add_baseline(const SampleInfo& s, std::string_view deputy) {
+  BaselineInput b;
+  b.deputy = std::string(deputy);
+  return add_baseline(s, b);
+}
+
+bool MonitorCore::add_baseline(const SampleInfo& s, const BaselineInput& b) {
   const Admitted a = admit(s, Stream::baseline);
   if (a.view == nullptr) return false;
   VehicleView& v = *a.view;
+  const std::string_view deputy = b.deputy;
   if (deputy.empty() || !valid_name(deputy)) {
     refuse(&v, "monitor.bad_name");
+    return false;
+  }
+  if (!finite(b.r_sd_ned_m) || !finite(b.sigma_ned_m) || !std::isfinite(b.fix_ratio) ||
+      !std::isfinite(b.age_of_differential_s)) {
+    refuse(&v, "monitor.non_finite");
     return false;
   }
   auto it = v.baselines.find(deputy);
@@ -262,6 +290,13 @@ bool MonitorCore::add_baseline(const SampleInfo& s, std::string_view deputy) {
     it = v.baselines.emplace(std::string(deputy), 0).first;
   }
   ++it->second;
+  BaselineView& f = v.formation[it->first];
+  if (b.status != FixStatus::fixed && (f.count == 0 || f.not_fixed_since_ns == 0))
+    f.not_fixed_since_ns = s.received_ns;
+  if (b.status == FixStatus::fixed) f.not_fixed_since_ns = 0;
+  f.last = b;
+  ++f.count;
+  f.received_ns = s.received_ns;
   v.role = "chief";
   evidence(v, *a.id, owner_of(Stream::baseline), Stream::baseline, s.received_ns);
   return true;
@@ -275,6 +310,8 @@ bool MonitorCore::add_los(const SampleInfo& s, std::string_view deputy) {
     return false;
   }
   ++a.view->los;
+  if (a.view->los_per_deputy.size() < config_.max_deputies || a.view->los_per_deputy.count(deputy))
+    ++a.view->los_per_deputy[std::string(deputy)];
   evidence(*a.view, *a.id, owner_of(Stream::los), Stream::los, s.received_ns);
   return true;
 }
@@ -327,18 +364,32 @@ bool MonitorCore::add_nav(const SampleInfo& s, const NavInput& n) {
     r.att_sigma_deg = std::array<double, 3>{sd(6) / kDeg_rad, sd(7) / kDeg_rad, sd(8) / kDeg_rad};
     r.acc_bias_sigma_mps2 = std::max({sd(9), sd(10), sd(11)});
     r.gyro_bias_sigma_radps = std::max({sd(12), sd(13), sd(14)});
+    r.acc_bias_sigma_b_mps2 = std::array<double, 3>{sd(9), sd(10), sd(11)};
+    r.gyro_bias_sigma_b_radps = std::array<double, 3>{sd(12), sd(13), sd(14)};
   }
+  r.mode = n.mode;
+  r.acc_bias_b_mps2 = n.accel_bias_b_mps2;
+  r.gyro_bias_b_radps = n.gyro_bias_b_radps;
   if (config_.score_against_truth) {
     // The last errors stay until the next nav/state that pairs with truth.
     if (v.last_nav) {
       r.heading_err_deg = v.last_nav->heading_err_deg;
       r.acc_bias_err_mps2 = v.last_nav->acc_bias_err_mps2;
       r.gyro_bias_err_radps = v.last_nav->gyro_bias_err_radps;
+      r.acc_bias_err_b_mps2 = v.last_nav->acc_bias_err_b_mps2;
+      r.gyro_bias_err_b_radps = v.last_nav->gyro_bias_err_b_radps;
     }
     if (v.truth && std::llabs(v.truth->t_gps_ns - n.t_gps_ns) < config_.truth_pairing_ns) {
       r.heading_err_deg = core::wrap_pi(n.heading_rad - v.truth->heading_rad) / kDeg_rad;
       r.acc_bias_err_mps2 = distance(n.accel_bias_b_mps2, v.truth->accel_bias_b_mps2);
       r.gyro_bias_err_radps = distance(n.gyro_bias_b_radps, v.truth->gyro_bias_b_radps);
+      std::array<double, 3> ea{}, eg{};
+      for (std::size_t i = 0; i < 3; ++i) {
+        ea[i] = n.accel_bias_b_mps2[i] - v.truth->accel_bias_b_mps2[i];
+        eg[i] = n.gyro_bias_b_radps[i] - v.truth->gyro_bias_b_radps[i];
+      }
+      r.acc_bias_err_b_mps2 = ea;
+      r.gyro_bias_err_b_radps = eg;
     }
   }
   r.imu_samples = n.imu_samples;

@@ -1,6 +1,7 @@
 #include "coopnav/services/monitor/node.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <mutex>
 
 #include "coopnav/bus/subscription.hpp"
@@ -32,9 +33,41 @@ FixStatus to_core(v1::FixStatus s) {
   }
 }
 
+BaselineInput to_core(const v1::CdgnssBaseline& m) {
+  BaselineInput b;
+  b.deputy = m.deputy();
+  b.status = to_core(m.status());
+  b.r_sd_ned_m = vec(m.r_sd_ned_m());
+  const auto& u = m.r_sd_cov_ned_m2().upper();  // xx xy xz yy yz zz
+  if (u.size() == 6)
+    for (std::size_t i = 0; i < 3; ++i) {
+      const double var = u[i == 0 ? 0 : i == 1 ? 3 : 5];
+      b.sigma_ned_m[i] = std::isfinite(var) ? std::sqrt(std::max(0.0, var)) : var;
+    }
+  b.fix_ratio = m.fix_ratio();
+  b.age_of_differential_s = m.age_of_differential_s();
+  return b;
+}
+
+NavMode to_core(v1::NavMode m) {
+  switch (m) {
+    case v1::NAV_MODE_ALIGNING:
+      return NavMode::aligning;
+    case v1::NAV_MODE_NAVIGATING:
+      return NavMode::navigating;
+    case v1::NAV_MODE_DEGRADED:
+      return NavMode::degraded;
+    case v1::NAV_MODE_FAILED:
+      return NavMode::failed;
+    default:
+      return NavMode::unspecified;
+  }
+}
+
 NavInput to_core(const v1::NavState& m) {
   NavInput n;
   n.t_gps_ns = m.header().t_gps_ns();
+  n.mode = to_core(m.mode());
   n.deputies_used.assign(m.deputies_used().begin(), m.deputies_used().end());
   n.error_variances.assign(m.error_covariance().values().begin(), m.error_covariance().values().end());
   n.heading_rad = m.attitude().heading_rad();
@@ -136,7 +169,7 @@ struct MonitorNode::Impl {
                                  });
     baseline = subscribe<v1::CdgnssBaseline>(
         bus::topic::cdgnss_baseline, Stream::baseline,
-        [this](const v1::CdgnssBaseline& m, const SampleInfo& s) { core.add_baseline(s, m.deputy()); });
+        [this](const v1::CdgnssBaseline& m, const SampleInfo& s) { core.add_baseline(s, to_core(m)); });
     los = subscribe<v1::VisionLos>(
         bus::topic::vision_los, Stream::los,
         [this](const v1::VisionLos& m, const SampleInfo& s) { core.add_los(s, m.deputy()); });

@@ -58,6 +58,7 @@ struct RunPlan {
   double duration_s = 0.0;      // simulated run length (run_duration_s)
   std::string dds_override;     // not empty: every vehicle on this vendor
   bool json_monitor = false;    // the monitor prints JSON lines
+  std::string web_port;         // not empty: the monitor serves the web ground station on this port
   std::string record_path;  // not empty: a recorder (`coopnav record`) writes the flight to this MCAP file
   std::string scenario_name;
   std::vector<ScenarioVehicle> vehicles;

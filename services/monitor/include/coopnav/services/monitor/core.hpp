@@ -92,8 +92,22 @@ struct FixInput {
   FixStatus status = FixStatus::none;
 };
 
+// What a cdgnss/baseline says of one deputy (the formation view).
+struct BaselineInput {
+  std::string deputy;
+  FixStatus status = FixStatus::none;
+  std::array<double, 3> r_sd_ned_m{};   // chief -> deputy, NED at the chief
+  std::array<double, 3> sigma_ned_m{};  // square roots of the covariance diagonal
+  double fix_ratio = 0.0;               // fraction of fixed epochs over the engine's window
+  double age_of_differential_s = 0.0;   // deputy epoch minus chief epoch
+};
+
+enum class NavMode { unspecified, aligning, navigating, degraded, failed };
+std::string_view to_string(NavMode m);
+
 struct NavInput {
   std::int64_t t_gps_ns = 0;
+  NavMode mode = NavMode::unspecified;
   std::vector<std::string> deputies_used;
   std::vector<double> error_variances;  // covariance diagonal, error-state order (rho at 6..8, biases 9..14)
   double heading_rad = 0.0;
@@ -139,6 +153,12 @@ struct NavReport {
   std::optional<std::array<double, 3>> att_sigma_deg;  // n, e, d tilt; absent when the covariance is short
   std::optional<double> acc_bias_sigma_mps2, gyro_bias_sigma_radps;
   std::optional<double> heading_err_deg, acc_bias_err_mps2, gyro_bias_err_radps;  // against truth
+  NavMode mode = NavMode::unspecified;
+  // The bias estimates per body axis, their standard deviations (absent when the covariance is
+  // short) and, when scored and paired with truth, their errors (estimate - truth).
+  std::array<double, 3> acc_bias_b_mps2{}, gyro_bias_b_radps{};
+  std::optional<std::array<double, 3>> acc_bias_sigma_b_mps2, gyro_bias_sigma_b_radps;
+  std::optional<std::array<double, 3>> acc_bias_err_b_mps2, gyro_bias_err_b_radps;
   std::uint64_t imu_samples = 0;
   std::vector<std::pair<std::string, std::uint64_t>> fused, not_fused;
   bool late = false;
@@ -180,12 +200,21 @@ struct ServiceView {
   std::int64_t heartbeat_period_ns = 0;
 };
 
+struct BaselineView {  // the newest cdgnss/baseline of one deputy, on its chief
+  BaselineInput last;
+  std::uint64_t count = 0;
+  std::int64_t received_ns = 0;         // bus clock at the newest
+  std::int64_t not_fixed_since_ns = 0;  // since when it has not been fixed; 0: fixed
+};
+
 struct VehicleView {
   std::string role = "deputy";
   bool online = true;  // by its gnss/fix and nav/state peers
   std::int64_t last_heard_ns = 0;
   std::optional<FixStatus> fix;
-  std::map<std::string, std::uint64_t, std::less<>> baselines;  // chief: per deputy
+  std::map<std::string, std::uint64_t, std::less<>> baselines;       // chief: per deputy
+  std::map<std::string, BaselineView, std::less<>> formation;        // chief: per deputy
+  std::map<std::string, std::uint64_t, std::less<>> los_per_deputy;  // chief: detections per deputy
   std::uint64_t los = 0, fixes = 0, nav_states = 0, late = 0;
   std::vector<std::string> deputies_used;
   std::optional<NavReport> last_nav;
@@ -203,7 +232,8 @@ class MonitorCore {
 
   // Samples, of any vehicle. Each returns false when refused (counted under its reason).
   bool add_fix(const SampleInfo& s, const FixInput& f);
-  bool add_baseline(const SampleInfo& s, std::string_view deputy);
+  bool add_baseline(const SampleInfo& s, const BaselineInput& b);
+  bool add_baseline(const SampleInfo& s, std::string_view deputy);  // without its geometry
   bool add_los(const SampleInfo& s, std::string_view deputy);
   bool add_nav(const SampleInfo& s, const NavInput& n);
   bool add_truth(const SampleInfo& s, const TruthInput& t);
