@@ -42,7 +42,8 @@ int run_monitor(const MonitorOptions& opt) {
         bus, monitor_service::FoxgloveOptions{opt.bind, parse_port(opt.foxglove_port, "--foxglove")});
     log.line("monitor: Foxglove WebSocket on ws://" + opt.bind + ":" + std::to_string(foxglove->port()));
   }
-  const auto station = opt.web_port.empty() ? nullptr : start_web_station(opt, setup, log);
+  std::unique_ptr<monitor_service::WebStation> station;
+  if (!opt.web_port.empty()) station = start_web_station(opt, setup, log);
   if (!json) {
     log.line("monitor: domain " + std::to_string(opt.service.domain) + " on " + opt.service.dds + ", clock " +
              setup.clock.spec() +

@@ -23,9 +23,14 @@ fail() {
 exe=$prefix/bin/coopnav
 data=$prefix/share/coopnav
 scenario=sim/scenarios/paper/mu0_dchi70_r100.yaml
-for f in "$exe" "$data/$scenario" "$data/deploy/dds/loopback/cyclonedds.xml" "$data/deploy/swarm/join_leave.yaml"; do
+for f in "$exe" "$data/$scenario" "$data/deploy/dds/loopback/cyclonedds.xml" "$data/deploy/swarm/join_leave.yaml" \
+         "$data/web/index.html" "$data/web/station.js"; do
   [ -e "$f" ] || fail "$f not installed"
 done
+# The web station's uPlot, from tests/js/node_modules when npm ci ran there.
+if [ -f "$source/tests/js/node_modules/uplot/dist/uPlot.iife.min.js" ]; then
+  [ -f "$data/web/vendor/uPlot.iife.min.js" ] || fail "$data/web/vendor/uPlot.iife.min.js not installed"
+fi
 # Every navigation file an installed scenario or configuration names is installed too.
 for name in $(grep -rhoE 'rtklib:[A-Za-z0-9._-]+' "$data/sim" "$data/deploy" | sed 's/^rtklib://' | sort -u); do
   [ -f "$data/data/rtklib/$name" ] || fail "rtklib:$name named by an installed file, $data/data/rtklib/$name missing"

@@ -75,6 +75,7 @@ struct Swarm {
     n.mutable_accel_bias_b_mps2()->set_x(kAccBias_mps2);
     n.mutable_gyro_bias_b_radps()->set_z(kGyroBias_radps);
     n.mutable_error_covariance()->set_values(9, 4e-6);  // sigma of the x accelerometer bias: 2 mm/s^2
+    if (short_covariance) n.mutable_error_covariance()->clear_values();
     nav.publish(n);
     v1::SimTruth tr;
     tr.mutable_header()->set_t_gps_ns(t);
@@ -97,7 +98,7 @@ struct Swarm {
   bus::Publisher<v1::VisionLos> los;
   bus::Publisher<v1::NavState> nav;
   bus::Publisher<v1::SimTruth> truth;
-  bool deputy1_float = false;
+  bool deputy1_float = false, short_covariance = false;
   std::string estimator_phase = "navigating";
 };
 
@@ -214,15 +215,12 @@ TEST_F(StationFeedOnTheBus, BiasPointsCarryTheirSigmasAndTheErrorAgainstTruth) {
   for (std::size_t i = 1; i < bias.size(); ++i)
     EXPECT_GE(bias[i]["t_s"].get<double>() - bias[i - 1]["t_s"].get<double>(), 0.5 - 1e-9);
   // AND a nav/state with a short covariance has no sigmas: null, not a number
-  swarm.nav.publish([&] {
-    v1::NavState n = nav_message(clock.now_gps_ns() + kStep_ns);
-    n.mutable_error_covariance()->clear_values();
-    return n;
-  }());
+  swarm.short_covariance = true;
   fly(1.0);
-  bool null_sigma = false;
-  for (const json& p : of_type("bias")) null_sigma = null_sigma || p["acc_sigma_b_mps2"].is_null();
-  EXPECT_TRUE(null_sigma);
+  const json s = of_type("bias").back();
+  EXPECT_TRUE(s["acc_sigma_b_mps2"].is_null()) << s.dump();
+  EXPECT_TRUE(s["gyro_sigma_b_radps"].is_null()) << s.dump();
+  EXPECT_DOUBLE_EQ(s["acc_b_mps2"][0].get<double>(), kAccBias_mps2);
 }
 
 TEST_F(StationFeedOnTheBus, ADeputysLeaveIsAnEventAndAnAlarmAtOnceAndALaterClientGetsTheHistory) {

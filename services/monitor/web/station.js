@@ -197,12 +197,14 @@ function renderTimeline() {
   const cv = $("timeline"), ctx = cv.getContext("2d");
   ctx.clearRect(0, 0, cv.width, cv.height);
   const now = station.t_s ?? 0;
-  // One lane per vehicle/service, alive from its join to its leave.
+  // One lane per vehicle/service, alive from its join to its leave (from the start when the
+  // first event heard of it is a leave, or none was heard while it is alive).
   const lanes = new Map();
+  for (const v of Object.values(station.vehicles))
+    for (const s of v.services || []) lanes.set(v.id + "/" + s.name, []);
   for (const e of station.events) {
-    if (e.kind !== "join" && e.kind !== "leave") continue;
-    const key = e.vehicle + (e.service ? "/" + e.service : "");
-    if (!e.service) continue;  // the services' lanes carry the vehicle's joins and leaves too
+    if ((e.kind !== "join" && e.kind !== "leave") || !e.service) continue;  // service lanes only
+    const key = e.vehicle + "/" + e.service;
     if (!lanes.has(key)) lanes.set(key, []);
     lanes.get(key).push(e);
   }
@@ -216,8 +218,14 @@ function renderTimeline() {
     const y = 10 + i * h;
     ctx.fillStyle = "#222";
     ctx.fillText(key, 4, y + h * 0.7);
-    let since = null;
-    for (const e of lanes.get(key)) {
+    const evs = lanes.get(key);
+    let since = evs.length === 0 || evs[0].kind === "leave" ? t0 : null;
+    if (evs.length === 0) {
+      const [vid, sname] = key.split("/");
+      const svc = (station.vehicles[vid]?.services || []).find((x) => x.name === sname);
+      if (!svc || !svc.alive) since = null;
+    }
+    for (const e of evs) {
       if (e.kind === "join") since = e.t_s;
       else {
         if (since !== null) { ctx.fillStyle = "#7cc58a"; ctx.fillRect(X(since), y + 2, X(e.t_s) - X(since), h - 4); }
