@@ -46,7 +46,7 @@ function chromium() {
     const row = document.getElementById("v-" + id);
     return row && row.dataset.online === "true";
   }), vehicles);
-  await wait(() => window.__station.plotted >= 5);
+  await wait(() => window.__station.plotted >= 40);  // 20 s of nav/state
   result.vehicles = await page.$$eval("#vehicles tbody tr", (rows) => rows.map((r) => r.cells[0].textContent));
   result.roles = await page.evaluate(() => Object.fromEntries(Object.values(window.__station.vehicles).map((v) => [v.id, v.role])));
   const before = await page.evaluate(() => window.__station.plotted);

@@ -127,6 +127,12 @@ std::string_view to_string(LeaveReason r) {
   return "none";
 }
 
+double BaselineView::fix_ratio() const {
+  if (recent_fixed.empty()) return 0.0;
+  return static_cast<double>(std::count(recent_fixed.begin(), recent_fixed.end(), true)) /
+         static_cast<double>(recent_fixed.size());
+}
+
 MonitorCore::MonitorCore(CoreConfig config) : config_(std::move(config)), t0_ns_(config_.t0_gps_ns) {}
 
 void MonitorCore::start(std::int64_t now_gps_ns) {
@@ -296,6 +302,8 @@ bool MonitorCore::add_baseline(const SampleInfo& s, const BaselineInput& b) {
   if (b.status == FixStatus::fixed) f.not_fixed_since_ns = 0;
   f.last = b;
   ++f.count;
+  f.recent_fixed.push_back(b.status == FixStatus::fixed);
+  if (f.recent_fixed.size() > BaselineView::kFixWindow) f.recent_fixed.pop_front();
   f.received_ns = s.received_ns;
   v.role = "chief";
   evidence(v, *a.id, owner_of(Stream::baseline), Stream::baseline, s.received_ns);

@@ -206,7 +206,8 @@ struct StationFeed::Impl {
       if (const auto b = c.formation.find(id); b != c.formation.end()) {
         cdgnss = {{"chief", chief},
                   {"status", to_string(b->second.last.status)},
-                  {"fix_ratio", num(b->second.last.fix_ratio)},
+                  {"fix_ratio", num(b->second.fix_ratio())},
+                  {"engine_fix_ratio", num(b->second.last.fix_ratio)},
                   {"age_s", num(b->second.last.age_of_differential_s)},
                   {"since_s", num(kNs * static_cast<double>(now_ns - b->second.received_ns))},
                   {"baselines", b->second.count}};
@@ -307,7 +308,11 @@ std::vector<std::string> StationFeed::update(const std::vector<Report>& reports,
   }
   s.alarms = std::move(now);
   if (now_gps_ns >= s.next_snapshot_ns) {
-    s.next_snapshot_ns = now_gps_ns + static_cast<std::int64_t>(s.config.snapshot_interval_s * 1e9);
+    // On a steady cadence (not from the poll that was late), unless it fell a whole interval behind.
+    const auto interval_ns = static_cast<std::int64_t>(s.config.snapshot_interval_s * 1e9);
+    s.next_snapshot_ns = s.next_snapshot_ns == 0 || now_gps_ns - s.next_snapshot_ns > interval_ns
+                             ? now_gps_ns + interval_ns
+                             : s.next_snapshot_ns + interval_ns;
     s.snapshot = s.snapshot_json(core, now_gps_ns);
     out.push_back(s.snapshot.dump());
   }

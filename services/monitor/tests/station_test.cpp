@@ -152,7 +152,8 @@ TEST_F(StationFeedOnTheBus, TheTableListsEveryVehicleWithItsServicesCdgnssVision
   // THEN its snapshots, four a second, list the three vehicles with their roles
   const json s = last_snapshot();
   EXPECT_NEAR(static_cast<double>(of_type("snapshot").size()), 3.0 / 0.25, 1.5);
-  EXPECT_NEAR(s["t_s"].get<double>(), 3.0, 1e-9);
+  EXPECT_NEAR(s["t_s"].get<double>(), 3.0, 0.25);
+  const auto steps = std::lround(s["t_s"].get<double>() / 0.1);  // of the swarm, up to this snapshot
   EXPECT_TRUE(s["scored"].get<bool>());
   ASSERT_EQ(s["vehicles"].size(), 3u);
   const json chief = *find(s["vehicles"], "id", "chief");
@@ -164,7 +165,7 @@ TEST_F(StationFeedOnTheBus, TheTableListsEveryVehicleWithItsServicesCdgnssVision
     EXPECT_TRUE((*svc)["alive"].get<bool>()) << name;
   }
   // the chief's vision detections per deputy and its rejections, from vehicle/status
-  EXPECT_EQ(chief["vision"]["by_deputy"]["deputy1"], 30);
+  EXPECT_EQ(chief["vision"]["by_deputy"]["deputy1"], steps);
   EXPECT_EQ(chief["vision"]["rejections"], 3);
   EXPECT_EQ(chief["vision"]["by_reason"]["vision.low_score"], 3);
   // the filter's phase and mode, and its innovation-gate rejections by source (not the others)
@@ -180,9 +181,10 @@ TEST_F(StationFeedOnTheBus, TheTableListsEveryVehicleWithItsServicesCdgnssVision
     EXPECT_TRUE(v["online"].get<bool>());
     EXPECT_EQ(v["cdgnss"]["chief"], "chief");
     EXPECT_EQ(v["cdgnss"]["status"], "fixed");
-    EXPECT_DOUBLE_EQ(v["cdgnss"]["fix_ratio"].get<double>(), 0.95);
+    EXPECT_DOUBLE_EQ(v["cdgnss"]["fix_ratio"].get<double>(), 1.0);  // of the last 100 baselines heard
+    EXPECT_DOUBLE_EQ(v["cdgnss"]["engine_fix_ratio"].get<double>(), 0.95);
     EXPECT_DOUBLE_EQ(v["cdgnss"]["age_s"].get<double>(), 0.1);
-    EXPECT_EQ(v["detections"], 30);
+    EXPECT_EQ(v["detections"], steps);
     EXPECT_EQ(v["filter"], nullptr);
   }
   // AND the formation: each deputy's NED baseline around the chief with its sigmas
@@ -272,6 +274,9 @@ TEST_F(StationFeedOnTheBus, AFloatBaselineTooLongARealigningAndADivergingFilterR
   EXPECT_EQ((*fl)["subject"], "deputy1");
   EXPECT_NEAR((*fl)["t_s"].get<double>() - (*fl)["since_s"].get<double>(), 0.0, 1e-9);
   EXPECT_NEAR((*fl)["t_s"].get<double>(), 13.1, 0.15);
+  // and the table's fix ratio of deputy1 (the last 100 baselines: 10 s) has fallen to none fixed
+  EXPECT_DOUBLE_EQ((*find(last_snapshot()["vehicles"], "id", "deputy1"))["cdgnss"]["fix_ratio"].get<double>(),
+                   0.0);
   swarm.deputy1_float = false;
   fly(0.5);
   EXPECT_TRUE(alarm("cdgnss_float", "chief", false));

@@ -54,7 +54,7 @@ function makePlots() {
           { label: "+3σ", stroke: "#888", dash: [4, 3], width: 1 },
           { label: "-3σ", stroke: "#888", dash: [4, 3], width: 1 },
         ],
-        axes: [{ label: "t s" }, {}],
+        axes: [{ label: "t s" }, { size: 64 }],
       };
       plots[kind].push(new uPlot(opts, [[], [], [], []], $(kind === "est" ? "bias" : "err")));
     }

@@ -24,6 +24,7 @@
 
 #include <array>
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <optional>
 #include <set>
@@ -200,9 +201,12 @@ struct ServiceView {
   std::int64_t heartbeat_period_ns = 0;
 };
 
-struct BaselineView {  // the newest cdgnss/baseline of one deputy, on its chief
+struct BaselineView {                             // the newest cdgnss/baseline of one deputy, on its chief
+  static constexpr std::size_t kFixWindow = 100;  // baselines the fix ratio counts
   BaselineInput last;
   std::uint64_t count = 0;
+  std::deque<bool> recent_fixed;        // the last kFixWindow baselines: fixed or not
+  double fix_ratio() const;             // fixed among recent_fixed (0 when none)
   std::int64_t received_ns = 0;         // bus clock at the newest
   std::int64_t not_fixed_since_ns = 0;  // since when it has not been fixed; 0: fixed
 };
