@@ -180,7 +180,9 @@ function renderFormation() {
       ctx.ellipse(x, y, Math.max(1, 3 * s[1] * scale), Math.max(1, 3 * s[0] * scale), 0, 0, 2 * Math.PI);
       ctx.stroke();
     }
-    ctx.fillText(`${d.id} (D ${fmt(r[2], 1)} m)`, x + 8, y - 6);
+    const label = `${d.id} (D ${fmt(r[2], 1)} m)`;
+    const w = ctx.measureText(label).width;  // kept inside the canvas
+    ctx.fillText(label, x + 8 + w > cv.width - 4 ? x - 8 - w : x + 8, y - 6);
   }
   body.innerHTML = f.deputies
     .map((d) => {
