@@ -612,7 +612,9 @@ TEST_F(GnssSources, ImuLogWalkRecordingArrivesIntactOnTheBus) {
   ASSERT_GT(rows.size(), 19000u);
   constexpr int kDomain = 176;
   constexpr double kRate = 20.0;  // 134 s of data in under 7 s
-  const std::string clock = shared_clock(rows.begin()->first, kRate, 3.0);
+  // 12 s ahead: the listener and the service are up before the log's first sample (the service
+  // skips samples stamped before the run's time; 3 s were too few beside stress-ng).
+  const std::string clock = shared_clock(rows.begin()->first, kRate, 12.0);
 
   ProcessGroup group;
   auto& listener = group.start(

@@ -8,10 +8,12 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <thread>
@@ -28,8 +30,8 @@ using coopnav::testing::ProcessGroup;
 
 const std::string kCoopnav = COOPNAV_EXE;
 const std::string kScenario = std::string(COOPNAV_SOURCE_DIR) + "/sim/scenarios/paper/mu0_dchi70_r100.yaml";
-constexpr double kRate = 3.0;  // simulated seconds per wall second
-constexpr double kDuration_s = 90.0;
+constexpr double kRate = 3.0;          // simulated seconds per wall second
+constexpr double kDuration_s = 120.0;  // room for late joins on a loaded machine (see run_join_leave)
 
 std::int64_t unix_now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -83,6 +85,26 @@ class SwarmMultiProcess : public ::testing::Test {
   }
 };
 
+// The simulated time of the first chief nav/state at or after `from_s` that the monitor printed with
+// `n` deputies in the filter, waiting for it up to `wall`; nullopt when none came.
+std::optional<double> wait_for_deputies(const ChildProcess& monitor, double from_s, int n,
+                                        std::chrono::seconds wall) {
+  const auto deadline = std::chrono::steady_clock::now() + wall;
+  do {
+    for (const std::string& l : monitor.lines()) {
+      if (l.find("\"event\":\"nav\"") == std::string::npos) continue;
+      const double t = number_after(l, "t_s");
+      if (t >= from_s && number_after(l, "n_deputies") == static_cast<double>(n)) return t;
+    }
+    std::this_thread::sleep_for(100ms);
+  } while (std::chrono::steady_clock::now() < deadline);
+  return std::nullopt;
+}
+
+// deputy2 joins at t = 20 s, is SIGKILLed a while after the chief first fuses it, and starts
+// again later. The phases are taken from when the chief's filter first counts deputy2 (a process
+// start, discovery and the first fixed baseline take a few wall seconds, more on a loaded machine),
+// not from fixed times.
 void run_join_leave(int domain, const std::string& chief_dds, const std::string& deputy_dds) {
   Swarm s(domain, 4.0);
   auto& monitor =
@@ -97,11 +119,19 @@ void run_join_leave(int domain, const std::string& chief_dds, const std::string&
 
   s.wait_until_sim(20.0);
   auto* deputy2 = &s.group.start(s.service("gnss", "deputy2", deputy_dds), "deputy2/gnss");
-  s.wait_until_sim(40.0);
+  const auto joined_s = wait_for_deputies(monitor, 20.0, 2, 60s);
+  ASSERT_TRUE(joined_s) << "deputy2 never in the chief's filter\n" << s.group.report();
+  const double kill_s = std::max(40.0, *joined_s + 7.0);
+  ASSERT_LT(kill_s, 60.0) << "deputy2 joined too late for the run's phases\n" << s.group.report();
+  s.wait_until_sim(kill_s);
   deputy2->signal(SIGKILL);
   EXPECT_EQ(deputy2->wait_exit(5s), 128 + SIGKILL) << s.group.report();
-  s.wait_until_sim(55.0);
+  const double restart_s = kill_s + 15.0;
+  s.wait_until_sim(restart_s);
   deputy2 = &s.group.start(s.service("gnss", "deputy2", deputy_dds), "deputy2/gnss again");
+  const auto rejoined_s = wait_for_deputies(monitor, restart_s, 2, 60s);
+  ASSERT_TRUE(rejoined_s) << "deputy2 never back in the chief's filter\n" << s.group.report();
+  ASSERT_LT(*rejoined_s + 12.0, kDuration_s) << "deputy2 rejoined too late\n" << s.group.report();
 
   const auto wall_left = std::chrono::seconds(static_cast<int>((kDuration_s + 15.0) / kRate) + 20);
   for (ChildProcess* p : {&sensors, &gnss, &vision, &deputy1, deputy2, &monitor}) {
@@ -114,7 +144,13 @@ void run_join_leave(int domain, const std::string& chief_dds, const std::string&
     double from_s, to_s;
     std::size_t deputies;
   };
-  const Phase phases[] = {{8, 18, 1}, {32, 39, 2}, {48, 54, 1}, {72, 88, 2}};
+  // One deputy before the join; two from the first fused epoch to the kill (a second clear of both);
+  // one again 8 s after the kill (deputy2's data ages out of the filter's window); two after the
+  // rejoin.
+  const Phase phases[] = {{8, 18, 1},
+                          {*joined_s + 1.0, kill_s - 1.0, 2},
+                          {kill_s + 8.0, kill_s + 14.0, 1},
+                          {*rejoined_s + 1.0, *rejoined_s + 12.0, 2}};
   for (const Phase& ph : phases) {
     int lines = 0, matching = 0;
     for (const std::string& l : monitor.lines()) {
