@@ -14,6 +14,7 @@ coopnav_library(NAME gnss
     src/code_observables.cpp
     src/plain_file.cpp
     src/rtklib_callbacks.cpp
+    src/solution_file.cpp
   PUBLIC_LIBS coopnav::core Eigen3::Eigen
   PRIVATE_LIBS coopnav::rtklib)
 

@@ -13,7 +13,7 @@ set_tests_properties(install_relocatable PROPERTIES LABELS integration TIMEOUT 1
 # built files, so that a link added anywhere, directly or through another library, fails it).
 set(_service_libraries)
 foreach(_lib bus service_common service_json service_reasons estimator_core estimator_service evaluate_service
-             gnss_service monitor_service sensors_service vision_service launch record)
+             gnss_service monitor_service sensors_service vision_service launch record trajectory)
   if(TARGET coopnav_${_lib})
     list(APPEND _service_libraries $<TARGET_FILE:coopnav_${_lib}>)
   endif()

@@ -29,7 +29,8 @@ target_compile_options(coopnav PRIVATE ${COOPNAV_WARNINGS})
 target_compile_definitions(coopnav PRIVATE COOPNAV_VERSION="${PROJECT_VERSION}")
 target_link_libraries(coopnav PRIVATE coopnav::gnss coopnav::sim coopnav::sim_live coopnav::estimator coopnav::bus coopnav::service_common
   coopnav::estimator_service coopnav::evaluate_service coopnav::sensors_service coopnav::vision_service
-  coopnav::gnss_service coopnav::monitor_service coopnav::service_json coopnav::launch coopnav::record yaml-cpp CLI11::CLI11)
+  coopnav::gnss_service coopnav::monitor_service coopnav::service_json coopnav::launch coopnav::record coopnav::trajectory
+  yaml-cpp CLI11::CLI11)
 
 # The offline CDGNSS tool on RTKLIB's GEONET pair (when scripts/setup fetched it).
 set(_geonet "${COOPNAV_RTKLIB_CACHE}/test/data/rinex")
@@ -171,3 +172,12 @@ coopnav_test(NAME mcap_multiprocess_tests LABEL multiprocess TIMEOUT 400
 target_compile_definitions(mcap_multiprocess_tests PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>"
   COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(mcap_multiprocess_tests coopnav)
+
+# Trajectory files on disk: a SIGKILLed estimator loses at most the last second and its restart
+# appends; /dev/full and a file size limit reported on vehicle/status, the estimator flying on.
+coopnav_test(NAME trajectory_multiprocess_tests LABEL multiprocess TIMEOUT 300
+  SOURCES tests/trajectory_multiprocess_test.cpp
+  LIBS coopnav::test_support)
+target_compile_definitions(trajectory_multiprocess_tests PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>"
+  COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" COOPNAV_LISTENER_EXE="$<TARGET_FILE:coopnav_source_listener>")
+add_dependencies(trajectory_multiprocess_tests coopnav coopnav_source_listener)

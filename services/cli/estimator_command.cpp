@@ -38,7 +38,7 @@ int run_estimator(const EstimatorOptions& opt) {
     eval_bus = std::make_unique<bus::Bus>(swarm::bus_options(opt.service, clock, me + "-evaluate"));
     evaluator = std::make_unique<evaluation::Evaluator>(*eval_bus, *setup.evaluation);
   }
-  TrajectoryLog trajectory(opt.trajectory);
+  TrajectoryOutput trajectory(opt);
   log_info(
       "estimator",
       printf_string("%s on %s domain %d, clock %s, %s, alignment %s", me.c_str(), opt.service.dds.c_str(),
@@ -49,7 +49,7 @@ int run_estimator(const EstimatorOptions& opt) {
   while (!swarm::stop_requested()) {
     const std::int64_t now_ns = clock.now_gps_ns();
     if (end_ns != std::numeric_limits<std::int64_t>::max() && now_ns > end_ns + 3'000'000'000) break;
-    for (const v1::NavState& m : node.poll(now_ns)) trajectory.write(m);
+    trajectory.write(node, node.poll(now_ns));
     if (t0_ns == 0 && core.first_imu_gps_ns() > 0) {  // a live vehicle's run starts at its first sample
       t0_ns = core.first_imu_gps_ns();
       if (opt.service.duration_s > 0.0)

@@ -6,6 +6,7 @@
 
 #include "coopnav/core/earth.hpp"
 #include "coopnav/core/units.hpp"
+#include "coopnav/services/log.hpp"
 #include "coopnav/sim/chief_estimator.hpp"
 #include "vehicle_config.hpp"
 
@@ -20,7 +21,13 @@ void add_estimator_options(CLI::App& cmd, EstimatorOptions& opt) {
                  "--clock says "
                  "otherwise")
       ->check(CLI::ExistingFile);
-  cmd.add_option("--trajectory", opt.trajectory, "write every published nav/state as a CSV row to this file");
+  cmd.add_option("--trajectory", opt.trajectory,
+                 "append every published nav/state to this file (never truncated; synced every second)");
+  cmd.add_option(
+         "--trajectory-format", opt.trajectory_format,
+         "csv (coopnav's columns), tum (evo: t x y z qx qy qz qw, NED at the first sample), pos (RTKLIB "
+         "solution, rtkplot), or auto: by the extension (.tum, .pos, else csv)")
+      ->check(CLI::IsMember({"auto", "csv", "tum", "pos"}));
   cmd.add_option("--replay", opt.replay,
                  "rerun the filter on this MCAP recording's raw data, on the in-process bus (no DDS)")
       ->check(CLI::ExistingFile);
@@ -159,32 +166,41 @@ EstimatorSetup make_estimator_setup(const EstimatorOptions& opt) {
   return e;
 }
 
-TrajectoryLog::TrajectoryLog(const std::string& path) {
-  if (path.empty()) return;
-  out_.open(path);
-  if (!out_) throw std::runtime_error("--trajectory: cannot write " + path);
-  out_ << "t_gps_ns,mode,lat_deg,lon_deg,height_m,vn_mps,ve_mps,vd_mps,heading_deg,pitch_deg,roll_deg,"
-          "sigma_n_m,sigma_e_m,sigma_d_m,sigma_heading_deg\n";
+TrajectoryOutput::TrajectoryOutput(const EstimatorOptions& opt) {
+  if (opt.trajectory.empty()) return;
+  services::TrajectoryOptions to;
+  to.format = services::trajectory_format(opt.trajectory_format, opt.trajectory);
+  to.program = "coopnav estimator " COOPNAV_VERSION;
+  try {
+    writer_ = std::make_unique<services::TrajectoryWriter>(opt.trajectory, to);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(std::string("--trajectory: ") + e.what());
+  }
+  const std::uint64_t had = writer_->file().size_at_open();
+  services::log_info("estimator",
+                     services::printf_string(
+                         "trajectory (%s) to %s%s", services::to_string(to.format), opt.trajectory.c_str(),
+                         had > 0 ? (", appended after " + std::to_string(had) + " bytes").c_str() : ""));
 }
 
-void TrajectoryLog::write(const v1::NavState& m) {
-  if (!out_.is_open()) return;
-  const auto& c = m.error_covariance().values();
-  auto sd = [&c](int i) { return i < c.size() ? std::sqrt(std::max(0.0, c[i])) : 0.0; };
-  const double lat = m.position().lat_rad();
-  const auto r = core::earth::radii_of_curvature(lat);
-  const double h = m.position().height_m();
-  char line[512];
-  std::snprintf(
-      line, sizeof line, "%lld,%s,%.9f,%.9f,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%.4f\n",
-      static_cast<long long>(m.header().t_gps_ns()),
-      m.mode() == v1::NAV_MODE_ALIGNING ? "aligning" : "navigating", lat / core::kDeg_rad,
-      m.position().lon_rad() / core::kDeg_rad, h, m.v_ned_mps().x(), m.v_ned_mps().y(), m.v_ned_mps().z(),
-      m.attitude().heading_rad() / core::kDeg_rad, m.attitude().pitch_rad() / core::kDeg_rad,
-      m.attitude().roll_rad() / core::kDeg_rad, sd(0) * (r.meridian_m + h),
-      sd(1) * (r.transverse_m + h) * std::cos(lat), sd(2), sd(8) / core::kDeg_rad);
-  out_ << line;
-  out_.flush();
+void TrajectoryOutput::write(estimator_service::EstimatorNode& node,
+                             const std::vector<v1::NavState>& published) {
+  if (!writer_) return;
+  for (const v1::NavState& m : published) writer_->write(services::trajectory_sample(m));
+  writer_->poll();
+  services::OutputFile& f = writer_->file();
+  const auto events = f.take_events();
+  for (const std::string& e : events)
+    (f.stats().failing ? services::log_error : services::log_info)("estimator", e);
+  if (events.empty() && f.stats().write_failures == 0 && f.stats().dropped == 0) return;
+  services::ReasonCounts faults;
+  faults.add("estimator.trajectory_write_failed", f.stats().write_failures);
+  faults.add("estimator.trajectory_dropped", f.stats().dropped);
+  const std::string message = f.stats().failing
+                                  ? "trajectory " + f.path() + ": " + f.stats().last_error + ", " +
+                                        std::to_string(f.stats().pending_bytes) + " bytes waiting"
+                                  : "";
+  node.set_output_faults(faults, message, f.stats().failing);
 }
 
 }  // namespace coopnav::cli

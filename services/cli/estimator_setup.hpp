@@ -6,13 +6,16 @@
 
 #include <CLI/App.hpp>
 #include <cstdint>
-#include <fstream>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "coopnav/services/estimator/core.hpp"
+#include "coopnav/services/estimator/node.hpp"
 #include "coopnav/services/evaluate/evaluator.hpp"
+#include "coopnav/services/trajectory.hpp"
 #include "coopnav/v1/nav_state.pb.h"
 #include "swarm.hpp"
 
@@ -21,7 +24,8 @@ namespace coopnav::cli {
 struct EstimatorOptions {
   swarm::ServiceOptions service;
   std::string vehicle_config;  // a real vehicle's configuration instead of a scenario
-  std::string trajectory;      // CSV of every nav/state published
+  std::string trajectory;      // every nav/state published, as csv, tum or pos
+  std::string trajectory_format = "auto";
   std::string replay;          // an MCAP recording to rerun the filter on, without DDS
   std::string replay_out;      // the replay's nav/state as MCAP
   std::string align = "auto";  // auto: truth with a scenario, sensors with a vehicle file
@@ -50,14 +54,17 @@ struct EstimatorSetup {
 // Throws std::runtime_error / std::invalid_argument with the reason (exit status 2).
 EstimatorSetup make_estimator_setup(const EstimatorOptions& opt);
 
-// One trajectory row per published nav/state (--trajectory): what a user plots or scores.
-class TrajectoryLog {
+// --trajectory: one record per published nav/state, appended (a restart continues the file),
+// synced every second; write failures logged and counted on vehicle/status
+// (estimator.trajectory_write_failed, estimator.trajectory_dropped), the service going on.
+class TrajectoryOutput {
  public:
-  explicit TrajectoryLog(const std::string& path);
-  void write(const v1::NavState& m);
+  explicit TrajectoryOutput(const EstimatorOptions& opt);  // throws std::runtime_error
+  // Writes `published`, retries and syncs what waits, and reports the file's faults to `node`.
+  void write(estimator_service::EstimatorNode& node, const std::vector<v1::NavState>& published);
 
  private:
-  std::ofstream out_;
+  std::unique_ptr<services::TrajectoryWriter> writer_;
 };
 
 }  // namespace coopnav::cli

@@ -11,6 +11,7 @@
 
 #include "commands.hpp"
 #include "coopnav/services/log.hpp"
+#include "coopnav/services/output_file.hpp"
 #include "coopnav/services/record/recorder.hpp"
 #include "monitor_setup.hpp"
 #include "swarm.hpp"
@@ -51,6 +52,9 @@ int run_record(RecordOptions& opt) {
   wo.compression = opt.compression == "zstd" ? record::Compression::zstd : record::Compression::none;
   wo.chunk_size_bytes = opt.chunk_kib * 1024;
   wo.library = std::string("coopnav ") + COOPNAV_VERSION;
+  const std::string asked = opt.out;
+  opt.out = services::unused_path(opt.out);  // never truncate an earlier recording
+  if (opt.out != asked) log_info("record", asked + " exists: recording to " + opt.out);
   record::McapWriter writer(opt.out, wo);
   for (std::string& t : opt.topics)
     if (t.rfind("coopnav/", 0) != 0) t = "coopnav/" + t;  // "imu" is coopnav/imu

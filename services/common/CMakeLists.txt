@@ -10,4 +10,10 @@ coopnav_library(NAME service_json
 # DDS and Protobuf).
 coopnav_library(NAME service_reasons
   SOURCES src/reason_counts.cpp)
+# Output files written while flying (append, synced, write errors counted) and the trajectory
+# formats other tools read: csv, TUM (evo), RTKLIB .pos (rtkplot).
+coopnav_library(NAME trajectory
+  SOURCES src/output_file.cpp src/trajectory.cpp
+  PUBLIC_LIBS coopnav::core Eigen3::Eigen
+  PRIVATE_LIBS coopnav::gnss coopnav::msgs)
 add_subdirectory(tests)

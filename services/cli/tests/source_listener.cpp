@@ -7,6 +7,8 @@
 //   EPH VEHICLE KEY
 //   BASELINE DEPUTY T_GPS_NS N_M E_M D_M STATUS SATELLITES
 //   STATUS VEHICLE SERVICE STATE | MESSAGE | MESSAGE ...
+//   REASONS VEHICLE SERVICE ID=COUNT ...           (after a STATUS with counted reasons)
+//   NAV VEHICLE T_GPS_NS UNIX_NS                   (with --print-nav: nav/state and when it arrived)
 //   IMU VEHICLE T_GPS_NS FX FY FZ WX WY WZ COUNTER   (m/s^2, rad/s, body frame)
 //   DONE raw N fix N eph N baseline N status N imu N
 // until --seconds of wall time pass or SIGINT/SIGTERM.
@@ -15,6 +17,7 @@
 #include <cmath>
 #include <cstdio>
 #include <mutex>
+#include <optional>
 #include <string>
 
 #include "coopnav/bus/subscription.hpp"
@@ -23,6 +26,7 @@
 #include "coopnav/v1/gnss_fix.pb.h"
 #include "coopnav/v1/gnss_raw.pb.h"
 #include "coopnav/v1/imu.pb.h"
+#include "coopnav/v1/nav_state.pb.h"
 #include "coopnav/v1/vehicle_status.pb.h"
 #include "swarm.hpp"
 
@@ -43,13 +47,14 @@ int main(int argc, char** argv) {
   opt.vehicle = "listener";
   opt.clock = "system";
   double seconds = 30.0;
-  bool print_imu = false;
+  bool print_imu = false, print_nav = false;
   app.add_option("--domain", opt.domain, "DDS domain id");
   app.add_option("--dds", opt.dds, "cyclone or fastdds");
   app.add_option("--clock", opt.clock,
                  "system or sim:START_GPS_NS[:RATE[:ANCHOR_UNIX_NS]], as the publishers'");
   app.add_option("--seconds", seconds, "wall seconds to listen");
   app.add_flag("--print-imu", print_imu, "print every imu sample (else they are only counted)");
+  app.add_flag("--print-nav", print_nav, "print every nav/state with the wall time it arrived");
   CLI11_PARSE(app, argc, argv);
   cli::swarm::install_stop_handlers();
   const cli::swarm::RunClock clock = cli::swarm::RunClock::parse(opt.clock, 1);
@@ -105,6 +110,11 @@ int main(int argc, char** argv) {
         for (const auto& s : m.messages()) text += " | " + s;
         std::printf("STATUS %s %s %d%s\n", std::string(meta.vehicle).c_str(), m.service().c_str(),
                     static_cast<int>(m.state()), text.c_str());
+        std::string reasons;
+        for (const auto& r : m.rejections()) reasons += " " + r.reason() + "=" + std::to_string(r.count());
+        if (!reasons.empty())
+          std::printf("REASONS %s %s%s\n", std::string(meta.vehicle).c_str(), m.service().c_str(),
+                      reasons.c_str());
       },
       {}, 4096);
   bus::Subscription<v1::ImuSample> imu(
@@ -120,6 +130,19 @@ int main(int argc, char** argv) {
                     static_cast<unsigned long long>(m.sensor_counter()));
       },
       {}, 16384);
+  std::optional<bus::Subscription<v1::NavState>> nav;
+  if (print_nav)
+    nav.emplace(
+        bus, bus::topic::nav_state,
+        [&](const v1::NavState& m, const bus::SampleMeta& meta) {
+          const auto unix_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                   std::chrono::system_clock::now().time_since_epoch())
+                                   .count();
+          std::lock_guard lock(mutex);
+          std::printf("NAV %s %lld %lld\n", std::string(meta.vehicle).c_str(),
+                      static_cast<long long>(m.header().t_gps_ns()), static_cast<long long>(unix_ns));
+        },
+        bus::PeerHandler{}, std::size_t{4096});
   std::printf("READY\n");
   std::fflush(stdout);
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);

@@ -181,6 +181,9 @@ struct EstimatorNode::Impl {
   std::int64_t next_status_ns = 0, started_ns = 0;
   Phase status_phase = Phase::waiting_for_imu;
   bool status_sent = false;
+  ReasonCounts output_faults;
+  std::string output_message;
+  bool output_failing = false;
 
   Impl(bus::Bus& b, EstimatorCore& c, NodeOptions o)
       : bus(b),
@@ -293,9 +296,9 @@ struct EstimatorNode::Impl {
     status.set_service("estimator");
     status.set_role(v1::VEHICLE_ROLE_CHIEF);
     const Phase p = core.phase();
-    status.set_state(p == Phase::navigating ? v1::SERVICE_STATE_RUNNING
-                     : p == Phase::stalled  ? v1::SERVICE_STATE_DEGRADED
-                                            : v1::SERVICE_STATE_STARTING);
+    status.set_state(p == Phase::stalled || output_failing ? v1::SERVICE_STATE_DEGRADED
+                     : p == Phase::navigating              ? v1::SERVICE_STATE_RUNNING
+                                                           : v1::SERVICE_STATE_STARTING);
     status.set_software_version(options.software_version);
     status.set_dds_vendor(std::string(bus::to_string(bus.vendor())));
     status.set_uptime_ns(now_ns - started_ns);
@@ -309,6 +312,7 @@ struct EstimatorNode::Impl {
       r->set_count(n);
     }
     if (!core.waiting_for().empty()) status.add_messages("waiting: " + core.waiting_for());
+    if (!output_message.empty()) status.add_messages(output_message);
     status.add_messages("published: " + std::to_string(published) + " nav/state");
     status_pub->publish(status, "estimator");
     status_phase = p;
@@ -326,6 +330,7 @@ struct EstimatorNode::Impl {
     }
     for (const auto& c : bus.counters())
       for (const bus::DropReason r : bus::kDropReasons) all.add(bus::reason_id(r), c.of(r));
+    all.add(output_faults);
     return all;
   }
 };
@@ -352,6 +357,15 @@ const std::vector<v1::NavState>& EstimatorNode::poll(std::int64_t now_gps_ns) {
     s.next_status_ns = now_gps_ns + static_cast<std::int64_t>(s.options.status_interval_s * 1e9);
   }
   return s.published_now;
+}
+
+void EstimatorNode::set_output_faults(const ReasonCounts& faults, std::string message, bool failing) {
+  Impl& s = *impl_;
+  // A new failure is told at once, not at the next periodic status.
+  if (failing && !s.output_failing) s.status_sent = false;
+  s.output_faults = faults;
+  s.output_message = std::move(message);
+  s.output_failing = failing;
 }
 
 std::vector<std::string> EstimatorNode::subscribed_topics() const {

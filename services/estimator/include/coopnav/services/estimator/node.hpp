@@ -40,8 +40,13 @@ class EstimatorNode {
   // The topics this node subscribes (a test checks that none is a sim/ topic).
   std::vector<std::string> subscribed_topics() const;
   std::uint64_t published() const;
-  // Reasons of everything refused: the core's, the filter's and the bus's (bus.<reason>).
+  // Reasons of everything refused: the core's, the filter's and the bus's (bus.<reason>), and
+  // the faults of what the command writes beside the bus (set_output_faults).
   ReasonCounts all_rejections() const;
+  // Faults of an output the command writes (its trajectory file): counted on vehicle/status under
+  // their reason ids, `message` among its messages while not empty, the state degraded while
+  // `failing`. Replaces what was set before.
+  void set_output_faults(const ReasonCounts& faults, std::string message, bool failing);
 
  private:
   struct Impl;
