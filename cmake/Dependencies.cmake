@@ -14,6 +14,7 @@ find_package(spdlog REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)  # reports: summary.json, JSON strings
 include(RTKLIB)
 
 # Debian's GeographicLib module gives variables, not a target.

@@ -21,3 +21,16 @@ endforeach()
 add_test(NAME services_without_sim
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/wiring/check_services_without_sim.sh ${_service_libraries})
 set_tests_properties(services_without_sim PROPERTIES LABELS unit TIMEOUT 60)
+
+# Reports through real libraries: every command's summary parsed by a strict JSON parser (node's
+# JSON.parse), a NaN written as null included.
+add_test(NAME reports_summary_json_strict
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reports/check_summaries.sh $<TARGET_FILE:coopnav> ${PROJECT_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/reports_summary_json)
+set_tests_properties(reports_summary_json_strict PROPERTIES LABELS integration TIMEOUT 180)
+
+# scripts/plot (python3-matplotlib) draws the bias and attitude error figures from coopnav sim's CSVs.
+add_test(NAME reports_plot_figures
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reports/check_plot.sh $<TARGET_FILE:coopnav> ${PROJECT_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/reports_plot_figures)
+set_tests_properties(reports_plot_figures PROPERTIES LABELS integration TIMEOUT 120)

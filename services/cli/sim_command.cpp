@@ -85,7 +85,9 @@ void add_sim_command(CLI::App& app, Registry& registry) {
          "through "
          "the detector and tracker)")
       ->check(CLI::IsMember({"measurement", "cdgnss", "full"}));
-  cmd->add_option("--out", opt->out, "output folder (summary.json, runs/*.csv, figures/*.png)");
+  cmd->add_option("--out", opt->out,
+                  "output folder (summary.json, runs/*.csv, the first run's runs/*.tum and runs/*.pos; "
+                  "scripts/plot DIR draws figures/)");
   cmd->add_option("--duration", opt->duration_s, "shorten the scenario to this many seconds")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", opt->threads, "worker threads (0: all cores)")->check(CLI::NonNegativeNumber);

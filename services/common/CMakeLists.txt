@@ -3,9 +3,11 @@
 coopnav_library(NAME service_common
   SOURCES src/raw_messages.cpp src/log.cpp
   PUBLIC_LIBS coopnav::gnss coopnav::msgs)
-# JSON lines for the services' machine-readable output (--json, --log-format json); no dependency.
+# JSON lines for the services' machine-readable output (--json, --log-format json); strings
+# escaped by nlohmann-json.
 coopnav_library(NAME service_json
-  SOURCES src/json_line.cpp)
+  SOURCES src/json_line.cpp
+  PRIVATE_LIBS nlohmann_json::nlohmann_json)
 # Refusals counted per reason id: every service core's (no dependency, so that a core stays free of
 # DDS and Protobuf).
 coopnav_library(NAME service_reasons

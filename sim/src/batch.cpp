@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <random>
@@ -63,7 +64,11 @@ struct Accumulator {
     ++n;
   }
   void finish() {
-    if (n == 0) return;
+    if (n == 0) {  // no sample from rms_from_s on (a run too short): the statistics are undefined
+      const Eigen::Vector3d nan = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+      e.acc_bias_mps2 = e.gyro_bias_radps = e.att_deg = ErrorStats{nan, nan};
+      return;
+    }
     e.acc_bias_mps2.rms = (sum_sq_acc / n).cwiseSqrt();
     e.gyro_bias_radps.rms = (sum_sq_gyro / n).cwiseSqrt();
     e.att_deg.rms = (sum_sq_att / n).cwiseSqrt();
@@ -206,7 +211,24 @@ RunResult run_once(const Scenario& scenario, const gnss::NavigationData& nav, st
         r.att_sigma_deg = a.sigma_deg;
         if (m.t_s >= s.rms_from_s) acc[k].add(r);
         (k == 0 ? result.coop_series : result.nocoop_series).push_back(r);
+        services::TrajectorySample ts;
+        ts.t_gps_ns = est.t_gps_ns;
+        ts.mode = cores[k]->phase() == estimator_service::Phase::navigating
+                      ? services::TrajectoryMode::navigating
+                      : services::TrajectoryMode::aligning;
+        ts.position = {est.lat_rad, est.lon_rad, est.height_m};
+        ts.v_ned_mps = est.v_ned_mps;
+        ts.q_nb = est.q_nb;
+        services::set_covariance_from_error_state(ts, P.block<6, 6>(ei::kPosition, ei::kPosition));
+        ts.heading_sigma_rad = std::sqrt(std::max(0.0, P(ei::kAttitude + 2, ei::kAttitude + 2)));
+        (k == 0 ? result.coop_trajectory : result.nocoop_trajectory).push_back(ts);
       }
+      services::TrajectorySample tt;
+      tt.t_gps_ns = t0_ns + to_ns(m.t_s);
+      tt.position = {x.lat_rad, x.lon_rad, x.height_m};
+      tt.v_ned_mps = x.v_ned_mps;
+      tt.q_nb = x.q_nb;
+      result.truth_trajectory.push_back(tt);
     }
   }
   for (int k = 0; k < 2; ++k) {
@@ -221,6 +243,8 @@ RunResult run_once(const Scenario& scenario, const gnss::NavigationData& nav, st
           rows.back().gyro_bias_true - rows.back().gyro_bias_est;
       const Eigen::Matrix<double, 6, 6> Pb = P.block<6, 6>(ei::kAccelBias, ei::kAccelBias);
       acc[k].e.final_nees = e.dot(Pb.ldlt().solve(e));
+    } else {
+      acc[k].e.final_nees = std::numeric_limits<double>::quiet_NaN();
     }
   }
   result.coop = acc[0].e;

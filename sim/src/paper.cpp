@@ -351,6 +351,8 @@ std::string paper_report_markdown(const std::map<std::string, CaseResult>& resul
       << " |\n";
   }
   o << "\n## Every case, cooperative vs non-cooperative (RMS from t = 60 s)\n\n"
+    << "The figures (bias and attitude error with their 3-sigma envelopes, first seed) are drawn from "
+       "the CSV series by `scripts/plot DIR/<case>`.\n\n"
     << "| case | paper figures | filter | acc bias RMS [1e-3 m/s^2] | gyro bias RMS [1e-5 rad/s] | attitude "
        "RMS [deg] | "
        "figures |\n|---|---|---|---|---|---|---|\n";
@@ -362,9 +364,9 @@ std::string paper_report_markdown(const std::map<std::string, CaseResult>& resul
       o << "| " << (k == 0 ? name : "") << " | " << (k == 0 ? it->second.scenario.reference.figures : "")
         << " | " << (k == 0 ? "coop" : "nocoop") << " | " << vec(e.acc_bias_mps2.rms, 1e-3) << " | "
         << vec(e.gyro_bias_radps.rms, 1e-5) << " | " << vec(e.att_deg.rms, 1.0, "%.3f") << " | "
-        << (k == 0
-                ? "[biases](" + name + "/figures/biases.png), [attitude](" + name + "/figures/attitude.png)"
-                : "")
+        << (k == 0 ? "[bias error](" + name + "/figures/bias_error.png), [attitude error](" + name +
+                         "/figures/attitude_error.png)"
+                   : "")
         << " |\n";
     }
   }

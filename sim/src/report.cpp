@@ -3,71 +3,48 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <opencv2/imgcodecs.hpp>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
-
-#include "plot.hpp"
 
 namespace coopnav::sim {
 namespace {
 
-std::string triple(const Eigen::Vector3d& v) {
-  char buf[128];
-  std::snprintf(buf, sizeof buf, "[%.6g, %.6g, %.6g]", v.x(), v.y(), v.z());
-  return buf;
+using Json = nlohmann::ordered_json;  // keys in the order written, as the schema lists them
+
+// A vector as [x, y, z]; a non-finite component is written as null (nlohmann's rule for NaN and
+// infinity), never as the invalid token nan.
+Json triple(const Eigen::Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
+
+Json error_block(const FilterErrors& e, bool rms) {
+  const auto pick = [rms](const ErrorStats& s) { return triple(rms ? s.rms : s.max); };
+  return Json{{"acc_bias_mps2", pick(e.acc_bias_mps2)},
+              {"gyro_bias_radps", pick(e.gyro_bias_radps)},
+              {"att_deg", pick(e.att_deg)}};
 }
 
-std::string json_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (c == '\n') {
-      out += "\\n";
-      continue;
-    }
-    out += c;
-  }
-  return out;
-}
-
-std::string filter_block(const Aggregate& a, const std::string& indent) {
-  std::ostringstream o;
+Json filter_block(const Aggregate& a) {
   const FilterErrors& m = a.mean;
-  const FilterErrors& s = a.spread;
-  o << "{\n"
-    << indent << "  \"rms\": {\"acc_bias_mps2\": " << triple(m.acc_bias_mps2.rms)
-    << ", \"gyro_bias_radps\": " << triple(m.gyro_bias_radps.rms)
-    << ", \"att_deg\": " << triple(m.att_deg.rms) << "},\n"
-    << indent << "  \"max\": {\"acc_bias_mps2\": " << triple(m.acc_bias_mps2.max)
-    << ", \"gyro_bias_radps\": " << triple(m.gyro_bias_radps.max)
-    << ", \"att_deg\": " << triple(m.att_deg.max) << "},\n"
-    << indent << "  \"rms_spread\": {\"acc_bias_mps2\": " << triple(s.acc_bias_mps2.rms)
-    << ", \"gyro_bias_radps\": " << triple(s.gyro_bias_radps.rms)
-    << ", \"att_deg\": " << triple(s.att_deg.rms) << "},\n"
-    << indent << "  \"max_spread\": {\"acc_bias_mps2\": " << triple(s.acc_bias_mps2.max)
-    << ", \"gyro_bias_radps\": " << triple(s.gyro_bias_radps.max)
-    << ", \"att_deg\": " << triple(s.att_deg.max) << "},\n"
-    << indent << "  \"mean_final_nees_biases\": " << m.final_nees << ",\n"
-    << indent << "  \"fused_total\": {\"cooperative\": " << m.cooperative_fused
-    << ", \"pseudorange\": " << m.pseudorange_fused << ", \"magnetometer\": " << m.magnetometer_fused
-    << "},\n"
-    << indent << "  \"rejected_total\": {\"cooperative\": " << m.cooperative_rejected
-    << ", \"pseudorange\": " << m.pseudorange_rejected << ", \"magnetometer\": " << m.magnetometer_rejected
-    << "},\n"
-    << indent << "  \"cdgnss_baselines\": {\"fixed\": " << m.cdgnss_fixed << ", \"float\": " << m.cdgnss_float
-    << ", \"dropped\": " << m.cdgnss_dropped << "},\n"
-    << indent << "  \"camera\": {\"frames\": " << m.camera_frames << ", \"measured\": " << m.camera_measured
-    << ", \"missed\": " << m.camera_missed << ", \"pixel_rms_px\": " << m.camera_pixel_rms_px
-    << ", \"pixel_nees\": " << m.camera_pixel_nees << ", \"los_rms_deg\": " << m.camera_los_rms_deg << "},\n"
-    << indent << "  \"rejected_by_reason\": {";
-  bool first = true;
-  for (const auto& [key, count] : m.rejected_by_reason) {
-    o << (first ? "" : ", ") << "\"" << json_escape(key) << "\": " << count;
-    first = false;
-  }
-  o << "}\n" << indent << "}";
-  return o.str();
+  Json j;
+  j["rms"] = error_block(m, true);
+  j["max"] = error_block(m, false);
+  j["rms_spread"] = error_block(a.spread, true);
+  j["max_spread"] = error_block(a.spread, false);
+  j["mean_final_nees_biases"] = m.final_nees;
+  j["fused_total"] = {{"cooperative", m.cooperative_fused},
+                      {"pseudorange", m.pseudorange_fused},
+                      {"magnetometer", m.magnetometer_fused}};
+  j["rejected_total"] = {{"cooperative", m.cooperative_rejected},
+                         {"pseudorange", m.pseudorange_rejected},
+                         {"magnetometer", m.magnetometer_rejected}};
+  j["cdgnss_baselines"] = {
+      {"fixed", m.cdgnss_fixed}, {"float", m.cdgnss_float}, {"dropped", m.cdgnss_dropped}};
+  j["camera"] = {{"frames", m.camera_frames},         {"measured", m.camera_measured},
+                 {"missed", m.camera_missed},         {"pixel_rms_px", m.camera_pixel_rms_px},
+                 {"pixel_nees", m.camera_pixel_nees}, {"los_rms_deg", m.camera_los_rms_deg}};
+  j["rejected_by_reason"] = Json::object();
+  for (const auto& [key, count] : m.rejected_by_reason) j["rejected_by_reason"][key] = count;
+  return j;
 }
 
 void write_csv(const std::vector<SeriesRow>& rows, const std::string& path) {
@@ -101,94 +78,50 @@ void write_csv(const std::vector<SeriesRow>& rows, const std::string& path) {
   }
 }
 
-const cv::Scalar kRed(40, 40, 220), kBlack(0, 0, 0), kBlue(200, 90, 20), kGrey(170, 170, 170);
-
-void write_figures(const Scenario& s, const RunResult& run, const std::string& dir) {
-  auto column = [](const std::vector<SeriesRow>& rows, auto get) {
-    std::vector<double> v;
-    v.reserve(rows.size());
-    for (const auto& r : rows) v.push_back(get(r));
-    return v;
+// The first run's trajectories for evo (TUM, all three in the scenario origin's NED frame) and
+// rtkplot (.pos, the two filters).
+void write_trajectories(const Scenario& s, const RunResult& run, const std::string& stem) {
+  services::TrajectoryOptions o;
+  o.file.append = false;  // a batch run's outputs replace the previous run's
+  o.tum_origin = core::Geodetic{s.origin.lat_rad, s.origin.lon_rad, s.origin.height_m};
+  o.program = "coopnav sim";
+  auto write = [&](const std::vector<services::TrajectorySample>& samples, const std::string& name,
+                   services::TrajectoryFormat f) {
+    o.format = f;
+    services::TrajectoryWriter w(stem + "_" + name, o);
+    for (const auto& t : samples) w.write(t);
+    w.flush();
+    if (w.file().stats().write_failures > 0)
+      throw std::runtime_error("cannot write '" + w.file().path() + "': " + w.file().stats().last_error);
   };
-  const auto t = column(run.coop_series, [](const SeriesRow& r) { return r.t_s; });
-  std::vector<plot::Panel> bias_panels;
-  const char* axis[3] = {"(1)", "(2)", "(3)"};
-  for (int kind = 0; kind < 2; ++kind) {
-    for (int i = 0; i < 3; ++i) {
-      plot::Panel p;
-      p.title = std::string(kind == 0 ? "accelerometer bias b_a" : "gyro bias b_g") + axis[i];
-      p.y_label = kind == 0 ? "m/s^2" : "rad/s";
-      auto est = [&](const std::vector<SeriesRow>& rows) {
-        return column(rows,
-                      [&](const SeriesRow& r) { return kind == 0 ? r.acc_bias_est[i] : r.gyro_bias_est[i]; });
-      };
-      const auto truth = column(run.coop_series, [&](const SeriesRow& r) {
-        return kind == 0 ? r.acc_bias_true[i] : r.gyro_bias_true[i];
-      });
-      auto bound = [&](double sign) {
-        return column(run.coop_series, [&](const SeriesRow& r) {
-          return kind == 0 ? r.acc_bias_true[i] + sign * 3 * r.acc_bias_sigma[i]
-                           : r.gyro_bias_true[i] + sign * 3 * r.gyro_bias_sigma[i];
-        });
-      };
-      p.lines.push_back({t, bound(+1), kGrey, 1, "coop 3-sigma"});
-      p.lines.push_back({t, bound(-1), kGrey, 1, ""});
-      p.lines.push_back({t, est(run.nocoop_series), kBlue, 1, "no cooperation"});
-      p.lines.push_back({t, est(run.coop_series), kBlack, 2, "cooperative"});
-      p.lines.push_back({t, truth, kRed, 1, "reference"});
-      bias_panels.push_back(std::move(p));
-    }
-  }
-  const std::string heading = s.name + " (seed " + std::to_string(run.seed) + "): " + s.description;
-  // Reorder so accelerometers fill the left column and gyros the right one.
-  std::vector<plot::Panel> ordered;
-  for (int i = 0; i < 3; ++i) {
-    ordered.push_back(bias_panels[static_cast<std::size_t>(i)]);
-    ordered.push_back(bias_panels[static_cast<std::size_t>(3 + i)]);
-  }
-  cv::imwrite(dir + "/biases.png", plot::draw(ordered, 2, "t [s]", heading));
-
-  std::vector<plot::Panel> att_panels;
-  const char* names[3] = {"heading error", "pitch error", "roll error"};
-  for (int i = 0; i < 3; ++i) {
-    plot::Panel p;
-    p.title = names[i];
-    p.y_label = "deg";
-    auto sig = [&](double sign) {
-      return column(run.coop_series, [&](const SeriesRow& r) { return sign * 3 * r.att_sigma_deg[i]; });
-    };
-    p.lines.push_back({t, sig(+1), kGrey, 1, "coop 3-sigma"});
-    p.lines.push_back({t, sig(-1), kGrey, 1, ""});
-    p.lines.push_back({t, column(run.nocoop_series, [&](const SeriesRow& r) { return r.att_err_deg[i]; }),
-                       kBlue, 1, "no cooperation"});
-    p.lines.push_back({t, column(run.coop_series, [&](const SeriesRow& r) { return r.att_err_deg[i]; }),
-                       kBlack, 2, "cooperative"});
-    att_panels.push_back(std::move(p));
-  }
-  cv::imwrite(dir + "/attitude.png", plot::draw(att_panels, 1, "t [s]", heading));
+  write(run.coop_trajectory, "coop.tum", services::TrajectoryFormat::tum);
+  write(run.nocoop_trajectory, "nocoop.tum", services::TrajectoryFormat::tum);
+  write(run.truth_trajectory, "truth.tum", services::TrajectoryFormat::tum);
+  write(run.coop_trajectory, "coop.pos", services::TrajectoryFormat::pos);
+  write(run.nocoop_trajectory, "nocoop.pos", services::TrajectoryFormat::pos);
 }
 
 }  // namespace
 
 std::string summary_json(const Scenario& s, const MonteCarloResult& mc, const RunOptions& opt) {
-  std::ostringstream o;
-  o << "{\n"
-    << "  \"scenario\": \"" << json_escape(s.name) << "\",\n"
-    << "  \"description\": \"" << json_escape(s.description) << "\",\n"
-    << "  \"runs\": " << mc.runs.size() << ",\n"
-    << "  \"fidelity\": \"" << to_string(opt.fidelity) << "\",\n"
-    << "  \"duration_s\": " << (opt.duration_s > 0 ? std::min(opt.duration_s, s.duration_s) : s.duration_s)
-    << ",\n"
-    << "  \"rms_from_s\": " << s.rms_from_s << ",\n"
-    << "  \"first_seed\": " << s.seed << ",\n"
-    << "  \"wall_time_s\": " << mc.wall_time_s << ",\n"
-    << "  \"coop\": " << filter_block(mc.coop, "  ") << ",\n"
-    << "  \"nocoop\": " << filter_block(mc.nocoop, "  ");
+  Json j;
+  j["schema"] = "coopnav.sim.summary/1";
+  j["scenario"] = s.name;
+  j["description"] = s.description;
+  j["runs"] = mc.runs.size();
+  j["fidelity"] = to_string(opt.fidelity);
+  j["duration_s"] = opt.duration_s > 0 ? std::min(opt.duration_s, s.duration_s) : s.duration_s;
+  j["rms_from_s"] = s.rms_from_s;
+  j["first_seed"] = s.seed;
+  j["wall_time_s"] = mc.wall_time_s;
+  j["coop"] = filter_block(mc.coop);
+  j["nocoop"] = filter_block(mc.nocoop);
   const PaperReference& ref = s.reference;
   if (ref.acc_bias_rms_mps2 || ref.att_rms_deg || ref.gyro_bias_rms_radps) {
-    o << ",\n  \"paper\": {\"figures\": \"" << json_escape(ref.figures) << "\"";
+    Json p;
+    p["figures"] = ref.figures;
     auto opt3 = [&](const char* name, const std::optional<Eigen::Vector3d>& v) {
-      if (v) o << ", \"" << name << "\": " << triple(*v);
+      if (v) p[name] = triple(*v);
     };
     opt3("acc_bias_rms_mps2", ref.acc_bias_rms_mps2);
     opt3("acc_bias_max_mps2", ref.acc_bias_max_mps2);
@@ -196,10 +129,10 @@ std::string summary_json(const Scenario& s, const MonteCarloResult& mc, const Ru
     opt3("gyro_bias_max_radps", ref.gyro_bias_max_radps);
     opt3("att_rms_deg", ref.att_rms_deg);
     opt3("att_max_deg", ref.att_max_deg);
-    o << "}";
+    j["paper"] = std::move(p);
   }
-  o << "\n}\n";
-  return o.str();
+  // Invalid UTF-8 in a scenario's text becomes U+FFFD rather than an exception or invalid JSON.
+  return j.dump(2, ' ', false, Json::error_handler_t::replace) + "\n";
 }
 
 void write_batch_outputs(const Scenario& s, const MonteCarloResult& mc, const RunOptions& opt,
@@ -207,7 +140,6 @@ void write_batch_outputs(const Scenario& s, const MonteCarloResult& mc, const Ru
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(fs::path(dir) / "runs", ec);
-  fs::create_directories(fs::path(dir) / "figures", ec);
   if (ec) throw std::runtime_error("cannot create '" + dir + "': " + ec.message());
   {
     std::ofstream out(dir + "/summary.json");
@@ -219,7 +151,9 @@ void write_batch_outputs(const Scenario& s, const MonteCarloResult& mc, const Ru
     write_csv(r.coop_series, stem + "_coop.csv");
     write_csv(r.nocoop_series, stem + "_nocoop.csv");
   }
-  if (!mc.runs.empty()) write_figures(s, mc.runs.front(), dir + "/figures");
+  if (!mc.runs.empty()) {
+    write_trajectories(s, mc.runs.front(), dir + "/runs/run_" + std::to_string(mc.runs.front().seed));
+  }
 }
 
 }  // namespace coopnav::sim

@@ -80,7 +80,7 @@ TEST(Batch, SameSeedSameResult) {
   EXPECT_EQ(a.coop.att_deg.max, b.coop.att_deg.max);
 }
 
-TEST(Report, WritesSummaryCsvAndFigures) {
+TEST(Report, WritesSummaryCsvAndTrajectories) {
   const auto nav_path = testing::data_file(testing::rtklib_test_data_dir(), "rinex/brdc1820.10n");
   COOPNAV_REQUIRE_DATA(nav_path, "RTKLIB broadcast navigation file brdc1820.10n");
   const auto nav = gnss::NavigationData::from_rinex(nav_path->string());
@@ -101,8 +101,11 @@ TEST(Report, WritesSummaryCsvAndFigures) {
   }
   EXPECT_TRUE(std::filesystem::exists(dir / "runs" / "run_1_coop.csv"));
   EXPECT_TRUE(std::filesystem::exists(dir / "runs" / "run_2_nocoop.csv"));
-  EXPECT_GT(std::filesystem::file_size(dir / "figures" / "biases.png"), 10000u);
-  EXPECT_GT(std::filesystem::file_size(dir / "figures" / "attitude.png"), 5000u);
+  // The first run's trajectories, for evo and rtkplot (their contents: services/common's tests).
+  for (const char* f :
+       {"run_1_coop.tum", "run_1_nocoop.tum", "run_1_truth.tum", "run_1_coop.pos", "run_1_nocoop.pos"})
+    EXPECT_GT(std::filesystem::file_size(dir / "runs" / f), 1000u) << f;
+  EXPECT_FALSE(std::filesystem::exists(dir / "runs" / "run_2_coop.tum"));
 }
 
 }  // namespace

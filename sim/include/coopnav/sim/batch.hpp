@@ -12,6 +12,7 @@
 
 #include "coopnav/estimator/filter_config.hpp"
 #include "coopnav/services/estimator/core.hpp"
+#include "coopnav/services/trajectory.hpp"
 #include "coopnav/sim/scenario.hpp"
 
 namespace coopnav::gnss {
@@ -68,6 +69,8 @@ struct RunResult {
   std::uint64_t seed = 0;
   FilterErrors coop, nocoop;
   std::vector<SeriesRow> coop_series, nocoop_series;
+  // The filters' and the truth's trajectories at the series rate (TUM and .pos outputs).
+  std::vector<services::TrajectorySample> coop_trajectory, nocoop_trajectory, truth_trajectory;
   std::vector<estimator_service::NavOutput> coop_nav;  // RunOptions::record_nav: the core's nav outputs
 };
 

@@ -1,6 +1,6 @@
-// What a batch run writes: summary.json (machine readable), per-run CSV time series,
-// and PNG figures in the paper's layout (biases with truth and 3-sigma bounds,
-// attitude errors; cooperative and non-cooperative in one plot).
+// What a batch run writes: summary.json (machine readable, through nlohmann-json; schema in
+// docs/sim.md), per-run CSV time series (scripts/plot draws the figures from them) and the first
+// run's trajectories for evo (TUM) and rtkplot (RTKLIB .pos).
 #pragma once
 
 #include <string>
@@ -10,7 +10,8 @@
 
 namespace coopnav::sim {
 
-// Writes DIR/summary.json, DIR/runs/run_<seed>_{coop,nocoop}.csv and DIR/figures/*.png.
+// Writes DIR/summary.json, DIR/runs/run_<seed>_{coop,nocoop}.csv, and for the first run
+// DIR/runs/run_<seed>_{coop,nocoop,truth}.tum and run_<seed>_{coop,nocoop}.pos.
 // Throws std::runtime_error naming the path when DIR cannot be written.
 void write_batch_outputs(const Scenario& s, const MonteCarloResult& mc, const RunOptions& opt,
                          const std::string& dir);
