@@ -47,7 +47,7 @@ endif()
 # The live swarm: every service its own process, deputies joining and leaving.
 coopnav_test(NAME swarm_multiprocess_tests LABEL multiprocess TIMEOUT 180
   SOURCES tests/swarm_multiprocess_test.cpp
-  LIBS coopnav::test_support)
+  LIBS coopnav::test_support coopnav::record)
 target_compile_definitions(swarm_multiprocess_tests PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>"
   COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(swarm_multiprocess_tests coopnav)
@@ -172,6 +172,23 @@ coopnav_test(NAME mcap_multiprocess_tests LABEL multiprocess TIMEOUT 400
 target_compile_definitions(mcap_multiprocess_tests PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>"
   COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(mcap_multiprocess_tests coopnav)
+
+# The monitor's Foxglove live view: a live swarm seen through @foxglove/ws-protocol's client
+# (ctest -R foxglove).
+coopnav_test(NAME foxglove_multiprocess_tests LABEL multiprocess TIMEOUT 240
+  SOURCES tests/foxglove_multiprocess_test.cpp
+  LIBS coopnav::test_support)
+target_compile_definitions(foxglove_multiprocess_tests PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>"
+  COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(foxglove_multiprocess_tests coopnav)
+
+# Health per service: a killed service reported within 2 s (ctest -R health).
+coopnav_test(NAME health_multiprocess_tests LABEL multiprocess TIMEOUT 180
+  SOURCES tests/health_multiprocess_test.cpp
+  LIBS coopnav::test_support)
+target_compile_definitions(health_multiprocess_tests PRIVATE COOPNAV_EXE="$<TARGET_FILE:coopnav>"
+  COOPNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(health_multiprocess_tests coopnav)
 
 # Trajectory files on disk: a SIGKILLed estimator loses at most the last second and its restart
 # appends; /dev/full and a file size limit reported on vehicle/status, the estimator flying on.

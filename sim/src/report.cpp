@@ -23,6 +23,49 @@ Json error_block(const FilterErrors& e, bool rms) {
               {"att_deg", pick(e.att_deg)}};
 }
 
+Json band(const ChiSquareBand& b) { return Json::array({b.lower, b.upper}); }
+
+// ANEES and NIS against their 95 % chi-square bands (consistency.hpp).
+Json consistency_block(const ConsistencySummary& c) {
+  auto anees = [](const AneesSummary& a) {
+    return Json{{"states", a.states},
+                {"runs", a.runs},
+                {"band", band(a.band)},
+                {"final", a.final_anees},
+                {"final_inside", a.band.contains(a.final_anees)},
+                {"mean", a.mean_anees},
+                {"fraction_inside", a.fraction_inside}};
+  };
+  auto nis = [](const NisSummary& n) {
+    return Json{{"rows", n.rows},       {"per_row", n.per_row},
+                {"band", band(n.band)}, {"inside", n.band.contains(n.per_row)},
+                {"epochs", n.epochs},   {"fraction_inside", n.fraction_inside}};
+  };
+  return Json{{"from_s", c.from_s},
+              {"bias_anees", anees(c.bias)},
+              {"attitude_anees", anees(c.attitude)},
+              {"cooperative_nis", nis(c.cooperative)},
+              {"gnss_nis", nis(c.gnss)}};
+}
+
+// DIR/consistency.csv: ANEES of both filters over time with the band for the number of runs
+// (scripts/plot draws figures/consistency.png from it).
+void write_consistency_csv(const MonteCarloResult& mc, const std::string& path) {
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error("cannot write '" + path + "'");
+  const ConsistencySummary& c = mc.coop.consistency;
+  const ConsistencySummary& n = mc.nocoop.consistency;
+  out << "t_s,coop_bias_anees,nocoop_bias_anees,bias_band_lower,bias_band_upper,coop_attitude_anees,"
+         "nocoop_attitude_anees,attitude_band_lower,attitude_band_upper\n";
+  char buf[256];
+  for (std::size_t i = 0; i < c.bias.t_s.size() && i < n.bias.t_s.size(); ++i) {
+    std::snprintf(buf, sizeof buf, "%.3f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", c.bias.t_s[i],
+                  c.bias.anees[i], n.bias.anees[i], c.bias.band.lower, c.bias.band.upper, c.attitude.anees[i],
+                  n.attitude.anees[i], c.attitude.band.lower, c.attitude.band.upper);
+    out << buf;
+  }
+}
+
 Json filter_block(const Aggregate& a) {
   const FilterErrors& m = a.mean;
   Json j;
@@ -31,6 +74,7 @@ Json filter_block(const Aggregate& a) {
   j["rms_spread"] = error_block(a.spread, true);
   j["max_spread"] = error_block(a.spread, false);
   j["mean_final_nees_biases"] = m.final_nees;
+  j["consistency"] = consistency_block(a.consistency);
   j["fused_total"] = {{"cooperative", m.cooperative_fused},
                       {"pseudorange", m.pseudorange_fused},
                       {"magnetometer", m.magnetometer_fused}};
@@ -146,6 +190,7 @@ void write_batch_outputs(const Scenario& s, const MonteCarloResult& mc, const Ru
     if (!out) throw std::runtime_error("cannot write '" + dir + "/summary.json'");
     out << summary_json(s, mc, opt);
   }
+  write_consistency_csv(mc, dir + "/consistency.csv");
   for (const RunResult& r : mc.runs) {
     const std::string stem = dir + "/runs/run_" + std::to_string(r.seed);
     write_csv(r.coop_series, stem + "_coop.csv");

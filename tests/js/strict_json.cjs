@@ -42,6 +42,8 @@ const errors = {acc_bias_mps2: triple, gyro_bias_radps: triple, att_deg: triple}
 const filter = {
   rms: errors, max: errors, rms_spread: errors, max_spread: errors,
   mean_final_nees_biases: 'number|null',
+  consistency: {from_s: 'number', bias_anees: 'object', attitude_anees: 'object', cooperative_nis: 'object',
+                gnss_nis: 'object'},
   fused_total: {cooperative: 'number', pseudorange: 'number', magnetometer: 'number'},
   rejected_total: {cooperative: 'number', pseudorange: 'number', magnetometer: 'number'},
   cdgnss_baselines: {fixed: 'number', float: 'number', dropped: 'number'},

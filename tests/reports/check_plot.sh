@@ -9,7 +9,7 @@ fail() { echo "check_plot: $*" >&2; exit 1; }
 "$exe" sim --scenario "$src/sim/scenarios/paper/mu0_dchi70_r100.yaml" --runs 1 --duration 80 --threads 1 --out sim \
   >sim.log 2>&1 || { cat sim.log; fail "sim"; }
 "$src/scripts/plot" sim >plot.log 2>&1 || { cat plot.log; fail "scripts/plot"; }
-for f in bias_error attitude_error; do
+for f in bias_error attitude_error consistency; do
   size=$(stat -c %s "sim/figures/$f.png")
   [ "$size" -gt 30000 ] || fail "sim/figures/$f.png has $size bytes"
   head -c 8 "sim/figures/$f.png" | od -An -c | grep -q "P   N   G" || fail "sim/figures/$f.png is not a PNG"
