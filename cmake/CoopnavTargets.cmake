@@ -6,7 +6,16 @@ if(COOPNAV_WERROR)
   list(APPEND COOPNAV_WARNINGS -Werror)
 endif()
 
-if(COOPNAV_SANITIZE)
+# The fuzz build (scripts/fuzz, build-fuzz): every target instrumented for libFuzzer's coverage
+# and for ASan/UBSan; the harnesses add -fsanitize=fuzzer at their link (fuzz/CMakeLists.txt).
+if(COOPNAV_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "COOPNAV_FUZZ=ON needs clang (CC=clang-14 CXX=clang++-14)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+elseif(COOPNAV_SANITIZE)
   add_compile_options(-fsanitize=${COOPNAV_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${COOPNAV_SANITIZE})
 endif()

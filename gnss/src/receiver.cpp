@@ -9,6 +9,33 @@
 #include "rtklib_convert.hpp"
 
 namespace coopnav::gnss {
+namespace {
+
+// The RTCM 3 messages handed to RTKLIB: observations (legacy and MSM of every constellation),
+// broadcast ephemerides and the station position. Anything else is refused before RTKLIB decodes
+// it: coopnav uses nothing else, and RTKLIB 2.4.3's descriptor decoders (1007, 1008, 1033) copy
+// wire-given lengths of up to 255 into 64-byte fields (upstream RTKLIB issue #799).
+bool rtcm3_type_used(unsigned type) {
+  if ((type >= 1001 && type <= 1006) || (type >= 1009 && type <= 1012)) return true;
+  switch (type) {
+    case 63:  // BeiDou ephemeris (RTKLIB's draft number)
+    case 1019:
+    case 1020:
+    case 1041:
+    case 1042:
+    case 1044:
+    case 1045:
+    case 1046:
+    case 1230:
+      return true;
+    default:
+      break;
+  }
+  // MSM1-7 of GPS, GLONASS, Galileo, SBAS, QZSS, BeiDou, NavIC: 1071-1077 ... 1131-1137.
+  return type >= 1071 && type <= 1137 && type % 10 >= 1 && type % 10 <= 7;
+}
+
+}  // namespace
 
 struct ReceiverDecoder::Impl {
   ReceiverFormat format;
@@ -146,6 +173,17 @@ void ReceiverDecoder::feed(std::span<const std::uint8_t> bytes) {
   } else {
     rtcm_t* r = m.rtcm.get();
     for (std::uint8_t b : bytes) {
+      // The last byte of a frame whose CRC holds: refuse a message type RTKLIB must not decode
+      // (a frame with a bad CRC goes on to RTKLIB, which drops it and is counted below).
+      if (r->nbyte >= 3 && r->nbyte + 1 == r->len + 3 && r->len >= 5) {
+        r->buff[r->nbyte] = b;
+        if (rtk_crc24q(r->buff, r->len) == getbitu(r->buff, r->len * 8, 24) &&
+            !rtcm3_type_used(getbitu(r->buff, 24, 12))) {
+          r->nbyte = 0;
+          ++m.counters.refused_messages;
+          continue;
+        }
+      }
       const int in_frame = r->nbyte;
       const int status = input_rtcm3(r, b);
       // RTKLIB drops a frame with a bad CRC-24Q silently: count it here.

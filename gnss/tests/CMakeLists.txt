@@ -1,5 +1,5 @@
 coopnav_test(NAME gnss_unit_tests LABEL unit
-  SOURCES time_test.cpp code_observables_test.cpp
+  SOURCES time_test.cpp code_observables_test.cpp hostile_input_test.cpp
   LIBS coopnav::gnss coopnav::rtklib)
 target_include_directories(gnss_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../src)
 coopnav_test(NAME gnss_realdata_tests LABEL realdata

@@ -204,7 +204,9 @@ struct SubscriptionCore::Impl final : ReaderListener {
       return count(DropReason::from_future, s, std::to_string((s.stamp_ns - now) / 1'000'000) + " ms ahead");
     }
     if (spec->max_age_ns > 0 && s.stamp_ns < now - spec->max_age_ns) {
-      return count(DropReason::too_old, s, std::to_string((now - s.stamp_ns) / 1'000'000) + " ms old");
+      // In 64 unsigned bits: a stamp near INT64_MIN would overflow the signed difference.
+      const std::uint64_t age_ns = static_cast<std::uint64_t>(now) - static_cast<std::uint64_t>(s.stamp_ns);
+      return count(DropReason::too_old, s, std::to_string(age_ns / 1'000'000) + " ms old");
     }
     const SampleMeta meta{s.vehicle, s.subject, s.seq, s.stamp_ns};
     const DecodeResult r = sink->deliver(meta, s.payload, s.size);

@@ -247,6 +247,7 @@ ReasonCounts RawPublisherCore::rejections() const {
   r.add("gnss.decoder_backwards_epoch", d.backwards_epochs);
   r.add("gnss.decoder_bad_signal", d.rejected_signals);
   r.add("gnss.decoder_empty_epoch", d.empty_epochs);
+  r.add("gnss.decoder_refused_message", d.refused_messages);
   return r;
 }
 

@@ -30,6 +30,10 @@ struct DecoderCounters {
   std::uint64_t backwards_epochs = 0;  // epochs not newer than the previous one: dropped
   std::uint64_t rejected_signals = 0;  // NaN/Inf or absurd observables removed
   std::uint64_t empty_epochs = 0;      // epochs left without a usable satellite: dropped
+  // RTCM 3 messages refused before RTKLIB sees them: every type coopnav does not use (station and
+  // antenna descriptors 1007/1008/1033, whose string lengths RTKLIB 2.4.3 writes unbounded, SSR,
+  // proprietary), so a crafted one cannot reach those decoders.
+  std::uint64_t refused_messages = 0;
 };
 
 class ReceiverDecoder {
