@@ -5,6 +5,7 @@
 #include "coopnav/bus/topics.hpp"
 #include "coopnav/services/monitor/core.hpp"
 #include "coopnav/services/monitor/node.hpp"
+#include "coopnav/services/monitor/report.hpp"
 #include "coopnav/v1/cdgnss_baseline.pb.h"
 #include "coopnav/v1/gnss_fix.pb.h"
 #include "coopnav/v1/nav_state.pb.h"
@@ -33,7 +34,20 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     monitor_service::NodeOptions options;
     options.subscribe_truth = true;
     monitor_service::MonitorNode node(own, core, options);
-    feed.run({data, size}, [&](std::int64_t now) { (void)node.poll(now); });
+    // Every report formatted as the command prints it (JSON lines and the table).
+    feed.run({data, size}, [&](std::int64_t now) {
+      for (const monitor_service::Report& r : node.poll(now)) {
+        node.inspect([&](const monitor_service::MonitorCore& c) {
+          (void)monitor_service::json_line(r, c);
+          (void)monitor_service::text_line(r, c);
+        });
+      }
+      node.inspect([&](const monitor_service::MonitorCore& c) {
+        (void)monitor_service::table(c, now);
+        (void)monitor_service::interval_json_lines(c, now);
+        (void)monitor_service::summary_json(c, {});
+      });
+    });
   }
   return 0;
 }

@@ -55,10 +55,17 @@ SearchWindow predict_search_window(const CameraModel& cam, const DeputyPredictio
   w.cov_px2 = J_r * p.P_r_sd_ned_m2 * J_r.transpose() + J_rho * p.P_att_rad2 * J_rho.transpose();
   w.in_view = in_image(cam, w.predicted_px);
   const double margin = w.expected_size_px + 4.0;
-  const int hx =
-      std::max(min_half_px, static_cast<int>(std::ceil(sigma_scale * std::sqrt(w.cov_px2(0, 0)) + margin)));
-  const int hy =
-      std::max(min_half_px, static_cast<int>(std::ceil(sigma_scale * std::sqrt(w.cov_px2(1, 1)) + margin)));
+  // Half-widths bounded in floating point before the conversion: a crafted covariance (finite but
+  // huge, or overflowing to inf or NaN in the products above) would not fit an int. A window wider
+  // than the image is the whole image.
+  const double max_half_px = 2.0 * std::max(cam.width_px, cam.height_px) + 1.0;
+  const auto half = [&](double variance_px2) {
+    const double h = std::ceil(sigma_scale * std::sqrt(variance_px2) + margin);
+    return std::max(min_half_px,
+                    static_cast<int>(std::isnan(h) ? max_half_px : std::clamp(h, 0.0, max_half_px)));
+  };
+  const int hx = half(w.cov_px2(0, 0));
+  const int hy = half(w.cov_px2(1, 1));
   const int cx = static_cast<int>(std::lround(std::clamp(w.predicted_px.x(), -1e6, 1e6)));
   const int cy = static_cast<int>(std::lround(std::clamp(w.predicted_px.y(), -1e6, 1e6)));
   const int x0 = std::max(0, cx - hx), y0 = std::max(0, cy - hy);

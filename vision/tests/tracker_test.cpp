@@ -62,6 +62,25 @@ TEST(SearchWindow, ProjectsBaselineAndGrowsWithUncertainty) {
   EXPECT_FALSE(predict_search_window(cam, p).ok());
 }
 
+TEST(SearchWindow, CovarianceTooLargeForAnIntGivesTheWholeImage) {
+  // GIVEN a prediction whose baseline covariance is finite but huge (1e280 m2), and one whose
+  // products overflow to inf and inf - inf in the projection (1e308 m2 with a negative correlation)
+  const CameraModel cam = window_camera(640, 480);
+  DeputyPrediction p = predict(cam, 1, deputy_at(cam, {400.0, 200.0}, 12.0));
+  for (const double v : {1e280, 1e308}) {
+    p.P_r_sd_ned_m2 = Eigen::Matrix3d::Identity() * v;
+    if (v > 1e300) p.P_r_sd_ned_m2(0, 1) = p.P_r_sd_ned_m2(1, 0) = -v;
+    // WHEN its window is predicted (a half-width of 1e140 px does not fit an int)
+    const SearchWindow w = predict_search_window(cam, p);
+    // THEN it is the whole image, never more
+    ASSERT_TRUE(w.ok()) << w.error;
+    EXPECT_EQ(w.window.x0, 0) << v;
+    EXPECT_EQ(w.window.y0, 0) << v;
+    EXPECT_EQ(w.window.width, 640) << v;
+    EXPECT_EQ(w.window.height, 480) << v;
+  }
+}
+
 TEST(Tracker, TwoDeputiesCrossingKeepTheirIds) {
   const CameraModel cam = window_camera(640, 480);
   RendererParams rp;

@@ -118,7 +118,11 @@ void MonitorCore::start(std::int64_t now_gps_ns) {
 }
 
 double MonitorCore::seconds_since_t0(std::int64_t t_gps_ns) const {
-  return static_cast<double>(t_gps_ns - t0_ns_) * 1e-9;
+  // A time from a message (vehicle/status's phase_since) may be anything: no signed overflow.
+  std::int64_t dt_ns = 0;
+  if (__builtin_sub_overflow(t_gps_ns, t0_ns_, &dt_ns))
+    return (static_cast<double>(t_gps_ns) - static_cast<double>(t0_ns_)) * 1e-9;
+  return static_cast<double>(dt_ns) * 1e-9;
 }
 
 bool MonitorCore::valid_name(std::string_view name) const {

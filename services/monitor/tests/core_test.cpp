@@ -105,5 +105,16 @@ TEST(MonitorCore, WhenAVehiclesLastStatusWriterGoesItsStatusOnlyServicesLeaveAnd
   EXPECT_EQ(core.vehicles().at("deputy1").services.at("gnss").left_reason, LeaveReason::data_timeout);
 }
 
+TEST(MonitorCore, ATimeFromAMessageFarFromT0IsConvertedWithoutOverflow) {
+  // GIVEN a monitor started at t0 = 1.3e18 ns, and times a vehicle/status may carry as phase_since
+  MonitorCore core(config());
+  core.start(kT0_ns);
+  // WHEN they are turned into seconds since t0 (INT64_MIN - t0 overflows int64)
+  // THEN the results are the true differences
+  EXPECT_DOUBLE_EQ(core.seconds_since_t0(kT0_ns + 2'500'000'000), 2.5);
+  EXPECT_NEAR(core.seconds_since_t0(INT64_MIN), (-9.223372036854775808e18 - 1.3e18) * 1e-9, 1.0);
+  EXPECT_NEAR(core.seconds_since_t0(INT64_MAX), (9.223372036854775807e18 - 1.3e18) * 1e-9, 1.0);
+}
+
 }  // namespace
 }  // namespace coopnav::monitor_service

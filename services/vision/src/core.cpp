@@ -15,6 +15,12 @@ namespace {
 
 std::int64_t abs_diff(std::int64_t a, std::int64_t b) { return a > b ? a - b : b - a; }
 
+// Beyond these a baseline or an attitude says nothing a camera can use; refused (rather than
+// searched over the whole image) so that a crafted value is counted.
+constexpr double kMaxBaseline_m = 1.0e5;
+constexpr double kMaxVariance_m2 = 1.0e8;           // sigma 10 km
+constexpr double kMaxAttitudeVariance_rad2 = 10.0;  // sigma 3 rad: no attitude at all
+
 }  // namespace
 
 const char* to_string(Phase p) {
@@ -53,7 +59,7 @@ AttitudeOrReason attitude_from(const NavStateInput& n) {
     const int k = l == "rho_n" ? 0 : l == "rho_e" ? 1 : l == "rho_d" ? 2 : -1;
     if (k < 0) continue;
     const double v = n.cov_values[full ? i * n_labels + i : i];
-    if (!std::isfinite(v) || v <= 0.0 || a.P_att_rad2(k, k) != 0.0)
+    if (!std::isfinite(v) || v <= 0.0 || v > kMaxAttitudeVariance_rad2 || a.P_att_rad2(k, k) != 0.0)
       return {std::nullopt, reason::attitude_covariance_invalid};
     a.P_att_rad2(k, k) = v;
     ++found;
@@ -93,7 +99,9 @@ const char* Core::on_baseline(const BaselineInput& b) {
     cov << u[0], u[1], u[2], u[1], u[3], u[4], u[2], u[4], u[5];
   }
   if (b.deputy.empty() || b.deputy.size() > 64 || !b.r_sd_ned_m.allFinite() || b.cov_upper_m2.size() != 6 ||
-      !cov.allFinite() || !(cov.diagonal().minCoeff() > 0.0) || !(b.r_sd_ned_m.norm() > 0.0)) {
+      !cov.allFinite() || !(cov.diagonal().minCoeff() > 0.0) ||
+      !(cov.diagonal().maxCoeff() < kMaxVariance_m2) || !(b.r_sd_ned_m.norm() > 0.0) ||
+      !(b.r_sd_ned_m.norm() < kMaxBaseline_m)) {
     why = reason::baseline_invalid;
   } else if (b.t_gps_ns > now + config_.max_future_ns) {
     why = reason::from_future;

@@ -343,6 +343,39 @@ TEST_F(VisionService, NanAndInfFieldsAreRefusedWithTheirReason) {
   EXPECT_EQ(rejections(s, reason::no_baseline), 1u);
 }
 
+TEST(VisionServiceCore, AbsurdlyLargeCovariancesAndBaselinesAreRefusedWithTheirReason) {
+  // GIVEN a core with an attitude, and a baseline whose covariance is 1e280 m2 (finite: it passed the
+  // checks, and its search window overflowed an int), one 1e6 km long, and an attitude of 1e200 rad2
+  Core core(small_camera(), [] { return kStart_ns; });
+  NavStateInput n;
+  n.t_gps_ns = kStart_ns;
+  n.q_nb_wxyz = {1.0, 0.0, 0.0, 0.0};
+  n.labels = {"rho_n", "rho_e", "rho_d"};
+  n.cov_rows = 3;
+  n.cov_cols = 1;
+  n.cov_values = {1e-6, 1e-6, 1e-6};
+  ASSERT_EQ(core.on_nav_state(n), nullptr);
+  BaselineInput b;
+  b.deputy = "deputy1";
+  b.t_gps_ns = kStart_ns;
+  b.r_sd_ned_m = kDeputy1_ned_m;
+  b.cov_upper_m2 = {1e280, 0.0, 0.0, 1e280, 0.0, 1e280};
+  // WHEN they are handed to the core
+  const char* huge_cov = core.on_baseline(b);
+  b.cov_upper_m2 = {1e-4, 0.0, 0.0, 1e-4, 0.0, 1e-4};
+  b.r_sd_ned_m = {1e9, 0.0, 0.0};
+  const char* far = core.on_baseline(b);
+  n.t_gps_ns = kStart_ns - 1;
+  n.cov_values = {1e200, 1e-6, 1e-6};
+  const char* huge_att = core.on_nav_state(n);
+  // THEN each is refused under its reason id, and no deputy is kept
+  EXPECT_STREQ(huge_cov, reason::baseline_invalid);
+  EXPECT_STREQ(far, reason::baseline_invalid);
+  EXPECT_STREQ(huge_att, reason::attitude_covariance_invalid);
+  EXPECT_TRUE(core.deputies().empty());
+  EXPECT_EQ(core.rejections().at(reason::baseline_invalid), 2u);
+}
+
 TEST(VisionServiceCore, CraftedCovarianceSizeIsRefusedWithoutOverflow) {
   // GIVEN nav/states whose covariance claims 2^32-1 columns, or more labels than values
   NavStateInput n;
