@@ -49,7 +49,8 @@ endfunction()
 coopnav_fuzzer(NAME envelope SOURCES envelope_fuzz.cpp LIBS coopnav::bus coopnav::msgs coopnav::vision coopnav::opencv)
 coopnav_fuzzer(NAME estimator_node SOURCES estimator_node_fuzz.cpp
   LIBS coopnav::estimator_service coopnav::estimator_core coopnav::bus coopnav::msgs coopnav::vision coopnav::opencv)
-coopnav_fuzzer(NAME cdgnss_node SOURCES cdgnss_node_fuzz.cpp LIBS coopnav::gnss_service coopnav::gnss coopnav::msgs)
+coopnav_fuzzer(NAME cdgnss_node SOURCES cdgnss_node_fuzz.cpp
+  LIBS coopnav::gnss_service coopnav::service_common coopnav::gnss coopnav::msgs)
 coopnav_fuzzer(NAME vision_node SOURCES vision_node_fuzz.cpp LIBS coopnav::vision_service coopnav::msgs)
 coopnav_fuzzer(NAME monitor_node SOURCES monitor_node_fuzz.cpp LIBS coopnav::monitor_service coopnav::msgs)
 coopnav_fuzzer(NAME ubx SOURCES receiver_fuzz.cpp LIBS coopnav::gnss DEFINES FUZZ_RECEIVER_FORMAT=ubx)

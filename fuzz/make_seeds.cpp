@@ -123,12 +123,13 @@ void message_seeds() {
   }
   const std::string orbit_subject = "G01";
 
-  // cdgnss_node: topics raw (0), ephemeris (1); chief (sender 0) and deputy1 (1), epochs 1 s apart.
+  // cdgnss_node: topics raw (0), ephemeris (1), the chief's own receiver (2); deputy1 (sender 1),
+  // epochs 1 s apart.
   {
     std::string s;
     for (const auto& e : orbits) add(s, 1, 1, 0, orbit_subject, e);
     for (std::size_t k = 0; k < chief_raw.size(); ++k) {
-      add(s, 0, 0, k ? 2 : 0, "", chief_raw[k]);
+      add(s, 2, 0, k ? 2 : 0, "", chief_raw[k]);
       add(s, 0, 1, 0, "", deputy_raw[k]);
     }
     write("cdgnss_node", "two_receivers", s);

@@ -48,6 +48,12 @@ class MessageFeed {
     });
   }
 
+  // Adds a topic at the next index whose records go to `handle` instead of the bus (a node's input
+  // from its own process, such as the chief's receiver).
+  void add_direct(std::function<void(int, const std::string&, std::span<const std::uint8_t>)> handle) {
+    topics_.push_back(std::move(handle));
+  }
+
   bus::Bus& bus_of(int sender) {
     auto& b = buses_[static_cast<std::size_t>(sender)];
     if (!b)
