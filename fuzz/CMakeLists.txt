@@ -1,0 +1,72 @@
+# libFuzzer harnesses (docs/fuzzing.md). Every build compiles each harness into a replay program
+# that runs the seed corpus (fuzz/corpus/NAME) and the kept crash inputs (fuzz/regressions/NAME)
+# through the same entry point: ctest `fuzz_replay_NAME`, label unit. With COOPNAV_FUZZ=ON (clang,
+# build-fuzz, scripts/fuzz) each is also linked with libFuzzer as bin/fuzz_NAME.
+
+add_library(coopnav_fuzz_support STATIC fuzz_support.cpp)
+target_include_directories(coopnav_fuzz_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(coopnav_fuzz_support PRIVATE ${COOPNAV_WARNINGS})
+
+if(COOPNAV_FUZZ)
+  add_custom_target(coopnav_fuzzers)
+endif()
+
+# coopnav_fuzzer(NAME <name> SOURCES ... LIBS ... [DEFINES ...] [INCLUDES ...])
+function(coopnav_fuzzer)
+  cmake_parse_arguments(ARG "" "NAME" "SOURCES;LIBS;DEFINES;INCLUDES" ${ARGN})
+  set(variants replay)
+  if(COOPNAV_FUZZ)
+    list(APPEND variants fuzz)
+  endif()
+  foreach(variant ${variants})
+    if(variant STREQUAL "fuzz")
+      set(target fuzz_${ARG_NAME})
+      add_executable(${target} ${ARG_SOURCES})
+      target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+      add_dependencies(coopnav_fuzzers ${target})
+    else()
+      set(target fuzz_replay_${ARG_NAME})
+      add_executable(${target} ${ARG_SOURCES} replay_main.cpp)
+      set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+      set(inputs ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${ARG_NAME})
+      if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${ARG_NAME})
+        list(APPEND inputs ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${ARG_NAME})
+      endif()
+      set(timeout 120)
+      if(COOPNAV_SANITIZE)
+        set(timeout 600)
+      endif()
+      add_test(NAME fuzz_replay_${ARG_NAME} COMMAND ${target} ${inputs})
+      set_tests_properties(fuzz_replay_${ARG_NAME} PROPERTIES LABELS unit TIMEOUT ${timeout})
+    endif()
+    target_compile_options(${target} PRIVATE ${COOPNAV_WARNINGS})
+    target_compile_definitions(${target} PRIVATE ${ARG_DEFINES})
+    target_include_directories(${target} PRIVATE ${ARG_INCLUDES})
+    target_link_libraries(${target} PRIVATE coopnav_fuzz_support ${ARG_LIBS})
+  endforeach()
+endfunction()
+
+coopnav_fuzzer(NAME envelope SOURCES envelope_fuzz.cpp LIBS coopnav::bus coopnav::msgs coopnav::vision coopnav::opencv)
+coopnav_fuzzer(NAME estimator_node SOURCES estimator_node_fuzz.cpp
+  LIBS coopnav::estimator_service coopnav::estimator_core coopnav::bus coopnav::msgs coopnav::vision coopnav::opencv)
+coopnav_fuzzer(NAME cdgnss_node SOURCES cdgnss_node_fuzz.cpp
+  LIBS coopnav::gnss_service coopnav::service_common coopnav::gnss coopnav::msgs)
+coopnav_fuzzer(NAME vision_node SOURCES vision_node_fuzz.cpp LIBS coopnav::vision_service coopnav::msgs)
+coopnav_fuzzer(NAME monitor_node SOURCES monitor_node_fuzz.cpp LIBS coopnav::monitor_service coopnav::msgs)
+coopnav_fuzzer(NAME ubx SOURCES receiver_fuzz.cpp LIBS coopnav::gnss DEFINES FUZZ_RECEIVER_FORMAT=ubx)
+coopnav_fuzzer(NAME rtcm3 SOURCES receiver_fuzz.cpp LIBS coopnav::gnss DEFINES FUZZ_RECEIVER_FORMAT=rtcm3)
+coopnav_fuzzer(NAME rinex_obs SOURCES rinex_fuzz.cpp LIBS coopnav::gnss DEFINES FUZZ_RINEX_OBS)
+coopnav_fuzzer(NAME rinex_nav SOURCES rinex_fuzz.cpp LIBS coopnav::gnss)
+coopnav_fuzzer(NAME scenario_yaml SOURCES yaml_fuzz.cpp LIBS coopnav::sim DEFINES FUZZ_YAML=1)
+coopnav_fuzzer(NAME vehicle_yaml SOURCES yaml_fuzz.cpp ${PROJECT_SOURCE_DIR}/services/cli/vehicle_config.cpp
+  LIBS coopnav::sim yaml-cpp DEFINES FUZZ_YAML=2 INCLUDES ${PROJECT_SOURCE_DIR}/services/cli)
+coopnav_fuzzer(NAME swarm_yaml SOURCES yaml_fuzz.cpp LIBS coopnav::launch DEFINES FUZZ_YAML=3)
+coopnav_fuzzer(NAME calibration SOURCES calibration_fuzz.cpp LIBS coopnav::vision)
+coopnav_fuzzer(NAME frame_source SOURCES frame_source_fuzz.cpp LIBS coopnav::vision)
+
+# The seed corpora's generator (fuzz/make_seeds.cpp): rerun it after a message or format change.
+add_executable(fuzz_make_seeds make_seeds.cpp)
+set_target_properties(fuzz_make_seeds PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+target_compile_options(fuzz_make_seeds PRIVATE ${COOPNAV_WARNINGS})
+target_link_libraries(fuzz_make_seeds PRIVATE coopnav_fuzz_support coopnav::service_common coopnav::gnss
+  coopnav::bus coopnav::msgs coopnav::vision coopnav::opencv)
