@@ -77,6 +77,7 @@ int run_monitor(const MonitorOptions& opt) {
   }
   monitor_service::ReasonCounts rejections = node.all_rejections();
   if (foxglove) rejections.add(foxglove->rejections());
+  if (station) rejections.add(station->rejections());
   node.inspect([&](const MonitorCore& c) {
     if (json)
       std::printf("%s\n", monitor_service::summary_json(c, rejections).c_str());

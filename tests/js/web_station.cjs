@@ -66,7 +66,13 @@ function chromium() {
   result.points = await page.evaluate(() => window.__station.plotted);
   result.alarms = await page.$$eval("#alarms li", (lis) => lis.map((li) => li.textContent));
   await page.screenshot({ path: screenshot, fullPage: true });
+  // The station takes no requests: this one is refused, answered and counted by the monitor.
+  result.answer = await page.evaluate(() => new Promise((resolve) => {
+    const ws = new WebSocket(`ws://${location.host}/ws`, "coopnav.station.v1");
+    ws.onmessage = (ev) => { const m = JSON.parse(ev.data); if (m.type === "error") { ws.close(); resolve(m.text); } };
+    ws.onopen = () => ws.send("{\"op\":\"subscribe\"}");
+  }));
   result.screenshot = screenshot;
   const listed = vehicles.every((v) => result.vehicles.includes(v));
-  await done(listed && result.leave_ms >= 0 && result.leave_ms <= 2000, {});
+  await done(listed && result.leave_ms >= 0 && result.leave_ms <= 2000 && result.answer !== undefined, {});
 })().catch((e) => done(false, { error: String(e && e.stack ? e.stack : e) }));

@@ -76,6 +76,8 @@ TEST(WebMultiProcess, HeadlessChromiumSeesEveryVehicleADeputysLeaveWithin2sAndPl
   std::printf("screenshot: %s\n", shot.c_str());
   monitor.signal(SIGINT);
   EXPECT_EQ(monitor.wait_exit(30s), 0) << monitor.output();
+  // The page's request was refused and counted under its reason id.
+  EXPECT_TRUE(monitor.wait_for_line("station.client_message", 1s)) << monitor.output();
 }
 
 }  // namespace

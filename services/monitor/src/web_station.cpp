@@ -11,6 +11,7 @@ struct WebStation::Impl {
   mutable std::mutex mutex;  // the feed: the monitor's loop and the server's thread (on open)
   StationFeed feed;
   std::uint64_t messages = 0;
+  services::ReasonCounts refused;
   std::string host;
   std::unique_ptr<web::Server> server;  // last: no handler runs after it
 };
@@ -35,6 +36,13 @@ WebStation::WebStation(WebStationOptions o) : impl_(std::make_unique<Impl>()) {
     std::lock_guard lock(s->mutex);
     s->server->send(c, s->feed.hello());
   };
+  auto refuse = [s](web::ClientId c) {
+    std::lock_guard lock(s->mutex);
+    s->refused.add("station.client_message");
+    s->server->send(c, R"({"type":"error","text":"the station takes no requests"})");
+  };
+  h.on_text = [refuse](web::ClientId c, std::string_view) { refuse(c); };
+  h.on_binary = [refuse](web::ClientId c, std::string_view) { refuse(c); };
   impl_->server = std::make_unique<web::Server>(so, h);
 }
 
@@ -52,6 +60,11 @@ void WebStation::update(const std::vector<Report>& reports, const MonitorCore& c
 std::uint16_t WebStation::port() const { return impl_->server->port(); }
 
 std::string WebStation::url() const { return "http://" + impl_->host + ":" + std::to_string(port()) + "/"; }
+
+services::ReasonCounts WebStation::rejections() const {
+  std::lock_guard lock(impl_->mutex);
+  return impl_->refused;
+}
 
 WebStationStats WebStation::stats() const {
   const web::ServerStats w = impl_->server->stats();

@@ -3,6 +3,8 @@
 // WebSocket on /ws (subprotocol coopnav.station.v1), on 127.0.0.1 by default. A client gets the
 // hello (last snapshot and history) when it connects, then every message. Sending never blocks
 // the caller: a client that reads too slowly is dropped (web/server.hpp) and may connect again.
+// The station takes no requests: a client's message is answered with an error message and
+// counted under "station.client_message".
 #pragma once
 
 #include <cstdint>
@@ -12,6 +14,7 @@
 #include <vector>
 
 #include "coopnav/services/monitor/station.hpp"
+#include "coopnav/services/reason_counts.hpp"
 
 namespace coopnav::monitor_service {
 
@@ -43,6 +46,7 @@ class WebStation {
   std::uint16_t port() const;
   std::string url() const;  // http://HOST:PORT/
   WebStationStats stats() const;
+  services::ReasonCounts rejections() const;  // the clients' messages refused, by reason id
 
  private:
   struct Impl;
