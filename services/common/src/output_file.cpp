@@ -22,7 +22,8 @@ std::chrono::nanoseconds seconds(double s) {
 std::string unused_path(const std::string& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (!fs::exists(path, ec)) return path;
+  // A device or a FIFO (/dev/full, a pipe) is written as named: there is no recording to keep.
+  if (!fs::exists(path, ec) || !fs::is_regular_file(path, ec)) return path;
   const fs::path p(path);
   for (int n = 1;; ++n) {
     const fs::path candidate =

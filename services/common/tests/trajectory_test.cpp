@@ -283,6 +283,8 @@ TEST(OutputFile, UnusedPathNeverNamesAnExistingFile) {
   EXPECT_EQ(services::unused_path(p.string()), p2.string());
   fs::remove(p);
   fs::remove(p1);
+  // A device is written as named: no file is created beside /dev/full.
+  EXPECT_EQ(services::unused_path("/dev/full"), "/dev/full");
 }
 
 TEST(OutputFile, DiskFullIsCountedNotFatal) {

@@ -28,7 +28,8 @@ struct OutputFileStats {
   std::string last_error;  // strerror of the last failure
 };
 
-// `path` when nothing is there, else the first free `stem-N.ext` (N = 1, 2, ...): for a file that
+// `path` when nothing or no regular file is there (a device such as /dev/full is written as
+// named), else the first free `stem-N.ext` (N = 1, 2, ...): for a file that
 // cannot be appended to (an MCAP recording), so that a restart never truncates the last one.
 std::string unused_path(const std::string& path);
 
