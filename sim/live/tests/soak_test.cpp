@@ -14,6 +14,7 @@
 // counters), the filter stays within bounds of the truth with a finite covariance, and the peers
 // the bus reports and the deputies the filter uses follow the joined set, back to none at the end.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -25,13 +26,13 @@
 #include <random>
 #include <set>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include "coopnav/bus/inproc.hpp"
 #include "coopnav/bus/step_clock.hpp"
 #include "coopnav/bus/subscription.hpp"
 #include "coopnav/bus/topics.hpp"
+#include "coopnav/core/earth.hpp"
 #include "coopnav/core/units.hpp"
 #include "coopnav/estimator/error_state.hpp"
 #include "coopnav/gnss/navigation_data.hpp"
@@ -49,7 +50,7 @@ namespace coopnav::sim_live {
 namespace {
 
 constexpr int kDomain = 78;
-constexpr double kWarmup_s = 600.0;        // RSS is compared from here on
+constexpr double kWarmup_s = 600.0;         // RSS is compared from here on
 constexpr double kAllLeave_s = 7200 - 300;  // every deputy gone for the last 5 minutes
 constexpr std::int64_t kMaxGrowth_bytes = 1 << 20;
 
@@ -153,6 +154,7 @@ TEST(Soak, TwoSimulatedHoursOfEightDeputiesJoiningAndLeaving) {
   // The ground's readers first, so that every sample written has its reader.
   bus::Subscription<v1::VehicleStatus> status_sub(ground_bus, bus::topic::vehicle_status);
   bus::Subscription<v1::SimTruth> truth_sub(ground_bus, bus::topic::sim_truth);
+  bus::Subscription<v1::NavState> nav_sub(ground_bus, bus::topic::nav_state);
   sim::ChiefEstimatorInputs in;
   in.nav = nav;
   in.true_clock_bias_m0 = streams.true_receiver_clock_bias_m0;
@@ -175,7 +177,9 @@ TEST(Soak, TwoSimulatedHoursOfEightDeputiesJoiningAndLeaving) {
 
   std::map<std::string, bus::TopicCounters> closed;  // counters of the deputies' closed participants
   const double imu_dt_s = 1.0 / s.imu.rate_hz;
-  const Eigen::Vector3d kGyroBound_radps = Eigen::Vector3d::Constant(30.0 * core::kDeg_rad / 3600.0);
+  // Divergence bounds: the yaw gyro bias is weakly observable while no deputy is joined, so its
+  // bound is under half the 260 deg/h repeatability the filter starts from, not its stability.
+  const Eigen::Vector3d kGyroBound_radps = Eigen::Vector3d::Constant(120.0 * core::kDeg_rad / 3600.0);
   const Eigen::Vector3d kAccelBound_mps2 = Eigen::Vector3d::Constant(2e-3 * 9.80665);
   const Eigen::Vector3d kAttBound_deg(5.0, 0.5, 0.5);  // heading, pitch, roll
   Eigen::Vector3d max_gyro = Eigen::Vector3d::Zero(), max_accel = Eigen::Vector3d::Zero(),
@@ -226,10 +230,13 @@ TEST(Soak, TwoSimulatedHoursOfEightDeputiesJoiningAndLeaving) {
       ++nav_states;
       const double tn_s = static_cast<double>(m.header().t_gps_ns() - t0_ns) * 1e-9;
       const sim::TruthState x = sim::truth_at(*s.chief().path, s.origin, tn_s);
-      const auto& b = streams.imu[std::min(streams.imu.size() - 1,
-                                           static_cast<std::size_t>(std::llround(tn_s / imu_dt_s)))];
-      const Eigen::Vector3d gyro(m.gyro_bias_b_radps().x(), m.gyro_bias_b_radps().y(), m.gyro_bias_b_radps().z());
-      const Eigen::Vector3d accel(m.accel_bias_b_mps2().x(), m.accel_bias_b_mps2().y(), m.accel_bias_b_mps2().z());
+      const auto& b =
+          streams
+              .imu[std::min(streams.imu.size() - 1, static_cast<std::size_t>(std::llround(tn_s / imu_dt_s)))];
+      const Eigen::Vector3d gyro(m.gyro_bias_b_radps().x(), m.gyro_bias_b_radps().y(),
+                                 m.gyro_bias_b_radps().z());
+      const Eigen::Vector3d accel(m.accel_bias_b_mps2().x(), m.accel_bias_b_mps2().y(),
+                                  m.accel_bias_b_mps2().z());
       const Eigen::Vector3d att(core::wrap_pi(m.attitude().heading_rad() - x.euler_321_rad.x()),
                                 m.attitude().pitch_rad() - x.euler_321_rad.y(),
                                 m.attitude().roll_rad() - x.euler_321_rad.z());
@@ -260,6 +267,8 @@ TEST(Soak, TwoSimulatedHoursOfEightDeputiesJoiningAndLeaving) {
       while (status_sub.take()) ++status_seen;
       while (truth_sub.take()) {
       }
+      while (nav_sub.take()) {
+      }
       (void)status_sub.take_peer_events();
       (void)truth_sub.take_peer_events();
       if (t_s - last_change_s > 3.0) {  // the bus's peers: the chief and the joined deputies
@@ -282,11 +291,14 @@ TEST(Soak, TwoSimulatedHoursOfEightDeputiesJoiningAndLeaving) {
   rss_max_after = std::max(rss_max_after, rss_end);
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 
+  while (nav_sub.take()) {
+  }
   // THEN memory is flat after the first 10 minutes
-  std::printf("soak: RSS %.1f MiB before the run, %.1f MiB at 10 min, %.1f MiB at the end, max %.1f MiB "
-              "after 10 min: growth %+ld bytes (bound %ld)\n",
-              rss_start / 1048576.0, rss_warm / 1048576.0, rss_end / 1048576.0, rss_max_after / 1048576.0,
-              rss_max_after - rss_warm, static_cast<long>(kMaxGrowth_bytes));
+  std::printf(
+      "soak: RSS %.1f MiB before the run, %.1f MiB at 10 min, %.1f MiB at the end, max %.1f MiB "
+      "after 10 min: growth %+ld bytes (bound %ld)\n",
+      rss_start / 1048576.0, rss_warm / 1048576.0, rss_end / 1048576.0, rss_max_after / 1048576.0,
+      rss_max_after - rss_warm, static_cast<long>(kMaxGrowth_bytes));
   std::printf("soak: RSS by simulated minute (MiB):");
   for (const auto& [minute, rss] : rss_by_minute)
     if (minute % 10 == 0) std::printf(" %d:%.2f", minute, rss / 1048576.0);
@@ -302,13 +314,14 @@ TEST(Soak, TwoSimulatedHoursOfEightDeputiesJoiningAndLeaving) {
     if (k.bus) totals = sum(std::move(totals), k.bus->counters());
   for (const auto& [topic, c] : totals) {
     if (c.published == 0 && c.accepted == 0) continue;
-    std::printf("soak: %-16s published %9llu delivered %9llu dropped %llu (too_old %llu, overflow %llu), "
-                "publish failed %llu, peers joined %llu left %llu\n",
-                topic.c_str(), static_cast<unsigned long long>(c.published),
-                static_cast<unsigned long long>(c.accepted), static_cast<unsigned long long>(c.dropped()),
-                static_cast<unsigned long long>(c.too_old), static_cast<unsigned long long>(c.queue_overflow),
-                static_cast<unsigned long long>(c.publish_failed),
-                static_cast<unsigned long long>(c.peers_joined), static_cast<unsigned long long>(c.peers_left));
+    std::printf(
+        "soak: %-16s published %9llu delivered %9llu dropped %llu (too_old %llu, overflow %llu), "
+        "publish failed %llu, peers joined %llu left %llu\n",
+        topic.c_str(), static_cast<unsigned long long>(c.published),
+        static_cast<unsigned long long>(c.accepted), static_cast<unsigned long long>(c.dropped()),
+        static_cast<unsigned long long>(c.too_old), static_cast<unsigned long long>(c.queue_overflow),
+        static_cast<unsigned long long>(c.publish_failed), static_cast<unsigned long long>(c.peers_joined),
+        static_cast<unsigned long long>(c.peers_left));
     // queue_overflow is counted as accepted too (delivered, then the oldest queued sample discarded)
     EXPECT_EQ(c.published, c.accepted + c.dropped() - c.queue_overflow) << topic;
     EXPECT_EQ(c.publish_failed, 0u) << topic;
@@ -316,11 +329,12 @@ TEST(Soak, TwoSimulatedHoursOfEightDeputiesJoiningAndLeaving) {
   EXPECT_GT(status_seen, 0u);
 
   // AND the filter did not diverge
-  std::printf("soak: %zu nav/state; max |error| after 60 s: gyro bias [%.2f %.2f %.2f] deg/h, accel bias "
-              "[%.3f %.3f %.3f] mg, attitude (h p r) [%.3f %.3f %.3f] deg, position %.2f m\n",
-              nav_states, max_gyro.x() / core::kDeg_rad * 3600, max_gyro.y() / core::kDeg_rad * 3600,
-              max_gyro.z() / core::kDeg_rad * 3600, max_accel.x() / 9.80665e-3, max_accel.y() / 9.80665e-3,
-              max_accel.z() / 9.80665e-3, max_att.x(), max_att.y(), max_att.z(), max_position_m);
+  std::printf(
+      "soak: %zu nav/state; max |error| after 60 s: gyro bias [%.2f %.2f %.2f] deg/h, accel bias "
+      "[%.3f %.3f %.3f] mg, attitude (h p r) [%.3f %.3f %.3f] deg, position %.2f m\n",
+      nav_states, max_gyro.x() / core::kDeg_rad * 3600, max_gyro.y() / core::kDeg_rad * 3600,
+      max_gyro.z() / core::kDeg_rad * 3600, max_accel.x() / 9.80665e-3, max_accel.y() / 9.80665e-3,
+      max_accel.z() / 9.80665e-3, max_att.x(), max_att.y(), max_att.z(), max_position_m);
   EXPECT_GE(nav_states, static_cast<std::size_t>(s.duration_s * 0.99));
   EXPECT_EQ(non_finite, 0u);
   EXPECT_TRUE((max_gyro.array() < kGyroBound_radps.array()).all());
@@ -334,11 +348,12 @@ TEST(Soak, TwoSimulatedHoursOfEightDeputiesJoiningAndLeaving) {
     joins += k.joins;
     kills += k.kills;
   }
-  std::printf("soak: %d joins, %d leaves killed, %d closed; peers checked %zu times, %zu mismatches; "
-              "deputies used: all joined at %zu of %zu nav/state, %zu outside a window; filter keeps %zu "
-              "deputies' statistics\n",
-              joins, kills, joins - kills, peer_checks, peer_mismatches, used_all, nav_states, used_outside,
-              max_filter_deputies);
+  std::printf(
+      "soak: %d joins, %d leaves killed, %d closed; peers checked %zu times, %zu mismatches; "
+      "deputies used: all joined at %zu of %zu nav/state, %zu outside a window; filter keeps %zu "
+      "deputies' statistics\n",
+      joins, kills, joins - kills, peer_checks, peer_mismatches, used_all, nav_states, used_outside,
+      max_filter_deputies);
   EXPECT_GE(joins, 16);
   EXPECT_GT(kills, 0);
   EXPECT_LT(kills, joins);
