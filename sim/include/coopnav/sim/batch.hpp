@@ -12,6 +12,7 @@
 
 #include "coopnav/estimator/filter_config.hpp"
 #include "coopnav/services/estimator/core.hpp"
+#include "coopnav/services/trajectory.hpp"
 #include "coopnav/sim/consistency.hpp"
 #include "coopnav/sim/scenario.hpp"
 
@@ -71,6 +72,8 @@ struct RunResult {
   std::vector<SeriesRow> coop_series, nocoop_series;
   // NEES of the biases and attitude and the NIS fused since the previous row, at every row.
   std::vector<ConsistencySample> coop_consistency, nocoop_consistency;
+  // The filters' and the truth's trajectories at the series rate (TUM and .pos outputs).
+  std::vector<services::TrajectorySample> coop_trajectory, nocoop_trajectory, truth_trajectory;
   std::vector<estimator_service::NavOutput> coop_nav;  // RunOptions::record_nav: the core's nav outputs
 };
 
